@@ -1,0 +1,61 @@
+cmake_minimum_required(VERSION 3.25)
+project(uavgeo VERSION 0.1.0 LANGUAGES C CXX)  # C: FindHDF5 test-compiles a C program
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(UAVGEO_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(UAVGEO_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
+option(UAVGEO_WARNINGS_AS_ERRORS "Treat compiler warnings as errors (CI)" OFF)
+set(UAVGEO_SANITIZERS "" CACHE STRING "Semicolon list of -fsanitize= values, e.g. address;undefined")
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Ceres 2.1 REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(yaml-cpp REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(MPI COMPONENTS CXX)
+include(CMakeDependentOption)
+cmake_dependent_option(UAVGEO_WITH_MPI "Distribute campaigns over MPI ranks" ON "MPI_FOUND" OFF)
+
+# One place for the flags every uavgeo target shares.
+add_library(uavgeo_build_flags INTERFACE)
+target_compile_options(uavgeo_build_flags INTERFACE -Wall -Wextra -Wpedantic
+  $<$<BOOL:${UAVGEO_WARNINGS_AS_ERRORS}>:-Werror>)
+if(UAVGEO_SANITIZERS)
+  list(JOIN UAVGEO_SANITIZERS "," _uavgeo_sanitizers)
+  target_compile_options(uavgeo_build_flags INTERFACE -fsanitize=${_uavgeo_sanitizers} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  target_link_options(uavgeo_build_flags INTERFACE -fsanitize=${_uavgeo_sanitizers})
+endif()
+
+# Version and git revision end up in every campaign file's provenance.
+execute_process(COMMAND git rev-parse --short=12 HEAD
+  WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
+  OUTPUT_VARIABLE UAVGEO_GIT_REVISION OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT UAVGEO_GIT_REVISION)
+  set(UAVGEO_GIT_REVISION "unknown")
+endif()
+
+add_subdirectory(core)
+add_subdirectory(estimators)
+add_subdirectory(montecarlo)
+add_subdirectory(analysis)
+add_subdirectory(app)
+
+if(UAVGEO_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  find_package(nlohmann_json 3 REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(UAVGEO_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,11 @@
+# uavgeo::analysis — what the figures and `uavgeo compare` report, computed
+# from campaign files; and the figures pipeline.
+add_library(uavgeo_analysis
+  src/comparison.cpp
+  src/figures.cpp
+  src/mission_metrics.cpp
+  src/plotter.cpp
+)
+add_library(uavgeo::analysis ALIAS uavgeo_analysis)
+target_include_directories(uavgeo_analysis PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(uavgeo_analysis PUBLIC uavgeo::montecarlo PRIVATE uavgeo_build_flags)

@@ -1,0 +1,42 @@
+// `uavgeo compare` (SPEC §10): what a user needs to set sensor mixes and
+// planner settings side by side, per phase, from campaign files alone.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <ostream>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "uavgeo/analysis/mission_metrics.hpp"
+#include "uavgeo/montecarlo/campaign_file.hpp"
+#include "uavgeo/montecarlo/campaign_report.hpp"
+
+namespace uavgeo {
+
+struct PhaseComparison {
+  PhaseSummary summary;  // final MSE, CRLB, efficiency, time to accuracy
+  // The geometric outcomes need the trajectories (--store full); unset otherwise.
+  std::optional<double> mean_waypoints_to_min_range;  // over the trials that get there
+  std::int64_t trials_reaching_min_range = 0;
+  std::vector<double> min_threat_clearance;  // per threat, the smallest over every trial, m
+  std::vector<double> mean_final_gaps_deg;   // sorted gaps about the emitter at the phase's end, mean over trials
+};
+
+struct CampaignComparison {
+  std::string label;  // the file name
+  std::string mission_name;
+  std::int64_t trials_completed = 0;
+  bool has_trajectories = false;
+  std::vector<PhaseComparison> phases;
+};
+
+// Reads every completed trial of `file` once. Throws std::runtime_error when
+// the stored config does not parse.
+CampaignComparison compare_campaign(const CampaignFile& file);
+
+// The side-by-side table: one column per campaign, one block of rows per phase.
+void print_comparison(std::span<const CampaignComparison> campaigns, std::ostream& out);
+
+}  // namespace uavgeo

@@ -1,0 +1,22 @@
+// The Python plotting script (analysis/python/plot_figures.py), which only
+// draws what the campaign files hold. Run with an argument vector, never
+// through a shell, so that no path needs quoting.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace uavgeo {
+
+struct Plotter {
+  std::filesystem::path python = "/usr/bin/python3";
+  std::filesystem::path script;
+
+  // The script's exit status; -1 when it could not be started.
+  int run(const std::vector<std::string>& arguments) const;
+  // Overlaid MSE and CRLB curves of `campaign_files` into `output`.
+  int draw_mse_overlay(const std::vector<std::string>& campaign_files, const std::string& output) const;
+};
+
+}  // namespace uavgeo

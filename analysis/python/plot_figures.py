@@ -1,0 +1,220 @@
+#!/usr/bin/python3
+"""Draws the paper's figures 4-7 from uavgeo campaign files (SPEC §11-12).
+
+It only draws: every statistic it shows (MSE, its standard error, mean CRLB)
+was computed by uavgeo and stored in the files. A file that is not a uavgeo
+campaign, or lacks a dataset a figure needs, stops it with a message naming
+the file and the dataset, and a non-zero exit status.
+"""
+
+import argparse
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import h5py  # noqa: E402
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import yaml  # noqa: E402
+
+PANELS = ["fig4a", "fig4b", "fig5a", "fig5b", "fig6a", "fig6b", "fig7a", "fig7b"]
+TITLES = {
+    "fig4a": "Scan only, $\\beta_{max}=0$",
+    "fig4b": "Scan only, $\\beta_{max}=20$",
+    "fig5a": "Scan only, $\\beta_{max}=10$, $\\kappa=1$ km",
+    "fig5b": "Scan only, $\\beta_{max}=10$, $\\kappa=5$ km",
+    "fig6a": "AOA only, $\\beta_{max}=10$, $\\kappa=1$ km",
+    "fig6b": "AOA only, $\\beta_{max}=10$, $\\kappa=5$ km",
+    "fig7a": "AOA + scan, $\\beta_{max}=10$, $\\kappa=1$ km",
+    "fig7b": "AOA + scan, $\\beta_{max}=10$, $\\kappa=5$ km",
+}
+UAV_COLOURS = ["tab:blue", "tab:orange", "tab:green", "tab:purple", "tab:brown", "tab:pink"]
+# Faint paths of other trials: enough to show the spread, few enough to stay legible.
+MAX_BACKGROUND_TRIALS = 30
+
+
+class BadCampaignFile(Exception):
+    pass
+
+
+def dataset(h5, path, source):
+    if path not in h5:
+        raise BadCampaignFile(f"{source}: missing dataset {path}")
+    return h5[path][()]
+
+
+def read_campaign(path):
+    try:
+        h5 = h5py.File(path, "r")
+    except OSError as error:
+        raise BadCampaignFile(f"{path}: not a readable HDF5 file ({error})") from None
+    with h5:
+        if h5.attrs.get("format") not in ("uavgeo-campaign", b"uavgeo-campaign"):
+            raise BadCampaignFile(f"{path}: not a uavgeo campaign file (attribute 'format' missing or wrong)")
+        data = {
+            "phase": dataset(h5, "/epochs/phase", path),
+            "emitters": dataset(h5, "/truth/emitters", path),
+            "threats": dataset(h5, "/truth/threats", path),
+            "mse": dataset(h5, "/summary/mse", path),
+            "mse_stderr": dataset(h5, "/summary/mse_stderr", path),
+            "crlb_trace": dataset(h5, "/summary/crlb_trace", path),
+        }
+        config = dataset(h5, "/config", path)
+        try:
+            resolved = yaml.safe_load(config.decode() if isinstance(config, bytes) else str(config))
+            data["min_range"] = float(resolved["planner"]["min_range"])
+        except (yaml.YAMLError, KeyError, TypeError, ValueError):
+            raise BadCampaignFile(f"{path}: /config is not a resolved uavgeo mission config") from None
+        if "/trials/uav_positions" in h5:
+            positions = h5["/trials/uav_positions"]
+            completed = dataset(h5, "/trials/completed", path).astype(bool)
+            trials = np.flatnonzero(completed)[: MAX_BACKGROUND_TRIALS + 1]
+            data["paths"] = positions[trials, ...] if len(trials) else None
+        else:
+            data["paths"] = None
+    k = len(data["phase"])
+    for name in ("mse", "mse_stderr", "crlb_trace"):
+        if data[name].shape != (k,):
+            raise BadCampaignFile(f"{path}: /summary/{name} has shape {data[name].shape}, expected ({k},)")
+    if data["emitters"].ndim != 2 or data["emitters"].shape[1] != 2:
+        raise BadCampaignFile(f"{path}: /truth/emitters must be [E,2]")
+    return data
+
+
+def draw_circle(ax, centre_km, radius_km, **style):
+    t = np.linspace(0.0, 2.0 * np.pi, 361)
+    ax.plot(centre_km[0] + radius_km * np.cos(t), centre_km[1] + radius_km * np.sin(t), **style)
+
+
+def trajectory_panel(name, data, out_dir, formats):
+    paths = data["paths"]
+    if paths is None:
+        raise BadCampaignFile(f"{name}: trajectory panels need /trials/uav_positions (run with --store full)")
+    paths_km = paths / 1000.0  # [trials, K+1, U, 2]
+    fig, ax = plt.subplots(figsize=(3.5, 3.5), constrained_layout=True)
+    for trial in range(1, paths_km.shape[0]):
+        for u in range(paths_km.shape[2]):
+            ax.plot(paths_km[trial, :, u, 0], paths_km[trial, :, u, 1], color=UAV_COLOURS[u % len(UAV_COLOURS)],
+                    alpha=0.08, linewidth=0.6)
+    for u in range(paths_km.shape[2]):
+        colour = UAV_COLOURS[u % len(UAV_COLOURS)]
+        ax.plot(paths_km[0, :, u, 0], paths_km[0, :, u, 1], color=colour, linewidth=1.1, label=f"UAV {u + 1}")
+        ax.plot(paths_km[0, 0, u, 0], paths_km[0, 0, u, 1], "o", color=colour, markersize=4)
+    emitters_km = data["emitters"] / 1000.0
+    ax.plot(emitters_km[:, 0], emitters_km[:, 1], "k*", markersize=9, label="emitter")
+    for e in emitters_km:
+        draw_circle(ax, e, data["min_range"] / 1000.0, color="k", linewidth=0.6, linestyle=":")
+    threats = data["threats"]
+    for i, (x, y, kappa) in enumerate(threats):
+        ax.plot(x / 1000.0, y / 1000.0, "rx", markersize=7, label="threat" if i == 0 else None)
+        draw_circle(ax, (x / 1000.0, y / 1000.0), kappa / 1000.0, color="r", linewidth=0.6, linestyle="--")
+        ax.annotate(f"$\\kappa$={kappa / 1000.0:g} km", (x / 1000.0, y / 1000.0), textcoords="offset points",
+                    xytext=(4, -10), fontsize=7, color="r")
+    ax.set_xlabel("x (km)")
+    ax.set_ylabel("y (km)")
+    ax.set_title(TITLES.get(name, name), fontsize=9)
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.grid(True, linewidth=0.3)
+    ax.legend(fontsize=7, loc="best")
+    save(fig, out_dir, name, formats)
+
+
+def mark_phases(ax, phase):
+    for k in np.flatnonzero(np.diff(phase)) + 1:
+        ax.axvline(k, color="gray", linewidth=0.6, linestyle="--")
+
+
+def mse_panel(name, data, out_dir, formats):
+    k = np.arange(len(data["phase"]))
+    fig, ax = plt.subplots(figsize=(3.5, 2.6), constrained_layout=True)
+    ax.semilogy(k, data["mse"], label="MSE", linewidth=1.0)
+    ax.fill_between(k, np.maximum(data["mse"] - 2 * data["mse_stderr"], 1e-12), data["mse"] + 2 * data["mse_stderr"],
+                    alpha=0.25, linewidth=0)
+    ax.semilogy(k, data["crlb_trace"], label="mean trace CRLB", linewidth=1.0, linestyle="--")
+    mark_phases(ax, data["phase"])
+    ax.set_xlabel("waypoint")
+    ax.set_ylabel("MSE (m$^2$)")
+    ax.set_title(TITLES.get(name, name), fontsize=9)
+    ax.grid(True, which="both", linewidth=0.3)
+    ax.legend(fontsize=7)
+    save(fig, out_dir, f"{name}_mse", formats)
+
+
+def fig4c(beta0, beta20, out_dir, formats):
+    fig, ax = plt.subplots(figsize=(3.5, 2.6), constrained_layout=True)
+    for data, label, style in ((beta0, "$\\beta_{max}=0$", "-"), (beta20, "$\\beta_{max}=20$", "-")):
+        first = data["phase"] == 0
+        k = np.arange(np.count_nonzero(first))
+        line, = ax.semilogy(k, data["mse"][first], style, linewidth=1.0, label=f"MSE, {label}")
+        ax.semilogy(k, data["crlb_trace"][first], "--", color=line.get_color(), linewidth=0.8,
+                    label=f"CRLB, {label}")
+    ax.set_xlabel("waypoint")
+    ax.set_ylabel("MSE (m$^2$)")
+    ax.set_title("Scan only, first emitter", fontsize=9)
+    ax.grid(True, which="both", linewidth=0.3)
+    ax.legend(fontsize=7)
+    save(fig, out_dir, "fig4c", formats)
+
+
+def save(fig, out_dir, stem, formats):
+    for extension in formats:
+        fig.savefig(os.path.join(out_dir, f"{stem}.{extension}"), dpi=200)
+    plt.close(fig)
+
+
+def overlay(paths, out_path):
+    """Overlaid MSE and CRLB curves of several campaigns (uavgeo compare --plot)."""
+    fig, ax = plt.subplots(figsize=(5.0, 3.2), constrained_layout=True)
+    for path in paths:
+        data = read_campaign(path)
+        k = np.arange(len(data["phase"]))
+        line, = ax.semilogy(k, data["mse"], linewidth=1.0, label=f"MSE, {os.path.basename(path)}")
+        ax.semilogy(k, data["crlb_trace"], "--", color=line.get_color(), linewidth=0.8)
+        mark_phases(ax, data["phase"])
+    ax.set_xlabel("waypoint")
+    ax.set_ylabel("MSE (m$^2$); dashed: mean trace CRLB")
+    ax.grid(True, which="both", linewidth=0.3)
+    ax.legend(fontsize=7)
+    fig.savefig(out_path, dpi=200)
+    plt.close(fig)
+
+
+def main(argv):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--campaigns", help="folder holding PANEL.h5 for every panel")
+    parser.add_argument("--out", help="folder for the figures")
+    parser.add_argument("--formats", default="png", help="comma-separated: png, pdf")
+    parser.add_argument("--panels", default=",".join(PANELS), help="comma-separated subset of the panels")
+    parser.add_argument("--overlay", metavar="FILE", help="draw the MSE curves of --files into FILE instead")
+    parser.add_argument("--files", nargs="*", default=[], help="campaign files for --overlay")
+    args = parser.parse_args(argv)
+    try:
+        if args.overlay:
+            if not args.files:
+                parser.error("--overlay needs --files")
+            overlay(args.files, args.overlay)
+            return 0
+        if not args.campaigns or not args.out:
+            parser.error("--campaigns and --out are required")
+        formats = [f for f in args.formats.split(",") if f]
+        for f in formats:
+            if f not in ("png", "pdf"):
+                parser.error(f"unknown format {f!r}")
+        os.makedirs(args.out, exist_ok=True)
+        campaigns = {p: read_campaign(os.path.join(args.campaigns, f"{p}.h5"))
+                     for p in args.panels.split(",") if p}
+        for name, data in campaigns.items():
+            trajectory_panel(name, data, args.out, formats)
+            mse_panel(name, data, args.out, formats)
+        if "fig4a" in campaigns and "fig4b" in campaigns:
+            fig4c(campaigns["fig4a"], campaigns["fig4b"], args.out, formats)
+    except BadCampaignFile as error:
+        print(f"plot_figures: error: {error}", file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))

@@ -1,0 +1,171 @@
+#include "uavgeo/analysis/comparison.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <limits>
+#include <stdexcept>
+
+#include "uavgeo/core/config_yaml.hpp"
+
+namespace uavgeo {
+namespace {
+
+MissionConfig stored_config(const CampaignFile& file) {
+  const ConfigLoadResult loaded = parse_mission_config(file.header().config_yaml, file.path().string() + ":/config");
+  if (!loaded.ok()) {
+    throw std::runtime_error(file.path().string() + ": the stored /config does not parse: " +
+                             loaded.errors.front().format());
+  }
+  return *loaded.config;
+}
+
+void add_trajectory_metrics(const CampaignFile& file, const MissionGeometry& geometry,
+                            std::vector<PhaseComparison>& phases) {
+  const std::vector<std::uint8_t> completed = file.completed();
+  std::vector<double> waypoint_sums(phases.size(), 0.0);
+  std::vector<std::vector<double>> gap_sums(phases.size());
+  std::int64_t trials = 0;
+  TrialRecord record;
+  for (std::size_t n = 0; n < completed.size(); ++n) {
+    if (!completed[n]) continue;
+    file.read_trial(static_cast<std::int64_t>(n), record);
+    ++trials;
+    for (std::size_t p = 0; p < phases.size(); ++p) {
+      const int phase = static_cast<int>(p);
+      if (const auto w = waypoints_to_min_range(geometry, record, phase)) {
+        waypoint_sums[p] += *w;
+        ++phases[p].trials_reaching_min_range;
+      }
+      const std::vector<double> gaps = final_angular_gaps_deg(geometry, record, phase);
+      gap_sums[p].resize(gaps.size(), 0.0);
+      for (std::size_t g = 0; g < gaps.size(); ++g) gap_sums[p][g] += gaps[g];
+      phases[p].min_threat_clearance.resize(geometry.threats.size(), std::numeric_limits<double>::infinity());
+      for (std::size_t t = 0; t < geometry.threats.size(); ++t) {
+        phases[p].min_threat_clearance[t] =
+            std::min(phases[p].min_threat_clearance[t], min_threat_clearance(geometry, record, phase, geometry.threats[t]));
+      }
+    }
+  }
+  for (std::size_t p = 0; p < phases.size() && trials > 0; ++p) {
+    if (phases[p].trials_reaching_min_range > 0)
+      phases[p].mean_waypoints_to_min_range = waypoint_sums[p] / static_cast<double>(phases[p].trials_reaching_min_range);
+    for (double& sum : gap_sums[p]) sum /= static_cast<double>(trials);
+    phases[p].mean_final_gaps_deg = gap_sums[p];
+  }
+}
+
+std::string formatted(const char* pattern, double value) {
+  char text[64];
+  std::snprintf(text, sizeof text, pattern, value);
+  return text;
+}
+
+std::string joined(const std::vector<double>& values, const char* separator) {
+  std::string text;
+  for (const double value : values) {
+    if (!text.empty()) text += separator;
+    text += formatted("%.0f", value);
+  }
+  return text;
+}
+
+std::string waypoint_text(const std::optional<int>& waypoint) { return waypoint ? std::to_string(*waypoint) : "never"; }
+
+}  // namespace
+
+CampaignComparison compare_campaign(const CampaignFile& file) {
+  const MissionConfig config = stored_config(file);
+  const MissionGeometry geometry = MissionGeometry::from_config(config);
+  const CampaignHeader& header = file.header();
+  const std::vector<std::uint8_t> completed = file.completed();
+
+  CampaignComparison comparison;
+  comparison.label = file.path().filename().string();
+  comparison.mission_name = header.mission_name;
+  comparison.trials_completed = std::count(completed.begin(), completed.end(), std::uint8_t{1});
+  comparison.has_trajectories = header.store == StoreMode::full;
+  const std::optional<EpochStatistics> stored = file.statistics();
+  const EpochStatistics statistics = stored ? *stored : compute_epoch_statistics(file);
+  for (const PhaseSummary& summary : summarize_phases(header, statistics)) {
+    PhaseComparison phase;
+    phase.summary = summary;
+    comparison.phases.push_back(std::move(phase));
+  }
+  if (comparison.has_trajectories) add_trajectory_metrics(file, geometry, comparison.phases);
+  return comparison;
+}
+
+void print_comparison(std::span<const CampaignComparison> campaigns, std::ostream& out) {
+  using Cell = std::function<std::string(const CampaignComparison&, const PhaseComparison&)>;
+  struct Row {
+    const char* name;
+    Cell cell;
+  };
+  const auto geometric = [](Cell cell) {
+    return [cell](const CampaignComparison& c, const PhaseComparison& p) {
+      return c.has_trajectories ? cell(c, p) : std::string("(summary store)");
+    };
+  };
+  const std::vector<Row> rows{
+      {"final RMSE (m)", [](auto&, auto& p) { return formatted("%.1f", p.summary.rmse); }},
+      {"final sqrt(CRLB) (m)", [](auto&, auto& p) { return formatted("%.1f", std::sqrt(p.summary.crlb_trace)); }},
+      {"efficiency CRLB/MSE", [](auto&, auto& p) { return formatted("%.3f", p.summary.efficiency); }},
+      {"waypoints to RMSE < 1 km", [](auto&, auto& p) { return waypoint_text(p.summary.waypoints_to_1km); }},
+      {"waypoints to RMSE < 100 m", [](auto&, auto& p) { return waypoint_text(p.summary.waypoints_to_100m); }},
+      {"waypoints to d_min circle", geometric([](auto& c, auto& p) {
+         if (!p.mean_waypoints_to_min_range) return std::string("never");
+         std::string text = formatted("%.1f", *p.mean_waypoints_to_min_range);
+         if (p.trials_reaching_min_range < c.trials_completed) {
+           text += " (";
+           text += std::to_string(p.trials_reaching_min_range);
+           text += " trials)";
+         }
+         return text;
+       })},
+      {"final gaps (deg)", geometric([](auto&, auto& p) {
+         return joined(p.mean_final_gaps_deg, "/");
+       })},
+      {"min threat clearance (m)", geometric([](auto&, auto& p) {
+         if (p.min_threat_clearance.empty()) return std::string("no threats");
+         return joined(p.min_threat_clearance, ", ");
+       })},
+  };
+
+  std::size_t name_width = 0;
+  for (const Row& row : rows) name_width = std::max(name_width, std::string(row.name).size());
+  std::vector<std::size_t> widths;
+  for (const CampaignComparison& c : campaigns) widths.push_back(std::max(c.label.size(), std::size_t{12}));
+  std::size_t phases = 0;
+  for (const CampaignComparison& c : campaigns) phases = std::max(phases, c.phases.size());
+  // Every cell first, so that the columns can be as wide as their widest cell.
+  std::vector<std::vector<std::vector<std::string>>> cells(phases);
+  for (std::size_t p = 0; p < phases; ++p) {
+    for (const Row& row : rows) {
+      std::vector<std::string> line;
+      for (std::size_t c = 0; c < campaigns.size(); ++c) {
+        line.push_back(p < campaigns[c].phases.size() ? row.cell(campaigns[c], campaigns[c].phases[p]) : "-");
+        widths[c] = std::max(widths[c], line.back().size());
+      }
+      cells[p].push_back(line);
+    }
+  }
+  const auto pad = [](const std::string& text, std::size_t width) { return text + std::string(width - text.size(), ' '); };
+  out << pad("", name_width + 2);
+  for (std::size_t c = 0; c < campaigns.size(); ++c) out << "  " << pad(campaigns[c].label, widths[c]);
+  out << "\n" << pad("trials", name_width + 2);
+  for (std::size_t c = 0; c < campaigns.size(); ++c)
+    out << "  " << pad(std::to_string(campaigns[c].trials_completed), widths[c]);
+  out << "\n";
+  for (std::size_t p = 0; p < phases; ++p) {
+    out << "phase " << p << "\n";
+    for (std::size_t r = 0; r < rows.size(); ++r) {
+      out << "  " << pad(rows[r].name, name_width);
+      for (std::size_t c = 0; c < campaigns.size(); ++c) out << "  " << pad(cells[p][r][c], widths[c]);
+      out << "\n";
+    }
+  }
+}
+
+}  // namespace uavgeo

@@ -1,0 +1,136 @@
+#include "uavgeo/analysis/figures.hpp"
+
+#include <fstream>
+#include <optional>
+#include <sstream>
+
+#include "uavgeo/analysis/comparison.hpp"
+#include "uavgeo/core/config_yaml.hpp"
+#include "uavgeo/montecarlo/trial_worker.hpp"
+
+namespace uavgeo {
+namespace {
+
+std::filesystem::path campaign_path(const FiguresOptions& options, const std::string& panel) {
+  return options.out_dir / "campaigns" / (panel + ".h5");
+}
+
+// A partial file of another campaign (an older config, seed or trial count)
+// cannot be resumed; it is stale and goes, as a stale final file does under
+// --force.
+void discard_stale_partial(const std::filesystem::path& output, const CampaignHeader& expected) {
+  const std::filesystem::path partial = partial_path(output);
+  std::error_code ec;
+  if (!std::filesystem::exists(partial, ec)) return;
+  bool stale = true;
+  try {
+    stale = !resume_mismatch(CampaignFile::open(partial, false).header(), expected).empty();
+  } catch (const std::exception&) {
+    // Unreadable (e.g. killed mid-create): nothing in it can be resumed.
+  }
+  if (stale) std::filesystem::remove(partial, ec);
+}
+
+void write_summary(const FiguresOptions& options, const std::vector<std::filesystem::path>& files) {
+  std::vector<CampaignComparison> campaigns;
+  for (const auto& path : files) campaigns.push_back(compare_campaign(CampaignFile::open(path, false)));
+  std::ofstream out(options.out_dir / "summary.txt");
+  print_comparison(campaigns, out);
+  if (!out) throw std::runtime_error("cannot write " + (options.out_dir / "summary.txt").string());
+}
+
+}  // namespace
+
+std::string FiguresOptions::validate() const {
+  if (trials < 1) return "--trials must be at least 1";
+  if (threads < 1) return "--threads must be at least 1";
+  if (formats.empty()) return "at least one figure format is needed";
+  for (const std::string& format : formats)
+    if (format != "png" && format != "pdf") return "unknown figure format '" + format + "' (png or pdf)";
+  std::error_code ec;
+  if (!std::filesystem::is_directory(configs_dir, ec)) return "no configs folder at " + configs_dir.string();
+  if (!std::filesystem::is_regular_file(plotter.script, ec)) return "no plotting script at " + plotter.script.string();
+  return {};
+}
+
+int exit_status(const FiguresResult& result) {
+  CampaignResult campaign;
+  campaign.status = result.status;
+  campaign.signal = result.signal;
+  return exit_status(campaign);
+}
+
+FiguresResult make_figures(const FiguresOptions& options, const MpiSession& mpi) {
+  FiguresResult result;
+  if (std::string problem = options.validate(); !problem.empty()) {
+    result.message = std::move(problem);
+    return result;
+  }
+  // Every config is checked before the first campaign starts (SPEC §9).
+  std::vector<MissionConfig> configs;
+  for (const std::string& panel : kPaperPanels) {
+    ConfigLoadResult loaded = load_mission_config((options.configs_dir / (panel + ".yaml")).string());
+    for (const ConfigDiagnostic& error : loaded.errors) result.message += error.format() + "\n";
+    if (loaded.config) configs.push_back(std::move(*loaded.config));
+  }
+  if (configs.size() != kPaperPanels.size()) return result;
+
+  std::error_code ec;
+  std::filesystem::create_directories(options.out_dir / "campaigns", ec);
+  if (ec) {
+    result.message = "cannot create " + (options.out_dir / "campaigns").string() + ": " + ec.message();
+    return result;
+  }
+  for (std::size_t p = 0; p < kPaperPanels.size(); ++p) {
+    const std::filesystem::path output = campaign_path(options, kPaperPanels[p]);
+    if (mpi.is_root()) {
+      discard_stale_partial(output, CampaignHeader::from_config(configs[p], options.seed, options.trials, StoreMode::full));
+      if (options.progress) std::fprintf(options.progress, "uavgeo figures: %s\n", kPaperPanels[p].c_str());
+    }
+    CampaignOptions campaign;
+    campaign.seed = options.seed;
+    campaign.trials = options.trials;
+    campaign.threads = options.threads;
+    campaign.store = StoreMode::full;
+    campaign.output = output;
+    // Reuse a finished matching file, finish an interrupted one, replace the rest.
+    campaign.resume = true;
+    campaign.force = true;
+    campaign.progress = options.progress;
+    const CampaignResult run = run_campaign(configs[p], campaign, mission_trial_workers(configs[p]), mpi);
+    if (run.status != CampaignStatus::completed) {
+      result.status = run.status;
+      result.signal = run.signal;
+      result.message = kPaperPanels[p] + ": " + run.message;
+      return result;
+    }
+    result.campaign_files.push_back(output);
+  }
+  if (!mpi.is_root()) {
+    result.status = CampaignStatus::completed;
+    return result;
+  }
+  try {
+    write_summary(options, result.campaign_files);
+  } catch (const std::exception& e) {
+    result.status = CampaignStatus::runtime_failure;
+    result.message = e.what();
+    return result;
+  }
+  std::string formats;
+  for (const std::string& format : options.formats) formats += (formats.empty() ? "" : ",") + format;
+  const int status = options.plotter.run({"--campaigns", (options.out_dir / "campaigns").string(), "--out",
+                                          options.out_dir.string(), "--formats", formats});
+  if (status != 0) {
+    result.status = CampaignStatus::runtime_failure;
+    result.message = status < 0 ? "cannot start " + options.plotter.python.string()
+                                : "the plotting script " + options.plotter.script.string() + " failed (status " +
+                                      std::to_string(status) + ")";
+    return result;
+  }
+  result.status = CampaignStatus::completed;
+  result.message = "figures and summary.txt in " + options.out_dir.string();
+  return result;
+}
+
+}  // namespace uavgeo

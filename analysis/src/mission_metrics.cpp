@@ -1,0 +1,73 @@
+#include "uavgeo/analysis/mission_metrics.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace uavgeo {
+
+MissionGeometry MissionGeometry::from_config(const MissionConfig& config) {
+  MissionGeometry geometry;
+  geometry.schedule = EpochSchedule::from_config(config);
+  geometry.threats = config.threats;
+  geometry.min_range = config.planner.min_range;
+  geometry.step_length = config.platform.speed * config.platform.update_interval;
+  for (const EmitterConfig& emitter : config.emitters) geometry.emitters.push_back(emitter.position);
+  return geometry;
+}
+
+int MissionGeometry::phase_first_epoch(int phase) const {
+  const auto first = std::find(schedule.phase.begin(), schedule.phase.end(), phase);
+  return static_cast<int>(first - schedule.phase.begin());
+}
+
+int MissionGeometry::phase_waypoints(int phase) const {
+  return static_cast<int>(std::count(schedule.phase.begin(), schedule.phase.end(), phase));
+}
+
+std::vector<double> angular_gaps_deg(const TrialRecord& record, int epoch, const Vec2& emitter) {
+  std::vector<double> angles;
+  for (int i = 0; i < record.num_uavs; ++i) {
+    const Vec2 offset = record.position(epoch, i) - emitter;
+    angles.push_back(std::atan2(offset.y(), offset.x()));
+  }
+  std::sort(angles.begin(), angles.end());
+  std::vector<double> gaps;
+  for (std::size_t i = 0; i < angles.size(); ++i) {
+    const double next = i + 1 < angles.size() ? angles[i + 1] : angles[0] + kTwoPi;
+    gaps.push_back(rad_to_deg(next - angles[i]));
+  }
+  std::sort(gaps.begin(), gaps.end());
+  return gaps;
+}
+
+std::vector<double> final_angular_gaps_deg(const MissionGeometry& geometry, const TrialRecord& record, int phase) {
+  const int end = geometry.phase_first_epoch(phase) + geometry.phase_waypoints(phase);
+  return angular_gaps_deg(record, end, geometry.emitters[static_cast<std::size_t>(phase)]);
+}
+
+std::optional<int> waypoints_to_min_range(const MissionGeometry& geometry, const TrialRecord& record, int phase) {
+  const Vec2& emitter = geometry.emitters[static_cast<std::size_t>(phase)];
+  const double reach = geometry.min_range + geometry.step_length;
+  const int first = geometry.phase_first_epoch(phase);
+  for (int w = 0; w <= geometry.phase_waypoints(phase); ++w) {
+    bool all_close = true;
+    for (int i = 0; i < record.num_uavs && all_close; ++i)
+      all_close = (record.position(first + w, i) - emitter).norm() <= reach;
+    if (all_close) return w;
+  }
+  return std::nullopt;
+}
+
+double min_threat_clearance(const MissionGeometry& geometry, const TrialRecord& record, int phase,
+                            const ThreatConfig& threat) {
+  const int first = geometry.phase_first_epoch(phase);
+  const int end = first + geometry.phase_waypoints(phase);
+  double clearance = std::numeric_limits<double>::infinity();
+  for (int k = first; k <= end; ++k)
+    for (int i = 0; i < record.num_uavs; ++i)
+      clearance = std::min(clearance, (record.position(k, i) - threat.position).norm());
+  return clearance;
+}
+
+}  // namespace uavgeo

@@ -1,0 +1,33 @@
+#include "uavgeo/analysis/plotter.hpp"
+
+#include <spawn.h>
+#include <sys/wait.h>
+
+#include <cerrno>
+
+extern char** environ;
+
+namespace uavgeo {
+
+int Plotter::run(const std::vector<std::string>& arguments) const {
+  std::vector<std::string> words{python.string(), script.string()};
+  words.insert(words.end(), arguments.begin(), arguments.end());
+  std::vector<char*> argv;
+  for (std::string& word : words) argv.push_back(word.data());
+  argv.push_back(nullptr);
+  pid_t child = 0;
+  if (posix_spawn(&child, argv[0], nullptr, nullptr, argv.data(), environ) != 0) return -1;
+  int status = 0;
+  while (waitpid(child, &status, 0) < 0) {
+    if (errno != EINTR) return -1;
+  }
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+int Plotter::draw_mse_overlay(const std::vector<std::string>& campaign_files, const std::string& output) const {
+  std::vector<std::string> arguments{"--overlay", output, "--files"};
+  arguments.insert(arguments.end(), campaign_files.begin(), campaign_files.end());
+  return run(arguments);
+}
+
+}  // namespace uavgeo

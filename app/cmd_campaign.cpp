@@ -1,0 +1,84 @@
+// uavgeo campaign CONFIG --trials N --seed S --out FILE.h5 [--threads T]
+//   [--set k=v]... [--resume] [--store full|summary] [--force]   (SPEC §10)
+// Wires the command line to montecarlo/campaign.hpp, which does the work.
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "commands.hpp"
+#include "uavgeo/montecarlo/campaign.hpp"
+#include "uavgeo/montecarlo/mpi_session.hpp"
+
+namespace uavgeo::cli {
+
+namespace {
+
+struct CampaignArguments {
+  std::string config;
+  std::vector<std::string> overrides;
+  std::int64_t trials = 0;
+  std::uint64_t seed = 0;
+  std::string output;
+  int threads = default_thread_count();
+  std::string store = "full";
+  bool resume = false;
+  bool force = false;
+};
+
+int run_campaign_command(const CampaignArguments& arguments) {
+  // Every rank of an mpirun loads the config and runs; only rank 0 speaks.
+  const MpiSession mpi;
+  std::optional<MissionConfig> config;
+  if (mpi.is_root()) {
+    config = load_config_or_report(arguments.config, arguments.overrides);
+  } else {
+    config = load_mission_config(arguments.config, arguments.overrides).config;
+  }
+  CampaignOptions options;
+  options.seed = arguments.seed;
+  options.trials = arguments.trials;
+  options.threads = arguments.threads;
+  options.store = store_mode_from_string(arguments.store).value_or(StoreMode::full);
+  options.output = arguments.output;
+  options.resume = arguments.resume;
+  options.force = arguments.force;
+  options.progress = mpi.is_root() ? stderr : nullptr;
+  const std::string problem = options.validate();
+  if (mpi.is_root() && !problem.empty()) std::cerr << "uavgeo campaign: error: " << problem << '\n';
+  if (!config || !problem.empty()) return kExitBadInput;
+
+  const CampaignResult result = run_campaign(*config, options, mission_trial_workers(*config), mpi);
+  if (mpi.is_root() && !result.message.empty()) {
+    const bool error = result.status == CampaignStatus::bad_input || result.status == CampaignStatus::runtime_failure;
+    std::cerr << "uavgeo campaign: " << (error ? "error: " : "") << result.message << '\n';
+  }
+  return exit_status(result);
+}
+
+}  // namespace
+
+void register_campaign(CLI::App& app) {
+  auto arguments = std::make_shared<CampaignArguments>();
+  CLI::App* campaign = app.add_subcommand(
+      "campaign", "Run a Monte Carlo campaign of a mission and write every trial to an HDF5 file");
+  campaign->add_option("config", arguments->config, "Mission config file (YAML)")->required();
+  campaign->add_option("--trials", arguments->trials, "Number of trials N (>= 1)")->required();
+  campaign->add_option("--seed", arguments->seed, "Campaign seed: trial n's noise depends on (seed, n) only")
+      ->required();
+  campaign->add_option("--out", arguments->output, "Output file (HDF5); written as FILE.partial until complete")
+      ->required();
+  campaign->add_option("--threads", arguments->threads, "OpenMP threads per process (>= 1)")
+      ->capture_default_str();
+  add_set_option(*campaign, arguments->overrides);
+  campaign->add_flag("--resume", arguments->resume, "Finish an interrupted campaign: run only its missing trials");
+  campaign->add_option("--store", arguments->store, "full: every dataset; summary: no trajectories or measurements")
+      ->check(CLI::IsMember({"full", "summary"}))
+      ->capture_default_str();
+  campaign->add_flag("--force", arguments->force, "Replace an existing output (without --resume: and a partial one)");
+  on_run(*campaign, [arguments] { return run_campaign_command(*arguments); });
+}
+
+}  // namespace uavgeo::cli

@@ -1,0 +1,57 @@
+// The uavgeo subcommands. Each lives in its own cmd_<name>.cpp and adds itself
+// to the root CLI::App through a register_<name> function that main.cpp calls;
+// the subcommand's callback runs the command, which ends with an exit status
+// of SPEC §10.
+#pragma once
+
+#include <functional>
+#include <iostream>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "uavgeo/core/config_yaml.hpp"
+
+namespace uavgeo::cli {
+
+// Exit statuses of SPEC §10.
+inline constexpr int kExitSuccess = 0;
+inline constexpr int kExitFailure = 1;   // run-time failure
+inline constexpr int kExitBadInput = 2;  // bad usage or bad input; nothing written
+
+// Runs `command` when `subcommand` is selected. A non-zero status reaches main
+// as a CLI::RuntimeError, CLI11's channel for a callback's exit code.
+inline void on_run(CLI::App& subcommand, std::function<int()> command) {
+  subcommand.callback([command = std::move(command)] {
+    if (const int status = command(); status != kExitSuccess) throw CLI::RuntimeError(status);
+  });
+}
+
+// `--set key.path=value` (SPEC §9). One value per occurrence, so that
+// `--set a=1 config.yaml` leaves config.yaml to the positional argument.
+inline CLI::Option* add_set_option(CLI::App& subcommand, std::vector<std::string>& overrides) {
+  return subcommand
+      .add_option("--set", overrides, "Override a config key, e.g. --set planner.beta_max=20 (repeatable)")
+      ->type_name("KEY=VALUE")
+      ->allow_extra_args(false);
+}
+
+// The config at `path` with `overrides` applied, or nullopt after printing
+// every diagnostic to stderr.
+inline std::optional<MissionConfig> load_config_or_report(const std::string& path,
+                                                          const std::vector<std::string>& overrides) {
+  ConfigLoadResult result = load_mission_config(path, overrides);
+  for (const ConfigDiagnostic& diagnostic : result.errors) std::cerr << diagnostic.format() << '\n';
+  return std::move(result.config);
+}
+
+void register_validate(CLI::App& app);
+void register_campaign(CLI::App& app);
+void register_summary(CLI::App& app);
+void register_compare(CLI::App& app);
+void register_figures(CLI::App& app);
+
+}  // namespace uavgeo::cli

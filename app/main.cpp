@@ -1,0 +1,36 @@
+// uavgeo: one executable, one subcommand per task (SPEC §10). A new command
+// goes in its own cmd_<name>.cpp with a register_<name> declared in
+// commands.hpp, and one line below.
+#include <exception>
+#include <iostream>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "commands.hpp"
+
+int main(int argc, char** argv) {
+  namespace cli = uavgeo::cli;
+  CLI::App app{"uavgeo: Monte Carlo engine for passive emitter localization by UAVs"};
+  app.set_version_flag("--version", std::string("uavgeo ") + UAVGEO_VERSION + " (git " + UAVGEO_GIT_REVISION + ")");
+  app.require_subcommand(1);
+
+  cli::register_validate(app);
+  cli::register_campaign(app);
+  cli::register_summary(app);
+  cli::register_compare(app);
+  cli::register_figures(app);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::RuntimeError& e) {
+    return e.get_exit_code();  // a command's own status, already reported
+  } catch (const CLI::ParseError& e) {
+    // --help and --version arrive here as well, with CLI11's status 0.
+    return app.exit(e) == 0 ? cli::kExitSuccess : cli::kExitBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "uavgeo: error: " << e.what() << '\n';
+    return cli::kExitFailure;
+  }
+  return cli::kExitSuccess;
+}

@@ -1,0 +1,115 @@
+// Time of one MleEstimator::add_epoch against the number of epochs already
+// held and the sensor mix. The estimator's state after k epochs is built once
+// and restored by copy-assignment before each timed add_epoch of epoch k+1;
+// the copy reuses the buffers of the working estimator, so the timed call
+// sees exactly the steady state of a trial.
+//
+//   BM_WarmUpdate: UAVs on a circle of 25 km about the emitter, each moving
+//     900 m per epoch: well conditioned from the first epochs, so every timed
+//     update warm-starts from p̂(k) (counter `global` = 0).
+//   BM_ColdUpdate: the paper's start (section 8), three UAVs 5 km apart 50 km
+//     from the emitter: the estimate stays poorly conditioned for tens of
+//     epochs and every update seeds from the global search.
+#include <chrono>
+#include <cmath>
+#include <vector>
+
+#include <benchmark/benchmark.h>
+
+#include "uavgeo/core/measurement.hpp"
+#include "uavgeo/core/random.hpp"
+#include "uavgeo/estimators/mle_estimator.hpp"
+
+namespace uavgeo {
+namespace {
+
+enum class Geometry { circle, paper_start };
+
+struct Scenario {
+  EstimatorSetup setup;
+  std::vector<std::vector<Vec2>> positions;      // [epoch][uav]
+  std::vector<std::vector<double>> measurements;  // [epoch]
+};
+
+Scenario make_scenario(int mix, Geometry geometry, int epochs) {
+  const SensorSet sensors{.aoa = mix != 1, .scan = mix != 0};
+  Scenario scenario;
+  scenario.setup.layout.assign(3, sensors);
+  scenario.setup.noise = SensorNoise{.aoa = {.sigma_ref = deg_to_rad(2.5)}, .scan = {.sigma_ref = 0.010}};
+  scenario.setup.repeats = 1;
+  const Vec2 emitter = geometry == Geometry::circle ? Vec2(3000.0, -2000.0) : Vec2(0.0, 0.0);
+  const std::vector<Vec2> paper_start{{-45e3, 25e3}, {-42e3, 30e3}, {-44e3, 33e3}};
+  const std::vector<Vec2> paper_heading{Vec2(0.9, -0.4).normalized(), Vec2(1.0, 0.0), Vec2(0.6, 0.8).normalized()};
+  for (int k = 0; k < epochs; ++k) {
+    std::vector<Vec2> positions(3);
+    for (std::size_t i = 0; i < 3; ++i) {
+      if (geometry == Geometry::circle) {
+        const double angle = kTwoPi * static_cast<double>(i) / 3.0 + 0.036 * k;
+        positions[i] = emitter + 25e3 * Vec2(std::cos(angle), std::sin(angle));
+      } else {
+        positions[i] = paper_start[i] + 900.0 * k * paper_heading[i];
+      }
+    }
+    scenario.positions.push_back(positions);
+  }
+  Vec2 centroid = Vec2::Zero();
+  for (const Vec2& uav : scenario.positions.front()) centroid += uav / 3.0;
+  scenario.setup.search_region = {centroid.x() - 200e3, centroid.x() + 200e3, centroid.y() - 200e3, centroid.y() + 200e3};
+  const MeasurementSimulator simulator(scenario.setup.layout, scenario.setup.noise, 1);
+  RandomStream rng = RandomStream::for_trial(2024, static_cast<std::uint64_t>(mix));
+  for (const auto& positions : scenario.positions) {
+    scenario.measurements.emplace_back(simulator.epoch_size());
+    simulator.draw(emitter, positions, rng, scenario.measurements.back());
+  }
+  return scenario;
+}
+
+void time_update(benchmark::State& state, Geometry geometry) {
+  const int mix = static_cast<int>(state.range(0));
+  const int held = static_cast<int>(state.range(1));
+  const Scenario scenario = make_scenario(mix, geometry, held + 1);
+  const MleOptions options{.reserve_epochs = 512};
+  MleEstimator snapshot(scenario.setup, options);
+  for (int k = 0; k < held; ++k)
+    snapshot.add_epoch(scenario.positions[static_cast<std::size_t>(k)],
+                       EpochMeasurementsView(scenario.measurements[static_cast<std::size_t>(k)], 3));
+  MleEstimator work(scenario.setup, options);
+  const auto& positions = scenario.positions.back();
+  const EpochMeasurementsView measured(scenario.measurements.back(), 3);
+  EstimateResult result;
+  for (auto _ : state) {
+    work = snapshot;
+    const auto start = std::chrono::steady_clock::now();
+    result = work.add_epoch(positions, measured);
+    const auto stop = std::chrono::steady_clock::now();
+    benchmark::DoNotOptimize(result);
+    state.SetIterationTime(std::chrono::duration<double>(stop - start).count());
+  }
+  const MleEpochInfo& info = work.last_epoch_info();
+  state.counters["residuals"] = work.cost().num_residuals();
+  state.counters["global"] = info.global_search;
+  state.counters["passes"] = info.reweighting_passes;
+  state.counters["evaluations"] = info.cost_evaluations;
+  state.counters["iterations"] = result.iterations;
+  state.counters["converged"] = result.status == EstimatorStatus::converged;
+  state.SetLabel(mix == 0 ? "aoa" : mix == 1 ? "scan" : "hybrid");
+}
+
+void BM_WarmUpdate(benchmark::State& state) { time_update(state, Geometry::circle); }
+void BM_ColdUpdate(benchmark::State& state) { time_update(state, Geometry::paper_start); }
+
+BENCHMARK(BM_WarmUpdate)
+    ->ArgNames({"mix", "epochs"})
+    ->ArgsProduct({{0, 1, 2}, {1, 2, 5, 10, 20, 50, 100, 150, 200, 300}})
+    ->UseManualTime()
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ColdUpdate)
+    ->ArgNames({"mix", "epochs"})
+    ->ArgsProduct({{0, 1, 2}, {1, 2, 5, 10, 20}})
+    ->UseManualTime()
+    ->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+}  // namespace uavgeo
+
+BENCHMARK_MAIN();

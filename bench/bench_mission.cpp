@@ -1,0 +1,46 @@
+// One whole mission of a paper panel, single-threaded: measure, estimate and
+// plan at every one of its epochs (issue target: fig7a, both phases of 250
+// waypoints, <= 12 ms median).
+#include <cstdlib>
+#include <stdexcept>
+#include <string>
+
+#include <benchmark/benchmark.h>
+
+#include "uavgeo/core/config_yaml.hpp"
+#include "uavgeo/core/mission.hpp"
+#include "uavgeo/estimators/mle_estimator.hpp"
+
+namespace {
+
+uavgeo::MissionConfig load_panel(const std::string& panel) {
+  const auto loaded = uavgeo::load_mission_config(std::string(UAVGEO_CONFIGS_DIR) + "/" + panel + ".yaml");
+  if (!loaded.ok()) throw std::runtime_error("cannot load " + panel + ": " + loaded.errors.front().format());
+  return *loaded.config;
+}
+
+void BM_Mission(benchmark::State& state, const std::string& panel) {
+  const uavgeo::MissionConfig config = load_panel(panel);
+  uavgeo::MleEstimator estimator(uavgeo::EstimatorSetup::from_config(config));
+  uavgeo::MissionRunner runner(config, estimator);
+  uavgeo::TrialRecord record;
+  std::uint64_t trial = 0;
+  for (auto _ : state) {
+    uavgeo::RandomStream rng = uavgeo::RandomStream::for_trial(1, trial++);
+    runner.run(rng, record);
+    benchmark::DoNotOptimize(record.estimates.data());
+  }
+  state.counters["epochs"] = config.total_epochs();
+  // Seconds per epoch, shown by Google Benchmark as a time.
+  state.counters["per_epoch"] = benchmark::Counter(
+      static_cast<double>(state.iterations()) * config.total_epochs(),
+      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+
+}  // namespace
+
+BENCHMARK_CAPTURE(BM_Mission, fig7a, std::string("fig7a"))->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK_CAPTURE(BM_Mission, fig4a, std::string("fig4a"))->Unit(benchmark::kMillisecond)->MinTime(1.0);
+BENCHMARK_CAPTURE(BM_Mission, fig6a, std::string("fig6a"))->Unit(benchmark::kMillisecond)->MinTime(1.0);
+
+BENCHMARK_MAIN();

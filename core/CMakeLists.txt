@@ -1,0 +1,15 @@
+# uavgeo::core — models, Fisher information, planner, mission, configuration.
+# Knows Eigen and yaml-cpp only: no Ceres, HDF5, OpenMP or MPI here.
+add_library(uavgeo_core
+  src/config.cpp
+  src/config_yaml.cpp
+  src/measurement.cpp
+  src/fim.cpp
+  src/random.cpp
+  src/estimator.cpp
+  src/planner.cpp
+  src/mission.cpp
+)
+add_library(uavgeo::core ALIAS uavgeo_core)
+target_include_directories(uavgeo_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(uavgeo_core PUBLIC Eigen3::Eigen PRIVATE yaml-cpp uavgeo_build_flags)

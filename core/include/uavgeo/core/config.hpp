@@ -1,0 +1,123 @@
+// Mission configuration (SPEC §9): plain option structs with the paper's
+// defaults (SPEC §7). Lengths in metres, times in seconds, angles in radians
+// unless a field's name carries another unit. The YAML loader in
+// config_yaml.hpp fills and validates these; code past the loader may assume
+// every invariant documented here holds.
+#pragma once
+
+#include <array>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "uavgeo/core/geometry.hpp"
+
+namespace uavgeo {
+
+// Which sensors one UAV carries; at least one is set.
+struct SensorSet {
+  bool aoa = false;
+  bool scan = false;
+  friend bool operator==(const SensorSet&, const SensorSet&) = default;
+};
+
+struct UavConfig {
+  Vec2 position = Vec2::Zero();  // s_i(0), m
+  SensorSet sensors;
+  friend bool operator==(const UavConfig&, const UavConfig&) = default;
+};
+
+struct EmitterConfig {
+  // True emitter position, m. Only the measurement simulator and the CRLB may
+  // read it (SPEC §5: no prior knowledge).
+  Vec2 position = Vec2::Zero();
+  int waypoints = 250;  // epochs in this emitter's phase, >= 1
+  friend bool operator==(const EmitterConfig&, const EmitterConfig&) = default;
+};
+
+struct ThreatConfig {
+  Vec2 position = Vec2::Zero();  // c_t, m
+  double kappa = 1000.0;         // κ_t of eq. (16), m, > 0
+  friend bool operator==(const ThreatConfig&, const ThreatConfig&) = default;
+};
+
+// sigma(d) = sigma_ref * (max(d, 1 km) / reference_range)^range_exponent (SPEC §3.1).
+struct RangeNoiseConfig {
+  double sigma_ref = 0.0;            // rad for AOA, s for scan; > 0
+  double reference_range = 50000.0;  // m, > 0
+  double range_exponent = 1.0;       // γ, >= 0 (0: range independent)
+  friend bool operator==(const RangeNoiseConfig&, const RangeNoiseConfig&) = default;
+};
+
+enum class BeamDirection { ccw, cw };
+
+struct EmitterScanConfig {
+  double period_s = 2.0;  // beam rotation period, s, > 0 (ω = 2π / period)
+  BeamDirection direction = BeamDirection::ccw;
+  friend bool operator==(const EmitterScanConfig&, const EmitterScanConfig&) = default;
+};
+
+struct PlatformConfig {
+  double speed = 30.0;            // m/s, > 0
+  double update_interval = 30.0;  // s between waypoints, > 0
+  friend bool operator==(const PlatformConfig&, const PlatformConfig&) = default;
+};
+
+enum class PlannerFim { instantaneous, cumulative };
+enum class GradientMethod { analytic, finite_difference };
+
+struct PlannerConfig {
+  double beta_max = 0.0;  // β at the end of the ramp, >= 0
+  // Waypoint (within a phase) at which β reaches beta_max is this - 1; unset:
+  // each phase's own waypoint count. >= 1.
+  std::optional<int> beta_ramp_waypoints;
+  double min_range = 5000.0;  // d_min of eq. (17), m, >= 0
+  PlannerFim fim = PlannerFim::instantaneous;
+  GradientMethod gradient = GradientMethod::analytic;
+  friend bool operator==(const PlannerConfig&, const PlannerConfig&) = default;
+};
+
+// Axis-aligned box, m: xmin < xmax, ymin < ymax.
+struct SearchRegion {
+  double xmin = 0.0, xmax = 0.0, ymin = 0.0, ymax = 0.0;
+  friend bool operator==(const SearchRegion&, const SearchRegion&) = default;
+};
+
+struct EstimatorConfig {
+  // Unset: a 400 km x 400 km box centred on the UAVs' centroid at s(0).
+  std::optional<SearchRegion> search_region;
+  friend bool operator==(const EstimatorConfig&, const EstimatorConfig&) = default;
+};
+
+struct MissionConfig {
+  std::string name;
+  std::vector<UavConfig> uavs;          // >= 1
+  std::vector<EmitterConfig> emitters;  // >= 1, localized in this order
+  EmitterScanConfig emitter_scan;
+  RangeNoiseConfig aoa_noise{.sigma_ref = 2.5 * kPi / 180.0};  // sigma_ref in rad
+  RangeNoiseConfig scan_noise{.sigma_ref = 0.010};             // sigma_ref in s
+  int measurements_per_waypoint = 1;  // >= 1
+  PlatformConfig platform;
+  PlannerConfig planner;
+  std::vector<ThreatConfig> threats;
+  EstimatorConfig estimator;
+
+  // Derived quantities, so that no caller re-derives them differently.
+  int total_epochs() const;                   // K = Σ waypoints
+  SearchRegion resolved_search_region() const;
+  std::vector<SensorSet> sensor_layout() const;
+
+  // Exact, field by field: a config written by to_yaml and read back compares
+  // equal (config_yaml.hpp).
+  friend bool operator==(const MissionConfig&, const MissionConfig&) = default;
+};
+
+std::string_view to_string(BeamDirection);
+std::string_view to_string(PlannerFim);
+std::string_view to_string(GradientMethod);
+std::optional<BeamDirection> beam_direction_from_string(std::string_view);
+std::optional<PlannerFim> planner_fim_from_string(std::string_view);
+std::optional<GradientMethod> gradient_method_from_string(std::string_view);
+
+}  // namespace uavgeo

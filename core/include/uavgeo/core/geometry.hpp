@@ -1,0 +1,38 @@
+// Frame and angle conventions of SPEC §2: 2-D Cartesian, x east, y north,
+// metres; angles in radians.
+#pragma once
+
+#include <cmath>
+#include <numbers>
+
+#include <Eigen/Core>
+
+namespace uavgeo {
+
+using Vec2 = Eigen::Vector2d;
+using Mat2 = Eigen::Matrix2d;
+template <typename T>
+using Vec2T = Eigen::Matrix<T, 2, 1>;
+template <typename T>
+using Mat2T = Eigen::Matrix<T, 2, 2>;
+
+inline constexpr double kPi = std::numbers::pi;
+inline constexpr double kTwoPi = 2.0 * std::numbers::pi;
+
+constexpr double deg_to_rad(double deg) { return deg * (kPi / 180.0); }
+constexpr double rad_to_deg(double rad) { return rad * (180.0 / kPi); }
+
+// wrap(a) of SPEC §2: maps a to (−π, π]. Exact for |a| < 2π, which covers
+// every difference of two atan2 results.
+template <typename T>
+T wrap_angle(T a) {
+  using std::floor;
+  if (a > T(kPi) || a <= T(-kPi)) {
+    a -= T(kTwoPi) * floor((a + T(kPi)) / T(kTwoPi));
+    // floor may land on -π exactly; the interval is open there.
+    if (a <= T(-kPi)) a += T(kTwoPi);
+  }
+  return a;
+}
+
+}  // namespace uavgeo

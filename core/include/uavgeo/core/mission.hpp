@@ -1,0 +1,74 @@
+// The closed loop of SPEC §7: at epoch k (phase e) measure emitter e at s(k),
+// estimate p̂_e(k) from phase e's epochs only, plan s(k+1). A trial is a pure
+// function of (config, random stream) for a deterministic estimator.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "uavgeo/core/config.hpp"
+#include "uavgeo/core/estimator.hpp"
+#include "uavgeo/core/fim.hpp"
+#include "uavgeo/core/geometry.hpp"
+#include "uavgeo/core/measurement.hpp"
+#include "uavgeo/core/planner.hpp"
+#include "uavgeo/core/random.hpp"
+
+namespace uavgeo {
+
+// What is the same for every trial of a mission: /epochs/* of SPEC §11.
+struct EpochSchedule {
+  std::vector<std::int32_t> phase;  // [K] emitter index of epoch k
+  std::vector<double> time;         // [K] s since mission start
+  std::vector<double> beta;         // [K] β used to plan from epoch k
+  std::vector<std::int32_t> waypoint_in_phase;  // [K] 0-based index within its phase
+
+  static EpochSchedule from_config(const MissionConfig& config);
+  int num_epochs() const { return static_cast<int>(phase.size()); }
+};
+
+// One trial's record, laid out as the /trials/* datasets of SPEC §11 for a
+// single trial n (row-major, last index fastest).
+struct TrialRecord {
+  int num_epochs = 0;  // K
+  int num_uavs = 0;    // U
+  int repeats = 0;     // M, measurements per waypoint
+  std::vector<Vec2> uav_positions;                 // [(K+1)·U]: s(0)…s(K)
+  std::vector<Vec2> estimates;                     // [K] p̂(k), NaN where none
+  std::vector<Mat2> crlb;                          // [K] CRLB(k) at the truth
+  std::vector<double> measurements;                // [K·M·U·2] as EpochMeasurementsView
+  std::vector<std::int8_t> estimator_status;       // [K] EstimatorStatus
+  std::vector<std::int32_t> estimator_iterations;  // [K]
+  std::vector<std::uint8_t> projected;             // [K·U] eq. (17) moved UAV i planning from epoch k
+
+  void resize(int epochs, int uavs, int measurements_per_waypoint);
+  const Vec2& position(int epoch, int uav) const { return uav_positions[static_cast<std::size_t>(epoch) * num_uavs + uav]; }
+};
+
+class MissionRunner {
+ public:
+  // The estimator is borrowed: one per thread, reset at every phase.
+  MissionRunner(const MissionConfig& config, EmitterEstimator& estimator);
+
+  // Runs one trial, drawing every noise value from `rng`, into `record`
+  // (whose buffers are reused across trials).
+  void run(RandomStream& rng, TrialRecord& record);
+
+  const EpochSchedule& schedule() const { return schedule_; }
+
+ private:
+  Mat2 cumulative_fim_at(const Vec2& point, const TrialRecord& record, int phase_first_epoch, int epoch) const;
+
+  const MissionConfig& config_;
+  EmitterEstimator& estimator_;
+  EpochSchedule schedule_;
+  std::vector<SensorSet> layout_;
+  SensorNoise noise_;
+  MeasurementSimulator simulator_;
+  Planner planner_;
+  // Per-trial scratch, kept to avoid allocating per epoch.
+  std::vector<Vec2> positions_;
+  std::vector<Vec2> headings_;
+};
+
+}  // namespace uavgeo

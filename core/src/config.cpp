@@ -1,0 +1,76 @@
+#include "uavgeo/core/config.hpp"
+
+#include <algorithm>
+#include <array>
+#include <numeric>
+#include <utility>
+
+namespace uavgeo {
+
+int MissionConfig::total_epochs() const {
+  return std::accumulate(emitters.begin(), emitters.end(), 0,
+                         [](int sum, const EmitterConfig& emitter) { return sum + emitter.waypoints; });
+}
+
+SearchRegion MissionConfig::resolved_search_region() const {
+  if (estimator.search_region) return *estimator.search_region;
+  // SPEC §5: 400 km x 400 km about the UAVs' centroid at s(0), wide enough for
+  // any emitter the UAVs can sense without assuming where it is.
+  constexpr double kHalfWidth = 200000.0;
+  Vec2 centroid = Vec2::Zero();
+  for (const UavConfig& uav : uavs) centroid += uav.position;
+  centroid /= static_cast<double>(uavs.size());
+  return SearchRegion{.xmin = centroid.x() - kHalfWidth,
+                      .xmax = centroid.x() + kHalfWidth,
+                      .ymin = centroid.y() - kHalfWidth,
+                      .ymax = centroid.y() + kHalfWidth};
+}
+
+std::vector<SensorSet> MissionConfig::sensor_layout() const {
+  std::vector<SensorSet> layout;
+  layout.reserve(uavs.size());
+  for (const UavConfig& uav : uavs) layout.push_back(uav.sensors);
+  return layout;
+}
+
+namespace {
+
+// One table per enum, so that the config spelling of each value is written
+// exactly once and to_string / *_from_string cannot disagree.
+template <typename Enum>
+using NameTable = std::array<std::pair<Enum, std::string_view>, 2>;
+
+constexpr NameTable<BeamDirection> kBeamDirectionNames{{{BeamDirection::ccw, "ccw"}, {BeamDirection::cw, "cw"}}};
+constexpr NameTable<PlannerFim> kPlannerFimNames{
+    {{PlannerFim::instantaneous, "instantaneous"}, {PlannerFim::cumulative, "cumulative"}}};
+constexpr NameTable<GradientMethod> kGradientMethodNames{
+    {{GradientMethod::analytic, "analytic"}, {GradientMethod::finite_difference, "finite_difference"}}};
+
+template <typename Enum>
+std::string_view name_of(const NameTable<Enum>& table, Enum value) {
+  const auto it = std::ranges::find(table, value, &std::pair<Enum, std::string_view>::first);
+  return it->second;  // every enumerator is in its table
+}
+
+template <typename Enum>
+std::optional<Enum> value_of(const NameTable<Enum>& table, std::string_view name) {
+  const auto it = std::ranges::find(table, name, &std::pair<Enum, std::string_view>::second);
+  if (it == table.end()) return std::nullopt;
+  return it->first;
+}
+
+}  // namespace
+
+std::string_view to_string(BeamDirection value) { return name_of(kBeamDirectionNames, value); }
+std::string_view to_string(PlannerFim value) { return name_of(kPlannerFimNames, value); }
+std::string_view to_string(GradientMethod value) { return name_of(kGradientMethodNames, value); }
+
+std::optional<BeamDirection> beam_direction_from_string(std::string_view name) {
+  return value_of(kBeamDirectionNames, name);
+}
+std::optional<PlannerFim> planner_fim_from_string(std::string_view name) { return value_of(kPlannerFimNames, name); }
+std::optional<GradientMethod> gradient_method_from_string(std::string_view name) {
+  return value_of(kGradientMethodNames, name);
+}
+
+}  // namespace uavgeo

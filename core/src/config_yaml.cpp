@@ -1,0 +1,929 @@
+#include "uavgeo/core/config_yaml.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <array>
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <initializer_list>
+#include <iterator>
+#include <limits>
+#include <sstream>
+#include <system_error>
+#include <tuple>
+#include <utility>
+
+namespace uavgeo {
+
+std::string ConfigDiagnostic::format() const {
+  std::string out = source;
+  if (line > 0) out += ":" + std::to_string(line) + ":" + std::to_string(column);
+  out += ": error: ";
+  if (!key.empty()) out += key + ": ";
+  return out + message;
+}
+
+namespace {
+
+constexpr std::string_view kOverrideSource = "--set";
+
+// ---------------------------------------------------------------------------
+// Document tree. yaml-cpp's nodes are copied into this tree before anything
+// else: overrides are spliced in carrying their own positions, and a
+// duplicate key, which yaml-cpp keeps while iterating but hides from lookup,
+// is caught while copying.
+
+struct Location {
+  std::string source;
+  int line = 0;
+  int column = 0;
+  std::string override_text;  // the `--set` argument the node came from; empty for the file
+};
+
+struct Entry;
+
+struct Node {
+  enum class Kind { null, scalar, sequence, mapping };
+  Kind kind = Kind::null;
+  std::string text{};  // scalar
+  std::string tag{};   // yaml-cpp's: "?" plain, "!" quoted, else an explicit tag
+  std::vector<Node> items{};
+  std::vector<Entry> entries{};  // document order; a duplicate key is reported, not kept
+  Location where{};
+
+  Node* value_of(std::string_view key);
+  const Node* value_of(std::string_view key) const;
+};
+
+struct Entry {
+  std::string key;
+  Location key_where;
+  Node value;
+};
+
+Node* Node::value_of(std::string_view key) {
+  const auto it = std::ranges::find(entries, key, &Entry::key);
+  return it == entries.end() ? nullptr : &it->value;
+}
+
+const Node* Node::value_of(std::string_view key) const {
+  const auto it = std::ranges::find(entries, key, &Entry::key);
+  return it == entries.end() ? nullptr : &it->value;
+}
+
+std::string child_key(std::string_view parent, std::string_view key) {
+  return parent.empty() ? std::string(key) : std::string(parent) + "." + std::string(key);
+}
+
+std::string item_key(std::string_view parent, std::size_t index) {
+  return std::string(parent) + "[" + std::to_string(index) + "]";
+}
+
+// What a node is, for "expected X, got Y" messages.
+std::string describe(const Node& node) {
+  switch (node.kind) {
+    case Node::Kind::null:
+      return "nothing";
+    case Node::Kind::sequence:
+      return "a list";
+    case Node::Kind::mapping:
+      return "a mapping";
+    case Node::Kind::scalar:
+      break;
+  }
+  const std::string quoted = "\"" + node.text + "\"";
+  return node.tag == "!" ? "the quoted string " + quoted : quoted;
+}
+
+// "a, b, c" from the names `name_of` gives the items.
+template <typename Range, typename NameOf = std::identity>
+std::string join(const Range& items, NameOf name_of = {}) {
+  std::string out;
+  for (const auto& item : items) {
+    if (!out.empty()) out += ", ";
+    out += std::string_view(std::invoke(name_of, item));
+  }
+  return out;
+}
+
+class Diagnostics {
+ public:
+  void error(const Location& at, std::string key, std::string message) {
+    if (!at.override_text.empty()) message += " (from --set " + at.override_text + ")";
+    errors_.push_back({at.source, at.line, at.column, std::move(key), std::move(message)});
+  }
+
+  bool empty() const { return errors_.empty(); }
+
+  // The file's errors in reading order, then the overrides' in the order given.
+  std::vector<ConfigDiagnostic> take_sorted() && {
+    const auto from_override = [](const ConfigDiagnostic& d) { return d.source == kOverrideSource; };
+    std::ranges::stable_sort(errors_, [&](const ConfigDiagnostic& a, const ConfigDiagnostic& b) {
+      if (from_override(a) != from_override(b)) return from_override(b);
+      if (from_override(a)) return false;
+      return std::tie(a.line, a.column) < std::tie(b.line, b.column);
+    });
+    return std::move(errors_);
+  }
+
+ private:
+  std::vector<ConfigDiagnostic> errors_;
+};
+
+// A piece of YAML text: a whole file, or the value part of one override.
+struct TextOrigin {
+  std::string source;
+  std::string override_text;
+  int column_offset = 0;  // characters before the text on its first line
+};
+
+class TreeBuilder {
+ public:
+  TreeBuilder(const TextOrigin& origin, Diagnostics& diagnostics) : origin_(origin), diagnostics_(diagnostics) {}
+
+  // yaml-cpp marks are 0-based, and -1 where it has no position.
+  Location locate(const YAML::Mark& mark, const Location& fallback) const {
+    if (mark.line < 0) return fallback;
+    const int offset = mark.line == 0 ? origin_.column_offset : 0;
+    return Location{origin_.source, mark.line + 1, mark.column + 1 + offset, origin_.override_text};
+  }
+
+  // `fallback` locates nulls: yaml-cpp marks an empty value at the token after it.
+  Node build(const YAML::Node& yaml, const std::string& path, const Location& fallback) {
+    Node node;
+    node.tag = yaml.Tag();
+    if (yaml.IsNull() || !yaml.IsDefined()) {
+      node.where = fallback;
+      return node;
+    }
+    node.where = locate(yaml.Mark(), fallback);
+    if (yaml.IsScalar()) {
+      node.kind = Node::Kind::scalar;
+      node.text = yaml.Scalar();
+    } else if (yaml.IsSequence()) {
+      node.kind = Node::Kind::sequence;
+      for (const YAML::Node& item : yaml)
+        node.items.push_back(build(item, item_key(path, node.items.size()), node.where));
+    } else {
+      node.kind = Node::Kind::mapping;
+      for (const auto& pair : yaml) add_entry(node, pair.first, pair.second, path);
+    }
+    return node;
+  }
+
+ private:
+  void add_entry(Node& mapping, const YAML::Node& key, const YAML::Node& value, const std::string& path) {
+    const Location key_where = locate(key.Mark(), mapping.where);
+    if (!key.IsScalar()) {
+      diagnostics_.error(key_where, path, "a key must be a plain name, got a list or mapping as a key");
+      return;
+    }
+    const std::string key_path = child_key(path, key.Scalar());
+    if (const auto first = std::ranges::find(mapping.entries, key.Scalar(), &Entry::key);
+        first != mapping.entries.end()) {
+      diagnostics_.error(key_where, key_path,
+                         "duplicate key (first given at line " + std::to_string(first->key_where.line) + ", column " +
+                             std::to_string(first->key_where.column) + ")");
+      return;
+    }
+    mapping.entries.push_back(Entry{key.Scalar(), key_where, build(value, key_path, key_where)});
+  }
+
+  const TextOrigin& origin_;
+  Diagnostics& diagnostics_;
+};
+
+// nullopt after a YAML syntax error, which ends reading: yaml-cpp cannot go on.
+std::optional<Node> parse_document(const std::string& text, const TextOrigin& origin, const Location& start,
+                                   Diagnostics& diagnostics) {
+  TreeBuilder builder(origin, diagnostics);
+  std::vector<YAML::Node> documents;
+  try {
+    documents = YAML::LoadAll(text);
+  } catch (const YAML::Exception& e) {
+    diagnostics.error(builder.locate(e.mark, start), "", "YAML syntax error: " + e.msg);
+    return std::nullopt;
+  }
+  if (documents.empty()) return Node{.where = start};
+  if (documents.size() > 1) {
+    diagnostics.error(builder.locate(documents[1].Mark(), start), "",
+                      "a config holds one YAML document; found a second one here");
+  }
+  return builder.build(documents.front(), "", start);
+}
+
+// ---------------------------------------------------------------------------
+// `--set key.path=value` (SPEC §9): the value replaces the addressed node of
+// the tree before validation, so it passes the same checks as the file.
+
+struct PathStep {
+  std::optional<std::size_t> index{};  // set for `[i]`, else `key` names a mapping key
+  std::string key{};
+  std::size_t offset = 0;  // in the override text
+  std::string path;        // key path up to and including this step
+};
+
+class OverrideApplier {
+ public:
+  OverrideApplier(const std::string& text, Diagnostics& diagnostics) : text_(text), diagnostics_(diagnostics) {}
+
+  void apply_to(Node& root) {
+    const std::size_t equals = text_.find('=');
+    if (equals == std::string::npos) {
+      error(0, "", "expected key.path=value");
+      return;
+    }
+    const std::optional<std::vector<PathStep>> steps = parse_path(std::string_view(text_).substr(0, equals));
+    if (!steps) return;
+    const TextOrigin value_origin{std::string(kOverrideSource), text_, static_cast<int>(equals) + 1};
+    std::optional<Node> value = parse_document(text_.substr(equals + 1), value_origin, at(equals + 1), diagnostics_);
+    if (!value) return;
+    if (Node* target = find_or_create(root, *steps)) *target = std::move(*value);
+  }
+
+ private:
+  Location at(std::size_t offset) const {
+    return Location{std::string(kOverrideSource), 1, static_cast<int>(offset) + 1, text_};
+  }
+
+  void error(std::size_t offset, std::string key, std::string message) {
+    diagnostics_.error(at(offset), std::move(key), std::move(message));
+  }
+
+  // Grammar: key ('[' digits ']')* ('.' key ('[' digits ']')*)*
+  std::optional<std::vector<PathStep>> parse_path(std::string_view path) {
+    std::vector<PathStep> steps;
+    std::string prefix;
+    std::size_t pos = 0;
+    while (true) {
+      const std::size_t key_end = std::min(path.find_first_of(".[]", pos), path.size());
+      if (key_end == pos) {
+        error(pos, prefix, "expected a key name in key.path=value");
+        return std::nullopt;
+      }
+      const std::string key(path.substr(pos, key_end - pos));
+      prefix = child_key(prefix, key);
+      steps.push_back(PathStep{.key = key, .offset = pos, .path = prefix});
+      pos = key_end;
+      while (pos < path.size() && path[pos] == '[') {
+        const std::size_t close = path.find(']', pos);
+        std::size_t index = 0;
+        const char* digits_end = path.data() + (close == std::string_view::npos ? path.size() : close);
+        const auto [end, ec] = std::from_chars(path.data() + pos + 1, digits_end, index);
+        if (close == std::string_view::npos || ec != std::errc() || end != digits_end) {
+          error(pos, prefix, "expected a list index such as [0]");
+          return std::nullopt;
+        }
+        prefix = item_key(prefix, index);
+        steps.push_back(PathStep{.index = index, .offset = pos, .path = prefix});
+        pos = close + 1;
+      }
+      if (pos == path.size()) return steps;
+      if (path[pos] != '.') {
+        error(pos, prefix, std::string("unexpected '") + path[pos] + "' in key path");
+        return std::nullopt;
+      }
+      ++pos;
+    }
+  }
+
+  // Walks the existing part of the path; keys beyond it are added as empty
+  // mappings, so a setting the file omits can be given. List items cannot be
+  // added: their other keys would be missing.
+  Node* find_or_create(Node& root, const std::vector<PathStep>& steps) {
+    Node* node = &root;
+    std::size_t i = 0;
+    for (; i < steps.size(); ++i) {
+      const PathStep& step = steps[i];
+      const std::string parent = i == 0 ? "" : steps[i - 1].path;
+      if (step.index) {
+        if (node->kind != Node::Kind::sequence) {
+          error(step.offset, parent,
+                "is " + describe(*node) + ", not a list, so it has no item [" + std::to_string(*step.index) + "]");
+          return nullptr;
+        }
+        if (*step.index >= node->items.size()) {
+          error(step.offset, step.path,
+                "index out of range: " + parent + " has " + std::to_string(node->items.size()) + " items");
+          return nullptr;
+        }
+        node = &node->items[*step.index];
+        continue;
+      }
+      if (node->kind != Node::Kind::mapping) {
+        error(step.offset, parent,
+              std::string(parent.empty() ? "the config is " : "is ") + describe(*node) +
+                  ", not a mapping, so it has no key '" + step.key + "'");
+        return nullptr;
+      }
+      Node* child = node->value_of(step.key);
+      if (child == nullptr) break;
+      node = child;
+    }
+    for (std::size_t j = i; j < steps.size(); ++j) {
+      if (steps[j].index) {
+        error(steps[j].offset, steps[j - 1].path, "is not in the config, so it has no item to set");
+        return nullptr;
+      }
+    }
+    for (; i < steps.size(); ++i) {
+      node->entries.push_back(
+          Entry{steps[i].key, at(steps[i].offset), Node{.kind = Node::Kind::mapping, .where = at(steps[i].offset)}});
+      node = &node->entries.back().value;
+    }
+    return node;
+  }
+
+  const std::string& text_;
+  Diagnostics& diagnostics_;
+};
+
+// ---------------------------------------------------------------------------
+// Typed reading. Every reader reports what is wrong and returns nullopt, and
+// reading goes on, so that one bad value never hides another.
+
+// Matches [-+]? ( \. [0-9]+ | [0-9]+ ( \. [0-9]* )? ) ( [eE] [-+]? [0-9]+ )?,
+// YAML 1.2's core-schema float (§10.3.2) without its .inf and .nan forms.
+bool is_decimal_number(std::string_view text) {
+  std::size_t i = 0;
+  const auto skip_sign = [&] {
+    if (i < text.size() && (text[i] == '+' || text[i] == '-')) ++i;
+  };
+  const auto skip_digits = [&] {
+    const std::size_t start = i;
+    while (i < text.size() && text[i] >= '0' && text[i] <= '9') ++i;
+    return i - start;
+  };
+  skip_sign();
+  const std::size_t integer_digits = skip_digits();
+  std::size_t fraction_digits = 0;
+  if (i < text.size() && text[i] == '.') {
+    ++i;
+    fraction_digits = skip_digits();
+  }
+  if (integer_digits == 0 && fraction_digits == 0) return false;
+  if (i < text.size() && (text[i] == 'e' || text[i] == 'E')) {
+    ++i;
+    skip_sign();
+    if (skip_digits() == 0) return false;
+  }
+  return i == text.size();
+}
+
+// The scalars that YAML 1.2's core schema resolves to a number: plain or
+// tagged !!int / !!float, never quoted. ".inf" and ".nan" are numbers here and
+// are rejected later as not finite, as is anything beyond the range of a
+// double, which from_chars reports as out of range.
+std::optional<double> parse_number(const Node& node) {
+  if (node.kind != Node::Kind::scalar) return std::nullopt;
+  if (node.tag != "?" && node.tag != "tag:yaml.org,2002:int" && node.tag != "tag:yaml.org,2002:float") {
+    return std::nullopt;
+  }
+  const std::string_view text = node.text;
+  const char* const end = text.data() + text.size();
+  constexpr double kInfinity = std::numeric_limits<double>::infinity();
+  const double beyond_range = text.starts_with('-') ? -kInfinity : kInfinity;
+  if (is_decimal_number(text)) {
+    double value = 0.0;
+    const auto result = std::from_chars(text.data() + (text.starts_with('+') ? 1 : 0), end, value);
+    return result.ec == std::errc::result_out_of_range ? beyond_range : value;
+  }
+  const std::string_view magnitude = text.substr(text.starts_with('+') || text.starts_with('-') ? 1 : 0);
+  if (magnitude == ".inf" || magnitude == ".Inf" || magnitude == ".INF") return beyond_range;
+  if (text == ".nan" || text == ".NaN" || text == ".NAN") return std::numeric_limits<double>::quiet_NaN();
+  const bool octal = text.starts_with("0o");
+  if (octal || text.starts_with("0x")) {
+    unsigned long long value = 0;
+    const auto result = std::from_chars(text.data() + 2, end, value, octal ? 8 : 16);
+    if (result.ptr != end || text.size() == 2) return std::nullopt;
+    return result.ec == std::errc::result_out_of_range ? kInfinity : static_cast<double>(value);
+  }
+  return std::nullopt;
+}
+
+enum class Bound { any, positive, non_negative };
+enum class Need { optional, required };
+
+template <typename T>
+struct Choice {
+  std::string_view name;
+  T value;
+};
+
+// Enumerators spelled by config.cpp's to_string, so the loader never repeats a name.
+template <typename Enum, std::size_t N>
+std::array<Choice<Enum>, N> enum_choices(const std::array<Enum, N>& values) {
+  std::array<Choice<Enum>, N> choices;
+  std::ranges::transform(values, choices.begin(), [](Enum value) { return Choice<Enum>{to_string(value), value}; });
+  return choices;
+}
+
+const auto kDirectionChoices = enum_choices(std::array{BeamDirection::ccw, BeamDirection::cw});
+const auto kFimChoices = enum_choices(std::array{PlannerFim::instantaneous, PlannerFim::cumulative});
+const auto kGradientChoices = enum_choices(std::array{GradientMethod::analytic, GradientMethod::finite_difference});
+constexpr std::array<Choice<bool SensorSet::*>, 2> kSensorChoices{
+    {{"aoa", &SensorSet::aoa}, {"scan", &SensorSet::scan}}};
+
+class Reader {
+ public:
+  explicit Reader(Diagnostics& diagnostics) : diagnostics_(diagnostics) {}
+
+  void error(const Location& at, std::string key, std::string message) {
+    diagnostics_.error(at, std::move(key), std::move(message));
+  }
+
+  std::optional<double> number(const Node& node, const std::string& key, Bound bound) {
+    const std::optional<double> value = parse_number(node);
+    if (!value) {
+      error(node.where, key, "expected a number, got " + describe(node));
+      return std::nullopt;
+    }
+    if (!std::isfinite(*value)) {
+      error(node.where, key, "expected a finite number within the range of a double, got " + node.text);
+      return std::nullopt;
+    }
+    if ((bound == Bound::positive && !(*value > 0.0)) || (bound == Bound::non_negative && !(*value >= 0.0))) {
+      error(node.where, key,
+            std::string(bound == Bound::positive ? "must be > 0" : "must be >= 0") + ", got " + node.text);
+      return std::nullopt;
+    }
+    return value;
+  }
+
+  std::optional<int> whole_number(const Node& node, const std::string& key, int minimum) {
+    const std::optional<double> value = number(node, key, Bound::any);
+    if (!value) return std::nullopt;
+    if (*value != std::trunc(*value)) {
+      error(node.where, key, "expected a whole number, got " + node.text);
+      return std::nullopt;
+    }
+    if (*value < minimum) {
+      error(node.where, key, "must be >= " + std::to_string(minimum) + ", got " + node.text);
+      return std::nullopt;
+    }
+    if (*value > std::numeric_limits<int>::max()) {
+      error(node.where, key,
+            "must be at most " + std::to_string(std::numeric_limits<int>::max()) + ", got " + node.text);
+      return std::nullopt;
+    }
+    return static_cast<int>(*value);
+  }
+
+  // A flow list of exactly `count` finite numbers, e.g. [x, y].
+  std::optional<std::vector<double>> numbers(const Node& node, const std::string& key, std::size_t count,
+                                             std::string_view layout) {
+    const std::string expected =
+        "expected " + std::string(layout) + ", a list of " + std::to_string(count) + " numbers, got ";
+    if (node.kind != Node::Kind::sequence) {
+      error(node.where, key, expected + describe(node));
+      return std::nullopt;
+    }
+    if (node.items.size() != count) {
+      error(node.where, key, expected + "a list of " + std::to_string(node.items.size()));
+      return std::nullopt;
+    }
+    std::vector<double> values;
+    for (std::size_t i = 0; i < count; ++i) {
+      if (const auto value = number(node.items[i], item_key(key, i), Bound::any)) values.push_back(*value);
+    }
+    if (values.size() != count) return std::nullopt;
+    return values;
+  }
+
+  std::optional<Vec2> position(const Node& node, const std::string& key) {
+    const auto xy = numbers(node, key, 2, "[x, y]");
+    if (!xy) return std::nullopt;
+    return Vec2((*xy)[0], (*xy)[1]);
+  }
+
+  template <typename T, std::size_t N>
+  std::optional<T> choice(const Node& node, const std::string& key, const std::array<Choice<T>, N>& choices) {
+    if (node.kind == Node::Kind::scalar) {
+      const auto it = std::ranges::find(choices, node.text, &Choice<T>::name);
+      if (it != choices.end()) return it->value;
+    }
+    error(node.where, key, "expected one of " + join(choices, &Choice<T>::name) + ", got " + describe(node));
+    return std::nullopt;
+  }
+
+  std::optional<std::string> text(const Node& node, const std::string& key) {
+    if (node.kind == Node::Kind::scalar) return node.text;
+    error(node.where, key, "expected a string, got " + describe(node));
+    return std::nullopt;
+  }
+
+  // The node if it is a list (non-empty when `non_empty`), else nullptr.
+  const Node* list(const Node& node, const std::string& key, bool non_empty) {
+    if (node.kind != Node::Kind::sequence) {
+      error(node.where, key, "expected a list, got " + describe(node));
+      return nullptr;
+    }
+    if (non_empty && node.items.empty()) {
+      error(node.where, key, "must not be empty");
+      return nullptr;
+    }
+    return &node;
+  }
+
+ private:
+  Diagnostics& diagnostics_;
+};
+
+// One mapping of the schema. Unknown keys are reported when it is opened;
+// then its keys are read by name into fields, which keep their defaults when
+// the key is absent or its value is wrong. An absent mapping reads as empty;
+// a node that is not a mapping is reported once and reads as empty.
+class Section {
+ public:
+  Section(Reader& reader, const Node* node, std::string path, std::initializer_list<std::string_view> keys)
+      : reader_(reader), path_(std::move(path)) {
+    if (node == nullptr) return;
+    if (node->kind != Node::Kind::mapping) {
+      reader_.error(node->where, path_, "expected a mapping with keys " + join(keys) + ", got " + describe(*node));
+      return;
+    }
+    node_ = node;
+    for (const Entry& entry : node->entries) {
+      if (std::ranges::find(keys, entry.key) == keys.end()) {
+        reader_.error(entry.key_where, key_path(entry.key), "unknown key; expected one of " + join(keys));
+      }
+    }
+  }
+
+  std::string key_path(std::string_view key) const { return child_key(path_, key); }
+
+  // Reports a required key that is missing from an existing mapping.
+  const Node* find(std::string_view key, Need need = Need::optional) const {
+    if (node_ == nullptr) return nullptr;
+    const Node* value = node_->value_of(key);
+    if (value == nullptr && need == Need::required) reader_.error(node_->where, key_path(key), "missing required key");
+    return value;
+  }
+
+  Section section(std::string_view key, std::initializer_list<std::string_view> keys) const {
+    return Section(reader_, find(key), key_path(key), keys);
+  }
+
+  const Node* list(std::string_view key, Need need, bool non_empty) const {
+    const Node* node = find(key, need);
+    return node == nullptr ? nullptr : reader_.list(*node, key_path(key), non_empty);
+  }
+
+  // Each returns false when the key is present but its value is wrong.
+  template <typename Field>
+  bool number(std::string_view key, Field& field, Bound bound) const {
+    return read(key, Need::optional, field,
+                [&](const Node& n, const std::string& k) { return reader_.number(n, k, bound); });
+  }
+  template <typename Field>
+  bool whole_number(std::string_view key, Field& field, int minimum) const {
+    return read(key, Need::optional, field,
+                [&](const Node& n, const std::string& k) { return reader_.whole_number(n, k, minimum); });
+  }
+  bool position(std::string_view key, Vec2& field, Need need) const {
+    return read(key, need, field, [&](const Node& n, const std::string& k) { return reader_.position(n, k); });
+  }
+  bool text(std::string_view key, std::string& field) const {
+    return read(key, Need::optional, field, [&](const Node& n, const std::string& k) { return reader_.text(n, k); });
+  }
+  template <typename T, std::size_t N>
+  bool choice(std::string_view key, T& field, const std::array<Choice<T>, N>& choices) const {
+    return read(key, Need::optional, field,
+                [&](const Node& n, const std::string& k) { return reader_.choice(n, k, choices); });
+  }
+
+ private:
+  template <typename Field, typename ReadValue>
+  bool read(std::string_view key, Need need, Field& field, ReadValue read_value) const {
+    const Node* node = find(key, need);
+    if (node == nullptr) return need == Need::optional;
+    auto value = read_value(*node, key_path(key));
+    if (value) field = std::move(*value);
+    return value.has_value();
+  }
+
+  Reader& reader_;
+  const Node* node_ = nullptr;
+  std::string path_;
+};
+
+// ---------------------------------------------------------------------------
+// The schema of SPEC §9.
+
+// False when some sensor list could not be read: the counting rules below
+// must not judge a partial list.
+bool read_sensors(Reader& reader, const Section& uav, SensorSet& sensors) {
+  const Node* list = uav.list("sensors", Need::required, /*non_empty=*/true);
+  if (list == nullptr) return false;
+  bool ok = true;
+  for (std::size_t j = 0; j < list->items.size(); ++j) {
+    const Node& item = list->items[j];
+    const std::string key = item_key(uav.key_path("sensors"), j);
+    const auto member = reader.choice(item, key, kSensorChoices);
+    if (!member) {
+      ok = false;
+    } else if (sensors.*(*member)) {
+      reader.error(item.where, key, "duplicate sensor " + item.text);
+      ok = false;
+    } else {
+      sensors.*(*member) = true;
+    }
+  }
+  return ok;
+}
+
+bool read_uavs(Reader& reader, const Section& top, std::vector<UavConfig>& uavs) {
+  const Node* list = top.list("uavs", Need::required, /*non_empty=*/true);
+  if (list == nullptr) return false;
+  bool sensors_ok = true;
+  for (std::size_t i = 0; i < list->items.size(); ++i) {
+    const Section item(reader, &list->items[i], item_key("uavs", i), {"position", "sensors"});
+    UavConfig& uav = uavs.emplace_back();
+    item.position("position", uav.position, Need::required);
+    sensors_ok = read_sensors(reader, item, uav.sensors) && sensors_ok;
+  }
+  return sensors_ok;
+}
+
+void read_emitters(Reader& reader, const Section& top, std::vector<EmitterConfig>& emitters) {
+  const Node* list = top.list("emitters", Need::required, /*non_empty=*/true);
+  if (list == nullptr) return;
+  long long total_waypoints = 0;
+  for (std::size_t i = 0; i < list->items.size(); ++i) {
+    const Section item(reader, &list->items[i], item_key("emitters", i), {"position", "waypoints"});
+    EmitterConfig& emitter = emitters.emplace_back();
+    item.position("position", emitter.position, Need::required);
+    item.whole_number("waypoints", emitter.waypoints, 1);
+    total_waypoints += emitter.waypoints;
+  }
+  // MissionConfig::total_epochs() counts in int.
+  if (total_waypoints > std::numeric_limits<int>::max()) {
+    reader.error(
+        list->where, "emitters",
+        "the phases add up to " + std::to_string(total_waypoints) + " waypoints, more than a mission can hold");
+  }
+}
+
+void read_threats(Reader& reader, const Section& top, std::vector<ThreatConfig>& threats) {
+  const Node* list = top.list("threats", Need::optional, /*non_empty=*/false);
+  if (list == nullptr) return;
+  for (std::size_t i = 0; i < list->items.size(); ++i) {
+    const Section item(reader, &list->items[i], item_key("threats", i), {"position", "kappa"});
+    ThreatConfig& threat = threats.emplace_back();
+    item.position("position", threat.position, Need::required);
+    item.number("kappa", threat.kappa, Bound::positive);
+  }
+}
+
+// `sigma_key` carries the sensor's unit (sigma_deg, sigma_s); `to_internal`
+// converts it to the unit of RangeNoiseConfig::sigma_ref.
+void read_noise(const Section& sensors, std::string_view sensor, std::string_view sigma_key, double to_internal,
+                RangeNoiseConfig& noise) {
+  const Section section = sensors.section(sensor, {sigma_key, "reference_range", "range_exponent"});
+  std::optional<double> sigma;
+  section.number(sigma_key, sigma, Bound::positive);
+  if (sigma) noise.sigma_ref = *sigma * to_internal;
+  section.number("reference_range", noise.reference_range, Bound::positive);
+  section.number("range_exponent", noise.range_exponent, Bound::non_negative);
+}
+
+void read_search_region(Reader& reader, const Section& top, EstimatorConfig& estimator) {
+  const Section section = top.section("estimator", {"search_region"});
+  const Node* node = section.find("search_region");
+  if (node == nullptr) return;
+  const std::string key = section.key_path("search_region");
+  const auto bounds = reader.numbers(*node, key, 4, "[xmin, xmax, ymin, ymax]");
+  if (!bounds) return;
+  const std::vector<double>& v = *bounds;
+  const auto ordered = [&](std::size_t low, std::string_view rule) {
+    if (v[low] < v[low + 1]) return true;
+    reader.error(node->where, key,
+                 "needs " + std::string(rule) + ", got " + node->items[low].text + " and " + node->items[low + 1].text);
+    return false;
+  };
+  const bool x_ok = ordered(0, "xmin < xmax");
+  const bool y_ok = ordered(2, "ymin < ymax");
+  if (x_ok && y_ok) estimator.search_region = SearchRegion{.xmin = v[0], .xmax = v[1], .ymin = v[2], .ymax = v[3]};
+}
+
+// The rules that span keys (SPEC §3.3, §6), applied once every sensor list read.
+void check_sensor_counts(Reader& reader, const Section& top, const Section& planner, const MissionConfig& config,
+                         bool fim_ok) {
+  const auto count = [&](bool SensorSet::*sensor) {
+    return static_cast<int>(
+        std::ranges::count_if(config.uavs, [&](const UavConfig& uav) { return uav.sensors.*sensor; }));
+  };
+  const int aoa_uavs = count(&SensorSet::aoa);
+  const int scan_uavs = count(&SensorSet::scan);
+  const Location& uavs_where = top.find("uavs")->where;
+  if (scan_uavs == 1) {
+    reader.error(uavs_where, "uavs",
+                 "only one UAV has a scan sensor, and a scan measurement is the difference of two UAVs' "
+                 "intercept times: give a scan sensor to at least two UAVs, or to none");
+  }
+  // Repeating a measurement from the same place adds no direction, so
+  // measurements_per_waypoint does not count here.
+  const int independent = aoa_uavs + std::max(scan_uavs - 1, 0);
+  if (fim_ok && config.planner.fim == PlannerFim::instantaneous && independent < 2) {
+    const Node* fim = planner.find("fim");
+    reader.error(fim != nullptr ? fim->where : uavs_where, fim != nullptr ? "planner.fim" : "uavs",
+                 "the instantaneous FIM (planner.fim: instantaneous) needs at least two independent measurements "
+                 "per epoch (AOA UAVs + scan UAVs - 1 >= 2), and these UAVs give " +
+                     std::to_string(independent) + ": add sensors or set planner.fim: cumulative");
+  }
+}
+
+std::optional<MissionConfig> read_mission(const Node& root, Diagnostics& diagnostics) {
+  Reader reader(diagnostics);
+  MissionConfig config;
+  const Section top(reader, &root, "",
+                    {"name", "uavs", "emitters", "emitter_scan", "sensors", "measurements_per_waypoint", "platform",
+                     "planner", "threats", "estimator"});
+  top.text("name", config.name);
+  const bool sensors_ok = read_uavs(reader, top, config.uavs);
+  read_emitters(reader, top, config.emitters);
+
+  const Section scan = top.section("emitter_scan", {"period_s", "direction"});
+  scan.number("period_s", config.emitter_scan.period_s, Bound::positive);
+  scan.choice("direction", config.emitter_scan.direction, kDirectionChoices);
+
+  const Section sensors = top.section("sensors", {"aoa", "scan"});
+  read_noise(sensors, "aoa", "sigma_deg", deg_to_rad(1.0), config.aoa_noise);
+  read_noise(sensors, "scan", "sigma_s", 1.0, config.scan_noise);
+
+  top.whole_number("measurements_per_waypoint", config.measurements_per_waypoint, 1);
+
+  const Section platform = top.section("platform", {"speed", "update_interval"});
+  platform.number("speed", config.platform.speed, Bound::positive);
+  platform.number("update_interval", config.platform.update_interval, Bound::positive);
+
+  const Section planner = top.section("planner", {"beta_max", "beta_ramp_waypoints", "min_range", "fim", "gradient"});
+  planner.number("beta_max", config.planner.beta_max, Bound::non_negative);
+  planner.whole_number("beta_ramp_waypoints", config.planner.beta_ramp_waypoints, 1);
+  planner.number("min_range", config.planner.min_range, Bound::non_negative);
+  const bool fim_ok = planner.choice("fim", config.planner.fim, kFimChoices);
+  planner.choice("gradient", config.planner.gradient, kGradientChoices);
+
+  read_threats(reader, top, config.threats);
+  read_search_region(reader, top, config.estimator);
+
+  if (sensors_ok) check_sensor_counts(reader, top, planner, config, fim_ok);
+  if (!diagnostics.empty()) return std::nullopt;
+  return config;
+}
+
+// ---------------------------------------------------------------------------
+// Writing.
+
+// Shortest text that reads back to the same double. Whole numbers are written
+// in full ("50000", not "5e+04"), and exponent forms get a decimal point
+// ("1.0e-07") so that YAML 1.1 readers such as PyYAML also see a number.
+std::string format_number(double value) {
+  if (std::isnan(value)) return ".nan";
+  if (std::isinf(value)) return value > 0 ? ".inf" : "-.inf";
+  std::array<char, 64> buffer{};
+  constexpr double kExactIntegers = 9007199254740992.0;  // 2^53
+  const bool whole = value == std::trunc(value) && std::abs(value) < kExactIntegers;
+  const auto result =
+      whole ? std::to_chars(buffer.data(), buffer.data() + buffer.size(), value, std::chars_format::fixed, 0)
+            : std::to_chars(buffer.data(), buffer.data() + buffer.size(), value);
+  std::string text(buffer.data(), result.ptr);
+  if (const auto e = text.find('e'); e != std::string::npos && text.find('.') == std::string::npos)
+    text.insert(e, ".0");
+  return text;
+}
+
+// sigma_deg for a sigma_ref in radians. rad_to_deg then deg_to_rad need not
+// return the same double, so search the few doubles next to rad_to_deg for
+// one that deg_to_rad maps back exactly, preferring the shortest text.
+std::string format_degrees(double radians) {
+  const double nearest = rad_to_deg(radians);
+  constexpr int kUlps = 4;
+  double candidate = nearest;
+  for (int i = 0; i < kUlps; ++i) candidate = std::nextafter(candidate, -std::numeric_limits<double>::infinity());
+  std::optional<std::string> best;
+  for (int i = 0; i <= 2 * kUlps; ++i) {
+    if (deg_to_rad(candidate) == radians) {
+      std::string text = format_number(candidate);
+      if (!best || text.size() < best->size()) best = std::move(text);
+    }
+    candidate = std::nextafter(candidate, std::numeric_limits<double>::infinity());
+  }
+  return best ? *best : format_number(nearest);
+}
+
+std::string quote(std::string_view text) {
+  std::string out = "\"";
+  for (const char c : text) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) {
+      constexpr std::string_view kHex = "0123456789abcdef";
+      out += "\\x";
+      out += kHex[static_cast<unsigned char>(c) >> 4];
+      out += kHex[static_cast<unsigned char>(c) & 0xf];
+    } else {
+      out += c;
+    }
+  }
+  return out + "\"";
+}
+
+// A flow list such as [x, y].
+std::string format_list(std::initializer_list<double> values) { return "[" + join(values, format_number) + "]"; }
+
+std::string format_position(const Vec2& p) { return format_list({p.x(), p.y()}); }
+
+std::string format_region(const SearchRegion& r) { return format_list({r.xmin, r.xmax, r.ymin, r.ymax}); }
+
+std::string format_noise(std::string_view sigma_key, const std::string& sigma, const RangeNoiseConfig& noise) {
+  return "{" + std::string(sigma_key) + ": " + sigma + ", reference_range: " + format_number(noise.reference_range) +
+         ", range_exponent: " + format_number(noise.range_exponent) + "}";
+}
+
+}  // namespace
+
+ConfigLoadResult parse_mission_config(std::string_view yaml_text, std::string_view source_name,
+                                      const std::vector<std::string>& overrides) {
+  Diagnostics diagnostics;
+  const std::string source(source_name);
+  std::optional<Node> root =
+      parse_document(std::string(yaml_text), TextOrigin{source, "", 0}, Location{source, 1, 1, ""}, diagnostics);
+  std::optional<MissionConfig> config;
+  if (root) {
+    for (const std::string& text : overrides) OverrideApplier(text, diagnostics).apply_to(*root);
+    config = read_mission(*root, diagnostics);
+  }
+  return ConfigLoadResult{std::move(config), std::move(diagnostics).take_sorted()};
+}
+
+ConfigLoadResult load_mission_config(const std::string& path, const std::vector<std::string>& overrides) {
+  const auto unreadable = [&](const std::string& why) {
+    return ConfigLoadResult{std::nullopt, {ConfigDiagnostic{path, 0, 0, "", why}}};
+  };
+  std::error_code ignored;
+  if (std::filesystem::is_directory(path, ignored)) return unreadable("is a directory, not a config file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return unreadable("cannot open: " + std::generic_category().message(errno));
+  const std::string text{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  if (in.bad()) return unreadable("cannot read: " + std::generic_category().message(errno));
+  return parse_mission_config(text, path, overrides);
+}
+
+std::string to_yaml(const MissionConfig& config) {
+  std::ostringstream out;
+  out << "name: " << quote(config.name) << "\n";
+  out << "uavs:\n";
+  for (const UavConfig& uav : config.uavs) {
+    std::vector<std::string_view> sensors;
+    for (const auto& [name, member] : kSensorChoices) {
+      if (uav.sensors.*member) sensors.push_back(name);
+    }
+    out << "  - {position: " << format_position(uav.position) << ", sensors: [" << join(sensors) << "]}\n";
+  }
+  out << "emitters:\n";
+  for (const EmitterConfig& emitter : config.emitters) {
+    out << "  - {position: " << format_position(emitter.position)
+        << ", waypoints: " << std::to_string(emitter.waypoints) << "}\n";
+  }
+  out << "emitter_scan: {period_s: " << format_number(config.emitter_scan.period_s)
+      << ", direction: " << to_string(config.emitter_scan.direction) << "}\n";
+  out << "sensors:\n";
+  out << "  aoa: " << format_noise("sigma_deg", format_degrees(config.aoa_noise.sigma_ref), config.aoa_noise) << "\n";
+  out << "  scan: " << format_noise("sigma_s", format_number(config.scan_noise.sigma_ref), config.scan_noise) << "\n";
+  out << "measurements_per_waypoint: " << std::to_string(config.measurements_per_waypoint) << "\n";
+  out << "platform: {speed: " << format_number(config.platform.speed)
+      << ", update_interval: " << format_number(config.platform.update_interval) << "}\n";
+  out << "planner:\n";
+  out << "  beta_max: " << format_number(config.planner.beta_max) << "\n";
+  if (config.planner.beta_ramp_waypoints) {
+    out << "  beta_ramp_waypoints: " << std::to_string(*config.planner.beta_ramp_waypoints) << "\n";
+  } else {
+    out << "  # beta_ramp_waypoints unset: beta ramps over each phase's own waypoints\n";
+  }
+  out << "  min_range: " << format_number(config.planner.min_range) << "\n";
+  out << "  fim: " << to_string(config.planner.fim) << "\n";
+  out << "  gradient: " << to_string(config.planner.gradient) << "\n";
+  if (config.threats.empty())
+    out << "threats: []\n";
+  else
+    out << "threats:\n";
+  for (const ThreatConfig& threat : config.threats) {
+    out << "  - {position: " << format_position(threat.position) << ", kappa: " << format_number(threat.kappa) << "}\n";
+  }
+  if (config.estimator.search_region) {
+    out << "estimator:\n  search_region: " << format_region(*config.estimator.search_region) << "\n";
+  } else {
+    out << "estimator: {}  # search_region unset: " << format_region(config.resolved_search_region())
+        << " about the UAVs' centroid\n";
+  }
+  return out.str();
+}
+
+}  // namespace uavgeo

@@ -1,0 +1,117 @@
+#include "uavgeo/core/mission.hpp"
+
+#include <algorithm>
+#include <cassert>
+#include <limits>
+
+namespace uavgeo {
+
+EpochSchedule EpochSchedule::from_config(const MissionConfig& config) {
+  EpochSchedule schedule;
+  const auto epochs = static_cast<std::size_t>(config.total_epochs());
+  schedule.phase.reserve(epochs);
+  schedule.time.reserve(epochs);
+  schedule.beta.reserve(epochs);
+  schedule.waypoint_in_phase.reserve(epochs);
+  for (std::size_t e = 0; e < config.emitters.size(); ++e) {
+    const int waypoints = config.emitters[e].waypoints;
+    for (int w = 0; w < waypoints; ++w) {
+      schedule.time.push_back(static_cast<double>(schedule.phase.size()) * config.platform.update_interval);
+      schedule.phase.push_back(static_cast<std::int32_t>(e));
+      schedule.beta.push_back(beta_at(config.planner, w, waypoints));
+      schedule.waypoint_in_phase.push_back(w);
+    }
+  }
+  return schedule;
+}
+
+void TrialRecord::resize(int epochs, int uavs, int measurements_per_waypoint) {
+  num_epochs = epochs;
+  num_uavs = uavs;
+  repeats = measurements_per_waypoint;
+  const auto k = static_cast<std::size_t>(epochs);
+  const auto u = static_cast<std::size_t>(uavs);
+  uav_positions.resize((k + 1) * u);
+  estimates.resize(k);
+  crlb.resize(k);
+  measurements.resize(k * epoch_measurement_size(uavs, measurements_per_waypoint));
+  estimator_status.resize(k);
+  estimator_iterations.resize(k);
+  projected.resize(k * u);
+}
+
+MissionRunner::MissionRunner(const MissionConfig& config, EmitterEstimator& estimator)
+    : config_(config),
+      estimator_(estimator),
+      schedule_(EpochSchedule::from_config(config)),
+      layout_(config.sensor_layout()),
+      noise_(SensorNoise::from_config(config)),
+      simulator_(layout_, noise_, config.measurements_per_waypoint),
+      planner_(layout_, noise_, config.measurements_per_waypoint, PlannerOptions::from_config(config)) {}
+
+Mat2 MissionRunner::cumulative_fim_at(const Vec2& point, const TrialRecord& record, int phase_first_epoch,
+                                      int epoch) const {
+  Mat2 fim = Mat2::Zero();
+  const auto uavs = static_cast<std::size_t>(record.num_uavs);
+  for (int j = phase_first_epoch; j <= epoch; ++j) {
+    const std::span<const Vec2> positions(&record.position(j, 0), uavs);
+    fim += epoch_fim(point, positions, layout_, noise_, record.repeats);
+  }
+  return fim;
+}
+
+void MissionRunner::run(RandomStream& rng, TrialRecord& record) {
+  const int uavs = static_cast<int>(config_.uavs.size());
+  const int epochs = schedule_.num_epochs();
+  record.resize(epochs, uavs, config_.measurements_per_waypoint);
+  positions_.resize(config_.uavs.size());
+  std::transform(config_.uavs.begin(), config_.uavs.end(), positions_.begin(),
+                 [](const UavConfig& uav) { return uav.position; });
+  headings_.assign(config_.uavs.size(), Vec2::Zero());
+
+  const std::size_t epoch_size = simulator_.epoch_size();
+  const Vec2 no_estimate = Vec2::Constant(std::numeric_limits<double>::quiet_NaN());
+  CumulativeFim truth_fim;
+  Vec2 estimate = no_estimate;
+  int phase_first_epoch = 0;
+
+  for (int k = 0; k < epochs; ++k) {
+    const int phase = schedule_.phase[static_cast<std::size_t>(k)];
+    if (schedule_.waypoint_in_phase[static_cast<std::size_t>(k)] == 0) {
+      estimator_.reset();
+      truth_fim.reset();
+      estimate = no_estimate;
+      phase_first_epoch = k;
+    }
+    std::copy(positions_.begin(), positions_.end(), record.uav_positions.begin() + static_cast<std::ptrdiff_t>(k) * uavs);
+
+    const Vec2& truth = config_.emitters[static_cast<std::size_t>(phase)].position;
+    const std::span<double> measured(record.measurements.data() + k * epoch_size, epoch_size);
+    simulator_.draw(truth, positions_, rng, measured);
+    truth_fim.add_epoch(epoch_fim(truth, positions_, layout_, noise_, config_.measurements_per_waypoint));
+    record.crlb[static_cast<std::size_t>(k)] = truth_fim.crlb();
+
+    const EstimateResult result = estimator_.add_epoch(positions_, EpochMeasurementsView(measured, uavs));
+    record.estimator_status[static_cast<std::size_t>(k)] = static_cast<std::int8_t>(result.status);
+    record.estimator_iterations[static_cast<std::size_t>(k)] = result.iterations;
+    // A failed epoch keeps the previous estimate (SPEC §5); the status records it.
+    if (has_estimate(result.status)) estimate = result.estimate;
+    record.estimates[static_cast<std::size_t>(k)] = estimate;
+
+    const std::span<std::uint8_t> projected(record.projected.data() + static_cast<std::size_t>(k) * uavs,
+                                            static_cast<std::size_t>(uavs));
+    std::fill(projected.begin(), projected.end(), std::uint8_t{0});
+    if (estimate.allFinite()) {
+      const Mat2 prior = config_.planner.fim == PlannerFim::cumulative
+                             ? cumulative_fim_at(estimate, record, phase_first_epoch, k)
+                             : Mat2::Zero();
+      planner_.step(positions_, headings_, estimate, schedule_.beta[static_cast<std::size_t>(k)], prior, projected);
+    } else {
+      planner_.coast(positions_, headings_);
+    }
+  }
+  std::copy(positions_.begin(), positions_.end(),
+            record.uav_positions.begin() + static_cast<std::ptrdiff_t>(epochs) * uavs);
+}
+
+}  // namespace uavgeo

@@ -1,0 +1,146 @@
+// The weighted nonlinear least-squares cost of the hybrid MLE (paper eqs. 6–7,
+// SPEC §5) over every stored epoch, with the range-dependent noise weights
+// held fixed at a reference point:
+//
+//   C(p) = ½ Σ_epochs Σ_repeats ( Σ_aoa (wrap(θ̃_i − θ_i(p)) / σ_aoa,i)²  +  ‖L⁻¹ u(p)‖² ),
+//   u_j(p) = wrap(α̃_0j − (φ_j(p) − φ_0(p))),   L Lᵀ = Σ_scan,
+//
+// where the σ are σ(d_i(reference)) (SPEC §3.1, range clamped at 1 km) and
+// Σ_scan is that of SPEC §3.3 for the epoch's M scan UAVs. Each epoch's
+// measurements are appended once; one pass over them yields the cost, the
+// gradient and the Gauss–Newton matrix JᵀJ (analytic Jacobians, core
+// bearing_gradient).
+#pragma once
+
+#include <span>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "uavgeo/core/config.hpp"
+#include "uavgeo/core/geometry.hpp"
+#include "uavgeo/core/measurement.hpp"
+
+namespace uavgeo {
+
+// Gauss–Newton data of one evaluation; J is ∂r/∂p in 1/m.
+struct NormalEquations {
+  Mat2 jtj = Mat2::Zero();    // JᵀJ, 1/m²
+  Vec2 jtr = Vec2::Zero();    // Jᵀr, 1/m
+  double squared_norm = 0.0;  // ‖r‖² = 2 C(p)
+};
+
+// σ(d) of SPEC §3.1 with the power written out for the exponents that occur in
+// practice (0, 1, 2): the reweighting evaluates it for every UAV of every
+// epoch, and pow dominated that pass. Agrees with core noise_sigma.
+class RangeSigma {
+ public:
+  explicit RangeSigma(const RangeNoiseConfig& noise) : noise_(noise) {}
+  double operator()(double range) const;
+
+ private:
+  RangeNoiseConfig noise_;
+};
+
+class EmitterCost {
+ public:
+  EmitterCost(std::vector<SensorSet> layout, const SensorNoise& noise, int repeats);
+
+  // Drops every epoch; keeps the buffers, so that the next phase allocates nothing.
+  void clear();
+  void reserve(int epochs);
+
+  // Appends one epoch, weighted at the current reference. Preconditions (the
+  // estimator checks them): uav_positions has one finite entry per UAV, the
+  // view has `repeats` repeats and a finite angle for every sensor of the layout.
+  void add_epoch(std::span<const Vec2> uav_positions, const EpochMeasurementsView& measurements);
+
+  // Fixes the noise weights of every epoch at σ(d_i(reference)).
+  void set_reference(const Vec2& reference);
+  // Fixes every weight at σ(range) (all UAVs at the same range), for when no
+  // estimate exists yet: at a short baseline every UAV is at nearly the same
+  // range from a far emitter, so this barely changes the shape of the cost.
+  void set_reference_range(double range);
+
+  bool has_reference_point() const { return reference_is_point_; }
+  const Vec2& reference_point() const { return reference_; }
+
+  int num_epochs() const { return epochs_; }
+  int num_uavs() const { return num_uavs_; }
+  // Residuals per epoch, N_aoa + (M − 1) per repeat: the scalar measurements
+  // that carry information about p.
+  int residuals_per_epoch() const { return residuals_per_epoch_; }
+  int num_residuals() const { return epochs_ * residuals_per_epoch_; }
+  std::span<const Vec2> epoch_positions(int epoch) const;
+  // "Range" of SPEC §5: mean distance from p to the UAVs of the latest epoch.
+  double mean_range(const Vec2& emitter) const;
+  Vec2 latest_centroid() const;
+
+  // Evaluations keep the bearings θ_i(p) of their pass, so that evaluating the
+  // same point again (after set_reference(), or with the Jacobian after
+  // without) needs no atan2; hence they are not const.
+
+  // ½‖r(p)‖²; +∞ at a UAV position, where a bearing is undefined.
+  double cost(const Vec2& emitter);
+
+  // cost() over at most max_epochs epochs evenly spaced back from the latest,
+  // scaled to all of them: the seeding grid's stand-in for the cost, whose
+  // shape a subset of epochs spanning the same geometry already shows. >= 1.
+  double sampled_cost(const Vec2& emitter, int max_epochs);
+
+  // Cost, gradient and JᵀJ at p in one pass; false (and `out` unspecified) at
+  // a UAV position.
+  bool evaluate(const Vec2& emitter, NormalEquations& out);
+
+  // Every residual and, if jacobian is not null, ∂r/∂p (N × 2), in the order
+  // epoch, repeat, AOA UAVs, then scan differences; NaN at a UAV position.
+  // For tests and diagnostics.
+  void residuals(const Vec2& emitter, Eigen::VectorXd& residuals,
+                 Eigen::Matrix<double, Eigen::Dynamic, 2>* jacobian);
+
+  // Closed-form pseudo-linear (orthogonal-vector, Stansfield) estimate from the
+  // AOA measurements alone: minimizes Σ w_i (n_iᵀ(p − r_i))², n_i ⟂ θ̃_i, whose
+  // terms are d_i sin(θ_i − θ̃_i) ≈ d_i e_i, so w_i = 1/(σ_i d_i)² with the
+  // distances of the reference (1 when weights are uniform). False without two
+  // independent bearings.
+  bool pseudo_linear_aoa(Vec2& estimate) const;
+
+ private:
+  void weigh_epoch(int epoch);
+  // Every stride-th epoch back from the latest (1: all, with the bearing cache).
+  template <bool kWithJacobian, typename Sink>
+  bool accumulate(const Vec2& emitter, int stride, Sink& sink);
+
+  std::vector<int> aoa_uavs_;   // indices of the AOA UAVs, in order
+  std::vector<int> scan_uavs_;  // indices of the scan UAVs, the first is the reference
+  int num_uavs_;
+  int repeats_;
+  int residuals_per_epoch_;
+  SensorNoise noise_;
+  RangeSigma aoa_sigma_;
+  RangeSigma scan_sigma_;
+
+  int epochs_ = 0;
+  std::vector<Vec2> positions_;        // [epoch][uav]
+  std::vector<double> aoa_measured_;   // [epoch][repeat][aoa uav] θ̃
+  std::vector<double> scan_measured_;  // [epoch][repeat][j = 1…M−1] α̃_0j
+  // Weights at the reference: [epoch][aoa uav] 1/σ_aoa, rad⁻¹, and
+  // [epoch][j = 1…M−1] {a_j, b_j, q_j} of the whitening recursion (see .cpp).
+  std::vector<double> aoa_weight_;
+  std::vector<double> scan_whitening_;
+  bool reference_is_point_ = false;
+  Vec2 reference_ = Vec2::Zero();
+  double reference_range_ = 0.0;
+
+  // Bearings θ_i of the last evaluation, [epoch][uav], valid for the first
+  // cached_epochs_ epochs at cached_point_; cached_turns_ of the last passes
+  // updated them incrementally instead of by atan2.
+  static constexpr int kMaxBearingTurns = 64;
+  std::vector<double> bearing_cache_;
+  Vec2 cached_point_ = Vec2::Zero();
+  int cached_epochs_ = 0;
+  int cached_turns_ = 0;
+  std::vector<double> gradient_scratch_;  // ∂θ_i/∂p of the epoch in hand: [uav] x, then [uav] y
+};
+
+}  // namespace uavgeo

@@ -1,0 +1,348 @@
+#include "uavgeo/estimators/emitter_cost.hpp"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <limits>
+
+#include <Eigen/LU>
+
+#include "uavgeo/core/fim.hpp"
+
+namespace uavgeo {
+
+double RangeSigma::operator()(double range) const {
+  if (noise_.range_exponent == 0.0) return noise_.sigma_ref;
+  const double ratio = (range < kMinNoiseRange ? kMinNoiseRange : range) / noise_.reference_range;
+  if (noise_.range_exponent == 1.0) return noise_.sigma_ref * ratio;
+  if (noise_.range_exponent == 2.0) return noise_.sigma_ref * ratio * ratio;
+  return noise_.sigma_ref * std::pow(ratio, noise_.range_exponent);
+}
+
+EmitterCost::EmitterCost(std::vector<SensorSet> layout, const SensorNoise& noise, int repeats)
+    : num_uavs_(static_cast<int>(layout.size())),
+      repeats_(repeats),
+      noise_(noise),
+      aoa_sigma_(noise.aoa),
+      scan_sigma_(noise.scan) {
+  for (int i = 0; i < num_uavs_; ++i) {
+    if (layout[static_cast<std::size_t>(i)].aoa) aoa_uavs_.push_back(i);
+    if (layout[static_cast<std::size_t>(i)].scan) scan_uavs_.push_back(i);
+  }
+  // One scan UAV alone measures nothing: its TOI only fixes the unknown beam phase.
+  if (scan_uavs_.size() < 2) scan_uavs_.clear();
+  gradient_scratch_.assign(2 * layout.size(), 0.0);
+  const int scan_differences = scan_uavs_.empty() ? 0 : static_cast<int>(scan_uavs_.size()) - 1;
+  residuals_per_epoch_ = repeats_ * (static_cast<int>(aoa_uavs_.size()) + scan_differences);
+}
+
+void EmitterCost::clear() {
+  epochs_ = 0;
+  positions_.clear();
+  aoa_measured_.clear();
+  scan_measured_.clear();
+  aoa_weight_.clear();
+  scan_whitening_.clear();
+  bearing_cache_.clear();
+  cached_epochs_ = 0;
+  cached_turns_ = 0;
+}
+
+void EmitterCost::reserve(int epochs) {
+  const auto k = static_cast<std::size_t>(epochs);
+  const std::size_t aoa = aoa_uavs_.size();
+  const std::size_t differences = scan_uavs_.empty() ? 0 : scan_uavs_.size() - 1;
+  const auto repeats = static_cast<std::size_t>(repeats_);
+  positions_.reserve(k * static_cast<std::size_t>(num_uavs_));
+  bearing_cache_.reserve(k * static_cast<std::size_t>(num_uavs_));
+  aoa_measured_.reserve(k * repeats * aoa);
+  scan_measured_.reserve(k * repeats * differences);
+  aoa_weight_.reserve(k * aoa);
+  scan_whitening_.reserve(k * 3 * differences);
+}
+
+std::span<const Vec2> EmitterCost::epoch_positions(int epoch) const {
+  return {positions_.data() + static_cast<std::size_t>(epoch) * num_uavs_, static_cast<std::size_t>(num_uavs_)};
+}
+
+void EmitterCost::add_epoch(std::span<const Vec2> uav_positions, const EpochMeasurementsView& measurements) {
+  assert(static_cast<int>(uav_positions.size()) == num_uavs_ && measurements.repeats() == repeats_);
+  positions_.insert(positions_.end(), uav_positions.begin(), uav_positions.end());
+  bearing_cache_.resize(positions_.size());
+  for (int repeat = 0; repeat < repeats_; ++repeat) {
+    for (const int i : aoa_uavs_) aoa_measured_.push_back(measurements.aoa(repeat, i));
+    if (scan_uavs_.empty()) continue;
+    // α̃_0j = wrap(ψ̃_j − ψ̃_0) (SPEC §3.3): the beam's unknown start angle cancels.
+    const double reference_angle = measurements.scan(repeat, scan_uavs_.front());
+    for (std::size_t j = 1; j < scan_uavs_.size(); ++j)
+      scan_measured_.push_back(wrap_angle(measurements.scan(repeat, scan_uavs_[j]) - reference_angle));
+  }
+  aoa_weight_.resize(aoa_weight_.size() + aoa_uavs_.size());
+  if (!scan_uavs_.empty()) scan_whitening_.resize(scan_whitening_.size() + 3 * (scan_uavs_.size() - 1));
+  ++epochs_;
+  weigh_epoch(epochs_ - 1);
+}
+
+void EmitterCost::set_reference(const Vec2& reference) {
+  reference_is_point_ = true;
+  reference_ = reference;
+  for (int e = 0; e < epochs_; ++e) weigh_epoch(e);
+}
+
+void EmitterCost::set_reference_range(double range) {
+  reference_is_point_ = false;
+  reference_range_ = range;
+  for (int e = 0; e < epochs_; ++e) weigh_epoch(e);
+}
+
+// The scan residuals whiten u = (u_1 … u_{M−1}) by L⁻¹ with L Lᵀ = Σ_scan =
+// ω²(σ_0² 1·1ᵀ + diag(σ_1², …)) (SPEC §3.3) without forming Σ_scan: u_j =
+// z + n_j with z = −s·ω·n_0 common to all, so L⁻¹u is the sequence of
+// innovations of u_j given u_1 … u_{j−1} (the lower-triangular factor is
+// unique), which for this structure is the O(M) recursion
+//   P_0 = 1/v_0,  S_j = v_j + 1/P_{j−1},  P_j = P_{j−1} + 1/v_j   (v_i = ω²σ_i²)
+//   r_j = (u_j − s_{j−1}/P_{j−1}) / √S_j,  s_j = s_{j−1} + u_j / v_j,  s_0 = 0.
+// Stored per difference j: a_j = 1/√S_j, b_j = 1/(P_{j−1}√S_j), q_j = 1/v_j,
+// so that r_j = a_j u_j − b_j s_{j−1}.
+void EmitterCost::weigh_epoch(int epoch) {
+  const Vec2* uavs = positions_.data() + static_cast<std::size_t>(epoch) * num_uavs_;
+  const auto range_to = [&](int uav) {
+    return reference_is_point_ ? (reference_ - uavs[uav]).norm() : reference_range_;
+  };
+  double* aoa_weight = aoa_weight_.data() + static_cast<std::size_t>(epoch) * aoa_uavs_.size();
+  for (std::size_t k = 0; k < aoa_uavs_.size(); ++k) aoa_weight[k] = 1.0 / aoa_sigma_(range_to(aoa_uavs_[k]));
+  if (scan_uavs_.empty()) return;
+  const auto scan_variance = [&](int uav) {
+    const double sigma_angle = noise_.omega * scan_sigma_(range_to(uav));
+    return sigma_angle * sigma_angle;
+  };
+  double* whitening = scan_whitening_.data() + static_cast<std::size_t>(epoch) * 3 * (scan_uavs_.size() - 1);
+  double precision = 1.0 / scan_variance(scan_uavs_.front());
+  for (std::size_t j = 1; j < scan_uavs_.size(); ++j, whitening += 3) {
+    const double variance = scan_variance(scan_uavs_[j]);
+    const double inv_sqrt_innovation = 1.0 / std::sqrt(variance + 1.0 / precision);
+    whitening[0] = inv_sqrt_innovation;
+    whitening[1] = inv_sqrt_innovation / precision;
+    whitening[2] = 1.0 / variance;
+    precision += whitening[2];
+  }
+}
+
+namespace {
+
+// Above this |tan| of a bearing's turn the series in accumulate() is not exact.
+constexpr double kSeriesLimit = 0.03;
+
+// wrap_angle() for a measured minus a predicted angle, both in [−π, π] (scan:
+// a difference of such): |a| < 3π, so one shift by 2π suffices, without the
+// floor that made wrap_angle() a fifth of a pass here.
+double wrap_residual(double a) {
+  if (a > kPi) return a < 3.0 * kPi ? a - kTwoPi : wrap_angle(a);
+  if (a <= -kPi) return a > -3.0 * kPi ? a + kTwoPi : wrap_angle(a);
+  return a;
+}
+
+}  // namespace
+
+// One pass over every residual at `emitter`, handing each (r, ∂r/∂p) to the
+// sink. The bearings θ_i(p) come from the cache: as they are when it holds
+// this very point, turned when it holds a nearby one (at most
+// kMaxBearingTurns times in a row, so that round-off cannot build up), and
+// from atan2 otherwise. The cache then holds `emitter`.
+//
+// The turn: for v = p − r_i and a step Δ, θ(p + Δ) − θ(p) is the angle from v
+// to v + Δ, whose tangent is t = (v × Δ)/(v·(v + Δ)). Successive solver
+// iterates turn every bearing by far less than kSeriesLimit, where atan's odd
+// series to t⁹ is exact to 2e-18 rad (next term t¹¹/11), at a fraction of the
+// cost of an atan2.
+template <bool kWithJacobian, typename Sink>
+bool EmitterCost::accumulate(const Vec2& emitter, int stride, Sink& sink) {
+  enum class Source { cached, turned, computed };
+  // Locals throughout: the stores below go through double pointers, which
+  // could otherwise alias `emitter` and the members and force reloads.
+  const Vec2 p = emitter;
+  const std::size_t uavs = static_cast<std::size_t>(num_uavs_);
+  const std::size_t aoa = aoa_uavs_.size();
+  const std::size_t differences = scan_uavs_.empty() ? 0 : scan_uavs_.size() - 1;
+  const int repeats = repeats_;
+  const int epochs = epochs_;
+  // A strided pass leaves other epochs' bearings behind, so it neither uses
+  // nor keeps the cache.
+  const Source cached_source = stride > 1                            ? Source::computed
+                               : p == cached_point_                   ? Source::cached
+                               : cached_turns_ < kMaxBearingTurns ? Source::turned
+                                                                  : Source::computed;
+  const int cached_epochs = cached_epochs_;
+  const double step_x = p.x() - cached_point_.x();
+  const double step_y = p.y() - cached_point_.y();
+  cached_epochs_ = 0;  // until the pass completes
+  double* __restrict gradient_x = gradient_scratch_.data();
+  double* __restrict gradient_y = gradient_scratch_.data() + uavs;
+  const int* aoa_uavs = aoa_uavs_.data();
+  const int* scan_uavs = scan_uavs_.data();
+  // A strided pass starts where it ends on the latest epoch.
+  for (int e = (epochs - 1) % stride; e < epochs; e += stride) {
+    const auto epoch = static_cast<std::size_t>(e);
+    const Vec2* __restrict positions = positions_.data() + epoch * uavs;
+    double* __restrict bearings = bearing_cache_.data() + epoch * uavs;
+    const double* aoa_measured = aoa_measured_.data() + epoch * static_cast<std::size_t>(repeats) * aoa;
+    const double* scan_measured = scan_measured_.data() + epoch * static_cast<std::size_t>(repeats) * differences;
+    const double* aoa_weight = aoa_weight_.data() + epoch * aoa;
+    const double* whitening = scan_whitening_.data() + epoch * 3 * differences;
+    const Source source = e < cached_epochs ? cached_source : Source::computed;
+    for (std::size_t i = 0; i < uavs; ++i) {
+      const double dx = p.x() - positions[i].x();
+      const double dy = p.y() - positions[i].y();
+      // Also false for a non-finite emitter: no bearing, no residual.
+      if (!(dx * dx + dy * dy > 0.0)) return false;
+      if (source == Source::turned) {
+        const double old_x = dx - step_x, old_y = dy - step_y;
+        const double cross = old_x * step_y - old_y * step_x;
+        const double dot = old_x * dx + old_y * dy;
+        if (dot > 0.0 && std::abs(cross) < kSeriesLimit * dot) {
+          const double t = cross / dot;
+          const double t2 = t * t;
+          const double turned =
+              bearings[i] + t * (1.0 - t2 * (1.0 / 3.0 - t2 * (1.0 / 5.0 - t2 * (1.0 / 7.0 - t2 * (1.0 / 9.0)))));
+          bearings[i] = turned > kPi ? turned - kTwoPi : turned < -kPi ? turned + kTwoPi : turned;
+        } else {
+          bearings[i] = aoa_bearing<double>(p, positions[i]);
+        }
+      } else if (source == Source::computed) {
+        bearings[i] = aoa_bearing<double>(p, positions[i]);
+      }
+      if constexpr (kWithJacobian) {
+        const Vec2 gradient = bearing_gradient<double>(p, positions[i]);
+        gradient_x[i] = gradient.x();
+        gradient_y[i] = gradient.y();
+      }
+    }
+    for (int repeat = 0; repeat < repeats; ++repeat) {
+      for (std::size_t k = 0; k < aoa; ++k) {
+        const auto i = static_cast<std::size_t>(aoa_uavs[k]);
+        const double weight = aoa_weight[k];
+        const double residual = weight * wrap_residual(*aoa_measured++ - bearings[i]);
+        if constexpr (kWithJacobian) {
+          sink(residual, -weight * gradient_x[i], -weight * gradient_y[i]);
+        } else {
+          sink(residual, 0.0, 0.0);
+        }
+      }
+      if (differences == 0) continue;
+      const auto reference = static_cast<std::size_t>(scan_uavs[0]);
+      // φ = θ ± π, so φ_j − φ_0 ≡ θ_j − θ_0 (mod 2π) and wrap() makes them equal.
+      double sum = 0.0, sum_x = 0.0, sum_y = 0.0;
+      const double* w = whitening;
+      for (std::size_t j = 1; j <= differences; ++j, w += 3) {
+        const auto i = static_cast<std::size_t>(scan_uavs[j]);
+        const double difference = wrap_residual(*scan_measured++ - (bearings[i] - bearings[reference]));
+        const double residual = w[0] * difference - w[1] * sum;
+        sum += w[2] * difference;
+        if constexpr (kWithJacobian) {
+          const double difference_x = gradient_x[reference] - gradient_x[i];
+          const double difference_y = gradient_y[reference] - gradient_y[i];
+          sink(residual, w[0] * difference_x - w[1] * sum_x, w[0] * difference_y - w[1] * sum_y);
+          sum_x += w[2] * difference_x;
+          sum_y += w[2] * difference_y;
+        } else {
+          sink(residual, 0.0, 0.0);
+        }
+      }
+    }
+  }
+  if (stride > 1) return true;
+  cached_turns_ = cached_source == Source::cached ? cached_turns_
+                  : cached_source == Source::turned && cached_epochs > 0 ? cached_turns_ + 1
+                                                                         : 0;
+  cached_point_ = p;
+  cached_epochs_ = epochs;
+  return true;
+}
+
+double EmitterCost::cost(const Vec2& emitter) {
+  double squared_norm = 0.0;
+  auto sink = [&](double r, double, double) { squared_norm += r * r; };
+  const bool valid = accumulate<false>(emitter, 1, sink);
+  return valid ? 0.5 * squared_norm : std::numeric_limits<double>::infinity();
+}
+
+double EmitterCost::sampled_cost(const Vec2& emitter, int max_epochs) {
+  const int stride = std::max(1, (epochs_ + max_epochs - 1) / max_epochs);
+  const int sampled = (epochs_ + stride - 1) / stride;
+  double squared_norm = 0.0;
+  auto sink = [&](double r, double, double) { squared_norm += r * r; };
+  const bool valid = accumulate<false>(emitter, stride, sink);
+  return valid ? 0.5 * squared_norm * epochs_ / sampled : std::numeric_limits<double>::infinity();
+}
+
+bool EmitterCost::evaluate(const Vec2& emitter, NormalEquations& out) {
+  double h00 = 0.0, h01 = 0.0, h11 = 0.0, g0 = 0.0, g1 = 0.0, squared_norm = 0.0;
+  auto sink = [&](double r, double dr_x, double dr_y) {
+    h00 += dr_x * dr_x;
+    h01 += dr_x * dr_y;
+    h11 += dr_y * dr_y;
+    g0 += dr_x * r;
+    g1 += dr_y * r;
+    squared_norm += r * r;
+  };
+  if (!accumulate<true>(emitter, 1, sink)) return false;
+  out.jtj << h00, h01, h01, h11;
+  out.jtr << g0, g1;
+  out.squared_norm = squared_norm;
+  return std::isfinite(squared_norm) && out.jtj.allFinite();
+}
+
+void EmitterCost::residuals(const Vec2& emitter, Eigen::VectorXd& residuals,
+                            Eigen::Matrix<double, Eigen::Dynamic, 2>* jacobian) {
+  residuals.resize(num_residuals());
+  if (jacobian) jacobian->resize(num_residuals(), 2);
+  Eigen::Index row = 0;
+  auto sink = [&](double r, double dr_x, double dr_y) {
+    residuals[row] = r;
+    if (jacobian) jacobian->row(row) << dr_x, dr_y;
+    ++row;
+  };
+  if (!accumulate<true>(emitter, 1, sink)) {
+    residuals.setConstant(std::numeric_limits<double>::quiet_NaN());
+    if (jacobian) jacobian->setConstant(std::numeric_limits<double>::quiet_NaN());
+  }
+}
+
+double EmitterCost::mean_range(const Vec2& emitter) const {
+  assert(epochs_ > 0);
+  double sum = 0.0;
+  for (const Vec2& uav : epoch_positions(epochs_ - 1)) sum += (emitter - uav).norm();
+  return sum / num_uavs_;
+}
+
+Vec2 EmitterCost::latest_centroid() const {
+  assert(epochs_ > 0);
+  Vec2 sum = Vec2::Zero();
+  for (const Vec2& uav : epoch_positions(epochs_ - 1)) sum += uav;
+  return sum / num_uavs_;
+}
+
+bool EmitterCost::pseudo_linear_aoa(Vec2& estimate) const {
+  Mat2 normal = Mat2::Zero();
+  Vec2 rhs = Vec2::Zero();
+  const double* measured = aoa_measured_.data();
+  for (int e = 0; e < epochs_; ++e) {
+    const std::span<const Vec2> uavs = epoch_positions(e);
+    const double* aoa_weight = aoa_weight_.data() + static_cast<std::size_t>(e) * aoa_uavs_.size();
+    for (int repeat = 0; repeat < repeats_; ++repeat) {
+      for (std::size_t k = 0; k < aoa_uavs_.size(); ++k, ++measured) {
+        const Vec2& uav = uavs[static_cast<std::size_t>(aoa_uavs_[k])];
+        const Vec2 normal_to_bearing(std::sin(*measured), -std::cos(*measured));
+        const double range = reference_is_point_ ? std::max((reference_ - uav).norm(), kMinNoiseRange) : 1.0;
+        const double weight = aoa_weight[k] * aoa_weight[k] / (range * range);
+        normal.noalias() += weight * normal_to_bearing * normal_to_bearing.transpose();
+        rhs += weight * normal_to_bearing * normal_to_bearing.dot(uav);
+      }
+    }
+  }
+  if (is_singular_fim(normal)) return false;
+  estimate = normal.inverse() * rhs;
+  return estimate.allFinite();
+}
+
+}  // namespace uavgeo

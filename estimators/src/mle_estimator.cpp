@@ -1,0 +1,464 @@
+#include "uavgeo/estimators/mle_estimator.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <utility>
+
+#include <ceres/tiny_solver.h>
+
+#include "uavgeo/core/fim.hpp"
+
+namespace uavgeo {
+
+namespace {
+
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+
+// Relative change of ½‖r‖² below which a step only shuffles round-off.
+constexpr double kCostRoundoff = 1e-13;
+// Costs are χ²-like (about half the residual count at the truth); differences
+// below this are no evidence of a better minimum, even where the cost is ~0.
+constexpr double kCostResolution = 1e-12;
+
+bool lower_cost(double cost, double than) { return cost < than - kCostRoundoff * than - kCostResolution; }
+
+// The fixed-weight problem as ceres::TinySolver sees it. TinySolver wants the
+// residual vector and the Jacobian, and with a dynamic residual count it
+// resizes them (reallocating as the problem grows) and makes three more passes
+// over N × 2 entries per iteration. All it uses of them is JᵀJ, Jᵀr and ‖r‖²,
+// so the problem is handed over in square-root information form: three
+// residuals r' = (R⁻ᵀJᵀr, ρ) with Jacobian J' = [R; 0], where RᵀR = JᵀJ and
+// ρ² = ‖r‖² − ‖R⁻ᵀJᵀr‖². J'ᵀJ' = JᵀJ, J'ᵀr' = Jᵀr and ‖r'‖² = ‖r‖², so every
+// Levenberg–Marquardt iterate equals that of the full problem, while one pass
+// of EmitterCost::evaluate() yields all three.
+//
+// Parameters: x = (p − origin)/scale with scale the range, so that the
+// solver's step test ‖Δx‖ ≤ tol·(‖x‖ + tol) measures steps in units of the
+// range; the origin puts the start at ‖x‖ = 1, which keeps the test's
+// relative part from vanishing when the emitter sits among the UAVs.
+class SquareRootProblem {
+ public:
+  using Scalar = double;
+  enum { NUM_RESIDUALS = 3, NUM_PARAMETERS = 2 };
+
+  SquareRootProblem(EmitterCost& cost, const Vec2& start, double scale)
+      : cost_(&cost), origin_(start - scale * Vec2::UnitX()), scale_(scale) {}
+
+  static Eigen::Vector2d start() { return Eigen::Vector2d::UnitX(); }
+  Vec2 position(const Eigen::Vector2d& x) const { return origin_ + scale_ * x; }
+
+  // Normal equations at p. TinySolver evaluates every candidate without and
+  // then, once accepted, with the Jacobian, and may end on the point before
+  // a rejected candidate: the last two evaluations serve all of these.
+  const NormalEquations* normal_equations(const Vec2& p) const {
+    for (const Memo& memo : memos_)
+      if (memo.used && memo.point == p) return memo.valid ? &memo.normal : nullptr;
+    newest_ = 1 - newest_;
+    Memo& memo = memos_[static_cast<std::size_t>(newest_)];
+    memo.used = true;
+    memo.point = p;
+    memo.valid = cost_->evaluate(p, memo.normal);
+    ++evaluations_;
+    return memo.valid ? &memo.normal : nullptr;
+  }
+
+  bool operator()(const double* x, double* residuals, double* jacobian) const {
+    const NormalEquations* normal = normal_equations(position(Eigen::Vector2d(x[0], x[1])));
+    if (!normal) {
+      std::fill_n(residuals, 3, std::numeric_limits<double>::quiet_NaN());
+      return false;
+    }
+    if (!jacobian) {
+      residuals[0] = std::sqrt(normal->squared_norm);
+      residuals[1] = residuals[2] = 0.0;
+      return true;
+    }
+    // In x: J_x = scale · J_p. Cholesky of the 2 × 2 JᵀJ, with a rank-deficient
+    // direction (no information) given a zero row instead of a division by ~0.
+    const double h00 = scale_ * scale_ * normal->jtj(0, 0);
+    const double h01 = scale_ * scale_ * normal->jtj(0, 1);
+    const double h11 = scale_ * scale_ * normal->jtj(1, 1);
+    const double g0 = scale_ * normal->jtr(0);
+    const double g1 = scale_ * normal->jtr(1);
+    double r00 = 0.0, r01 = 0.0, r11 = 0.0, y0 = 0.0, y1 = 0.0;
+    if (h00 > 0.0) {
+      r00 = std::sqrt(h00);
+      r01 = h01 / r00;
+      y0 = g0 / r00;
+    }
+    const double schur = h11 - r01 * r01;
+    if (schur > kRankTolerance * h11) {
+      r11 = std::sqrt(schur);
+      y1 = (g1 - r01 * y0) / r11;
+    }
+    residuals[0] = y0;
+    residuals[1] = y1;
+    residuals[2] = std::sqrt(std::max(normal->squared_norm - y0 * y0 - y1 * y1, 0.0));
+    // Column-major 3 × 2.
+    jacobian[0] = r00;
+    jacobian[1] = 0.0;
+    jacobian[2] = 0.0;
+    jacobian[3] = r01;
+    jacobian[4] = r11;
+    jacobian[5] = 0.0;
+    return true;
+  }
+
+  int evaluations() const { return evaluations_; }
+
+ private:
+  static constexpr double kRankTolerance = 1e-14;
+
+  EmitterCost* cost_;
+  Vec2 origin_;
+  double scale_;
+  struct Memo {
+    bool used = false;
+    bool valid = false;
+    Vec2 point = Vec2::Zero();
+    NormalEquations normal;
+  };
+  mutable std::array<Memo, 2> memos_;
+  mutable int newest_ = 0;
+  mutable int evaluations_ = 0;
+};
+
+bool valid_noise(const RangeNoiseConfig& noise) {
+  return noise.sigma_ref > 0.0 && std::isfinite(noise.sigma_ref) && noise.reference_range > 0.0 &&
+         std::isfinite(noise.reference_range) && noise.range_exponent >= 0.0 && std::isfinite(noise.range_exponent);
+}
+
+void validate_setup(const EstimatorSetup& setup, const MleOptions& options) {
+  std::string error;
+  if (!options.is_valid(&error)) throw std::invalid_argument("MleOptions: " + error);
+  const bool any_aoa = std::ranges::any_of(setup.layout, &SensorSet::aoa);
+  const bool any_scan = std::ranges::any_of(setup.layout, &SensorSet::scan);
+  const SearchRegion& region = setup.search_region;
+  if (setup.layout.empty()) throw std::invalid_argument("EstimatorSetup: no UAVs");
+  if (setup.repeats < 1) throw std::invalid_argument("EstimatorSetup: repeats must be >= 1");
+  if (!(region.xmin < region.xmax && region.ymin < region.ymax) ||
+      !Eigen::Vector4d(region.xmin, region.xmax, region.ymin, region.ymax).allFinite())
+    throw std::invalid_argument("EstimatorSetup: empty or non-finite search region");
+  if (any_aoa && !valid_noise(setup.noise.aoa)) throw std::invalid_argument("EstimatorSetup: invalid AOA noise");
+  if (any_scan && (!valid_noise(setup.noise.scan) || !(setup.noise.omega > 0.0) || !std::isfinite(setup.noise.omega)))
+    throw std::invalid_argument("EstimatorSetup: invalid scan noise or beam rate");
+}
+
+}  // namespace
+
+bool MleOptions::is_valid(std::string* error) const {
+  const auto fail = [&](const char* what) {
+    if (error) *error = what;
+    return false;
+  };
+  if (!(reweighting_tolerance > 0.0 && reweighting_tolerance < 1.0)) return fail("reweighting_tolerance must be in (0, 1)");
+  if (max_reweighting_passes < 1) return fail("max_reweighting_passes must be >= 1");
+  if (max_solver_iterations < 1) return fail("max_solver_iterations must be >= 1");
+  if (!(step_tolerance > 0.0 && step_tolerance <= reweighting_tolerance))
+    return fail("step_tolerance must be in (0, reweighting_tolerance]");
+  if (!(warm_start_max_relative_uncertainty > 0.0 && warm_start_max_relative_uncertainty <= 1.0))
+    return fail("warm_start_max_relative_uncertainty must be in (0, 1]");
+  if (grid_bearings < 4) return fail("grid_bearings must be >= 4");
+  if (grid_ranges < 2) return fail("grid_ranges must be >= 2");
+  if (!(grid_min_range > 0.0) || !std::isfinite(grid_min_range)) return fail("grid_min_range must be > 0");
+  if (grid_max_epochs < 1) return fail("grid_max_epochs must be >= 1");
+  if (grid_seeds < 1) return fail("grid_seeds must be >= 1");
+  if (max_global_rounds < 1) return fail("max_global_rounds must be >= 1");
+  if (reserve_epochs < 0) return fail("reserve_epochs must be >= 0");
+  return true;
+}
+
+MleEstimator::MleEstimator(EstimatorSetup setup, MleOptions options)
+    : setup_((validate_setup(setup, options), std::move(setup))),
+      options_(options),
+      cost_(setup_.layout, setup_.noise, setup_.repeats) {
+  cost_.reserve(options_.reserve_epochs);
+  const auto grid_size = static_cast<std::size_t>(options_.grid_bearings) * options_.grid_ranges;
+  grid_cost_.reserve(grid_size);
+  grid_minima_.reserve(grid_size);
+  // Grid seeds, the previous candidates and three more (SPEC §5 seeds).
+  const auto seeds = 2 * static_cast<std::size_t>(options_.grid_seeds) + 3;
+  seeds_.reserve(seeds);
+  candidates_.reserve(seeds);
+  escaped_.reserve(seeds);
+  reset();
+}
+
+void MleEstimator::reset() {
+  cost_.clear();
+  has_estimate_ = false;
+  well_conditioned_ = false;
+  estimate_ = Vec2::Zero();
+  info_ = MleEpochInfo{};
+}
+
+bool MleEstimator::in_region(const Vec2& point) const {
+  const SearchRegion& region = setup_.search_region;
+  return point.x() >= region.xmin && point.x() <= region.xmax && point.y() >= region.ymin &&
+         point.y() <= region.ymax;
+}
+
+bool MleEstimator::in_reach(const Vec2& point) const {
+  const SearchRegion& region = setup_.search_region;
+  const double width = region.xmax - region.xmin, height = region.ymax - region.ymin;
+  return point.x() >= region.xmin - width && point.x() <= region.xmax + width && point.y() >= region.ymin - height &&
+         point.y() <= region.ymax + height;
+}
+
+bool MleEstimator::valid_input(std::span<const Vec2> uav_positions, const EpochMeasurementsView& measurements) const {
+  const int uavs = static_cast<int>(setup_.layout.size());
+  if (static_cast<int>(uav_positions.size()) != uavs || measurements.num_uavs() != uavs ||
+      measurements.raw().size() != epoch_measurement_size(uavs, setup_.repeats))
+    return false;
+  for (const Vec2& position : uav_positions)
+    if (!position.allFinite()) return false;
+  for (int repeat = 0; repeat < setup_.repeats; ++repeat) {
+    for (int i = 0; i < uavs; ++i) {
+      const SensorSet& sensors = setup_.layout[static_cast<std::size_t>(i)];
+      if (sensors.aoa && !std::isfinite(measurements.aoa(repeat, i))) return false;
+      if (sensors.scan && !std::isfinite(measurements.scan(repeat, i))) return false;
+    }
+  }
+  return true;
+}
+
+MleEstimator::Solution MleEstimator::solve(const Vec2& start) {
+  Solution solution;
+  const double scale = std::max(cost_.mean_range(start), kMinNoiseRange);
+  SquareRootProblem problem(cost_, start, scale);
+  const NormalEquations* at_start = problem.normal_equations(start);
+  if (!at_start) {
+    info_.cost_evaluations += problem.evaluations();
+    return solution;
+  }
+  ceres::TinySolver<SquareRootProblem> solver;
+  solver.options.max_num_iterations = options_.max_solver_iterations;
+  solver.options.parameter_tolerance = options_.step_tolerance;
+  solver.options.gradient_tolerance = 0.0;
+  // TinySolver compares the absolute change of ‖r‖² with this.
+  solver.options.function_tolerance = kCostRoundoff * at_start->squared_norm;
+  Eigen::Vector2d x = SquareRootProblem::start();
+  const auto& summary = solver.Solve(problem, &x);
+  iterations_ += std::max(summary.iterations, 0);
+  const Vec2 estimate = problem.position(x);
+  const NormalEquations* normal = problem.normal_equations(estimate);
+  info_.cost_evaluations += problem.evaluations();
+  if (!normal) return solution;
+  solution.estimate = estimate;
+  solution.normal = *normal;
+  solution.cost = 0.5 * normal->squared_norm;
+  solution.valid = estimate.allFinite() && std::isfinite(solution.cost);
+  return solution;
+}
+
+// SPEC §5: weights fixed inside each solve, re-evaluated at its result, until
+// the estimate stops moving (a fixed point p* = argmin C(·; w(p*))). Never
+// weights that vary with p inside a solve: with σ ∝ d that cost falls as the
+// estimate runs away to infinity.
+MleEstimator::FixedPoint MleEstimator::reweight(const Vec2& start, bool keep_current_weights) {
+  FixedPoint fixed_point;
+  Vec2 point = start;
+  for (int pass = 0; pass < options_.max_reweighting_passes; ++pass) {
+    if (pass > 0 || !keep_current_weights) cost_.set_reference(point);
+    const bool has_reference = cost_.has_reference_point();
+    const Vec2 reference = cost_.reference_point();
+    fixed_point.solution = solve(point);
+    fixed_point.passes = pass + 1;
+    // A pass may end outside the region, as long as the reweighting can still
+    // bring it back: weights at a farther point move the minimum inwards.
+    if (!fixed_point.solution.valid || !in_reach(fixed_point.solution.estimate)) break;
+    point = fixed_point.solution.estimate;
+    if (has_reference &&
+        (point - reference).norm() < options_.reweighting_tolerance * cost_.mean_range(point)) {
+      fixed_point.converged = true;
+      break;
+    }
+  }
+  fixed_point.solution.valid = fixed_point.solution.valid && in_region(fixed_point.solution.estimate);
+  return fixed_point;
+}
+
+bool MleEstimator::polish(std::span<const Vec2> seeds) {
+  candidates_.clear();
+  escaped_.clear();
+  bool last_survived = false;
+  for (const Vec2& seed : seeds) {
+    const Solution solution = solve(seed);
+    last_survived = solution.valid && in_region(solution.estimate);
+    if (last_survived) {
+      candidates_.push_back(solution);
+    } else if (solution.valid) {
+      escaped_.push_back(seed);
+    }
+  }
+  return last_survived;
+}
+
+// Seeds at the lowest local minima of the cost on a polar grid about the
+// latest UAV centroid (bearing-like cost surfaces vary with bearing at a
+// rate ∝ 1/range, hence geometric range spacing).
+void MleEstimator::grid_seeds() {
+  const Vec2 centre = cost_.latest_centroid();
+  const SearchRegion& region = setup_.search_region;
+  double farthest = 0.0;
+  for (const double x : {region.xmin, region.xmax})
+    for (const double y : {region.ymin, region.ymax}) farthest = std::max(farthest, (Vec2(x, y) - centre).norm());
+  const double nearest = std::min(options_.grid_min_range, 0.5 * farthest);
+  const int bearings = options_.grid_bearings;
+  const int ranges = options_.grid_ranges;
+  const double growth = std::pow(farthest / nearest, 1.0 / (ranges - 1));
+  grid_cost_.resize(static_cast<std::size_t>(bearings) * ranges);
+  const auto at = [&](int b, int r) -> double& {
+    return grid_cost_[static_cast<std::size_t>(b) * ranges + static_cast<std::size_t>(r)];
+  };
+  const auto point = [&](int b, int r) {
+    const double angle = kTwoPi * b / bearings;
+    return Vec2(centre + nearest * std::pow(growth, r) * Vec2(std::cos(angle), std::sin(angle)));
+  };
+  for (int b = 0; b < bearings; ++b) {
+    for (int r = 0; r < ranges; ++r) {
+      const Vec2 p = point(b, r);
+      at(b, r) = in_region(p) ? cost_.sampled_cost(p, options_.grid_max_epochs) : kInfinity;
+    }
+  }
+  info_.cost_evaluations += bearings * ranges;
+  const auto lowest = std::ranges::min_element(grid_cost_);
+  const auto lowest_index = static_cast<int>(lowest - grid_cost_.begin());
+  grid_lowest_ = std::isfinite(*lowest) ? point(lowest_index / ranges, lowest_index % ranges) : centre;
+  grid_minima_.clear();
+  for (int b = 0; b < bearings; ++b) {
+    for (int r = 0; r < ranges; ++r) {
+      const double c = at(b, r);
+      if (!std::isfinite(c)) continue;
+      bool minimum = true;
+      for (int db = -1; db <= 1 && minimum; ++db) {
+        for (int dr = -1; dr <= 1 && minimum; ++dr) {
+          const int nr = r + dr;
+          if ((db == 0 && dr == 0) || nr < 0 || nr >= ranges) continue;
+          minimum = c <= at((b + db + bearings) % bearings, nr);
+        }
+      }
+      if (minimum) grid_minima_.emplace_back(c, b * ranges + r);
+    }
+  }
+  const auto count = std::min(grid_minima_.size(), static_cast<std::size_t>(options_.grid_seeds));
+  std::partial_sort(grid_minima_.begin(), grid_minima_.begin() + static_cast<std::ptrdiff_t>(count),
+                    grid_minima_.end());
+  for (std::size_t m = 0; m < count; ++m) {
+    const int index = grid_minima_[m].second;
+    seeds_.push_back(point(index / ranges, index % ranges));
+  }
+}
+
+// SPEC §5: the estimate must be the global minimizer of the cost with the
+// weights of its own fixed point. Seeds (grid minima, the pseudo-linear AOA
+// estimate, the previous estimate) are polished under reference weights and
+// the lowest is reweighted to a fixed point p*. Under w(p*) a fresh grid, the
+// other candidates and p* itself are polished again: p* stands if none of them
+// beats it; otherwise the one that does is reweighted in turn. A candidate
+// whose reweighting leaves the region has no fixed point inside it and drops
+// out. If no p* survives, there is no estimate.
+MleEstimator::FixedPoint MleEstimator::global_search() {
+  info_.global_search = true;
+  if (has_estimate_) {
+    cost_.set_reference(estimate_);
+  } else {
+    const bool any_aoa = std::ranges::any_of(setup_.layout, &SensorSet::aoa);
+    cost_.set_reference_range(any_aoa ? setup_.noise.aoa.reference_range : setup_.noise.scan.reference_range);
+  }
+  seeds_.clear();
+  grid_seeds();
+  if (Vec2 linear; cost_.pseudo_linear_aoa(linear) && in_region(linear)) seeds_.push_back(linear);
+  if (has_estimate_ && in_region(estimate_)) seeds_.push_back(estimate_);
+  polish(seeds_);
+
+  for (int round = 0; round < options_.max_global_rounds; ++round) {
+    Vec2 start;
+    if (!candidates_.empty()) {
+      const auto lowest = std::ranges::min_element(candidates_, {}, &Solution::cost);
+      start = lowest->estimate;
+      candidates_.erase(lowest);
+    } else if (!escaped_.empty()) {
+      // Only seeds whose fixed-weight minimum lies beyond the region are left;
+      // under weights at their own range it may lie inside.
+      start = escaped_.back();
+      escaped_.pop_back();
+    } else {
+      break;
+    }
+    const FixedPoint fixed_point = reweight(start, false);
+    if (!fixed_point.solution.valid) continue;
+    seeds_.clear();
+    grid_seeds();
+    for (const Solution& candidate : candidates_) seeds_.push_back(candidate.estimate);
+    seeds_.push_back(fixed_point.solution.estimate);
+    if (polish(seeds_)) {
+      const double own_cost = candidates_.back().cost;
+      // The lowest grid point beats p* too if it is lower, even where
+      // polishing from it leaves the region: the minimum inside the region is
+      // then on its edge.
+      if (!lower_cost(cost_.cost(grid_lowest_), own_cost) &&
+          std::ranges::none_of(candidates_, [&](const Solution& c) { return lower_cost(c.cost, own_cost); }))
+        return fixed_point;
+      candidates_.pop_back();  // beaten under its own weights: not the global minimizer
+    }
+  }
+  return FixedPoint{};
+}
+
+EstimateResult MleEstimator::finish(const FixedPoint& fixed_point) {
+  EstimateResult result;
+  result.iterations = iterations_;
+  info_.reweighting_passes = fixed_point.passes;
+  info_.relative_uncertainty = kInfinity;
+  const Solution& solution = fixed_point.solution;
+  if (!solution.valid) {
+    result.status = EstimatorStatus::solver_failure;
+    well_conditioned_ = false;
+    return result;
+  }
+  result.final_cost = solution.cost;
+  if (is_singular_fim(solution.normal.jtj)) {
+    result.status = EstimatorStatus::singular_geometry;
+    well_conditioned_ = false;
+    return result;
+  }
+  const Vec2& estimate = solution.estimate;
+  // JᵀJ at p̂ with the weights at (within tolerance) p̂ is the cumulative FIM
+  // at p̂ (SPEC §4), so this is the estimate's own CRLB.
+  info_.relative_uncertainty = std::sqrt(solution.normal.jtj.inverse().trace()) / cost_.mean_range(estimate);
+  well_conditioned_ =
+      fixed_point.converged && info_.relative_uncertainty < options_.warm_start_max_relative_uncertainty;
+  has_estimate_ = true;
+  estimate_ = estimate;
+  result.status = fixed_point.converged ? EstimatorStatus::converged : EstimatorStatus::not_converged;
+  result.estimate = estimate;
+  return result;
+}
+
+EstimateResult MleEstimator::add_epoch(std::span<const Vec2> uav_positions, const EpochMeasurementsView& measurements) {
+  info_ = MleEpochInfo{};
+  info_.relative_uncertainty = kInfinity;
+  iterations_ = 0;
+  if (!valid_input(uav_positions, measurements)) return EstimateResult{.status = EstimatorStatus::invalid_input};
+  cost_.add_epoch(uav_positions, measurements);
+  // Two scalar measurements are the least that can fix a 2-D position.
+  if (cost_.num_residuals() < 2) return EstimateResult{.status = EstimatorStatus::insufficient_data};
+
+  if (has_estimate_ && well_conditioned_) {
+    // Warm start: the weights stay at the last fixed point's reference, where
+    // the new epoch was weighed too, so the first pass rebuilds nothing.
+    const FixedPoint fixed_point = reweight(estimate_, true);
+    if (fixed_point.solution.valid && !is_singular_fim(fixed_point.solution.normal.jtj)) {
+      const EstimateResult result = finish(fixed_point);
+      if (well_conditioned_) return result;
+    }
+    well_conditioned_ = false;
+  }
+  return finish(global_search());
+}
+
+}  // namespace uavgeo

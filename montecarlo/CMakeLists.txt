@@ -1,0 +1,28 @@
+# uavgeo::montecarlo — campaigns: random streams, threads, MPI, HDF5 files.
+# zlib: the per-trial chunks are deflated by hand, on the threads (chunk_filter.hpp).
+find_package(ZLIB REQUIRED)
+add_library(uavgeo_montecarlo
+  src/h5.cpp
+  src/campaign_file.cpp
+  src/campaign_statistics.cpp
+  src/campaign_report.cpp
+  src/campaign.cpp
+  src/trial_worker.cpp
+  src/trial_codec.cpp
+  src/chunk_filter.cpp
+  src/progress.cpp
+  src/interrupt.cpp
+  src/mpi_session.cpp
+)
+add_library(uavgeo::montecarlo ALIAS uavgeo_montecarlo)
+target_include_directories(uavgeo_montecarlo PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(uavgeo_montecarlo
+  PUBLIC uavgeo::core
+  PRIVATE uavgeo::estimators HDF5::HDF5 ZLIB::ZLIB OpenMP::OpenMP_CXX uavgeo_build_flags)
+# Provenance attributes of every campaign file (SPEC §11).
+target_compile_definitions(uavgeo_montecarlo PRIVATE
+  UAVGEO_VERSION="${PROJECT_VERSION}" UAVGEO_GIT_REVISION="${UAVGEO_GIT_REVISION}")
+if(UAVGEO_WITH_MPI)
+  target_link_libraries(uavgeo_montecarlo PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(uavgeo_montecarlo PRIVATE UAVGEO_WITH_MPI)
+endif()

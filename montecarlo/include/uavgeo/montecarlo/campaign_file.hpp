@@ -1,0 +1,147 @@
+// The campaign file of SPEC §11: provenance, the resolved config, the epoch
+// schedule, the truth, one row per trial of every per-trial dataset, and the
+// per-epoch statistics. The HDF5 handles stay inside (pimpl).
+//
+// Layout (N trials, K epochs, U UAVs, M measurements per waypoint, E emitters,
+// T threats); "full" marks datasets that only --store full keeps:
+//   /                      attributes format="uavgeo-campaign", format_version=1, version,
+//                          git_revision, created (ISO 8601 UTC), seed (uint64), trials (int64), store
+//   /config                string, the resolved YAML of the mission
+//   /epochs/phase          [K] int32          /epochs/waypoint_in_phase [K] int32
+//   /epochs/time           [K] float64 s      /epochs/beta              [K] float64
+//   /truth/emitters        [E,2] float64 m    /truth/threats            [T,3] float64 x, y, κ (m)
+//   /trials/uav_positions  [N,K+1,U,2] float64 m (full)
+//   /trials/estimate       [N,K,2] float64 m, NaN where no estimate
+//   /trials/crlb           [N,K,2,2] float64 m²
+//   /trials/measurements   [N,K,M,U,2] float64 rad (full)
+//   /trials/projected      [N,K,U] uint8, eq. (17) moved UAV i when planning from epoch k (full)
+//   /trials/estimator_status [N,K] int8, codes in its attributes
+//   /trials/estimator_iterations [N,K] int32
+//   /trials/completed      [N] uint8, 1 once every dataset of the trial is written
+//   /summary/*             [K] per-epoch statistics (campaign_statistics.hpp), once all trials are done
+// Per-trial datasets are chunked one trial per chunk and shuffle+deflate
+// compressed; rows of trials not yet run read as the fill value (NaN, or 0).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "uavgeo/core/config.hpp"
+#include "uavgeo/core/mission.hpp"
+#include "uavgeo/montecarlo/campaign_statistics.hpp"
+
+namespace uavgeo {
+
+inline constexpr std::string_view kCampaignFormat = "uavgeo-campaign";
+inline constexpr int kCampaignFormatVersion = 1;
+
+// --store: `full` keeps everything; `summary` drops the bulky trajectories,
+// measurements and projections but keeps what the statistics and a resume
+// need (estimates, CRLBs, estimator status and iterations, completion flags).
+enum class StoreMode { full, summary };
+std::string_view to_string(StoreMode);
+std::optional<StoreMode> store_mode_from_string(std::string_view);
+
+// Everything in a campaign file except the per-trial rows.
+struct CampaignHeader {
+  std::uint64_t seed = 0;
+  std::int64_t trials = 0;  // N >= 1
+  StoreMode store = StoreMode::full;
+  std::string config_yaml;  // /config
+  std::string mission_name;
+  int num_uavs = 0;  // U
+  int repeats = 1;   // M
+  EpochSchedule epochs;
+  std::vector<Vec2> emitters;  // true emitter positions, m: for analysis only
+  std::vector<ThreatConfig> threats;
+  std::string version;       // program version that created the file
+  std::string git_revision;  // of the source it was built from
+  std::string created;       // ISO 8601 UTC, when the campaign started
+
+  int num_epochs() const { return epochs.num_epochs(); }
+
+  // The header of a new campaign of `config`, stamped with this build and now.
+  static CampaignHeader from_config(const MissionConfig& config, std::uint64_t seed, std::int64_t trials,
+                                    StoreMode store);
+};
+
+// One trial's rows of the per-trial datasets, already filtered as the file
+// stores them (shuffle + deflate, one chunk per dataset). Encoding is most of
+// the cost of writing, so the threads (and MPI ranks) that ran the trials do
+// it in parallel and the single writer only writes the chunks.
+struct EncodedTrial {
+  std::vector<std::vector<std::byte>> chunks;  // one per stored dataset, in file order
+};
+
+class TrialEncoder {
+ public:
+  // Encodes for a file of `header`'s sizes and store mode.
+  explicit TrialEncoder(const CampaignHeader& header);
+  TrialEncoder(TrialEncoder&&) noexcept;
+  TrialEncoder& operator=(TrialEncoder&&) noexcept;
+  ~TrialEncoder();
+
+  // `out` keeps its buffers from call to call. Throws std::logic_error if the
+  // record's sizes are not the header's.
+  void encode(const TrialRecord& record, EncodedTrial& out);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// Why an existing file cannot continue `expected`; empty when it can. Compares
+// the format, seed, trial count, store mode and resolved config.
+std::string resume_mismatch(const CampaignHeader& stored, const CampaignHeader& expected);
+
+class CampaignFile {
+ public:
+  // Creates `path` (failing if it exists unless `overwrite`) and writes the header.
+  static CampaignFile create(const std::filesystem::path& path, const CampaignHeader& header, bool overwrite);
+  // Opens an existing campaign file; throws std::runtime_error with a message
+  // when it is not one this version can read.
+  static CampaignFile open(const std::filesystem::path& path, bool writable);
+
+  CampaignFile(CampaignFile&&) noexcept;
+  CampaignFile& operator=(CampaignFile&&) noexcept;
+  ~CampaignFile();
+
+  const CampaignHeader& header() const;
+  const std::filesystem::path& path() const;
+
+  // Stores trial `trial`'s rows and marks it completed. Not thread-safe: one
+  // writer at a time.
+  void write_trial(std::int64_t trial, const EncodedTrial& encoded);
+  // Encodes and stores a record (whose sizes must match the header).
+  void write_trial(std::int64_t trial, const TrialRecord& record);
+  // Writes /summary; once per file.
+  void write_statistics(const EpochStatistics& statistics);
+  // Pushes everything written so far to disk (H5Fflush).
+  void flush();
+  // Closes the file, reporting errors the destructor would swallow.
+  void close();
+
+  std::vector<std::uint8_t> completed() const;  // [N]
+  // Reads trial `trial`'s row of every stored dataset into `record`; datasets
+  // the store mode dropped read as NaN (positions, measurements) or 0.
+  void read_trial(std::int64_t trial, TrialRecord& record) const;
+  // Rows [first, first + count) of /trials/estimate ([count·K]) and
+  // /trials/crlb ([count·K], each row-major 2×2 read into a Mat2).
+  void read_estimates(std::int64_t first, std::int64_t count, std::vector<Vec2>& estimates) const;
+  void read_crlbs(std::int64_t first, std::int64_t count, std::vector<Mat2>& crlbs) const;
+  // /summary, if the campaign has finished.
+  std::optional<EpochStatistics> statistics() const;
+
+ private:
+  struct Impl;
+  explicit CampaignFile(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace uavgeo

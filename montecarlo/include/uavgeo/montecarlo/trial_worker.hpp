@@ -1,0 +1,31 @@
+// What a campaign runs per trial. Each OpenMP thread owns one worker, so a
+// worker may keep mutable state (an estimator, solver scratch) without locks.
+#pragma once
+
+#include <functional>
+#include <memory>
+
+#include "uavgeo/core/config.hpp"
+#include "uavgeo/core/mission.hpp"
+#include "uavgeo/core/random.hpp"
+
+namespace uavgeo {
+
+class TrialWorker {
+ public:
+  virtual ~TrialWorker() = default;
+  // Fills `record` from the noise of `rng` alone: the same stream gives the
+  // same record, whichever worker runs it.
+  virtual void run(RandomStream& rng, TrialRecord& record) = 0;
+};
+
+// Makes one worker per thread; called from the campaign's thread before any
+// trial starts.
+using TrialWorkerFactory = std::function<std::unique_ptr<TrialWorker>()>;
+
+// The mission of SPEC §7 flown by MissionRunner with the Ceres MLE of
+// estimators/ (solving single-threaded: the campaign parallelizes over
+// trials). `config` must outlive every worker.
+TrialWorkerFactory mission_trial_workers(const MissionConfig& config);
+
+}  // namespace uavgeo

@@ -1,0 +1,550 @@
+#include "uavgeo/montecarlo/campaign_file.hpp"
+
+#include <array>
+#include <cmath>
+#include <ctime>
+#include <functional>
+#include <limits>
+#include <numeric>
+#include <sstream>
+#include <system_error>
+#include <utility>
+
+#include "uavgeo/core/config_yaml.hpp"
+#include "uavgeo/core/estimator.hpp"
+#include "chunk_filter.hpp"
+#include "h5.hpp"
+
+namespace uavgeo {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// Every value the estimator may report, with its meaning, documented in the
+// attributes of /trials/estimator_status (SPEC §11). Codes are part of the
+// format: append, never renumber (core/estimator.hpp).
+struct StatusDoc {
+  EstimatorStatus status;
+  const char* meaning;
+};
+constexpr std::array kStatusDocs{
+    StatusDoc{EstimatorStatus::converged, "a valid estimate: the reweighting reached its fixed point"},
+    StatusDoc{EstimatorStatus::insufficient_data, "not enough independent measurements yet; no estimate"},
+    StatusDoc{EstimatorStatus::singular_geometry, "the cost has no unique minimum (e.g. collinear bearings); no estimate"},
+    StatusDoc{EstimatorStatus::solver_failure, "the solver failed or left the search region; no estimate"},
+    StatusDoc{EstimatorStatus::not_converged, "reweighting passes exhausted; the estimate is usable but not a fixed point"},
+};
+
+std::string now_iso8601_utc() {
+  const std::time_t now = std::time(nullptr);
+  std::tm utc{};
+  gmtime_r(&now, &utc);
+  std::array<char, 32> text{};
+  std::strftime(text.data(), text.size(), "%Y-%m-%dT%H:%M:%SZ", &utc);
+  return text.data();
+}
+
+hsize_t to_hsize(std::int64_t value) { return static_cast<hsize_t>(value); }
+
+template <typename T>
+std::span<const T> as_span(const std::vector<T>& values) {
+  return {values.data(), values.size()};
+}
+std::span<double> as_doubles(std::vector<Vec2>& values) {
+  return {values.empty() ? nullptr : values.front().data(), 2 * values.size()};
+}
+
+// /trials/crlb stores each 2×2 row-major, as a reader in any language expects.
+void crlbs_to_row_major(std::span<const Mat2> crlbs, std::vector<double>& out) {
+  out.resize(4 * crlbs.size());
+  for (std::size_t k = 0; k < crlbs.size(); ++k) {
+    for (int r = 0; r < 2; ++r) {
+      for (int c = 0; c < 2; ++c) out[4 * k + static_cast<std::size_t>(2 * r + c)] = crlbs[k](r, c);
+    }
+  }
+}
+void crlbs_from_row_major(std::span<const double> values, std::vector<Mat2>& out) {
+  out.resize(values.size() / 4);
+  for (std::size_t k = 0; k < out.size(); ++k) {
+    for (int r = 0; r < 2; ++r) {
+      for (int c = 0; c < 2; ++c) out[k](r, c) = values[4 * k + static_cast<std::size_t>(2 * r + c)];
+    }
+  }
+}
+
+// The first line where two texts differ, for a resume refused over the config.
+std::string first_difference(const std::string& stored, const std::string& expected) {
+  std::istringstream a(stored), b(expected);
+  std::string line_a, line_b;
+  for (int line = 1;; ++line) {
+    const bool more_a = static_cast<bool>(std::getline(a, line_a));
+    const bool more_b = static_cast<bool>(std::getline(b, line_b));
+    if (!more_a && !more_b) return {};
+    if (!more_a) line_a = "<end of file>";
+    if (!more_b) line_b = "<end of file>";
+    if (line_a != line_b) {
+      return "line " + std::to_string(line) + " of the resolved config is \"" + line_a + "\" in the file but \"" +
+             line_b + "\" now";
+    }
+  }
+}
+
+// Per-trial rows are small (tens of kB): level 1 deflate gets most of the
+// gain of higher levels at a fraction of the time.
+constexpr int kDeflateLevel = 1;
+constexpr h5::Layout kTrialLayout{.chunk_by_row = true, .deflate_level = kDeflateLevel};
+
+template <typename T>
+std::span<const std::byte> bytes_of(const std::vector<T>& values) {
+  return std::as_bytes(std::span<const T>(values));
+}
+
+enum class Element { float64, int8, int32, uint8 };
+
+std::size_t element_size(Element element) {
+  switch (element) {
+    case Element::float64:
+      return sizeof(double);
+    case Element::int32:
+      return sizeof(std::int32_t);
+    case Element::int8:
+    case Element::uint8:
+      return 1;
+  }
+  return 1;
+}
+
+// The per-trial datasets of SPEC §11 in file order: how each is stored and
+// where a record keeps its row. One row (trial) is one chunk.
+struct TrialDatasetSpec {
+  const char* name;
+  Element element;
+  double fill;      // what rows of trials not yet run read as
+  bool full_only;   // dropped by --store summary
+  std::vector<hsize_t> (*row_shape)(hsize_t epochs, hsize_t uavs, hsize_t repeats);
+  std::span<const std::byte> (*row_bytes)(const TrialRecord& record, std::vector<double>& scratch);
+};
+
+enum TrialDatasetId : std::size_t {
+  kUavPositions,
+  kMeasurements,
+  kProjected,
+  kEstimate,
+  kCrlb,
+  kEstimatorStatus,
+  kEstimatorIterations,
+  kTrialDatasetCount
+};
+
+const std::array<TrialDatasetSpec, kTrialDatasetCount> kTrialDatasets{{
+    {"uav_positions", Element::float64, kNaN, true,
+     [](hsize_t k, hsize_t u, hsize_t) { return std::vector<hsize_t>{k + 1, u, 2}; },
+     [](const TrialRecord& r, std::vector<double>&) { return bytes_of(r.uav_positions); }},
+    {"measurements", Element::float64, kNaN, true,
+     [](hsize_t k, hsize_t u, hsize_t m) { return std::vector<hsize_t>{k, m, u, 2}; },
+     [](const TrialRecord& r, std::vector<double>&) { return bytes_of(r.measurements); }},
+    {"projected", Element::uint8, 0.0, true,
+     [](hsize_t k, hsize_t u, hsize_t) { return std::vector<hsize_t>{k, u}; },
+     [](const TrialRecord& r, std::vector<double>&) { return bytes_of(r.projected); }},
+    {"estimate", Element::float64, kNaN, false,
+     [](hsize_t k, hsize_t, hsize_t) { return std::vector<hsize_t>{k, 2}; },
+     [](const TrialRecord& r, std::vector<double>&) { return bytes_of(r.estimates); }},
+    {"crlb", Element::float64, kNaN, false,
+     [](hsize_t k, hsize_t, hsize_t) { return std::vector<hsize_t>{k, 2, 2}; },
+     [](const TrialRecord& r, std::vector<double>& scratch) {
+       crlbs_to_row_major(r.crlb, scratch);
+       return bytes_of(scratch);
+     }},
+    // -1 marks a trial not run: no estimator status has that code.
+    {"estimator_status", Element::int8, -1.0, false,
+     [](hsize_t k, hsize_t, hsize_t) { return std::vector<hsize_t>{k}; },
+     [](const TrialRecord& r, std::vector<double>&) { return bytes_of(r.estimator_status); }},
+    {"estimator_iterations", Element::int32, 0.0, false,
+     [](hsize_t k, hsize_t, hsize_t) { return std::vector<hsize_t>{k}; },
+     [](const TrialRecord& r, std::vector<double>&) { return bytes_of(r.estimator_iterations); }},
+}};
+
+bool is_stored(const TrialDatasetSpec& spec, StoreMode store) { return store == StoreMode::full || !spec.full_only; }
+
+std::vector<hsize_t> trial_dims(const TrialDatasetSpec& spec, const CampaignHeader& header) {
+  std::vector<hsize_t> dims = spec.row_shape(to_hsize(header.num_epochs()), to_hsize(header.num_uavs),
+                                             to_hsize(header.repeats));
+  dims.insert(dims.begin(), to_hsize(header.trials));
+  return dims;
+}
+
+std::size_t row_byte_count(const TrialDatasetSpec& spec, const CampaignHeader& header) {
+  const std::vector<hsize_t> dims = trial_dims(spec, header);
+  return std::accumulate(dims.begin() + 1, dims.end(), element_size(spec.element), std::multiplies<>());
+}
+
+h5::Handle create_trial_dataset(const h5::Handle& group, const TrialDatasetSpec& spec,
+                                const std::vector<hsize_t>& dims) {
+  switch (spec.element) {
+    case Element::float64:
+      return h5::create_dataset<double>(group, spec.name, dims, kTrialLayout, spec.fill);
+    case Element::int8:
+      return h5::create_dataset<std::int8_t>(group, spec.name, dims, kTrialLayout, static_cast<std::int8_t>(spec.fill));
+    case Element::int32:
+      return h5::create_dataset<std::int32_t>(group, spec.name, dims, kTrialLayout,
+                                              static_cast<std::int32_t>(spec.fill));
+    case Element::uint8:
+      return h5::create_dataset<std::uint8_t>(group, spec.name, dims, kTrialLayout,
+                                              static_cast<std::uint8_t>(spec.fill));
+  }
+  throw std::logic_error("unknown element type");
+}
+
+}  // namespace
+
+std::string_view to_string(StoreMode mode) { return mode == StoreMode::full ? "full" : "summary"; }
+
+std::optional<StoreMode> store_mode_from_string(std::string_view text) {
+  if (text == "full") return StoreMode::full;
+  if (text == "summary") return StoreMode::summary;
+  return std::nullopt;
+}
+
+CampaignHeader CampaignHeader::from_config(const MissionConfig& config, std::uint64_t seed, std::int64_t trials,
+                                           StoreMode store) {
+  CampaignHeader header;
+  header.seed = seed;
+  header.trials = trials;
+  header.store = store;
+  header.config_yaml = to_yaml(config);
+  header.mission_name = config.name;
+  header.num_uavs = static_cast<int>(config.uavs.size());
+  header.repeats = config.measurements_per_waypoint;
+  header.epochs = EpochSchedule::from_config(config);
+  for (const EmitterConfig& emitter : config.emitters) header.emitters.push_back(emitter.position);
+  header.threats = config.threats;
+  header.version = UAVGEO_VERSION;
+  header.git_revision = UAVGEO_GIT_REVISION;
+  header.created = now_iso8601_utc();
+  return header;
+}
+
+std::string resume_mismatch(const CampaignHeader& stored, const CampaignHeader& expected) {
+  if (stored.seed != expected.seed) {
+    return "it was started with --seed " + std::to_string(stored.seed) + ", not " + std::to_string(expected.seed);
+  }
+  if (stored.trials != expected.trials) {
+    return "it was started with --trials " + std::to_string(stored.trials) + ", not " +
+           std::to_string(expected.trials);
+  }
+  if (stored.store != expected.store) {
+    return "it was started with --store " + std::string(to_string(stored.store)) + ", not " +
+           std::string(to_string(expected.store));
+  }
+  if (stored.config_yaml != expected.config_yaml) {
+    return "it was started with a different configuration (" +
+           first_difference(stored.config_yaml, expected.config_yaml) + ")";
+  }
+  return {};
+}
+
+struct TrialEncoder::Impl {
+  explicit Impl(const CampaignHeader& header) : filter(kDeflateLevel) {
+    for (std::size_t d = 0; d < kTrialDatasetCount; ++d) {
+      if (!is_stored(kTrialDatasets[d], header.store)) continue;
+      stored.push_back(d);
+      row_bytes.push_back(row_byte_count(kTrialDatasets[d], header));
+    }
+  }
+  std::vector<std::size_t> stored;     // TrialDatasetId of each chunk
+  std::vector<std::size_t> row_bytes;  // expected size of each raw row
+  ShuffleDeflate filter;
+  std::vector<double> scratch;
+};
+
+TrialEncoder::TrialEncoder(const CampaignHeader& header) : impl_(std::make_unique<Impl>(header)) {}
+TrialEncoder::TrialEncoder(TrialEncoder&&) noexcept = default;
+TrialEncoder& TrialEncoder::operator=(TrialEncoder&&) noexcept = default;
+TrialEncoder::~TrialEncoder() = default;
+
+void TrialEncoder::encode(const TrialRecord& record, EncodedTrial& out) {
+  Impl& e = *impl_;
+  out.chunks.resize(e.stored.size());
+  for (std::size_t c = 0; c < e.stored.size(); ++c) {
+    const TrialDatasetSpec& spec = kTrialDatasets[e.stored[c]];
+    const std::span<const std::byte> raw = spec.row_bytes(record, e.scratch);
+    if (raw.size() != e.row_bytes[c]) {
+      throw std::logic_error(std::string("trial record does not match the campaign's sizes (") + spec.name + ")");
+    }
+    e.filter.encode(raw, element_size(spec.element), out.chunks[c]);
+  }
+}
+
+struct CampaignFile::Impl {
+  std::filesystem::path path;
+  CampaignHeader header;
+  bool writable = false;
+  h5::Handle file;
+  h5::Handle trials_group;
+  std::array<h5::Handle, kTrialDatasetCount> datasets;  // by TrialDatasetId; empty where not stored
+  h5::Handle completed;
+  std::optional<TrialEncoder> encoder;  // for write_trial(TrialRecord)
+  EncodedTrial encoded;
+
+  bool full() const { return header.store == StoreMode::full; }
+  std::int64_t epochs() const { return header.num_epochs(); }
+
+  void write_header();
+  void create_trial_datasets();
+  void read_header();
+  void open_trial_datasets();
+};
+
+void CampaignFile::Impl::write_header() {
+  h5::write_attribute(file, "format", kCampaignFormat);
+  h5::write_scalar_attribute<std::int32_t>(file, "format_version", kCampaignFormatVersion);
+  h5::write_attribute(file, "version", header.version);
+  h5::write_attribute(file, "git_revision", header.git_revision);
+  h5::write_attribute(file, "created", header.created);
+  h5::write_scalar_attribute<std::uint64_t>(file, "seed", header.seed);
+  h5::write_scalar_attribute<std::int64_t>(file, "trials", header.trials);
+  h5::write_attribute(file, "store", to_string(header.store));
+  h5::write_attribute(file, "name", header.mission_name);
+  h5::write_string_dataset(file, "config", header.config_yaml);
+
+  const hsize_t k = to_hsize(epochs());
+  const std::array<hsize_t, 1> epoch_dims{k};
+  h5::Handle epochs_group = h5::create_group(file, "epochs");
+  h5::write_dataset<std::int32_t>(epochs_group, "phase", epoch_dims, as_span(header.epochs.phase));
+  h5::Handle time = h5::write_dataset<double>(epochs_group, "time", epoch_dims, as_span(header.epochs.time));
+  h5::write_attribute(time, "units", "s since mission start");
+  h5::write_dataset<double>(epochs_group, "beta", epoch_dims, as_span(header.epochs.beta));
+  h5::write_dataset<std::int32_t>(epochs_group, "waypoint_in_phase", epoch_dims,
+                                  as_span(header.epochs.waypoint_in_phase));
+
+  h5::Handle truth = h5::create_group(file, "truth");
+  const std::array<hsize_t, 2> emitter_dims{header.emitters.size(), 2};
+  h5::write_dataset<double>(truth, "emitters", emitter_dims, as_doubles(header.emitters));
+  std::vector<double> threats;
+  for (const ThreatConfig& threat : header.threats) {
+    threats.insert(threats.end(), {threat.position.x(), threat.position.y(), threat.kappa});
+  }
+  const std::array<hsize_t, 2> threat_dims{header.threats.size(), 3};
+  h5::Handle threat_set = h5::write_dataset<double>(truth, "threats", threat_dims, as_span(threats));
+  h5::write_attribute(threat_set, "columns", "x (m), y (m), kappa (m)");
+}
+
+void CampaignFile::Impl::create_trial_datasets() {
+  trials_group = h5::create_group(file, "trials");
+  h5::write_scalar_attribute<std::int32_t>(trials_group, "uavs", header.num_uavs);
+  h5::write_scalar_attribute<std::int32_t>(trials_group, "measurements_per_waypoint", header.repeats);
+  for (std::size_t d = 0; d < kTrialDatasetCount; ++d) {
+    if (is_stored(kTrialDatasets[d], header.store)) {
+      datasets[d] = create_trial_dataset(trials_group, kTrialDatasets[d], trial_dims(kTrialDatasets[d], header));
+    }
+  }
+  std::string codes;
+  for (const StatusDoc& doc : kStatusDocs) {
+    const std::string name(to_string(doc.status));
+    h5::write_scalar_attribute<std::int8_t>(datasets[kEstimatorStatus], name.c_str(), static_cast<std::int8_t>(doc.status));
+    codes += std::to_string(static_cast<int>(doc.status)) + " " + name + ": " + doc.meaning + "\n";
+  }
+  codes += "-1 (fill value): trial not run yet\n";
+  h5::write_attribute(datasets[kEstimatorStatus], "codes", codes);
+  // One byte per trial: contiguous, so that checking progress reads one block.
+  const std::array<hsize_t, 1> trials{to_hsize(header.trials)};
+  completed = h5::create_dataset<std::uint8_t>(trials_group, "completed", trials, h5::Layout{}, 0);
+}
+
+void CampaignFile::Impl::read_header() {
+  if (!h5::has_attribute(file, "format") || h5::read_string_attribute(file, "format") != kCampaignFormat) {
+    throw std::runtime_error(path.string() + " is not a uavgeo campaign file");
+  }
+  const auto version = h5::read_scalar_attribute<std::int32_t>(file, "format_version");
+  if (version > kCampaignFormatVersion) {
+    throw std::runtime_error(path.string() + " has campaign format version " + std::to_string(version) +
+                             "; this program reads up to version " + std::to_string(kCampaignFormatVersion));
+  }
+  header.version = h5::read_string_attribute(file, "version");
+  header.git_revision = h5::read_string_attribute(file, "git_revision");
+  header.created = h5::read_string_attribute(file, "created");
+  header.seed = h5::read_scalar_attribute<std::uint64_t>(file, "seed");
+  header.trials = h5::read_scalar_attribute<std::int64_t>(file, "trials");
+  const std::optional<StoreMode> store = store_mode_from_string(h5::read_string_attribute(file, "store"));
+  if (!store) throw std::runtime_error(path.string() + " has an unknown store mode");
+  header.store = *store;
+  header.mission_name = h5::read_string_attribute(file, "name");
+  header.config_yaml = h5::read_string_dataset(file, "config");
+
+  h5::Handle epochs_group = h5::open_group(file, "epochs");
+  header.epochs.phase = h5::read_dataset<std::int32_t>(epochs_group, "phase");
+  header.epochs.time = h5::read_dataset<double>(epochs_group, "time");
+  header.epochs.beta = h5::read_dataset<double>(epochs_group, "beta");
+  header.epochs.waypoint_in_phase = h5::read_dataset<std::int32_t>(epochs_group, "waypoint_in_phase");
+
+  h5::Handle truth = h5::open_group(file, "truth");
+  const std::vector<double> emitters = h5::read_dataset<double>(truth, "emitters");
+  header.emitters.clear();
+  for (std::size_t i = 0; i + 1 < emitters.size(); i += 2) header.emitters.emplace_back(emitters[i], emitters[i + 1]);
+  const std::vector<double> threats = h5::read_dataset<double>(truth, "threats");
+  header.threats.clear();
+  for (std::size_t i = 0; i + 2 < threats.size(); i += 3) {
+    header.threats.push_back(ThreatConfig{.position = Vec2(threats[i], threats[i + 1]), .kappa = threats[i + 2]});
+  }
+
+  trials_group = h5::open_group(file, "trials");
+  header.num_uavs = h5::read_scalar_attribute<std::int32_t>(trials_group, "uavs");
+  header.repeats = h5::read_scalar_attribute<std::int32_t>(trials_group, "measurements_per_waypoint");
+}
+
+void CampaignFile::Impl::open_trial_datasets() {
+  for (std::size_t d = 0; d < kTrialDatasetCount; ++d) {
+    if (!is_stored(kTrialDatasets[d], header.store)) continue;
+    datasets[d] = h5::open_dataset(trials_group, kTrialDatasets[d].name);
+    if (h5::dataset_dims(datasets[d]) != trial_dims(kTrialDatasets[d], header)) {
+      throw std::runtime_error(path.string() + ": /trials/" + kTrialDatasets[d].name + " does not match the header");
+    }
+  }
+  completed = h5::open_dataset(trials_group, "completed");
+  if (h5::dataset_dims(completed) != std::vector<hsize_t>{to_hsize(header.trials)}) {
+    throw std::runtime_error(path.string() + ": /trials/completed does not match the header");
+  }
+}
+
+CampaignFile::CampaignFile(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+CampaignFile::CampaignFile(CampaignFile&&) noexcept = default;
+CampaignFile& CampaignFile::operator=(CampaignFile&&) noexcept = default;
+CampaignFile::~CampaignFile() = default;
+
+CampaignFile CampaignFile::create(const std::filesystem::path& path, const CampaignHeader& header, bool overwrite) {
+  auto impl = std::make_unique<Impl>();
+  impl->path = path;
+  impl->header = header;
+  impl->writable = true;
+  impl->file = h5::create_file(path, overwrite);
+  impl->write_header();
+  impl->create_trial_datasets();
+  return CampaignFile(std::move(impl));
+}
+
+CampaignFile CampaignFile::open(const std::filesystem::path& path, bool writable) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw std::runtime_error(path.string() + ": no such file");
+  auto impl = std::make_unique<Impl>();
+  impl->path = path;
+  impl->writable = writable;
+  impl->file = h5::open_file(path, writable);
+  try {
+    impl->read_header();
+    impl->open_trial_datasets();
+  } catch (const h5::H5Error& error) {
+    throw std::runtime_error(path.string() + " is not a readable campaign file (" + error.what() + ")");
+  }
+  return CampaignFile(std::move(impl));
+}
+
+const CampaignHeader& CampaignFile::header() const { return impl_->header; }
+const std::filesystem::path& CampaignFile::path() const { return impl_->path; }
+
+void CampaignFile::write_trial(std::int64_t trial, const EncodedTrial& encoded) {
+  Impl& f = *impl_;
+  if (!f.writable) throw std::logic_error("CampaignFile::write_trial on a read-only file");
+  if (trial < 0 || trial >= f.header.trials) throw std::logic_error("CampaignFile::write_trial: no such trial");
+  std::size_t chunk = 0;
+  for (std::size_t d = 0; d < kTrialDatasetCount; ++d) {
+    if (!f.datasets[d]) continue;
+    if (chunk == encoded.chunks.size()) throw std::logic_error("CampaignFile::write_trial: too few chunks");
+    h5::write_chunk(f.datasets[d], to_hsize(trial), encoded.chunks[chunk++]);
+  }
+  if (chunk != encoded.chunks.size()) throw std::logic_error("CampaignFile::write_trial: too many chunks");
+  // Last, so that a trial counts as completed only once all its rows are in.
+  const std::uint8_t done = 1;
+  h5::write_rows<std::uint8_t>(f.completed, to_hsize(trial), 1, std::span<const std::uint8_t>(&done, 1));
+}
+
+void CampaignFile::write_trial(std::int64_t trial, const TrialRecord& record) {
+  Impl& f = *impl_;
+  if (!f.encoder) f.encoder.emplace(f.header);
+  f.encoder->encode(record, f.encoded);
+  write_trial(trial, f.encoded);
+}
+
+void CampaignFile::write_statistics(const EpochStatistics& statistics) {
+  Impl& f = *impl_;
+  if (!f.writable) throw std::logic_error("CampaignFile::write_statistics on a read-only file");
+  const std::array<hsize_t, 1> dims{to_hsize(f.epochs())};
+  h5::Handle group = h5::create_group(f.file, "summary");
+  h5::write_attribute(group, "trials_counted",
+                      "completed trials with a finite estimate and CRLB at epoch k (see trials_with_estimate)");
+  const auto write = [&](const char* name, const std::vector<double>& values, const char* units,
+                         const char* meaning) {
+    h5::Handle dataset = h5::write_dataset<double>(group, name, dims, as_span(values));
+    h5::write_attribute(dataset, "units", units);
+    h5::write_attribute(dataset, "description", meaning);
+  };
+  write("mse", statistics.mse, "m^2", "mean over trials of |estimate(k) - true emitter|^2");
+  write("mse_stderr", statistics.mse_stderr, "m^2", "standard error of mse (sample deviation / sqrt(count))");
+  write("crlb_trace", statistics.crlb_trace, "m^2", "mean over the same trials of trace CRLB(k)");
+  write("efficiency", statistics.efficiency, "1", "crlb_trace / mse: 1 efficient, < 1 above the bound");
+  write("rmse", statistics.rmse, "m", "sqrt(mse)");
+  h5::Handle count = h5::write_dataset<std::int64_t>(group, "trials_with_estimate", dims,
+                                                     as_span(statistics.trials_with_estimate));
+  h5::write_attribute(count, "description", "trials counted at epoch k");
+}
+
+void CampaignFile::flush() { h5::flush(impl_->file); }
+
+void CampaignFile::close() {
+  Impl& f = *impl_;
+  for (h5::Handle& dataset : f.datasets) dataset.close("close a dataset of " + f.path.string());
+  f.completed.close("close a dataset of " + f.path.string());
+  f.trials_group.close("close a group of " + f.path.string());
+  f.file.close("close " + f.path.string());
+}
+
+std::vector<std::uint8_t> CampaignFile::completed() const {
+  std::vector<std::uint8_t> flags(static_cast<std::size_t>(impl_->header.trials));
+  h5::read_all<std::uint8_t>(impl_->completed, flags);
+  return flags;
+}
+
+void CampaignFile::read_trial(std::int64_t trial, TrialRecord& record) const {
+  const Impl& f = *impl_;
+  const hsize_t row = to_hsize(trial);
+  record.resize(f.header.num_epochs(), f.header.num_uavs, f.header.repeats);
+  if (f.full()) {
+    h5::read_rows<double>(f.datasets[kUavPositions], row, 1, as_doubles(record.uav_positions));
+    h5::read_rows<double>(f.datasets[kMeasurements], row, 1, std::span<double>(record.measurements));
+    h5::read_rows<std::uint8_t>(f.datasets[kProjected], row, 1, std::span<std::uint8_t>(record.projected));
+  } else {
+    std::fill(record.uav_positions.begin(), record.uav_positions.end(), Vec2::Constant(kNaN));
+    std::fill(record.measurements.begin(), record.measurements.end(), kNaN);
+    std::fill(record.projected.begin(), record.projected.end(), std::uint8_t{0});
+  }
+  read_estimates(trial, 1, record.estimates);
+  read_crlbs(trial, 1, record.crlb);
+  h5::read_rows<std::int8_t>(f.datasets[kEstimatorStatus], row, 1, std::span<std::int8_t>(record.estimator_status));
+  h5::read_rows<std::int32_t>(f.datasets[kEstimatorIterations], row, 1,
+                              std::span<std::int32_t>(record.estimator_iterations));
+}
+
+void CampaignFile::read_estimates(std::int64_t first, std::int64_t count, std::vector<Vec2>& estimates) const {
+  estimates.resize(static_cast<std::size_t>(count * impl_->epochs()));
+  h5::read_rows<double>(impl_->datasets[kEstimate], to_hsize(first), to_hsize(count), as_doubles(estimates));
+}
+
+void CampaignFile::read_crlbs(std::int64_t first, std::int64_t count, std::vector<Mat2>& crlbs) const {
+  std::vector<double> values(static_cast<std::size_t>(4 * count * impl_->epochs()));
+  h5::read_rows<double>(impl_->datasets[kCrlb], to_hsize(first), to_hsize(count), std::span<double>(values));
+  crlbs_from_row_major(values, crlbs);
+}
+
+std::optional<EpochStatistics> CampaignFile::statistics() const {
+  if (!h5::exists(impl_->file, "summary")) return std::nullopt;
+  h5::Handle group = h5::open_group(impl_->file, "summary");
+  EpochStatistics statistics;
+  statistics.mse = h5::read_dataset<double>(group, "mse");
+  statistics.mse_stderr = h5::read_dataset<double>(group, "mse_stderr");
+  statistics.crlb_trace = h5::read_dataset<double>(group, "crlb_trace");
+  statistics.efficiency = h5::read_dataset<double>(group, "efficiency");
+  statistics.rmse = h5::read_dataset<double>(group, "rmse");
+  statistics.trials_with_estimate = h5::read_dataset<std::int64_t>(group, "trials_with_estimate");
+  return statistics;
+}
+
+}  // namespace uavgeo

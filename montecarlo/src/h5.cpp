@@ -1,0 +1,297 @@
+#include "h5.hpp"
+
+#include <algorithm>
+#include <numeric>
+#include <utility>
+
+namespace uavgeo::h5 {
+namespace {
+
+std::string describe(std::string_view what) { return "HDF5: cannot " + std::string(what); }
+
+Handle property_list(hid_t list_class, std::string_view what) {
+  return Handle(H5Pcreate(list_class), H5Pclose, what);
+}
+
+// Fixed-length UTF-8 strings of exactly the value's bytes (at least one: a
+// zero-size string type is invalid), padded with NUL for readers that want C strings.
+Handle string_type(std::size_t size) {
+  Handle type(H5Tcopy(H5T_C_S1), H5Tclose, "copy the string type");
+  check(H5Tset_size(type.get(), std::max<std::size_t>(size, 1)), "size a string type");
+  check(H5Tset_strpad(type.get(), H5T_STR_NULLPAD), "pad a string type");
+  check(H5Tset_cset(type.get(), H5T_CSET_UTF8), "set a string type's character set");
+  return type;
+}
+
+Handle scalar_space() { return Handle(H5Screate(H5S_SCALAR), H5Sclose, "create a scalar dataspace"); }
+
+Handle simple_space(std::span<const hsize_t> dims) {
+  return Handle(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose,
+                "create a dataspace");
+}
+
+// Reads a fixed- or variable-length string held by an attribute or dataset
+// whose type is `stored_type`, through `read(memory_type, buffer)`.
+template <typename Read>
+std::string read_string(hid_t stored_type, Read read) {
+  if (H5Tis_variable_str(stored_type) > 0) {
+    Handle type(H5Tcopy(H5T_C_S1), H5Tclose, "copy the string type");
+    check(H5Tset_size(type.get(), H5T_VARIABLE), "size a string type");
+    char* text = nullptr;
+    read(type.get(), &text);
+    std::string value = text != nullptr ? text : "";
+    H5free_memory(text);
+    return value;
+  }
+  const std::size_t size = H5Tget_size(stored_type);
+  std::string value(size, '\0');
+  Handle type = string_type(size);
+  read(type.get(), value.data());
+  value.resize(std::find(value.begin(), value.end(), '\0') - value.begin());
+  return value;
+}
+
+Handle row_selection(const Handle& dataset, hsize_t first, hsize_t count, hsize_t& elements) {
+  Handle space(H5Dget_space(dataset.get()), H5Sclose, "get a dataset's dataspace");
+  const int rank = H5Sget_simple_extent_ndims(space.get());
+  std::vector<hsize_t> dims(static_cast<std::size_t>(rank));
+  H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr);
+  if (rank == 0 || first + count > dims[0]) throw H5Error("HDF5: row selection outside the dataset");
+  std::vector<hsize_t> start(dims.size(), 0);
+  start[0] = first;
+  dims[0] = count;
+  check(H5Sselect_hyperslab(space.get(), H5S_SELECT_SET, start.data(), nullptr, dims.data(), nullptr),
+        "select dataset rows");
+  elements = std::accumulate(dims.begin(), dims.end(), hsize_t{1}, std::multiplies<>());
+  return space;
+}
+
+void require_size(std::size_t have, hsize_t want) {
+  if (have != want) throw H5Error("HDF5: buffer size does not match the selection");
+}
+
+}  // namespace
+
+Handle::Handle(hid_t id, Closer close, std::string_view what) : id_(id), close_(close) {
+  if (id_ < 0) throw H5Error(describe(what));
+}
+
+Handle::Handle(Handle&& other) noexcept
+    : id_(std::exchange(other.id_, H5I_INVALID_HID)), close_(std::exchange(other.close_, nullptr)) {}
+
+Handle& Handle::operator=(Handle&& other) noexcept {
+  if (this != &other) {
+    reset();
+    id_ = std::exchange(other.id_, H5I_INVALID_HID);
+    close_ = std::exchange(other.close_, nullptr);
+  }
+  return *this;
+}
+
+void Handle::reset() noexcept {
+  if (id_ >= 0 && close_ != nullptr) close_(id_);
+  id_ = H5I_INVALID_HID;
+}
+
+void Handle::close(std::string_view what) {
+  const hid_t id = std::exchange(id_, H5I_INVALID_HID);
+  if (id >= 0 && close_ != nullptr) check(close_(id), what);
+}
+
+void check(herr_t status, std::string_view what) {
+  if (status < 0) throw H5Error(describe(what));
+}
+
+void silence_library_errors() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
+
+Handle create_file(const std::filesystem::path& path, bool overwrite) {
+  silence_library_errors();
+  return Handle(H5Fcreate(path.c_str(), overwrite ? H5F_ACC_TRUNC : H5F_ACC_EXCL, H5P_DEFAULT, H5P_DEFAULT),
+                H5Fclose, "create " + path.string());
+}
+
+Handle open_file(const std::filesystem::path& path, bool writable) {
+  silence_library_errors();
+  return Handle(H5Fopen(path.c_str(), writable ? H5F_ACC_RDWR : H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose,
+                "open " + path.string() + " as an HDF5 file");
+}
+
+Handle create_group(const Handle& location, const char* name) {
+  return Handle(H5Gcreate2(location.get(), name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose,
+                std::string("create group ") + name);
+}
+
+Handle open_group(const Handle& location, const char* name) {
+  return Handle(H5Gopen2(location.get(), name, H5P_DEFAULT), H5Gclose, std::string("open group ") + name);
+}
+
+Handle open_dataset(const Handle& location, const char* name) {
+  return Handle(H5Dopen2(location.get(), name, H5P_DEFAULT), H5Dclose, std::string("open dataset ") + name);
+}
+
+bool exists(const Handle& location, const char* name) {
+  return H5Lexists(location.get(), name, H5P_DEFAULT) > 0;
+}
+
+void flush(const Handle& file) { check(H5Fflush(file.get(), H5F_SCOPE_GLOBAL), "flush the file"); }
+
+void write_attribute(const Handle& object, const char* name, std::string_view value) {
+  Handle type = string_type(value.size());
+  Handle space = scalar_space();
+  Handle attribute(H5Acreate2(object.get(), name, type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose,
+                   std::string("create attribute ") + name);
+  std::string padded(value);
+  padded.resize(std::max<std::size_t>(value.size(), 1), '\0');
+  check(H5Awrite(attribute.get(), type.get(), padded.data()), std::string("write attribute ") + name);
+}
+
+template <typename T>
+void write_scalar_attribute(const Handle& object, const char* name, T value) {
+  Handle space = scalar_space();
+  Handle attribute(H5Acreate2(object.get(), name, native_type<T>(), space.get(), H5P_DEFAULT, H5P_DEFAULT),
+                   H5Aclose, std::string("create attribute ") + name);
+  check(H5Awrite(attribute.get(), native_type<T>(), &value), std::string("write attribute ") + name);
+}
+
+bool has_attribute(const Handle& object, const char* name) { return H5Aexists(object.get(), name) > 0; }
+
+std::string read_string_attribute(const Handle& object, const char* name) {
+  Handle attribute(H5Aopen(object.get(), name, H5P_DEFAULT), H5Aclose, std::string("open attribute ") + name);
+  Handle type(H5Aget_type(attribute.get()), H5Tclose, std::string("get the type of attribute ") + name);
+  if (H5Tget_class(type.get()) != H5T_STRING) throw H5Error(std::string("HDF5: attribute ") + name + " is not a string");
+  return read_string(type.get(), [&](hid_t memory_type, void* buffer) {
+    check(H5Aread(attribute.get(), memory_type, buffer), std::string("read attribute ") + name);
+  });
+}
+
+template <typename T>
+T read_scalar_attribute(const Handle& object, const char* name) {
+  Handle attribute(H5Aopen(object.get(), name, H5P_DEFAULT), H5Aclose, std::string("open attribute ") + name);
+  T value{};
+  check(H5Aread(attribute.get(), native_type<T>(), &value), std::string("read attribute ") + name);
+  return value;
+}
+
+void write_string_dataset(const Handle& location, const char* name, std::string_view value) {
+  Handle type = string_type(value.size());
+  Handle space = scalar_space();
+  Handle dataset(H5Dcreate2(location.get(), name, type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                 H5Dclose, std::string("create dataset ") + name);
+  std::string padded(value);
+  padded.resize(std::max<std::size_t>(value.size(), 1), '\0');
+  check(H5Dwrite(dataset.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, padded.data()),
+        std::string("write dataset ") + name);
+}
+
+std::string read_string_dataset(const Handle& location, const char* name) {
+  Handle dataset = open_dataset(location, name);
+  Handle type(H5Dget_type(dataset.get()), H5Tclose, std::string("get the type of dataset ") + name);
+  if (H5Tget_class(type.get()) != H5T_STRING) throw H5Error(std::string("HDF5: dataset ") + name + " is not a string");
+  return read_string(type.get(), [&](hid_t memory_type, void* buffer) {
+    check(H5Dread(dataset.get(), memory_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, buffer),
+          std::string("read dataset ") + name);
+  });
+}
+
+template <typename T>
+Handle create_dataset(const Handle& location, const char* name, std::span<const hsize_t> dims, const Layout& layout,
+                      T fill) {
+  Handle space = simple_space(dims);
+  Handle properties = property_list(H5P_DATASET_CREATE, "create dataset properties");
+  check(H5Pset_fill_value(properties.get(), native_type<T>(), &fill), "set a fill value");
+  const bool empty = std::find(dims.begin(), dims.end(), hsize_t{0}) != dims.end();
+  if (layout.chunk_by_row && !empty) {
+    std::vector<hsize_t> chunk(dims.begin(), dims.end());
+    chunk[0] = 1;
+    check(H5Pset_chunk(properties.get(), static_cast<int>(chunk.size()), chunk.data()), "set the chunk shape");
+    if (layout.deflate_level > 0) {
+      check(H5Pset_shuffle(properties.get()), "enable the shuffle filter");
+      check(H5Pset_deflate(properties.get(), static_cast<unsigned>(layout.deflate_level)), "enable deflate");
+    }
+  }
+  return Handle(H5Dcreate2(location.get(), name, native_type<T>(), space.get(), H5P_DEFAULT, properties.get(),
+                           H5P_DEFAULT),
+                H5Dclose, std::string("create dataset ") + name);
+}
+
+std::vector<hsize_t> dataset_dims(const Handle& dataset) {
+  Handle space(H5Dget_space(dataset.get()), H5Sclose, "get a dataset's dataspace");
+  const int rank = H5Sget_simple_extent_ndims(space.get());
+  if (rank < 0) throw H5Error("HDF5: cannot get a dataset's rank");
+  std::vector<hsize_t> dims(static_cast<std::size_t>(rank));
+  H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr);
+  return dims;
+}
+
+template <typename T>
+void write_all(const Handle& dataset, std::span<const T> data) {
+  const std::vector<hsize_t> dims = dataset_dims(dataset);
+  require_size(data.size(), std::accumulate(dims.begin(), dims.end(), hsize_t{1}, std::multiplies<>()));
+  if (data.empty()) return;
+  check(H5Dwrite(dataset.get(), native_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()), "write a dataset");
+}
+
+template <typename T>
+void read_all(const Handle& dataset, std::span<T> data) {
+  const std::vector<hsize_t> dims = dataset_dims(dataset);
+  require_size(data.size(), std::accumulate(dims.begin(), dims.end(), hsize_t{1}, std::multiplies<>()));
+  if (data.empty()) return;
+  check(H5Dread(dataset.get(), native_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()), "read a dataset");
+}
+
+template <typename T>
+void write_rows(const Handle& dataset, hsize_t first, hsize_t count, std::span<const T> data) {
+  hsize_t elements = 0;
+  Handle file_space = row_selection(dataset, first, count, elements);
+  require_size(data.size(), elements);
+  Handle memory_space = simple_space(std::span<const hsize_t>(&elements, 1));
+  check(H5Dwrite(dataset.get(), native_type<T>(), memory_space.get(), file_space.get(), H5P_DEFAULT, data.data()),
+        "write dataset rows");
+}
+
+template <typename T>
+void read_rows(const Handle& dataset, hsize_t first, hsize_t count, std::span<T> data) {
+  hsize_t elements = 0;
+  Handle file_space = row_selection(dataset, first, count, elements);
+  require_size(data.size(), elements);
+  Handle memory_space = simple_space(std::span<const hsize_t>(&elements, 1));
+  check(H5Dread(dataset.get(), native_type<T>(), memory_space.get(), file_space.get(), H5P_DEFAULT, data.data()),
+        "read dataset rows");
+}
+
+void write_chunk(const Handle& dataset, hsize_t row, std::span<const std::byte> filtered) {
+  std::vector<hsize_t> offset(dataset_dims(dataset).size(), 0);
+  offset.at(0) = row;
+  check(H5Dwrite_chunk(dataset.get(), H5P_DEFAULT, 0, offset.data(), filtered.size(), filtered.data()),
+        "write a chunk");
+}
+
+template <typename T>
+std::vector<T> read_dataset(const Handle& location, const char* name, std::vector<hsize_t>* dims_out) {
+  Handle dataset = open_dataset(location, name);
+  const std::vector<hsize_t> dims = dataset_dims(dataset);
+  std::vector<T> data(std::accumulate(dims.begin(), dims.end(), hsize_t{1}, std::multiplies<>()));
+  read_all<T>(dataset, data);
+  if (dims_out != nullptr) *dims_out = dims;
+  return data;
+}
+
+#define UAVGEO_H5_INSTANTIATE(T)                                                                                \
+  template void write_scalar_attribute<T>(const Handle&, const char*, T);                                              \
+  template T read_scalar_attribute<T>(const Handle&, const char*);                                                     \
+  template Handle create_dataset<T>(const Handle&, const char*, std::span<const hsize_t>, const Layout&, T);    \
+  template void write_all<T>(const Handle&, std::span<const T>);                                                \
+  template void read_all<T>(const Handle&, std::span<T>);                                                       \
+  template void write_rows<T>(const Handle&, hsize_t, hsize_t, std::span<const T>);                             \
+  template void read_rows<T>(const Handle&, hsize_t, hsize_t, std::span<T>);                                    \
+  template std::vector<T> read_dataset<T>(const Handle&, const char*, std::vector<hsize_t>*);
+
+UAVGEO_H5_INSTANTIATE(double)
+UAVGEO_H5_INSTANTIATE(std::int8_t)
+UAVGEO_H5_INSTANTIATE(std::uint8_t)
+UAVGEO_H5_INSTANTIATE(std::int32_t)
+UAVGEO_H5_INSTANTIATE(std::int64_t)
+UAVGEO_H5_INSTANTIATE(std::uint64_t)
+#undef UAVGEO_H5_INSTANTIATE
+
+}  // namespace uavgeo::h5

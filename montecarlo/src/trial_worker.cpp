@@ -1,0 +1,27 @@
+#include "uavgeo/montecarlo/trial_worker.hpp"
+
+#include "uavgeo/core/estimator.hpp"
+#include "uavgeo/estimators/mle_estimator.hpp"
+
+namespace uavgeo {
+namespace {
+
+class MissionTrialWorker final : public TrialWorker {
+ public:
+  explicit MissionTrialWorker(const MissionConfig& config)
+      : estimator_(EstimatorSetup::from_config(config)), runner_(config, estimator_) {}
+
+  void run(RandomStream& rng, TrialRecord& record) override { runner_.run(rng, record); }
+
+ private:
+  MleEstimator estimator_;
+  MissionRunner runner_;
+};
+
+}  // namespace
+
+TrialWorkerFactory mission_trial_workers(const MissionConfig& config) {
+  return [&config]() -> std::unique_ptr<TrialWorker> { return std::make_unique<MissionTrialWorker>(config); };
+}
+
+}  // namespace uavgeo

@@ -1,0 +1,31 @@
+include(GoogleTest)
+
+# uavgeo_add_test(NAME SOURCES... LIBS ...): one GoogleTest executable, each
+# TEST registered with ctest; UAVGEO_TEST_DATA_DIR points at tests/data.
+function(uavgeo_add_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest_main nlohmann_json::nlohmann_json uavgeo_build_flags)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE
+    UAVGEO_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+    UAVGEO_CONFIGS_DIR="${PROJECT_SOURCE_DIR}/configs"
+    UAVGEO_EXECUTABLE="$<TARGET_FILE:uavgeo>")
+  gtest_discover_tests(${name} TEST_PREFIX "${name}." DISCOVERY_TIMEOUT 60)
+endfunction()
+
+uavgeo_add_test(test_core_models SOURCES core/test_angles.cpp core/test_measurement.cpp core/test_fim.cpp LIBS uavgeo::core Ceres::ceres)
+uavgeo_add_test(test_core_config SOURCES core/test_config.cpp LIBS uavgeo::core)
+add_dependencies(test_core_config uavgeo)  # its end-to-end tests run the executable
+uavgeo_add_test(test_core_planner SOURCES core/test_planner.cpp LIBS uavgeo::core)
+uavgeo_add_test(test_estimators SOURCES estimators/test_mle_estimator.cpp LIBS uavgeo::estimators)
+uavgeo_add_test(test_montecarlo_file SOURCES montecarlo/test_campaign_file.cpp LIBS uavgeo::montecarlo HDF5::HDF5)
+uavgeo_add_test(test_montecarlo_run SOURCES montecarlo/test_campaign_run.cpp LIBS uavgeo::montecarlo HDF5::HDF5)
+uavgeo_add_test(test_mission SOURCES mission/test_mission.cpp LIBS uavgeo::analysis uavgeo::estimators)
+uavgeo_add_test(test_montecarlo_cli SOURCES montecarlo/test_campaign_cli.cpp LIBS uavgeo::montecarlo uavgeo::estimators HDF5::HDF5)
+add_dependencies(test_montecarlo_cli uavgeo)  # runs the executable
+if(UAVGEO_WITH_MPI)
+  target_compile_definitions(test_montecarlo_cli PRIVATE UAVGEO_WITH_MPI UAVGEO_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+endif()
+uavgeo_add_test(test_montecarlo_statistics SOURCES montecarlo/test_campaign_statistics.cpp LIBS uavgeo::montecarlo)
+add_dependencies(test_montecarlo_statistics uavgeo)  # runs the executable

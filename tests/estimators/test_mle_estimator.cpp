@@ -1,0 +1,853 @@
+// The MLE of SPEC §5: exact on noiseless data, the global minimizer of its own
+// fixed-point cost, efficient (MSE = trace CRLB), robust, and allocation-free
+// once warm. Data come from core's MeasurementSimulator.
+#include "uavgeo/estimators/mle_estimator.hpp"
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+#include <new>
+#include <numeric>
+#include <string>
+#include <vector>
+
+#include <ceres/ceres.h>
+#include <ceres/tiny_solver.h>
+#include <ceres/tiny_solver_autodiff_function.h>
+#include <gtest/gtest.h>
+
+#include <Eigen/Cholesky>
+
+#include "uavgeo/core/fim.hpp"
+#include "uavgeo/core/random.hpp"
+
+// Counts every heap allocation of the test executable, so that the steady
+// state of the estimator can be shown to allocate nothing.
+namespace {
+std::atomic<long> g_allocations{0};
+}  // namespace
+
+// GCC pairs the inlined free() below with the new-expressions of the whole
+// file and warns; the pairing is right by construction.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+void* operator new(std::size_t size) {
+  ++g_allocations;
+  if (void* memory = std::malloc(size == 0 ? 1 : size)) return memory;
+  throw std::bad_alloc();
+}
+void operator delete(void* memory) noexcept { std::free(memory); }
+void operator delete(void* memory, std::size_t) noexcept { std::free(memory); }
+#pragma GCC diagnostic pop
+
+namespace uavgeo {
+namespace {
+
+enum class Mix { aoa, scan, hybrid };
+
+std::string name_of(Mix mix) {
+  switch (mix) {
+    case Mix::aoa: return "aoa";
+    case Mix::scan: return "scan";
+    case Mix::hybrid: return "hybrid";
+  }
+  return "";
+}
+
+std::vector<SensorSet> layout_of(Mix mix, int uavs = 3) {
+  return std::vector<SensorSet>(static_cast<std::size_t>(uavs),
+                                SensorSet{.aoa = mix != Mix::scan, .scan = mix != Mix::aoa});
+}
+
+// The paper's sensors (section 8): AOA 2.5° and TOI 10 ms at 50 km, ω = π.
+SensorNoise paper_noise() {
+  return SensorNoise{.aoa = {.sigma_ref = deg_to_rad(2.5)}, .scan = {.sigma_ref = 0.010}, .omega = kPi, .beam_sign = 1.0};
+}
+
+// Exact measurements: the simulator with zero noise.
+SensorNoise noiseless() {
+  SensorNoise noise = paper_noise();
+  noise.aoa.sigma_ref = 0.0;
+  noise.scan.sigma_ref = 0.0;
+  return noise;
+}
+
+SearchRegion box_around(const Vec2& centre, double half_width) {
+  return {.xmin = centre.x() - half_width,
+          .xmax = centre.x() + half_width,
+          .ymin = centre.y() - half_width,
+          .ymax = centre.y() + half_width};
+}
+
+// UAV positions of every epoch and what they measured.
+struct Trial {
+  Vec2 emitter = Vec2::Zero();
+  std::vector<std::vector<Vec2>> positions;
+  std::vector<std::vector<double>> measurements;
+  int epochs() const { return static_cast<int>(positions.size()); }
+  EpochMeasurementsView view(int epoch) const {
+    return {measurements[static_cast<std::size_t>(epoch)], static_cast<int>(positions.front().size())};
+  }
+};
+
+void measure(Trial& trial, const std::vector<SensorSet>& layout, const SensorNoise& noise, int repeats,
+             RandomStream& rng) {
+  const MeasurementSimulator simulator(layout, noise, repeats);
+  trial.measurements.clear();
+  for (const auto& positions : trial.positions) {
+    trial.measurements.emplace_back(simulator.epoch_size());
+    simulator.draw(trial.emitter, positions, rng, trial.measurements.back());
+  }
+}
+
+// Three UAVs within `baseline` of each other about the origin, each flying
+// 900 m per epoch on its own random heading; the emitter `range` away on a
+// random bearing.
+Trial random_geometry(RandomStream& rng, double min_range, double max_range, double min_baseline,
+                      double max_baseline, int epochs) {
+  const auto between = [&](double lo, double hi) { return lo + (hi - lo) * rng.uniform(); };
+  const auto unit = [](double angle) { return Vec2(std::cos(angle), std::sin(angle)); };
+  Trial trial;
+  const double baseline = between(min_baseline, max_baseline);
+  std::vector<Vec2> positions, headings;
+  for (int i = 0; i < 3; ++i) {
+    positions.push_back(0.5 * baseline * unit(kTwoPi * (i / 3.0) + between(-0.5, 0.5)));
+    headings.push_back(unit(between(-kPi, kPi)));
+  }
+  trial.emitter = between(min_range, max_range) * unit(between(-kPi, kPi));
+  for (int k = 0; k < epochs; ++k) {
+    trial.positions.push_back(positions);
+    for (int i = 0; i < 3; ++i) positions[static_cast<std::size_t>(i)] += 900.0 * headings[static_cast<std::size_t>(i)];
+  }
+  return trial;
+}
+
+bool in_region(const Vec2& point, const SearchRegion& region) {
+  return point.x() >= region.xmin && point.x() <= region.xmax && point.y() >= region.ymin &&
+         point.y() <= region.ymax;
+}
+
+double mean_range(const Vec2& point, const std::vector<Vec2>& uavs) {
+  double sum = 0.0;
+  for (const Vec2& uav : uavs) sum += (point - uav).norm();
+  return sum / static_cast<double>(uavs.size());
+}
+
+// Everything an estimate must satisfy whatever its status.
+void expect_well_formed(const EstimateResult& result) {
+  EXPECT_GE(result.iterations, 0);
+  if (has_estimate(result.status)) {
+    EXPECT_TRUE(result.estimate.allFinite());
+    EXPECT_TRUE(std::isfinite(result.final_cost));
+  } else {
+    EXPECT_TRUE(result.estimate.array().isNaN().all());
+  }
+}
+
+// The cost of SPEC §5 written out from the models, independently of
+// EmitterCost: every σ from core noise_sigma at `weight_point`, the scan
+// angles whitened by the Cholesky factor of core scan_angle_covariance.
+// Templated for ceres::TinySolverAutoDiffFunction.
+class ReferenceCost {
+ public:
+  ReferenceCost(const EstimatorSetup& setup, const Trial& trial, int epochs, const Vec2& weight_point)
+      : setup_(setup) {
+    const std::size_t uavs = setup.layout.size();
+    for (int e = 0; e < epochs; ++e) {
+      Epoch epoch;
+      epoch.uavs = trial.positions[static_cast<std::size_t>(e)];
+      std::vector<double> toi_sigmas;
+      for (std::size_t i = 0; i < uavs; ++i) {
+        const double range = (weight_point - epoch.uavs[i]).norm();
+        epoch.aoa_sigma.push_back(noise_sigma(setup.noise.aoa, range));
+        if (setup.layout[i].scan) {
+          epoch.scan_uavs.push_back(i);
+          toi_sigmas.push_back(noise_sigma(setup.noise.scan, range));
+        }
+      }
+      if (epoch.scan_uavs.size() >= 2) {
+        const Eigen::MatrixXd covariance = scan_angle_covariance(toi_sigmas, setup.noise.omega);
+        epoch.whitening = covariance.llt().matrixL().solve(
+            Eigen::MatrixXd::Identity(covariance.rows(), covariance.cols()));
+      }
+      epoch.measured = trial.measurements[static_cast<std::size_t>(e)];
+      residuals_ += setup.repeats * (static_cast<int>(std::count_if(setup.layout.begin(), setup.layout.end(),
+                                                                    [](const SensorSet& s) { return s.aoa; })) +
+                                     static_cast<int>(epoch.whitening.rows()));
+      epochs_.push_back(std::move(epoch));
+    }
+  }
+
+  int NumResiduals() const { return residuals_; }
+
+  template <typename T>
+  bool operator()(const T* parameters, T* residuals) const {
+    const Vec2T<T> p(parameters[0], parameters[1]);
+    int row = 0;
+    for (const Epoch& epoch : epochs_) {
+      const EpochMeasurementsView view(epoch.measured, static_cast<int>(epoch.uavs.size()));
+      for (int repeat = 0; repeat < setup_.repeats; ++repeat) {
+        for (std::size_t i = 0; i < epoch.uavs.size(); ++i) {
+          if (!setup_.layout[i].aoa) continue;
+          const T predicted = aoa_bearing<T>(p, epoch.uavs[i].cast<T>());
+          residuals[row++] = wrap_angle<T>(T(view.aoa(repeat, static_cast<int>(i))) - predicted) / epoch.aoa_sigma[i];
+        }
+        const auto differences = static_cast<std::size_t>(epoch.whitening.rows());
+        std::array<T, 8> u;
+        const std::size_t first = epoch.scan_uavs.empty() ? 0 : epoch.scan_uavs.front();
+        for (std::size_t j = 0; j < differences; ++j) {
+          const std::size_t i = epoch.scan_uavs[j + 1];
+          const double measured =
+              wrap_angle(view.scan(repeat, static_cast<int>(i)) - view.scan(repeat, static_cast<int>(first)));
+          const T predicted = wrap_angle<T>(beam_bearing<T>(p, epoch.uavs[i].cast<T>()) -
+                                            beam_bearing<T>(p, epoch.uavs[first].cast<T>()));
+          u[j] = wrap_angle<T>(T(measured) - predicted);
+        }
+        for (std::size_t j = 0; j < differences; ++j) {
+          T whitened(0.0);
+          for (std::size_t m = 0; m <= j; ++m)
+            whitened += epoch.whitening(static_cast<Eigen::Index>(j), static_cast<Eigen::Index>(m)) * u[m];
+          residuals[row++] = whitened;
+        }
+      }
+    }
+    return true;
+  }
+
+  double cost(const Vec2& p) const {
+    std::vector<double> r(static_cast<std::size_t>(residuals_));
+    (*this)(p.data(), r.data());
+    return 0.5 * std::inner_product(r.begin(), r.end(), r.begin(), 0.0);
+  }
+
+  // A local minimum of this cost from `start` (Levenberg–Marquardt, autodiff).
+  Vec2 polish(const Vec2& start) const {
+    using Function = ceres::TinySolverAutoDiffFunction<ReferenceCost, Eigen::Dynamic, 2>;
+    Function function(*this);
+    ceres::TinySolver<Function> solver;
+    solver.options.max_num_iterations = 200;
+    solver.options.function_tolerance = 1e-15;
+    solver.options.gradient_tolerance = 0.0;
+    solver.options.parameter_tolerance = 1e-12;
+    Eigen::Vector2d x = start;
+    solver.Solve(function, &x);
+    return x;
+  }
+
+ private:
+  struct Epoch {
+    std::vector<Vec2> uavs;
+    std::vector<double> aoa_sigma;
+    std::vector<std::size_t> scan_uavs;
+    Eigen::MatrixXd whitening;  // L⁻¹
+    std::vector<double> measured;
+  };
+  EstimatorSetup setup_;
+  std::vector<Epoch> epochs_;
+  int residuals_ = 0;
+};
+
+EstimatorSetup setup_for(Mix mix, const Vec2& centre = Vec2::Zero(), int repeats = 1) {
+  return EstimatorSetup{.layout = layout_of(mix), .noise = paper_noise(), .repeats = repeats,
+                        .search_region = box_around(centre, 200e3)};
+}
+
+// ---------------------------------------------------------------------------
+// The cost function.
+
+TEST(RangeSigma, AgreesWithCoreNoiseSigma) {
+  for (const double exponent : {0.0, 0.5, 1.0, 2.0, 3.0}) {
+    const RangeNoiseConfig noise{.sigma_ref = 0.01, .reference_range = 50e3, .range_exponent = exponent};
+    const RangeSigma sigma(noise);
+    for (const double range : {0.0, 10.0, 999.0, 1000.0, 4321.0, 50e3, 2e5}) {
+      EXPECT_NEAR(sigma(range), noise_sigma(noise, range), 1e-15 * noise_sigma(noise, range))
+          << "exponent " << exponent << " range " << range;
+    }
+  }
+}
+
+// A hybrid setup with four scan UAVs at different ranges, two repeats and a
+// clockwise beam: every branch of the residuals.
+struct CostFixture {
+  EstimatorSetup setup;
+  Trial trial;
+  Vec2 weight_point{3000.0, -2000.0};
+
+  CostFixture() {
+    setup.layout = {{.aoa = true, .scan = true}, {.aoa = false, .scan = true}, {.aoa = true, .scan = false},
+                    {.aoa = true, .scan = true}, {.aoa = false, .scan = true}};
+    setup.noise = paper_noise();
+    setup.noise.beam_sign = -1.0;
+    setup.repeats = 2;
+    setup.search_region = box_around(Vec2::Zero(), 200e3);
+    trial.emitter = Vec2(4000.0, 1500.0);
+    RandomStream rng = RandomStream::for_trial(7, 0);
+    for (int k = 0; k < 3; ++k) {
+      trial.positions.push_back({Vec2(-30e3, 20e3 + 900.0 * k), Vec2(25e3, 10e3), Vec2(5e3 + 500.0 * k, -40e3),
+                                 Vec2(-12e3, -9e3), Vec2(60e3, 45e3)});
+    }
+    measure(trial, setup.layout, setup.noise, setup.repeats, rng);
+  }
+
+  EmitterCost make_cost() const {
+    EmitterCost cost(setup.layout, setup.noise, setup.repeats);
+    for (int e = 0; e < trial.epochs(); ++e) cost.add_epoch(trial.positions[static_cast<std::size_t>(e)], trial.view(e));
+    cost.set_reference(weight_point);
+    return cost;
+  }
+};
+
+TEST(EmitterCost, ResidualsMatchCholeskyWhitenedReference) {
+  const CostFixture fixture;
+  EmitterCost cost = fixture.make_cost();
+  const ReferenceCost reference(fixture.setup, fixture.trial, fixture.trial.epochs(), fixture.weight_point);
+  ASSERT_EQ(cost.num_residuals(), reference.NumResiduals());
+  for (const Vec2& p : {Vec2(4000.0, 1500.0), Vec2(-70e3, 80e3), Vec2(10.0, -30e3)}) {
+    Eigen::VectorXd residuals;
+    cost.residuals(p, residuals, nullptr);
+    Eigen::VectorXd expected(reference.NumResiduals());
+    reference(p.data(), expected.data());
+    // Both wrap; only the sign of a residual at exactly ±π could differ.
+    EXPECT_LT((residuals - expected).cwiseAbs().maxCoeff(), 1e-12) << "at " << p.transpose();
+    EXPECT_NEAR(cost.cost(p), reference.cost(p), 1e-12 * reference.cost(p));
+  }
+}
+
+TEST(EmitterCost, JacobianMatchesFiniteDifferences) {
+  const CostFixture fixture;
+  EmitterCost cost = fixture.make_cost();
+  const Vec2 p(-8000.0, 12000.0);
+  Eigen::VectorXd residuals, plus, minus;
+  Eigen::Matrix<double, Eigen::Dynamic, 2> jacobian;
+  cost.residuals(p, residuals, &jacobian);
+  const double step = 1e-3;  // m; residuals vary on the scale of the ranges (>= 10 km)
+  for (int axis = 0; axis < 2; ++axis) {
+    const Vec2 offset = step * Vec2::Unit(axis);
+    cost.residuals(p + offset, plus, nullptr);
+    cost.residuals(p - offset, minus, nullptr);
+    const Eigen::VectorXd numeric = (plus - minus) / (2.0 * step);
+    for (Eigen::Index r = 0; r < residuals.size(); ++r) {
+      EXPECT_NEAR(jacobian(r, axis), numeric[r], 1e-6 * std::max(1.0, std::abs(numeric[r])) + 1e-9)
+          << "residual " << r << " axis " << axis;
+    }
+  }
+}
+
+TEST(EmitterCost, NormalEquationsAreThoseOfTheResiduals) {
+  const CostFixture fixture;
+  EmitterCost cost = fixture.make_cost();
+  const Vec2 p(-8000.0, 12000.0);
+  Eigen::VectorXd residuals;
+  Eigen::Matrix<double, Eigen::Dynamic, 2> jacobian;
+  cost.residuals(p, residuals, &jacobian);
+  NormalEquations normal;
+  ASSERT_TRUE(cost.evaluate(p, normal));
+  const Mat2 jtj = jacobian.transpose() * jacobian;
+  const Vec2 jtr = jacobian.transpose() * residuals;
+  EXPECT_LT((normal.jtj - jtj).norm(), 1e-12 * jtj.norm());
+  EXPECT_LT((normal.jtr - jtr).norm(), 1e-12 * jtr.norm());
+  EXPECT_NEAR(normal.squared_norm, residuals.squaredNorm(), 1e-12 * residuals.squaredNorm());
+}
+
+// The Gauss–Newton matrix at the truth with weights at the truth is the
+// cumulative FIM of SPEC §4 (core epoch_fim), which ties the whitening to the
+// scan model independently of ReferenceCost.
+TEST(EmitterCost, GaussNewtonMatrixAtTheTruthIsTheFim) {
+  const CostFixture fixture;
+  EmitterCost cost = fixture.make_cost();
+  cost.set_reference(fixture.trial.emitter);
+  NormalEquations normal;
+  ASSERT_TRUE(cost.evaluate(fixture.trial.emitter, normal));
+  Mat2 fim = Mat2::Zero();
+  for (const auto& positions : fixture.trial.positions)
+    fim += epoch_fim(fixture.trial.emitter, positions, fixture.setup.layout, fixture.setup.noise, fixture.setup.repeats);
+  EXPECT_LT((normal.jtj - fim).norm(), 1e-10 * fim.norm()) << normal.jtj << "\nvs\n" << fim;
+}
+
+// Evaluations reuse and incrementally turn the cached bearings; the result
+// must equal a fresh evaluation, along a path of solver-like small steps and
+// after big jumps.
+TEST(EmitterCost, CachedBearingsGiveTheExactCost) {
+  const CostFixture fixture;
+  EmitterCost walked = fixture.make_cost();
+  Vec2 p(-8000.0, 12000.0);
+  for (int step = 0; step < 200; ++step) {
+    p += Vec2(37.0 * std::sin(step), -23.0 * std::cos(0.7 * step));
+    if (step % 50 == 49) p += Vec2(20e3, -15e3);  // a jump: bearings recomputed
+    NormalEquations normal, fresh_normal;
+    ASSERT_TRUE(walked.evaluate(p, normal));
+    EmitterCost fresh = fixture.make_cost();
+    ASSERT_TRUE(fresh.evaluate(p, fresh_normal));
+    EXPECT_NEAR(normal.squared_norm, fresh_normal.squared_norm, 1e-12 * fresh_normal.squared_norm) << step;
+    EXPECT_LT((normal.jtr - fresh_normal.jtr).norm(), 1e-10 * fresh_normal.jtr.norm()) << step;
+    EXPECT_NEAR(walked.cost(p), 0.5 * fresh_normal.squared_norm, 1e-12 * fresh_normal.squared_norm) << step;
+  }
+}
+
+TEST(EmitterCost, UavPositionHasNoCost) {
+  const CostFixture fixture;
+  EmitterCost cost = fixture.make_cost();
+  NormalEquations normal;
+  EXPECT_FALSE(cost.evaluate(fixture.trial.positions[1][2], normal));
+  EXPECT_EQ(cost.cost(fixture.trial.positions[1][2]), std::numeric_limits<double>::infinity());
+  EXPECT_FALSE(cost.evaluate(Vec2::Constant(std::numeric_limits<double>::quiet_NaN()), normal));
+}
+
+TEST(EmitterCost, PseudoLinearAoaIsExactOnExactBearings) {
+  Trial trial;
+  trial.emitter = Vec2(30e3, 41e3);
+  trial.positions = {{Vec2(0, 0), Vec2(3000, 500), Vec2(-1000, 2500)}};
+  RandomStream rng = RandomStream::for_trial(1, 1);
+  measure(trial, layout_of(Mix::aoa), noiseless(), 1, rng);
+  EmitterCost cost(layout_of(Mix::aoa), paper_noise(), 1);
+  cost.add_epoch(trial.positions[0], trial.view(0));
+  Vec2 estimate;
+  ASSERT_TRUE(cost.pseudo_linear_aoa(estimate));
+  EXPECT_LT((estimate - trial.emitter).norm(), 1e-6);
+  EmitterCost scan_only(layout_of(Mix::scan), paper_noise(), 1);
+  scan_only.add_epoch(trial.positions[0], trial.view(0));
+  EXPECT_FALSE(scan_only.pseudo_linear_aoa(estimate));
+}
+
+// ---------------------------------------------------------------------------
+// The estimator.
+
+class EveryMix : public ::testing::TestWithParam<Mix> {};
+INSTANTIATE_TEST_SUITE_P(Mixes, EveryMix, ::testing::Values(Mix::aoa, Mix::scan, Mix::hybrid),
+                         [](const auto& info) { return name_of(info.param); });
+
+// Exact measurements: the cost is zero at the truth and only there, so the
+// global minimizer is the truth, from the first epoch on and at any range.
+TEST_P(EveryMix, NoiselessMeasurementsGiveTheTruth) {
+  RandomStream rng = RandomStream::for_trial(11, static_cast<std::uint64_t>(GetParam()));
+  MleEstimator estimator(setup_for(GetParam()));
+  for (int geometry = 0; geometry < 40; ++geometry) {
+    Trial trial = random_geometry(rng, 5e3, 100e3, 1e3, 20e3, 3);
+    measure(trial, layout_of(GetParam()), noiseless(), 1, rng);
+    estimator.reset();
+    for (int k = 0; k < trial.epochs(); ++k) {
+      const EstimateResult result = estimator.add_epoch(trial.positions[static_cast<std::size_t>(k)], trial.view(k));
+      expect_well_formed(result);
+      ASSERT_EQ(result.status, EstimatorStatus::converged) << "geometry " << geometry << " epoch " << k;
+      const double range = mean_range(result.estimate, trial.positions[static_cast<std::size_t>(k)]);
+      EXPECT_LT((result.estimate - trial.emitter).norm(), 1e-6 * range)
+          << "geometry " << geometry << " epoch " << k << " emitter " << trial.emitter.transpose();
+    }
+  }
+}
+
+struct Minimum {
+  double cost = std::numeric_limits<double>::infinity();
+  Vec2 point = Vec2::Zero();
+};
+
+// Brute force: a grid over the region (2 km, finer than and unlike the
+// estimator's polar grid), its lowest points polished by Levenberg–Marquardt
+// on the reference cost; the lowest polished point inside the region.
+Minimum brute_force_minimum(const ReferenceCost& reference, const SearchRegion& region) {
+  constexpr double kSpacing = 2000.0;
+  constexpr std::size_t kPolished = 25;
+  std::vector<std::pair<double, Vec2>> grid;
+  for (double x = region.xmin; x <= region.xmax; x += kSpacing)
+    for (double y = region.ymin; y <= region.ymax; y += kSpacing) grid.emplace_back(reference.cost(Vec2(x, y)), Vec2(x, y));
+  std::partial_sort(grid.begin(), grid.begin() + kPolished, grid.end(),
+                    [](const auto& a, const auto& b) { return a.first < b.first; });
+  // The grid points themselves count: where the cost falls towards the
+  // region's edge, the minimum inside the region is on that edge.
+  Minimum best{grid.front().first, grid.front().second};
+  for (std::size_t m = 0; m < kPolished; ++m) {
+    const Vec2 polished = reference.polish(grid[m].second);
+    const double cost = reference.cost(polished);
+    if (in_region(polished, region) && cost < best.cost) best = {cost, polished};
+  }
+  return best;
+}
+
+// SPEC §5: the estimate minimizes, over the whole region, the cost with the
+// weights at the estimate itself. Two families of geometry: the far emitter
+// seen from a short baseline (a long, nearly flat valley whose minimum often
+// lies beyond the region), and the near emitter amid widely spaced UAVs,
+// whose hybrid cost has spurious minima by the UAVs that trap a local solve.
+// When the estimator finds no such fixed point an independent search must not
+// find one either: reweighting from the brute-force minimum (weights at the
+// truth to start) either leaves the region or ends at a point that some other
+// point beats under its own weights.
+TEST_P(EveryMix, EstimateIsTheGlobalMinimum) {
+  struct Family {
+    double min_range, max_range, min_baseline, max_baseline;
+    int max_epochs;
+  };
+  constexpr std::array<Family, 2> kFamilies{{{30e3, 100e3, 1e3, 5e3, 4}, {5e3, 30e3, 5e3, 20e3, 3}}};
+  constexpr int kGeometries = 8;
+  const EstimatorSetup setup = setup_for(GetParam());
+  const SearchRegion& region = setup.search_region;
+  int without_estimate = 0, trapped_local_solves = 0;
+  for (std::size_t f = 0; f < kFamilies.size(); ++f) {
+    const Family& family = kFamilies[f];
+    RandomStream rng = RandomStream::for_trial(12 + f, static_cast<std::uint64_t>(GetParam()));
+    for (int geometry = 0; geometry < kGeometries; ++geometry) {
+      const int epochs = 1 + geometry % family.max_epochs;
+      Trial trial = random_geometry(rng, family.min_range, family.max_range, family.min_baseline,
+                                    family.max_baseline, epochs);
+      measure(trial, setup.layout, setup.noise, 1, rng);
+      const std::string where = "family " + std::to_string(f) + ", geometry " + std::to_string(geometry) + ", " +
+                                std::to_string(epochs) + " epochs";
+      MleEstimator estimator(setup);
+      EstimateResult result;
+      for (int k = 0; k < epochs; ++k)
+        result = estimator.add_epoch(trial.positions[static_cast<std::size_t>(k)], trial.view(k));
+      expect_well_formed(result);
+      if (has_estimate(result.status)) {
+        const ReferenceCost reference(setup, trial, epochs, result.estimate);
+        const Minimum best = brute_force_minimum(reference, region);
+        const double estimate_cost = reference.cost(result.estimate);
+        EXPECT_LE(estimate_cost, best.cost * (1.0 + 1e-9) + 1e-12)
+            << where << ": estimate " << result.estimate.transpose() << " (cost " << estimate_cost
+            << "), brute-force minimum " << best.point.transpose() << " (cost " << best.cost << "), truth "
+            << trial.emitter.transpose();
+        // What a local solve started by the UAVs would have given.
+        for (const Vec2& uav : trial.positions.back()) {
+          const Vec2 local = reference.polish(uav + Vec2(50.0, 50.0));
+          if (in_region(local, region) && reference.cost(local) > estimate_cost * (1.0 + 1e-6) + 1e-6)
+            ++trapped_local_solves;
+        }
+        continue;
+      }
+      ++without_estimate;
+      EXPECT_EQ(result.status, EstimatorStatus::solver_failure) << to_string(result.status);
+      Vec2 point = brute_force_minimum(ReferenceCost(setup, trial, epochs, trial.emitter), region).point;
+      for (int pass = 0; pass < 20 && in_region(point, region); ++pass) {
+        const Vec2 next = ReferenceCost(setup, trial, epochs, point).polish(point);
+        const bool fixed = (next - point).norm() < 1e-6 * mean_range(next, trial.positions.back());
+        point = next;
+        if (fixed) break;
+      }
+      if (!in_region(point, region)) continue;
+      const ReferenceCost at_fixed_point(setup, trial, epochs, point);
+      const Minimum best = brute_force_minimum(at_fixed_point, region);
+      EXPECT_LT(best.cost, at_fixed_point.cost(point) * (1.0 - 1e-9))
+          << where << ": no estimate, but " << point.transpose()
+          << " is a fixed point and the global minimum of its cost; truth " << trial.emitter.transpose();
+    }
+  }
+  EXPECT_LT(without_estimate, kGeometries);
+  // Otherwise these geometries would not tell a global estimator from a local one.
+  if (GetParam() == Mix::hybrid) {
+    EXPECT_GT(trapped_local_solves, 0);
+  }
+}
+
+// UAVs fixed on a circle about the emitter: after many epochs the MLE is
+// efficient, so its MSE over independent trials estimates trace CRLB (SPEC §4,
+// core crlb_from_fim of the summed epoch FIMs at the truth). The bound is 4
+// standard errors of the sample MSE.
+TEST_P(EveryMix, MseMatchesCrlbOnAFixedCircle) {
+  constexpr int kTrials = 1000;
+  constexpr int kEpochs = 20;
+  const Vec2 emitter(2000.0, -1000.0);
+  std::vector<Vec2> circle;
+  for (const double degrees : {10.0, 140.0, 250.0}) circle.push_back(emitter + 20e3 * Vec2(std::cos(deg_to_rad(degrees)), std::sin(deg_to_rad(degrees))));
+  const EstimatorSetup setup = setup_for(GetParam(), (circle[0] + circle[1] + circle[2]) / 3.0);
+  const Mat2 crlb = crlb_from_fim(kEpochs * epoch_fim(emitter, circle, setup.layout, setup.noise, 1));
+  const MeasurementSimulator simulator(setup.layout, setup.noise, 1);
+  std::vector<double> measured(simulator.epoch_size());
+  MleEstimator estimator(setup);
+  std::vector<double> squared_errors;
+  for (int n = 0; n < kTrials; ++n) {
+    RandomStream rng = RandomStream::for_trial(13, static_cast<std::uint64_t>(n));
+    estimator.reset();
+    EstimateResult result;
+    for (int k = 0; k < kEpochs; ++k) {
+      simulator.draw(emitter, circle, rng, measured);
+      result = estimator.add_epoch(circle, EpochMeasurementsView(measured, 3));
+    }
+    ASSERT_EQ(result.status, EstimatorStatus::converged) << "trial " << n;
+    squared_errors.push_back((result.estimate - emitter).squaredNorm());
+  }
+  const double mse = std::accumulate(squared_errors.begin(), squared_errors.end(), 0.0) / kTrials;
+  double variance = 0.0;
+  for (const double e : squared_errors) variance += (e - mse) * (e - mse);
+  const double standard_error = std::sqrt(variance / (kTrials - 1) / kTrials);
+  EXPECT_NEAR(mse, crlb.trace(), 4.0 * standard_error)
+      << "MSE " << mse << " m², trace CRLB " << crlb.trace() << " m², standard error " << standard_error;
+}
+
+// Once the estimate is well conditioned every epoch warm-starts, reweights
+// to its fixed point and allocates nothing.
+TEST_P(EveryMix, SteadyStateWarmStartsWithoutAllocating) {
+  const Vec2 emitter(5000.0, 3000.0);
+  const EstimatorSetup setup = setup_for(GetParam());
+  const MeasurementSimulator simulator(setup.layout, setup.noise, 1);
+  std::vector<double> measured(simulator.epoch_size());
+  std::vector<Vec2> positions(3);
+  RandomStream rng = RandomStream::for_trial(14, 0);
+  MleEstimator estimator(setup);
+  int warm_epochs = 0;
+  for (int k = 0; k < 200; ++k) {
+    for (std::size_t i = 0; i < 3; ++i) {
+      const double angle = kTwoPi * static_cast<double>(i) / 3.0 + 0.01 * k;
+      positions[i] = emitter + 25e3 * Vec2(std::cos(angle), std::sin(angle));
+    }
+    simulator.draw(emitter, positions, rng, measured);
+    const long before = g_allocations.load();
+    const EstimateResult result = estimator.add_epoch(positions, EpochMeasurementsView(measured, 3));
+    const long allocations = g_allocations.load() - before;
+    ASSERT_EQ(result.status, EstimatorStatus::converged) << "epoch " << k;
+    if (k >= 10) {
+      EXPECT_FALSE(estimator.last_epoch_info().global_search) << "epoch " << k;
+      EXPECT_LE(estimator.last_epoch_info().reweighting_passes, 3) << "epoch " << k;
+      EXPECT_EQ(allocations, 0) << "epoch " << k;
+      ++warm_epochs;
+    }
+  }
+  EXPECT_EQ(warm_epochs, 190);
+}
+
+// SPEC §5's warning, shown: with σ ∝ d inside the cost (weights varying with
+// the parameter) the cost falls without bound as the estimate runs away from
+// the UAVs, and a solver started at the reweighted MLE follows it out of the
+// region; the reweighted estimate stays put.
+struct RangeWeightedBearing {
+  Vec2 uav;
+  double measured;
+  RangeNoiseConfig noise;
+  template <typename T>
+  bool operator()(const T* parameters, T* residual) const {
+    const Vec2T<T> p(parameters[0], parameters[1]);
+    const Vec2T<T> r = uav.cast<T>();
+    residual[0] = wrap_angle<T>(T(measured) - aoa_bearing<T>(p, r)) / noise_sigma<T>(noise, (p - r).norm());
+    return true;
+  }
+};
+
+TEST(MleEstimator, ParameterDependentWeightsRunAwayReweightingDoesNot) {
+  const EstimatorSetup setup = setup_for(Mix::aoa);
+  Trial trial;
+  trial.emitter = Vec2(52e3, 21e3);
+  for (int k = 0; k < 4; ++k) trial.positions.push_back({Vec2(0, 300.0 * k), Vec2(1500, -800), Vec2(-700, 1400 + 200.0 * k)});
+  RandomStream rng = RandomStream::for_trial(15, 0);
+  measure(trial, setup.layout, setup.noise, 1, rng);
+
+  MleEstimator estimator(setup);
+  EstimateResult result;
+  Mat2 fim = Mat2::Zero();
+  for (int k = 0; k < trial.epochs(); ++k) {
+    result = estimator.add_epoch(trial.positions[static_cast<std::size_t>(k)], trial.view(k));
+    fim += epoch_fim(trial.emitter, trial.positions[static_cast<std::size_t>(k)], setup.layout, setup.noise, 1);
+  }
+  ASSERT_EQ(result.status, EstimatorStatus::converged);
+  EXPECT_LT((result.estimate - trial.emitter).norm(), 4.0 * std::sqrt(crlb_from_fim(fim).trace()));
+
+  ceres::Problem problem;
+  Eigen::Vector2d p = result.estimate;
+  for (int k = 0; k < trial.epochs(); ++k) {
+    for (int i = 0; i < 3; ++i) {
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<RangeWeightedBearing, 1, 2>(new RangeWeightedBearing{
+                                   trial.positions[static_cast<std::size_t>(k)][static_cast<std::size_t>(i)],
+                                   trial.view(k).aoa(0, i), setup.noise.aoa}),
+                               nullptr, p.data());
+    }
+  }
+  const auto cost_at = [&](const Vec2& point) {
+    const Eigen::Vector2d saved = p;
+    p = point;
+    double cost = 0.0;
+    problem.Evaluate(ceres::Problem::EvaluateOptions{}, &cost, nullptr, nullptr, nullptr);
+    p = saved;
+    return cost;
+  };
+  // Along the estimated bearing the cost keeps falling towards zero.
+  const Vec2 centroid = (trial.positions.back()[0] + trial.positions.back()[1] + trial.positions.back()[2]) / 3.0;
+  const Vec2 direction = (result.estimate - centroid).normalized();
+  const double estimate_range = (result.estimate - centroid).norm();
+  double previous = cost_at(result.estimate);
+  for (const double factor : {2.0, 4.0, 8.0, 16.0, 64.0}) {
+    const double cost = cost_at(centroid + factor * estimate_range * direction);
+    EXPECT_LT(cost, previous) << "at " << factor << " times the range";
+    previous = cost;
+  }
+  EXPECT_LT(previous, 0.2 * cost_at(result.estimate));
+
+  ceres::Solver::Options options;
+  options.max_num_iterations = 200;
+  options.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(options, &problem, &summary);
+  const SearchRegion& region = setup.search_region;
+  const bool inside = p.x() >= region.xmin && p.x() <= region.xmax && p.y() >= region.ymin && p.y() <= region.ymax;
+  EXPECT_FALSE(inside) << "the parameter-dependent solve stopped at " << p.transpose() << " ("
+                       << summary.BriefReport() << ")";
+  EXPECT_GT((p - trial.emitter).norm(), 3.0 * (trial.emitter - centroid).norm());
+}
+
+// ---------------------------------------------------------------------------
+// Robustness: statuses, never exceptions or non-finite estimates.
+
+TEST(MleEstimator, OneAoaUavFirstEpochIsInsufficientThenMotionLocalizes) {
+  const std::vector<SensorSet> layout{{.aoa = true, .scan = false}};
+  const EstimatorSetup setup{.layout = layout, .noise = paper_noise(), .repeats = 1,
+                             .search_region = box_around(Vec2::Zero(), 200e3)};
+  Trial trial;
+  trial.emitter = Vec2(40e3, 30e3);
+  trial.positions = {{Vec2(0, 0)}, {Vec2(0, 900)}, {Vec2(0, 1800)}};
+  RandomStream rng = RandomStream::for_trial(16, 0);
+  measure(trial, layout, noiseless(), 1, rng);
+  MleEstimator estimator(setup);
+  const EstimateResult first = estimator.add_epoch(trial.positions[0], trial.view(0));
+  expect_well_formed(first);
+  EXPECT_EQ(first.status, EstimatorStatus::insufficient_data);
+  EXPECT_EQ(first.iterations, 0);
+  // Two bearings from two positions cross at the emitter.
+  const EstimateResult second = estimator.add_epoch(trial.positions[1], trial.view(1));
+  expect_well_formed(second);
+  ASSERT_EQ(second.status, EstimatorStatus::converged);
+  EXPECT_LT((second.estimate - trial.emitter).norm(), 1e-6 * trial.emitter.norm());
+}
+
+TEST(MleEstimator, CollinearBearingsAreSingular) {
+  const EstimatorSetup setup = setup_for(Mix::aoa);
+  Trial trial;
+  trial.emitter = Vec2(60e3, 0.0);
+  trial.positions = {{Vec2(-2000, 0), Vec2(0, 0), Vec2(3000, 0)}};
+  RandomStream rng = RandomStream::for_trial(17, 0);
+  measure(trial, setup.layout, noiseless(), 1, rng);
+  MleEstimator estimator(setup);
+  const EstimateResult result = estimator.add_epoch(trial.positions[0], trial.view(0));
+  expect_well_formed(result);
+  EXPECT_EQ(result.status, EstimatorStatus::singular_geometry) << to_string(result.status);
+}
+
+TEST(MleEstimator, EmitterOutsideTheRegionIsASolverFailure) {
+  EstimatorSetup setup = setup_for(Mix::hybrid);
+  setup.search_region = box_around(Vec2::Zero(), 20e3);
+  Trial trial;
+  trial.emitter = Vec2(80e3, 30e3);
+  trial.positions = {{Vec2(-2000, 0), Vec2(1000, 1500), Vec2(2000, -1000)}};
+  RandomStream rng = RandomStream::for_trial(18, 0);
+  measure(trial, setup.layout, noiseless(), 1, rng);
+  MleEstimator estimator(setup);
+  const EstimateResult result = estimator.add_epoch(trial.positions[0], trial.view(0));
+  expect_well_formed(result);
+  EXPECT_FALSE(has_estimate(result.status)) << to_string(result.status) << " at " << result.estimate.transpose();
+}
+
+TEST(MleEstimator, MalformedEpochIsRejectedAndLaterEpochsStillWork) {
+  const EstimatorSetup setup = setup_for(Mix::hybrid);
+  Trial trial;
+  trial.emitter = Vec2(20e3, 25e3);
+  trial.positions = {{Vec2(-2000, 0), Vec2(1000, 1500), Vec2(2000, -1000)}};
+  RandomStream rng = RandomStream::for_trial(19, 0);
+  measure(trial, setup.layout, noiseless(), 1, rng);
+  MleEstimator estimator(setup);
+
+  std::vector<double> nan_measurement = trial.measurements[0];
+  nan_measurement[2] = std::numeric_limits<double>::quiet_NaN();  // UAV 1's AOA
+  EXPECT_EQ(estimator.add_epoch(trial.positions[0], EpochMeasurementsView(nan_measurement, 3)).status,
+            EstimatorStatus::invalid_input);
+  std::vector<Vec2> nan_position = trial.positions[0];
+  nan_position[1].x() = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(estimator.add_epoch(nan_position, trial.view(0)).status, EstimatorStatus::invalid_input);
+  const std::vector<Vec2> too_few(trial.positions[0].begin(), trial.positions[0].begin() + 2);
+  EXPECT_EQ(estimator.add_epoch(too_few, trial.view(0)).status, EstimatorStatus::invalid_input);
+  const std::span<const double> short_data(trial.measurements[0].data(), 4);
+  EXPECT_EQ(estimator.add_epoch(trial.positions[0], EpochMeasurementsView(short_data, 2)).status,
+            EstimatorStatus::invalid_input);
+
+  const EstimateResult result = estimator.add_epoch(trial.positions[0], trial.view(0));
+  expect_well_formed(result);
+  ASSERT_EQ(result.status, EstimatorStatus::converged);
+  EXPECT_LT((result.estimate - trial.emitter).norm(), 1e-6 * trial.emitter.norm());
+}
+
+// Benchmarks snapshot an estimator by copying it; the mission resets it per
+// phase. Both must leave no trace of what came before.
+TEST(MleEstimator, CopiesAndResetsAreExact) {
+  const EstimatorSetup setup = setup_for(Mix::hybrid);
+  RandomStream rng = RandomStream::for_trial(20, 0);
+  Trial first = random_geometry(rng, 20e3, 60e3, 3e3, 10e3, 12);
+  Trial second = random_geometry(rng, 20e3, 60e3, 3e3, 10e3, 12);
+  measure(first, setup.layout, setup.noise, 1, rng);
+  measure(second, setup.layout, setup.noise, 1, rng);
+  const auto same = [](const EstimateResult& a, const EstimateResult& b) {
+    return a.status == b.status && a.iterations == b.iterations && a.estimate == b.estimate &&
+           a.final_cost == b.final_cost;
+  };
+
+  MleEstimator estimator(setup);
+  for (int k = 0; k < 8; ++k) estimator.add_epoch(first.positions[static_cast<std::size_t>(k)], first.view(k));
+  MleEstimator copy = estimator;
+  for (int k = 8; k < 12; ++k) {
+    const EstimateResult a = estimator.add_epoch(first.positions[static_cast<std::size_t>(k)], first.view(k));
+    const EstimateResult b = copy.add_epoch(first.positions[static_cast<std::size_t>(k)], first.view(k));
+    EXPECT_TRUE(same(a, b)) << "epoch " << k;
+  }
+
+  MleEstimator fresh(setup);
+  estimator.reset();
+  for (int k = 0; k < 12; ++k) {
+    const EstimateResult a = estimator.add_epoch(second.positions[static_cast<std::size_t>(k)], second.view(k));
+    const EstimateResult b = fresh.add_epoch(second.positions[static_cast<std::size_t>(k)], second.view(k));
+    EXPECT_TRUE(same(a, b)) << "epoch " << k;
+  }
+}
+
+TEST(MleEstimator, RejectsInvalidSetupAndOptions) {
+  EXPECT_THROW(MleEstimator(EstimatorSetup{}), std::invalid_argument);
+  EstimatorSetup bad_region = setup_for(Mix::aoa);
+  bad_region.search_region.xmax = bad_region.search_region.xmin;
+  EXPECT_THROW(MleEstimator{bad_region}, std::invalid_argument);
+  EstimatorSetup bad_noise = setup_for(Mix::scan);
+  bad_noise.noise.scan.sigma_ref = 0.0;
+  EXPECT_THROW(MleEstimator{bad_noise}, std::invalid_argument);
+
+  std::string error;
+  EXPECT_TRUE(MleOptions{}.is_valid(&error)) << error;
+  EXPECT_FALSE((MleOptions{.reweighting_tolerance = 0.0}).is_valid(&error));
+  EXPECT_FALSE((MleOptions{.max_reweighting_passes = 0}).is_valid(&error));
+  EXPECT_FALSE((MleOptions{.step_tolerance = 1e-5}).is_valid(&error));
+  EXPECT_FALSE((MleOptions{.grid_bearings = 2}).is_valid(&error));
+  EXPECT_FALSE((MleOptions{.grid_seeds = 0}).is_valid(&error));
+  EXPECT_FALSE(error.empty());
+  EXPECT_THROW(MleEstimator(setup_for(Mix::aoa), MleOptions{.grid_ranges = 1}), std::invalid_argument);
+}
+
+// ---------------------------------------------------------------------------
+// core/estimator.hpp.
+
+TEST(EstimatorSetup, FromConfigTakesEverythingButTheTruth) {
+  MissionConfig config;
+  config.uavs = {{.position = Vec2(-45e3, 25e3), .sensors = {.aoa = true, .scan = false}},
+                 {.position = Vec2(-42e3, 30e3), .sensors = {.aoa = true, .scan = true}}};
+  config.emitters = {{.position = Vec2(0, 0), .waypoints = 10}};
+  config.emitter_scan = {.period_s = 4.0, .direction = BeamDirection::cw};
+  config.measurements_per_waypoint = 3;
+  const EstimatorSetup setup = EstimatorSetup::from_config(config);
+  ASSERT_EQ(setup.layout.size(), 2u);
+  EXPECT_TRUE(setup.layout[0].aoa && !setup.layout[0].scan && setup.layout[1].scan);
+  EXPECT_EQ(setup.repeats, 3);
+  EXPECT_DOUBLE_EQ(setup.noise.omega, kPi / 2.0);
+  EXPECT_EQ(setup.noise.beam_sign, -1.0);
+  EXPECT_DOUBLE_EQ(setup.noise.aoa.sigma_ref, config.aoa_noise.sigma_ref);
+  const SearchRegion expected = config.resolved_search_region();
+  EXPECT_EQ(setup.search_region.xmin, expected.xmin);
+  EXPECT_EQ(setup.search_region.ymax, expected.ymax);
+}
+
+TEST(EstimatorStatus, NamesAreDistinct) {
+  const std::vector<EstimatorStatus> all{EstimatorStatus::converged,      EstimatorStatus::insufficient_data,
+                                         EstimatorStatus::singular_geometry, EstimatorStatus::solver_failure,
+                                         EstimatorStatus::not_converged,  EstimatorStatus::invalid_input};
+  std::vector<std::string> names;
+  for (const EstimatorStatus status : all) names.emplace_back(to_string(status));
+  EXPECT_EQ(names.front(), "converged");
+  std::sort(names.begin(), names.end());
+  EXPECT_EQ(std::unique(names.begin(), names.end()), names.end());
+  EXPECT_TRUE(has_estimate(EstimatorStatus::not_converged));
+  EXPECT_FALSE(has_estimate(EstimatorStatus::invalid_input));
+}
+
+}  // namespace
+}  // namespace uavgeo

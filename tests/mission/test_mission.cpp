@@ -1,0 +1,141 @@
+// The closed loop on the paper's configs (SPEC §7, §12), with the real
+// estimator: what the paper reports must come out of the engine.
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "uavgeo/analysis/mission_metrics.hpp"
+#include "uavgeo/core/config_yaml.hpp"
+#include "uavgeo/core/mission.hpp"
+#include "uavgeo/estimators/mle_estimator.hpp"
+
+namespace uavgeo {
+namespace {
+
+constexpr std::uint64_t kSeed = 20261213;
+
+MissionConfig load_panel(const std::string& panel, const std::vector<std::string>& overrides = {}) {
+  const ConfigLoadResult loaded = load_mission_config(std::string(UAVGEO_CONFIGS_DIR) + "/" + panel + ".yaml", overrides);
+  if (!loaded.ok()) {
+    std::string message;
+    for (const auto& error : loaded.errors) message += error.format() + "\n";
+    throw std::runtime_error(message);
+  }
+  return *loaded.config;
+}
+
+TrialRecord fly(const MissionConfig& config, std::uint64_t trial = 0) {
+  MleEstimator estimator(EstimatorSetup::from_config(config));
+  MissionRunner runner(config, estimator);
+  RandomStream rng = RandomStream::for_trial(kSeed, trial);
+  TrialRecord record;
+  runner.run(rng, record);
+  return record;
+}
+
+TEST(Mission, SameStreamGivesBitIdenticalRecords) {
+  const MissionConfig config = load_panel("fig7a", {"emitters[0].waypoints=40", "emitters[1].waypoints=40"});
+  const TrialRecord a = fly(config, 3), b = fly(config, 3), other = fly(config, 4);
+  const auto same_bytes = [](const auto& x, const auto& y) {
+    return x.size() == y.size() && std::memcmp(x.data(), y.data(), x.size() * sizeof(x[0])) == 0;
+  };
+  EXPECT_TRUE(same_bytes(a.uav_positions, b.uav_positions));
+  EXPECT_TRUE(same_bytes(a.estimates, b.estimates));
+  EXPECT_TRUE(same_bytes(a.crlb, b.crlb));
+  EXPECT_TRUE(same_bytes(a.measurements, b.measurements));
+  EXPECT_TRUE(same_bytes(a.estimator_status, b.estimator_status));
+  EXPECT_TRUE(same_bytes(a.estimator_iterations, b.estimator_iterations));
+  EXPECT_FALSE(same_bytes(a.measurements, other.measurements));
+}
+
+TEST(Mission, EveryUavMovesOneStepOrIsProjectedOntoTheMinRangeCircle) {
+  for (const std::string panel : {"fig4a", "fig6a", "fig7b"}) {
+    const MissionConfig config = load_panel(panel);
+    const TrialRecord record = fly(config);
+    const double step = config.platform.speed * config.platform.update_interval;
+    int projected_moves = 0;
+    for (int k = 0; k < record.num_epochs; ++k) {
+      const Vec2& estimate = record.estimates[static_cast<std::size_t>(k)];
+      ASSERT_TRUE(estimate.allFinite()) << panel << " epoch " << k;
+      for (int i = 0; i < record.num_uavs; ++i) {
+        const Vec2& next = record.position(k + 1, i);
+        if (record.projected[static_cast<std::size_t>(k) * record.num_uavs + i]) {
+          ++projected_moves;
+          EXPECT_NEAR((next - estimate).norm(), config.planner.min_range, 1e-9 * config.planner.min_range);
+        } else {
+          EXPECT_NEAR((next - record.position(k, i)).norm(), step, 1e-9 * step) << panel << " epoch " << k << " uav " << i;
+          EXPECT_GE((next - estimate).norm(), config.planner.min_range * (1.0 - 1e-12));
+        }
+      }
+    }
+    EXPECT_GT(projected_moves, 0) << panel;
+  }
+}
+
+struct GeometryCase {
+  const char* panel;
+  std::array<double, 3> expected_gaps_deg;  // sorted
+};
+
+class PaperGeometry : public ::testing::TestWithParam<GeometryCase> {};
+
+// SPEC §12: the angular gaps on the d_min circle at the end of each phase.
+TEST_P(PaperGeometry, UavsSettleAtThePapersAngularSeparation) {
+  const GeometryCase& c = GetParam();
+  const MissionConfig config = load_panel(c.panel);
+  const MissionGeometry geometry = MissionGeometry::from_config(config);
+  const TrialRecord record = fly(config);
+  for (int phase = 0; phase < geometry.num_phases(); ++phase) {
+    const auto gaps = final_angular_gaps_deg(geometry, record, phase);
+    for (std::size_t g = 0; g < 3; ++g)
+      EXPECT_NEAR(gaps[g], c.expected_gaps_deg[g], 15.0)
+          << c.panel << " phase " << phase << " gaps " << gaps[0] << "/" << gaps[1] << "/" << gaps[2];
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Panels, PaperGeometry,
+                         ::testing::Values(GeometryCase{"fig4a", {120, 120, 120}}, GeometryCase{"fig5a", {120, 120, 120}},
+                                           GeometryCase{"fig6a", {60, 60, 240}}, GeometryCase{"fig6b", {60, 60, 240}},
+                                           GeometryCase{"fig7a", {120, 120, 120}}, GeometryCase{"fig7b", {120, 120, 120}}),
+                         [](const auto& info) { return std::string(info.param.panel); });
+
+// Paper §8, fig. 4(c): β_max = 20 closes on the emitter about 20 waypoints
+// sooner than β_max = 0; the test asks for at least 10.
+TEST(Mission, LargeBetaReachesTheMinRangeCircleSooner) {
+  const MissionConfig slow = load_panel("fig4a"), fast = load_panel("fig4b");
+  const std::optional<int> slow_waypoints = waypoints_to_min_range(MissionGeometry::from_config(slow), fly(slow), 0);
+  const std::optional<int> fast_waypoints = waypoints_to_min_range(MissionGeometry::from_config(fast), fly(fast), 0);
+  ASSERT_TRUE(slow_waypoints && fast_waypoints);
+  RecordProperty("waypoints_beta0", *slow_waypoints);
+  RecordProperty("waypoints_beta20", *fast_waypoints);
+  EXPECT_LE(*fast_waypoints + 10, *slow_waypoints) << "beta 0: " << *slow_waypoints << ", beta 20: " << *fast_waypoints;
+}
+
+// Paper §8, figs. 5–7: the larger κ keeps the UAVs farther from each threat.
+TEST(Mission, LargerKappaKeepsUavsFartherFromThreats) {
+  for (const auto& [near_panel, far_panel] : {std::pair{"fig5a", "fig5b"}, {"fig6a", "fig6b"}, {"fig7a", "fig7b"}}) {
+    const MissionConfig kappa1 = load_panel(near_panel), kappa5 = load_panel(far_panel);
+    const MissionGeometry near_geometry = MissionGeometry::from_config(kappa1);
+    const MissionGeometry far_geometry = MissionGeometry::from_config(kappa5);
+    const TrialRecord near_record = fly(kappa1), far_record = fly(kappa5);
+    for (std::size_t t = 0; t < kappa1.threats.size(); ++t) {
+      double near_clearance = std::numeric_limits<double>::infinity(), far_clearance = near_clearance;
+      for (int phase = 0; phase < near_geometry.num_phases(); ++phase) {
+        near_clearance = std::min(near_clearance, min_threat_clearance(near_geometry, near_record, phase, kappa1.threats[t]));
+        far_clearance = std::min(far_clearance, min_threat_clearance(far_geometry, far_record, phase, kappa5.threats[t]));
+      }
+      EXPECT_GT(far_clearance, near_clearance) << near_panel << " threat " << t << ": kappa 1 km " << near_clearance
+                                               << " m, kappa 5 km " << far_clearance << " m";
+    }
+  }
+}
+
+}  // namespace
+}  // namespace uavgeo

@@ -1,0 +1,97 @@
+// Test helper: campaign trials without the mission engine. A synthetic trial
+// fills every buffer of a TrialRecord from its random stream, so that file,
+// threading and resume behaviour can be checked in milliseconds, with
+// estimates scattered about the truth, missing estimates at the start of each
+// phase, and statuses of every kind.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <limits>
+#include <memory>
+#include <string>
+#include <thread>
+
+#include "uavgeo/core/config_yaml.hpp"
+#include "uavgeo/core/estimator.hpp"
+#include "uavgeo/core/mission.hpp"
+#include "uavgeo/montecarlo/trial_worker.hpp"
+
+namespace uavgeo::testing {
+
+// Two phases (4 + 3 epochs), three UAVs, two measurements per waypoint, two threats.
+inline MissionConfig small_mission_config() {
+  const char* yaml = R"(
+name: synthetic
+uavs:
+  - {position: [-45000, 25000], sensors: [aoa, scan]}
+  - {position: [-42000, 30000], sensors: [scan]}
+  - {position: [-44000, 33000], sensors: [aoa, scan]}
+emitters:
+  - {position: [0, 0], waypoints: 4}
+  - {position: [-10000, 50000], waypoints: 3}
+measurements_per_waypoint: 2
+threats:
+  - {position: [-19000, 18000], kappa: 1000}
+  - {position: [-25000, 2000], kappa: 5000}
+)";
+  ConfigLoadResult result = parse_mission_config(yaml, "synthetic.yaml");
+  if (!result.ok()) throw std::runtime_error("synthetic config: " + result.errors.front().format());
+  return *result.config;
+}
+
+inline void fill_synthetic_trial(const MissionConfig& config, RandomStream& rng, TrialRecord& record) {
+  const EpochSchedule schedule = EpochSchedule::from_config(config);
+  const int epochs = schedule.num_epochs();
+  const int uavs = static_cast<int>(config.uavs.size());
+  record.resize(epochs, uavs, config.measurements_per_waypoint);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (Vec2& position : record.uav_positions) position = Vec2(1e4 * rng.normal(), 1e4 * rng.normal());
+  for (double& value : record.measurements) value = rng.uniform() < 0.2 ? nan : rng.normal();
+  for (int k = 0; k < epochs; ++k) {
+    const auto e = static_cast<std::size_t>(k);
+    const Vec2& truth = config.emitters[static_cast<std::size_t>(schedule.phase[e])].position;
+    const double sigma = 100.0 * (1.0 + rng.uniform());
+    record.crlb[e] << sigma * sigma, 10.0 * rng.normal(), 0.0, sigma * sigma * (1.0 + rng.uniform());
+    record.crlb[e](1, 0) = record.crlb[e](0, 1);
+    const bool first_of_phase = schedule.waypoint_in_phase[e] == 0;
+    const bool estimate = !(first_of_phase && rng.uniform() < 0.5);
+    record.estimates[e] = estimate ? Vec2(truth.x() + sigma * rng.normal(), truth.y() + sigma * rng.normal())
+                                   : Vec2::Constant(nan);
+    record.estimator_status[e] =
+        static_cast<std::int8_t>(estimate ? (rng.uniform() < 0.9 ? 0 : 4) : 1 + static_cast<int>(3 * rng.uniform()));
+    record.estimator_iterations[e] = static_cast<std::int32_t>(50 * rng.uniform());
+    for (int i = 0; i < uavs; ++i) record.projected[e * static_cast<std::size_t>(uavs) + static_cast<std::size_t>(i)] = rng.uniform() < 0.3;
+  }
+}
+
+// Sleeps a random fraction of a millisecond per trial, so that trials finish
+// out of order on several threads; can raise SIGINT after a number of trials
+// over all threads, as a user would.
+class SyntheticWorker final : public TrialWorker {
+ public:
+  SyntheticWorker(const MissionConfig& config, std::atomic<int>* trials_run, int interrupt_after)
+      : config_(config), trials_run_(trials_run), interrupt_after_(interrupt_after) {}
+
+  void run(RandomStream& rng, TrialRecord& record) override {
+    fill_synthetic_trial(config_, rng, record);
+    std::this_thread::sleep_for(std::chrono::microseconds(static_cast<int>(800 * rng.uniform())));
+    if (trials_run_ != nullptr && ++*trials_run_ == interrupt_after_) std::raise(SIGINT);
+  }
+
+ private:
+  const MissionConfig& config_;
+  std::atomic<int>* trials_run_;
+  int interrupt_after_;
+};
+
+inline TrialWorkerFactory synthetic_workers(const MissionConfig& config, std::atomic<int>* trials_run = nullptr,
+                                            int interrupt_after = -1) {
+  return [&config, trials_run, interrupt_after]() -> std::unique_ptr<TrialWorker> {
+    return std::make_unique<SyntheticWorker>(config, trials_run, interrupt_after);
+  };
+}
+
+}  // namespace uavgeo::testing

@@ -1,0 +1,287 @@
+// `uavgeo campaign` and `uavgeo summary` end to end, on the real mission and
+// estimator with a short fig7a (20 + 20 waypoints): identical datasets at any
+// thread or MPI rank count, Ctrl-C and resume, bad input, the summary, and
+// replaying a trial from its stored measurements.
+#include <cmath>
+#include <csignal>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "montecarlo/h5_compare.hpp"
+#include "montecarlo/run_process.hpp"
+#include "uavgeo/core/config_yaml.hpp"
+#include "uavgeo/estimators/mle_estimator.hpp"
+#include "uavgeo/montecarlo/campaign_file.hpp"
+#include "uavgeo/montecarlo/campaign_statistics.hpp"
+
+namespace uavgeo {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::compare_h5_files;
+using testing::ProcessResult;
+using testing::run_process;
+using testing::SignalWhen;
+
+const std::string kConfig = std::string(UAVGEO_CONFIGS_DIR) + "/fig7a.yaml";
+const std::vector<std::string> kShortMission{"--set", "emitters[0].waypoints=20", "--set", "emitters[1].waypoints=20"};
+
+std::vector<std::string> campaign_command(const fs::path& out, int trials, int threads,
+                                          std::vector<std::string> extra = {}) {
+  std::vector<std::string> argv{UAVGEO_EXECUTABLE, "campaign", kConfig, "--trials", std::to_string(trials),
+                                "--seed", "2024", "--out", out.string(), "--threads", std::to_string(threads)};
+  argv.insert(argv.end(), kShortMission.begin(), kShortMission.end());
+  argv.insert(argv.end(), extra.begin(), extra.end());
+  return argv;
+}
+
+std::vector<std::string> listing(const fs::path& directory) {
+  std::vector<std::string> names;
+  for (const auto& entry : fs::directory_iterator(directory)) names.push_back(entry.path().filename().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+constexpr int kTrials = 24;
+
+// One reference campaign for the whole suite, at two threads.
+class CampaignCliTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    // Per process: ctest runs each test in its own process, maybe in parallel.
+    shared_ = fs::temp_directory_path() / ("uavgeo_cli_shared_" + std::to_string(getpid()));
+    fs::remove_all(shared_);
+    fs::create_directories(shared_);
+    reference_result_ = run_process(campaign_command(reference(), kTrials, 2), shared_);
+  }
+  static void TearDownTestSuite() { fs::remove_all(shared_); }
+  static fs::path reference() { return shared_ / "reference.h5"; }
+
+  void SetUp() override {
+    ASSERT_EQ(reference_result_.exit_code, 0) << reference_result_.err;
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    directory_ = fs::temp_directory_path() / (std::string("uavgeo_cli_") + info->name());
+    fs::remove_all(directory_);
+    fs::create_directories(directory_);
+  }
+  void TearDown() override { fs::remove_all(directory_); }
+
+  ProcessResult run(const std::vector<std::string>& argv, const std::optional<SignalWhen>& when = std::nullopt) {
+    return run_process(argv, directory_, when);
+  }
+
+  inline static fs::path shared_;
+  inline static ProcessResult reference_result_;
+  fs::path directory_;
+};
+
+TEST_F(CampaignCliTest, ReportsProgressAndAClosingLine) {
+  // stderr is a file here, so plain lines rather than a redrawn bar.
+  EXPECT_NE(reference_result_.err.find("progress: "), std::string::npos) << reference_result_.err;
+  EXPECT_EQ(reference_result_.err.find('\r'), std::string::npos);
+  EXPECT_NE(reference_result_.err.find("campaign: 24 trials in "), std::string::npos) << reference_result_.err;
+  EXPECT_NE(reference_result_.err.find("trials/s"), std::string::npos);
+  EXPECT_TRUE(fs::exists(reference()));
+  EXPECT_FALSE(fs::exists(shared_ / "reference.h5.partial"));
+}
+
+TEST_F(CampaignCliTest, DatasetsAreIdenticalAtOneAndFourThreads) {
+  for (int threads : {1, 4}) {
+    const fs::path out = directory_ / (std::to_string(threads) + ".h5");
+    const ProcessResult result = run(campaign_command(out, kTrials, threads));
+    ASSERT_EQ(result.exit_code, 0) << result.err;
+    EXPECT_EQ(compare_h5_files(reference().string(), out.string()), "") << threads << " threads";
+  }
+}
+
+#ifdef UAVGEO_WITH_MPI
+TEST_F(CampaignCliTest, DatasetsAreIdenticalOnTwoMpiRanks) {
+  const fs::path out = directory_ / "mpi.h5";
+  // Open MPI's plugins leak by design at MPI_Finalize: keep LeakSanitizer
+  // (the sanitize preset) to our own code.
+  std::vector<std::string> argv{UAVGEO_MPIEXEC, "--oversubscribe", "--allow-run-as-root", "-np", "2",
+                                "-x", "ASAN_OPTIONS=detect_leaks=0"};
+  const std::vector<std::string> campaign = campaign_command(out, kTrials, 1);
+  argv.insert(argv.end(), campaign.begin(), campaign.end());
+  const ProcessResult result = run(argv);
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  EXPECT_NE(result.err.find("1 thread x 2 ranks"), std::string::npos) << result.err;
+  EXPECT_EQ(compare_h5_files(reference().string(), out.string()), "");
+}
+#endif
+
+TEST_F(CampaignCliTest, InterruptedCampaignResumesToTheUninterruptedResult) {
+  // Long enough (200 trials) that the signal lands mid-campaign: it is sent
+  // as soon as the first progress line (10 %) appears.
+  const fs::path whole = directory_ / "whole.h5", split = directory_ / "split.h5";
+  ASSERT_EQ(run(campaign_command(whole, 200, 2)).exit_code, 0);
+  const ProcessResult interrupted = run(campaign_command(split, 200, 2), SignalWhen{SIGINT, "progress: "});
+  ASSERT_TRUE(interrupted.signal_sent);
+  ASSERT_EQ(interrupted.exit_code, 130) << interrupted.err;
+  EXPECT_NE(interrupted.err.find("interrupted by SIGINT"), std::string::npos) << interrupted.err;
+  EXPECT_NE(interrupted.err.find("--resume"), std::string::npos) << interrupted.err;
+  EXPECT_FALSE(fs::exists(split));
+  ASSERT_TRUE(fs::exists(directory_ / "split.h5.partial"));
+  const std::vector<std::uint8_t> completed = CampaignFile::open(directory_ / "split.h5.partial", false).completed();
+  const auto kept = std::count(completed.begin(), completed.end(), 1);
+  EXPECT_GE(kept, 20);
+  EXPECT_LT(kept, 200);
+
+  const ProcessResult resumed = run(campaign_command(split, 200, 3, {"--resume"}));
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
+  EXPECT_NE(resumed.err.find("campaign: " + std::to_string(200 - kept) + " trials in"), std::string::npos)
+      << resumed.err;
+  EXPECT_EQ(compare_h5_files(whole.string(), split.string()), "");
+  EXPECT_EQ(listing(directory_), (std::vector<std::string>{"split.h5", "whole.h5"}));
+}
+
+TEST_F(CampaignCliTest, SigtermStopsWithStatus143) {
+  const fs::path out = directory_ / "term.h5";
+  const ProcessResult result = run(campaign_command(out, 200, 2), SignalWhen{SIGTERM, "progress: "});
+  ASSERT_TRUE(result.signal_sent);
+  EXPECT_EQ(result.exit_code, 143) << result.err;
+  EXPECT_NE(result.err.find("interrupted by SIGTERM"), std::string::npos) << result.err;
+  EXPECT_TRUE(fs::exists(directory_ / "term.h5.partial"));
+}
+
+// Every bad input: status 2, a message on stderr, and no file written.
+struct BadInput {
+  const char* name;
+  std::vector<std::string> argv;
+  const char* message;
+};
+
+TEST_F(CampaignCliTest, BadInputIsRefusedWithStatus2AndNothingWritten) {
+  const fs::path out = directory_ / "out.h5";
+  std::ofstream(directory_ / "bad.yaml") << "uavs: []\nemitters: [{position: [0, 0]}]\nbogus_key: 1\n";
+  const std::string bad = (directory_ / "bad.yaml").string();
+  const std::vector<BadInput> cases{
+      {"missing config", {UAVGEO_EXECUTABLE, "campaign", (directory_ / "absent.yaml").string(), "--trials", "2",
+                          "--seed", "1", "--out", out.string()}, "absent.yaml"},
+      {"invalid config", {UAVGEO_EXECUTABLE, "campaign", bad, "--trials", "2", "--seed", "1", "--out", out.string()},
+       "bad.yaml:3:1"},
+      {"invalid override", campaign_command(out, 2, 1, {"--set", "planner.beta_max=ten"}), "planner.beta_max"},
+      {"no trials", campaign_command(out, 0, 1), "--trials must be at least 1"},
+      {"negative trials", campaign_command(out, -3, 1), "--trials must be at least 1"},
+      {"no threads", campaign_command(out, 2, 0), "--threads must be at least 1"},
+      {"unwritable output", campaign_command(directory_ / "no_dir" / "x.h5", 2, 1), "cannot create the output"},
+      {"unknown store", campaign_command(out, 2, 1, {"--store", "some"}), "--store"},
+      {"missing --seed", {UAVGEO_EXECUTABLE, "campaign", kConfig, "--trials", "2", "--out", out.string()}, "--seed"},
+  };
+  for (const BadInput& c : cases) {
+    SCOPED_TRACE(c.name);
+    const ProcessResult result = run(c.argv);
+    EXPECT_EQ(result.exit_code, 2) << result.err;
+    EXPECT_NE(result.err.find(c.message), std::string::npos) << result.err;
+    EXPECT_EQ(listing(directory_), std::vector<std::string>{"bad.yaml"});
+  }
+}
+
+TEST_F(CampaignCliTest, ExistingOutputNeedsForceAndResumeNeedsTheSameCampaign) {
+  const fs::path out = directory_ / "out.h5";
+  fs::copy_file(reference(), out);
+  const auto before = fs::last_write_time(out);
+  ProcessResult refused = run(campaign_command(out, kTrials, 1));
+  EXPECT_EQ(refused.exit_code, 2);
+  EXPECT_NE(refused.err.find("--force"), std::string::npos) << refused.err;
+  refused = run(campaign_command(out, kTrials, 1, {"--resume", "--set", "planner.beta_max=5"}));
+  EXPECT_EQ(refused.exit_code, 2);
+  EXPECT_NE(refused.err.find("different configuration"), std::string::npos) << refused.err;
+  refused = run(campaign_command(out, kTrials + 1, 1, {"--resume"}));
+  EXPECT_EQ(refused.exit_code, 2);
+  EXPECT_EQ(fs::last_write_time(out), before);
+  EXPECT_EQ(listing(directory_), std::vector<std::string>{"out.h5"});
+
+  const ProcessResult complete = run(campaign_command(out, kTrials, 1, {"--resume"}));
+  EXPECT_EQ(complete.exit_code, 0) << complete.err;
+  EXPECT_NE(complete.err.find("already complete"), std::string::npos) << complete.err;
+  EXPECT_EQ(run(campaign_command(out, 3, 1, {"--force"})).exit_code, 0);
+  EXPECT_EQ(CampaignFile::open(out, false).header().trials, 3);
+}
+
+TEST_F(CampaignCliTest, SummaryStoreKeepsTheStatisticsOfTheFullStore) {
+  const fs::path out = directory_ / "summary.h5";
+  ASSERT_EQ(run(campaign_command(out, kTrials, 2, {"--store", "summary"})).exit_code, 0);
+  EXPECT_LT(fs::file_size(out), fs::file_size(reference()) / 2);
+  const std::optional<EpochStatistics> a = CampaignFile::open(reference(), false).statistics();
+  const std::optional<EpochStatistics> b = CampaignFile::open(out, false).statistics();
+  ASSERT_TRUE(a && b);
+  EXPECT_EQ(0, std::memcmp(a->mse.data(), b->mse.data(), a->mse.size() * sizeof(double)));
+  EXPECT_EQ(0, std::memcmp(a->crlb_trace.data(), b->crlb_trace.data(), a->crlb_trace.size() * sizeof(double)));
+}
+
+TEST_F(CampaignCliTest, StoredStatisticsEqualARecomputationFromTheTrials) {
+  const CampaignFile file = CampaignFile::open(reference(), false);
+  const CampaignHeader& header = file.header();
+  const std::optional<EpochStatistics> stored = file.statistics();
+  ASSERT_TRUE(stored);
+  for (int k = 0; k < header.num_epochs(); ++k) {
+    SCOPED_TRACE(k);
+    const auto e = static_cast<std::size_t>(k);
+    const Vec2& truth = header.emitters[static_cast<std::size_t>(header.epochs.phase[e])];
+    double sum = 0.0, trace = 0.0;
+    int count = 0;
+    for (std::int64_t n = 0; n < header.trials; ++n) {
+      TrialRecord record;
+      file.read_trial(n, record);
+      if (!record.estimates[e].allFinite()) continue;
+      sum += (record.estimates[e] - truth).squaredNorm();
+      trace += record.crlb[e].trace();
+      ++count;
+    }
+    EXPECT_EQ(stored->trials_with_estimate[e], count);
+    if (count == 0) continue;
+    EXPECT_NEAR(stored->mse[e], sum / count, 1e-12 * sum / count);
+    EXPECT_NEAR(stored->crlb_trace[e], trace / count, 1e-12 * trace / count);
+  }
+}
+
+TEST_F(CampaignCliTest, EveryTrialReplaysFromItsStoredMeasurements) {
+  // SPEC §11: re-estimating from /trials/measurements at the stored UAV
+  // positions gives the stored estimates.
+  const CampaignFile file = CampaignFile::open(reference(), false);
+  const CampaignHeader& header = file.header();
+  const ConfigLoadResult config = parse_mission_config(header.config_yaml, "/config");
+  ASSERT_TRUE(config.ok());
+  MleEstimator estimator(EstimatorSetup::from_config(*config.config));
+  const std::size_t epoch_size = epoch_measurement_size(header.num_uavs, header.repeats);
+  for (std::int64_t n : {0, kTrials - 1}) {
+    TrialRecord record;
+    file.read_trial(n, record);
+    Vec2 estimate = Vec2::Constant(std::nan(""));
+    for (int k = 0; k < header.num_epochs(); ++k) {
+      const auto e = static_cast<std::size_t>(k);
+      if (header.epochs.waypoint_in_phase[e] == 0) {
+        estimator.reset();
+        estimate = Vec2::Constant(std::nan(""));
+      }
+      const EstimateResult result = estimator.add_epoch(
+          std::span<const Vec2>(&record.position(k, 0), static_cast<std::size_t>(header.num_uavs)),
+          EpochMeasurementsView(std::span<const double>(record.measurements).subspan(e * epoch_size, epoch_size),
+                                header.num_uavs));
+      if (has_estimate(result.status)) estimate = result.estimate;
+      EXPECT_EQ(static_cast<int>(result.status), record.estimator_status[e]) << "trial " << n << " epoch " << k;
+      EXPECT_EQ(0, std::memcmp(estimate.data(), record.estimates[e].data(), sizeof(Vec2)))
+          << "trial " << n << " epoch " << k << ": " << estimate.transpose() << " vs "
+          << record.estimates[e].transpose();
+    }
+  }
+}
+
+TEST_F(CampaignCliTest, SummaryCommandReportsEachPhase) {
+  const ProcessResult result = run({UAVGEO_EXECUTABLE, "summary", reference().string()});
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  for (const char* text : {"phase 0: emitter (0, 0) m, 20 waypoints", "phase 1: emitter (-10000, 50000) m, 20 waypoints",
+                           "final epoch: MSE", "efficiency", "RMSE < 1 km", "RMSE < 100 m", "24 of 24 trials"}) {
+    EXPECT_NE(result.out.find(text), std::string::npos) << text << "\n" << result.out;
+  }
+  const ProcessResult missing = run({UAVGEO_EXECUTABLE, "summary", (directory_ / "absent.h5").string()});
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_NE(missing.err.find("absent.h5"), std::string::npos) << missing.err;
+}
+
+}  // namespace
+}  // namespace uavgeo

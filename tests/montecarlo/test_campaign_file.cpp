@@ -1,0 +1,354 @@
+// The campaign file layer: every dataset of SPEC §11 written and read back,
+// fill values of trials not yet run, the store modes, resume checks, and the
+// per-epoch statistics against a direct recomputation.
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+#include <hdf5.h>
+
+#include "montecarlo/synthetic_trials.hpp"
+#include "uavgeo/montecarlo/campaign_file.hpp"
+#include "uavgeo/montecarlo/campaign_report.hpp"
+#include "uavgeo/montecarlo/campaign_statistics.hpp"
+
+namespace uavgeo {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::fill_synthetic_trial;
+using testing::small_mission_config;
+
+class CampaignFileTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    directory_ = fs::temp_directory_path() / (std::string("uavgeo_file_") + info->name());
+    fs::remove_all(directory_);
+    fs::create_directories(directory_);
+  }
+  void TearDown() override { fs::remove_all(directory_); }
+
+  fs::path file(const std::string& name) const { return directory_ / name; }
+
+  TrialRecord synthetic_trial(std::int64_t n) const {
+    RandomStream rng = RandomStream::for_trial(7, static_cast<std::uint64_t>(n));
+    TrialRecord record;
+    fill_synthetic_trial(config_, rng, record);
+    return record;
+  }
+
+  MissionConfig config_ = small_mission_config();
+  fs::path directory_;
+};
+
+// Bit-for-bit equality, so that NaN payloads and signed zeros count too.
+template <typename T>
+bool same_bytes(const std::vector<T>& a, const std::vector<T>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
+}
+
+bool h5_has(const fs::path& path, const char* object) {
+  const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  const bool found = H5Lexists(file, "trials", H5P_DEFAULT) > 0 && H5Lexists(file, object, H5P_DEFAULT) > 0;
+  H5Fclose(file);
+  return found;
+}
+
+TEST_F(CampaignFileTest, HeaderFromConfigDescribesTheMission) {
+  const CampaignHeader header = CampaignHeader::from_config(config_, 42, 5, StoreMode::full);
+  EXPECT_EQ(header.num_epochs(), 7);
+  EXPECT_EQ(header.num_uavs, 3);
+  EXPECT_EQ(header.repeats, 2);
+  EXPECT_EQ(header.emitters.size(), 2u);
+  EXPECT_EQ(header.threats.size(), 2u);
+  EXPECT_EQ(header.config_yaml, to_yaml(config_));
+  EXPECT_EQ(header.mission_name, "synthetic");
+  // ISO 8601 UTC: 2024-05-01T12:34:56Z
+  ASSERT_EQ(header.created.size(), 20u);
+  EXPECT_EQ(header.created[10], 'T');
+  EXPECT_EQ(header.created.back(), 'Z');
+  EXPECT_FALSE(header.version.empty());
+  EXPECT_FALSE(header.git_revision.empty());
+}
+
+TEST_F(CampaignFileTest, EveryDatasetRoundTrips) {
+  const CampaignHeader header = CampaignHeader::from_config(config_, 42, 5, StoreMode::full);
+  {
+    CampaignFile out = CampaignFile::create(file("c.h5"), header, false);
+    for (std::int64_t n : {4, 0, 2}) out.write_trial(n, synthetic_trial(n));
+    out.close();
+  }
+  const CampaignFile in = CampaignFile::open(file("c.h5"), false);
+  const CampaignHeader& read = in.header();
+  EXPECT_EQ(read.seed, header.seed);
+  EXPECT_EQ(read.trials, header.trials);
+  EXPECT_EQ(read.store, StoreMode::full);
+  EXPECT_EQ(read.config_yaml, header.config_yaml);
+  EXPECT_EQ(read.mission_name, header.mission_name);
+  EXPECT_EQ(read.num_uavs, header.num_uavs);
+  EXPECT_EQ(read.repeats, header.repeats);
+  EXPECT_EQ(read.epochs.phase, header.epochs.phase);
+  EXPECT_EQ(read.epochs.waypoint_in_phase, header.epochs.waypoint_in_phase);
+  EXPECT_TRUE(same_bytes(read.epochs.time, header.epochs.time));
+  EXPECT_TRUE(same_bytes(read.epochs.beta, header.epochs.beta));
+  ASSERT_EQ(read.emitters.size(), header.emitters.size());
+  for (std::size_t e = 0; e < read.emitters.size(); ++e) EXPECT_EQ(read.emitters[e], header.emitters[e]);
+  ASSERT_EQ(read.threats.size(), header.threats.size());
+  for (std::size_t t = 0; t < read.threats.size(); ++t) {
+    EXPECT_EQ(read.threats[t].position, header.threats[t].position);
+    EXPECT_EQ(read.threats[t].kappa, header.threats[t].kappa);
+  }
+  EXPECT_EQ(read.version, header.version);
+  EXPECT_EQ(read.git_revision, header.git_revision);
+  EXPECT_EQ(read.created, header.created);
+
+  EXPECT_EQ(in.completed(), (std::vector<std::uint8_t>{1, 0, 1, 0, 1}));
+  for (std::int64_t n : {0, 2, 4}) {
+    SCOPED_TRACE(n);
+    const TrialRecord written = synthetic_trial(n);
+    TrialRecord record;
+    in.read_trial(n, record);
+    EXPECT_TRUE(same_bytes(record.uav_positions, written.uav_positions));
+    EXPECT_TRUE(same_bytes(record.estimates, written.estimates));
+    EXPECT_TRUE(same_bytes(record.crlb, written.crlb));
+    EXPECT_TRUE(same_bytes(record.measurements, written.measurements));
+    EXPECT_EQ(record.estimator_status, written.estimator_status);
+    EXPECT_EQ(record.estimator_iterations, written.estimator_iterations);
+    EXPECT_EQ(record.projected, written.projected);
+  }
+  // A trial never written reads as the fill values.
+  TrialRecord missing;
+  in.read_trial(1, missing);
+  for (const Vec2& estimate : missing.estimates) EXPECT_TRUE(estimate.array().isNaN().all());
+  for (const Vec2& position : missing.uav_positions) EXPECT_TRUE(position.array().isNaN().all());
+  for (std::int8_t status : missing.estimator_status) EXPECT_EQ(status, -1);
+  EXPECT_FALSE(in.statistics().has_value());
+}
+
+TEST_F(CampaignFileTest, CrlbIsStoredRowMajor) {
+  const CampaignHeader header = CampaignHeader::from_config(config_, 1, 1, StoreMode::full);
+  TrialRecord record = synthetic_trial(0);
+  record.crlb[0] << 1.0, 2.0, 3.0, 4.0;  // not symmetric, to see the order
+  {
+    CampaignFile out = CampaignFile::create(file("c.h5"), header, false);
+    out.write_trial(0, record);
+    out.close();
+  }
+  const hid_t h5file = H5Fopen(file("c.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  const hid_t dataset = H5Dopen2(h5file, "/trials/crlb", H5P_DEFAULT);
+  std::vector<double> values(static_cast<std::size_t>(4 * header.num_epochs()));
+  H5Dread(dataset, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data());
+  H5Dclose(dataset);
+  H5Fclose(h5file);
+  EXPECT_EQ((std::vector<double>(values.begin(), values.begin() + 4)), (std::vector<double>{1.0, 2.0, 3.0, 4.0}));
+}
+
+TEST_F(CampaignFileTest, EstimatorStatusCodesAreDocumentedInTheFile) {
+  CampaignFile::create(file("c.h5"), CampaignHeader::from_config(config_, 1, 1, StoreMode::full), false).close();
+  const hid_t h5file = H5Fopen(file("c.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  const hid_t dataset = H5Dopen2(h5file, "/trials/estimator_status", H5P_DEFAULT);
+  for (EstimatorStatus status : {EstimatorStatus::converged, EstimatorStatus::insufficient_data,
+                                 EstimatorStatus::singular_geometry, EstimatorStatus::solver_failure,
+                                 EstimatorStatus::not_converged}) {
+    const std::string name(to_string(status));
+    SCOPED_TRACE(name);
+    const hid_t attribute = H5Aopen(dataset, name.c_str(), H5P_DEFAULT);
+    ASSERT_GE(attribute, 0);
+    std::int8_t code = -1;
+    H5Aread(attribute, H5T_NATIVE_INT8, &code);
+    H5Aclose(attribute);
+    EXPECT_EQ(code, static_cast<std::int8_t>(status));
+  }
+  H5Dclose(dataset);
+  H5Fclose(h5file);
+}
+
+TEST_F(CampaignFileTest, SummaryStoreDropsTrajectoriesAndMeasurements) {
+  const CampaignHeader header = CampaignHeader::from_config(config_, 3, 2, StoreMode::summary);
+  {
+    CampaignFile out = CampaignFile::create(file("s.h5"), header, false);
+    out.write_trial(1, synthetic_trial(1));
+    out.close();
+  }
+  EXPECT_FALSE(h5_has(file("s.h5"), "/trials/uav_positions"));
+  EXPECT_FALSE(h5_has(file("s.h5"), "/trials/measurements"));
+  EXPECT_TRUE(h5_has(file("s.h5"), "/trials/estimate"));
+  EXPECT_TRUE(h5_has(file("s.h5"), "/trials/crlb"));
+  const CampaignFile in = CampaignFile::open(file("s.h5"), false);
+  EXPECT_EQ(in.header().store, StoreMode::summary);
+  TrialRecord record;
+  in.read_trial(1, record);
+  const TrialRecord written = synthetic_trial(1);
+  EXPECT_TRUE(same_bytes(record.estimates, written.estimates));
+  EXPECT_TRUE(same_bytes(record.crlb, written.crlb));
+  EXPECT_EQ(record.estimator_status, written.estimator_status);
+  for (const Vec2& position : record.uav_positions) EXPECT_TRUE(position.array().isNaN().all());
+}
+
+TEST_F(CampaignFileTest, MissionWithoutThreatsStoresAnEmptyTable) {
+  config_.threats.clear();
+  const CampaignHeader header = CampaignHeader::from_config(config_, 3, 1, StoreMode::full);
+  CampaignFile(CampaignFile::create(file("t.h5"), header, false)).close();
+  EXPECT_TRUE(CampaignFile::open(file("t.h5"), false).header().threats.empty());
+}
+
+TEST_F(CampaignFileTest, CreateRefusesAnExistingFileUnlessOverwriting) {
+  const CampaignHeader header = CampaignHeader::from_config(config_, 3, 1, StoreMode::full);
+  CampaignFile::create(file("e.h5"), header, false).close();
+  EXPECT_THROW(CampaignFile::create(file("e.h5"), header, false), std::runtime_error);
+  EXPECT_NO_THROW(CampaignFile::create(file("e.h5"), header, true).close());
+}
+
+TEST_F(CampaignFileTest, OpenRejectsFilesThatAreNotCampaigns) {
+  std::ofstream(file("text.h5")) << "not HDF5\n";
+  EXPECT_THROW(CampaignFile::open(file("text.h5"), false), std::runtime_error);
+  const hid_t other = H5Fcreate(file("other.h5").c_str(), H5F_ACC_EXCL, H5P_DEFAULT, H5P_DEFAULT);
+  H5Fclose(other);
+  try {
+    CampaignFile::open(file("other.h5"), false);
+    FAIL() << "opened an HDF5 file that is no campaign";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("not a uavgeo campaign"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(CampaignFile::open(file("absent.h5"), false), std::runtime_error);
+}
+
+TEST_F(CampaignFileTest, ResumeMismatchNamesWhatDiffers) {
+  const CampaignHeader header = CampaignHeader::from_config(config_, 3, 10, StoreMode::full);
+  EXPECT_EQ(resume_mismatch(header, header), "");
+  CampaignHeader other = header;
+  other.seed = 4;
+  EXPECT_NE(resume_mismatch(header, other).find("--seed 3"), std::string::npos);
+  other = header;
+  other.trials = 11;
+  EXPECT_NE(resume_mismatch(header, other).find("--trials 10"), std::string::npos);
+  other = header;
+  other.store = StoreMode::summary;
+  EXPECT_NE(resume_mismatch(header, other).find("--store full"), std::string::npos);
+  MissionConfig changed = config_;
+  changed.planner.beta_max = 7.5;
+  other = CampaignHeader::from_config(changed, 3, 10, StoreMode::full);
+  const std::string message = resume_mismatch(header, other);
+  EXPECT_NE(message.find("different configuration"), std::string::npos) << message;
+  EXPECT_NE(message.find("7.5"), std::string::npos) << message;
+  // The creation time is no part of the identity of a campaign.
+  other = header;
+  other.created = "2000-01-01T00:00:00Z";
+  EXPECT_EQ(resume_mismatch(header, other), "");
+}
+
+// MSE, its standard error and the mean CRLB trace by the textbook two-pass
+// formulas, over the trials with a finite estimate and CRLB at each epoch.
+EpochStatistics recompute(const CampaignFile& file) {
+  const CampaignHeader& header = file.header();
+  const auto epochs = static_cast<std::size_t>(header.num_epochs());
+  const std::vector<std::uint8_t> completed = file.completed();
+  std::vector<std::vector<double>> errors(epochs), traces(epochs);
+  for (std::int64_t n = 0; n < header.trials; ++n) {
+    if (completed[static_cast<std::size_t>(n)] == 0) continue;
+    TrialRecord record;
+    file.read_trial(n, record);
+    for (std::size_t k = 0; k < epochs; ++k) {
+      const Vec2& truth = header.emitters[static_cast<std::size_t>(header.epochs.phase[k])];
+      if (!record.estimates[k].allFinite() || !std::isfinite(record.crlb[k].trace())) continue;
+      errors[k].push_back((record.estimates[k] - truth).squaredNorm());
+      traces[k].push_back(record.crlb[k].trace());
+    }
+  }
+  EpochStatistics s;
+  for (std::size_t k = 0; k < epochs; ++k) {
+    const auto n = static_cast<double>(errors[k].size());
+    double mean = 0.0, trace = 0.0, squares = 0.0;
+    for (double e : errors[k]) mean += e / n;
+    for (double t : traces[k]) trace += t / n;
+    for (double e : errors[k]) squares += (e - mean) * (e - mean);
+    s.mse.push_back(mean);
+    s.mse_stderr.push_back(std::sqrt(squares / (n - 1.0) / n));
+    s.crlb_trace.push_back(trace);
+    s.trials_with_estimate.push_back(static_cast<std::int64_t>(errors[k].size()));
+  }
+  return s;
+}
+
+TEST_F(CampaignFileTest, StatisticsEqualARecomputationFromTheTrials) {
+  constexpr std::int64_t kTrials = 40;
+  const CampaignHeader header = CampaignHeader::from_config(config_, 3, kTrials, StoreMode::summary);
+  CampaignFile out = CampaignFile::create(file("stats.h5"), header, false);
+  for (std::int64_t n = 0; n < kTrials; ++n) {
+    if (n % 9 != 5) out.write_trial(n, synthetic_trial(n));  // some trials never ran
+  }
+  const EpochStatistics computed = compute_epoch_statistics(out);
+  out.write_statistics(computed);
+  out.close();
+
+  const CampaignFile in = CampaignFile::open(file("stats.h5"), false);
+  const std::optional<EpochStatistics> stored = in.statistics();
+  ASSERT_TRUE(stored.has_value());
+  const EpochStatistics expected = recompute(in);
+  ASSERT_EQ(stored->num_epochs(), header.num_epochs());
+  for (int k = 0; k < header.num_epochs(); ++k) {
+    SCOPED_TRACE(k);
+    const auto e = static_cast<std::size_t>(k);
+    EXPECT_EQ(stored->trials_with_estimate[e], expected.trials_with_estimate[e]);
+    EXPECT_NEAR(stored->mse[e], expected.mse[e], 1e-12 * expected.mse[e]);
+    EXPECT_NEAR(stored->mse_stderr[e], expected.mse_stderr[e], 1e-9 * expected.mse_stderr[e]);
+    EXPECT_NEAR(stored->crlb_trace[e], expected.crlb_trace[e], 1e-12 * expected.crlb_trace[e]);
+    EXPECT_DOUBLE_EQ(stored->rmse[e], std::sqrt(stored->mse[e]));
+    EXPECT_DOUBLE_EQ(stored->efficiency[e], stored->crlb_trace[e] / stored->mse[e]);
+  }
+  // The synthetic trials lack an estimate at about half the phases' first
+  // epochs, so the count must fall below the completed trials there.
+  EXPECT_LT(stored->trials_with_estimate[0], kTrials - 4);
+  EXPECT_EQ(stored->trials_with_estimate[1], kTrials - 4);
+}
+
+TEST_F(CampaignFileTest, StatisticsDoNotDependOnWriteOrder) {
+  constexpr std::int64_t kTrials = 12;
+  const CampaignHeader header = CampaignHeader::from_config(config_, 3, kTrials, StoreMode::summary);
+  CampaignFile forward = CampaignFile::create(file("f.h5"), header, false);
+  CampaignFile backward = CampaignFile::create(file("b.h5"), header, false);
+  for (std::int64_t n = 0; n < kTrials; ++n) {
+    forward.write_trial(n, synthetic_trial(n));
+    backward.write_trial(kTrials - 1 - n, synthetic_trial(kTrials - 1 - n));
+  }
+  const EpochStatistics a = compute_epoch_statistics(forward);
+  const EpochStatistics b = compute_epoch_statistics(backward);
+  EXPECT_TRUE(same_bytes(a.mse, b.mse));
+  EXPECT_TRUE(same_bytes(a.mse_stderr, b.mse_stderr));
+  EXPECT_TRUE(same_bytes(a.crlb_trace, b.crlb_trace));
+}
+
+TEST(CampaignReport, TimeToAccuracyIsWhereTheRmseStaysBelow) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const std::vector<double> rmse{nan, 5000, 800, 1200, 900, 90, 80, /* next phase */ 50, 40};
+  EXPECT_EQ(waypoints_until_below(rmse, 0, 7, 1000.0), 5);  // not 3: it rises above at waypoint 4
+  EXPECT_EQ(waypoints_until_below(rmse, 0, 7, 100.0), 6);
+  EXPECT_EQ(waypoints_until_below(rmse, 0, 7, 10.0), std::nullopt);
+  EXPECT_EQ(waypoints_until_below(rmse, 7, 2, 100.0), 1);
+}
+
+TEST_F(CampaignFileTest, ReportSummarizesEachPhaseAtItsLastEpoch) {
+  const CampaignHeader header = CampaignHeader::from_config(config_, 3, 6, StoreMode::full);
+  CampaignFile out = CampaignFile::create(file("r.h5"), header, false);
+  for (std::int64_t n = 0; n < 6; ++n) out.write_trial(n, synthetic_trial(n));
+  const EpochStatistics statistics = compute_epoch_statistics(out);
+  const std::vector<PhaseSummary> phases = summarize_phases(header, statistics);
+  ASSERT_EQ(phases.size(), 2u);
+  EXPECT_EQ(phases[0].first_epoch, 0);
+  EXPECT_EQ(phases[0].waypoints, 4);
+  EXPECT_EQ(phases[1].first_epoch, 4);
+  EXPECT_EQ(phases[1].waypoints, 3);
+  EXPECT_EQ(phases[1].emitter, config_.emitters[1].position);
+  EXPECT_EQ(phases[0].mse, statistics.mse[3]);
+  EXPECT_EQ(phases[1].crlb_trace, statistics.crlb_trace[6]);
+  std::ostringstream report;
+  print_campaign_report(out, report);
+  EXPECT_NE(report.str().find("unfinished campaign"), std::string::npos) << report.str();
+  EXPECT_NE(report.str().find("phase 1: emitter (-10000, 50000) m, 3 waypoints"), std::string::npos) << report.str();
+}
+
+}  // namespace
+}  // namespace uavgeo
