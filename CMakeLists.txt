@@ -42,6 +42,19 @@ execute_process(COMMAND git rev-parse --short=12 HEAD
 if(NOT UAVGEO_GIT_REVISION)
   set(UAVGEO_GIT_REVISION "unknown")
 endif()
+# Re-configure when a commit moves HEAD, so that the revision stamped into
+# campaign files is never stale.
+foreach(git_ref_file .git/HEAD .git/packed-refs)
+  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${git_ref_file}")
+    set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/${git_ref_file}")
+  endif()
+endforeach()
+execute_process(COMMAND git symbolic-ref -q HEAD
+  WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
+  OUTPUT_VARIABLE _uavgeo_head_ref OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(_uavgeo_head_ref AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/.git/${_uavgeo_head_ref}")
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/.git/${_uavgeo_head_ref}")
+endif()
 
 add_subdirectory(core)
 add_subdirectory(estimators)

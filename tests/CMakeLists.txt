@@ -29,3 +29,6 @@ if(UAVGEO_WITH_MPI)
 endif()
 uavgeo_add_test(test_montecarlo_statistics SOURCES montecarlo/test_campaign_statistics.cpp LIBS uavgeo::montecarlo)
 add_dependencies(test_montecarlo_statistics uavgeo)  # runs the executable
+uavgeo_add_test(test_analysis SOURCES analysis/test_comparison.cpp analysis/test_figures.cpp LIBS uavgeo::analysis uavgeo::estimators HDF5::HDF5)
+target_compile_definitions(test_analysis PRIVATE UAVGEO_PLOTTER="${PROJECT_SOURCE_DIR}/analysis/python/plot_figures.py")
+add_dependencies(test_analysis uavgeo)

@@ -11,20 +11,23 @@
 
 namespace uavgeo {
 
-double RangeSigma::operator()(double range) const {
-  if (noise_.range_exponent == 0.0) return noise_.sigma_ref;
-  const double ratio = (range < kMinNoiseRange ? kMinNoiseRange : range) / noise_.reference_range;
-  if (noise_.range_exponent == 1.0) return noise_.sigma_ref * ratio;
-  if (noise_.range_exponent == 2.0) return noise_.sigma_ref * ratio * ratio;
-  return noise_.sigma_ref * std::pow(ratio, noise_.range_exponent);
+double RangeVariance::operator()(double range_squared) const {
+  const double sigma_ref_squared = noise_.sigma_ref * noise_.sigma_ref;
+  if (noise_.range_exponent == 0.0) return sigma_ref_squared;
+  constexpr double kMinRangeSquared = kMinNoiseRange * kMinNoiseRange;
+  const double ratio = (range_squared < kMinRangeSquared ? kMinRangeSquared : range_squared) /
+                       (noise_.reference_range * noise_.reference_range);
+  if (noise_.range_exponent == 1.0) return sigma_ref_squared * ratio;
+  if (noise_.range_exponent == 2.0) return sigma_ref_squared * ratio * ratio;
+  return sigma_ref_squared * std::pow(ratio, noise_.range_exponent);
 }
 
 EmitterCost::EmitterCost(std::vector<SensorSet> layout, const SensorNoise& noise, int repeats)
     : num_uavs_(static_cast<int>(layout.size())),
       repeats_(repeats),
       noise_(noise),
-      aoa_sigma_(noise.aoa),
-      scan_sigma_(noise.scan) {
+      aoa_variance_(noise.aoa),
+      scan_variance_(noise.scan) {
   for (int i = 0; i < num_uavs_; ++i) {
     if (layout[static_cast<std::size_t>(i)].aoa) aoa_uavs_.push_back(i);
     if (layout[static_cast<std::size_t>(i)].scan) scan_uavs_.push_back(i);
@@ -106,20 +109,18 @@ void EmitterCost::set_reference_range(double range) {
 // so that r_j = a_j u_j − b_j s_{j−1}.
 void EmitterCost::weigh_epoch(int epoch) {
   const Vec2* uavs = positions_.data() + static_cast<std::size_t>(epoch) * num_uavs_;
-  const auto range_to = [&](int uav) {
-    return reference_is_point_ ? (reference_ - uavs[uav]).norm() : reference_range_;
+  const auto range_squared = [&](int uav) {
+    return reference_is_point_ ? (reference_ - uavs[uav]).squaredNorm() : reference_range_ * reference_range_;
   };
   double* aoa_weight = aoa_weight_.data() + static_cast<std::size_t>(epoch) * aoa_uavs_.size();
-  for (std::size_t k = 0; k < aoa_uavs_.size(); ++k) aoa_weight[k] = 1.0 / aoa_sigma_(range_to(aoa_uavs_[k]));
+  for (std::size_t k = 0; k < aoa_uavs_.size(); ++k)
+    aoa_weight[k] = 1.0 / std::sqrt(aoa_variance_(range_squared(aoa_uavs_[k])));
   if (scan_uavs_.empty()) return;
-  const auto scan_variance = [&](int uav) {
-    const double sigma_angle = noise_.omega * scan_sigma_(range_to(uav));
-    return sigma_angle * sigma_angle;
-  };
+  const double omega_squared = noise_.omega * noise_.omega;
   double* whitening = scan_whitening_.data() + static_cast<std::size_t>(epoch) * 3 * (scan_uavs_.size() - 1);
-  double precision = 1.0 / scan_variance(scan_uavs_.front());
+  double precision = 1.0 / (omega_squared * scan_variance_(range_squared(scan_uavs_.front())));
   for (std::size_t j = 1; j < scan_uavs_.size(); ++j, whitening += 3) {
-    const double variance = scan_variance(scan_uavs_[j]);
+    const double variance = omega_squared * scan_variance_(range_squared(scan_uavs_[j]));
     const double inv_sqrt_innovation = 1.0 / std::sqrt(variance + 1.0 / precision);
     whitening[0] = inv_sqrt_innovation;
     whitening[1] = inv_sqrt_innovation / precision;

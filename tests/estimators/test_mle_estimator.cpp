@@ -258,12 +258,13 @@ EstimatorSetup setup_for(Mix mix, const Vec2& centre = Vec2::Zero(), int repeats
 // ---------------------------------------------------------------------------
 // The cost function.
 
-TEST(RangeSigma, AgreesWithCoreNoiseSigma) {
+TEST(RangeVariance, IsCoreNoiseSigmaSquared) {
   for (const double exponent : {0.0, 0.5, 1.0, 2.0, 3.0}) {
     const RangeNoiseConfig noise{.sigma_ref = 0.01, .reference_range = 50e3, .range_exponent = exponent};
-    const RangeSigma sigma(noise);
+    const RangeVariance variance(noise);
     for (const double range : {0.0, 10.0, 999.0, 1000.0, 4321.0, 50e3, 2e5}) {
-      EXPECT_NEAR(sigma(range), noise_sigma(noise, range), 1e-15 * noise_sigma(noise, range))
+      const double sigma = noise_sigma(noise, range);
+      EXPECT_NEAR(variance(range * range), sigma * sigma, 1e-14 * sigma * sigma)
           << "exponent " << exponent << " range " << range;
     }
   }

@@ -11,7 +11,7 @@
 #include <gtest/gtest.h>
 
 #include "montecarlo/h5_compare.hpp"
-#include "montecarlo/run_process.hpp"
+#include "support/run_process.hpp"
 #include "uavgeo/core/config_yaml.hpp"
 #include "uavgeo/estimators/mle_estimator.hpp"
 #include "uavgeo/montecarlo/campaign_file.hpp"

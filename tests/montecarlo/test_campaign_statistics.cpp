@@ -14,7 +14,7 @@
 
 #include <gtest/gtest.h>
 
-#include "montecarlo/run_process.hpp"
+#include "support/run_process.hpp"
 #include "uavgeo/montecarlo/campaign_file.hpp"
 
 namespace uavgeo {

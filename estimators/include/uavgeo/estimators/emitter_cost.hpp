@@ -30,13 +30,14 @@ struct NormalEquations {
   double squared_norm = 0.0;  // ‖r‖² = 2 C(p)
 };
 
-// σ(d) of SPEC §3.1 with the power written out for the exponents that occur in
-// practice (0, 1, 2): the reweighting evaluates it for every UAV of every
-// epoch, and pow dominated that pass. Agrees with core noise_sigma.
-class RangeSigma {
+// σ(d)² of SPEC §3.1 (core noise_sigma squared, range clamped at 1 km) from
+// the squared range, with the power written out for the exponents that occur
+// in practice (0, 1, 2): the reweighting evaluates it for every UAV of every
+// epoch, where a sqrt and a pow per UAV would dominate.
+class RangeVariance {
  public:
-  explicit RangeSigma(const RangeNoiseConfig& noise) : noise_(noise) {}
-  double operator()(double range) const;
+  explicit RangeVariance(const RangeNoiseConfig& noise) : noise_(noise) {}
+  double operator()(double range_squared) const;
 
  private:
   RangeNoiseConfig noise_;
@@ -117,8 +118,8 @@ class EmitterCost {
   int repeats_;
   int residuals_per_epoch_;
   SensorNoise noise_;
-  RangeSigma aoa_sigma_;
-  RangeSigma scan_sigma_;
+  RangeVariance aoa_variance_;
+  RangeVariance scan_variance_;
 
   int epochs_ = 0;
   std::vector<Vec2> positions_;        // [epoch][uav]

@@ -40,8 +40,8 @@ struct MleOptions {
   // grid_bearings uniform bearings × grid_ranges ranges spaced geometrically
   // from grid_min_range (m) to the farthest corner of the search region, so
   // that its resolution follows the bearing-like shape of the cost. >= 4, >= 2, > 0.
-  int grid_bearings = 96;
-  int grid_ranges = 24;
+  int grid_bearings = 48;
+  int grid_ranges = 16;
   double grid_min_range = 1000.0;
   // The grid evaluates the cost of at most this many epochs, evenly spaced
   // back from the latest (EmitterCost::sampled_cost); seeds are polished on

@@ -1,0 +1,174 @@
+// `uavgeo compare` numbers against a recomputation from the per-trial data of
+// a small campaign, and the figures' key numbers against recorded values.
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "support/reference_cases.hpp"
+#include "uavgeo/analysis/comparison.hpp"
+#include "uavgeo/analysis/figures.hpp"
+#include "uavgeo/core/config_yaml.hpp"
+#include "uavgeo/estimators/mle_estimator.hpp"
+#include "uavgeo/montecarlo/campaign.hpp"
+
+namespace uavgeo {
+namespace {
+
+namespace fs = std::filesystem;
+
+MissionConfig load_panel(const std::string& panel, const std::vector<std::string>& overrides = {}) {
+  ConfigLoadResult loaded = load_mission_config(std::string(UAVGEO_CONFIGS_DIR) + "/" + panel + ".yaml", overrides);
+  if (!loaded.ok()) throw std::runtime_error(loaded.errors.front().format());
+  return *loaded.config;
+}
+
+class ComparisonTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    path_ = new fs::path(fs::temp_directory_path() / "uavgeo-comparison-test.h5");
+    config_ = new MissionConfig(load_panel("fig7a", {"emitters[0].waypoints=60", "emitters[1].waypoints=60"}));
+    CampaignOptions options;
+    options.seed = 77;
+    options.trials = 6;
+    options.threads = 2;
+    options.output = *path_;
+    options.force = true;
+    const MpiSession mpi;
+    const CampaignResult result = run_campaign(*config_, options, mission_trial_workers(*config_), mpi);
+    ASSERT_EQ(result.status, CampaignStatus::completed) << result.message;
+  }
+  static void TearDownTestSuite() {
+    fs::remove(*path_);
+    delete path_;
+    delete config_;
+  }
+  static fs::path* path_;
+  static MissionConfig* config_;
+};
+fs::path* ComparisonTest::path_ = nullptr;
+MissionConfig* ComparisonTest::config_ = nullptr;
+
+TEST_F(ComparisonTest, NumbersEqualARecomputationFromTheTrials) {
+  const CampaignFile file = CampaignFile::open(*path_, false);
+  const CampaignComparison comparison = compare_campaign(file);
+  ASSERT_EQ(comparison.phases.size(), 2u);
+  EXPECT_EQ(comparison.trials_completed, 6);
+  EXPECT_TRUE(comparison.has_trajectories);
+
+  const double reach = config_->planner.min_range + config_->platform.speed * config_->platform.update_interval;
+  TrialRecord record;
+  for (int phase = 0; phase < 2; ++phase) {
+    const int first = 60 * phase, last = first + 59;
+    const Vec2& emitter = config_->emitters[static_cast<std::size_t>(phase)].position;
+    double squared_error_sum = 0.0, crlb_sum = 0.0, waypoint_sum = 0.0;
+    int reached = 0;
+    std::vector<double> clearance(config_->threats.size(), std::numeric_limits<double>::infinity());
+    for (int n = 0; n < 6; ++n) {
+      file.read_trial(n, record);
+      squared_error_sum += (record.estimates[last] - emitter).squaredNorm();
+      crlb_sum += record.crlb[last].trace();
+      for (int w = 0; w <= 60; ++w) {
+        bool all_close = true;
+        for (int i = 0; i < 3; ++i) all_close &= (record.position(first + w, i) - emitter).norm() <= reach;
+        if (all_close) {
+          waypoint_sum += w;
+          ++reached;
+          break;
+        }
+      }
+      for (std::size_t t = 0; t < clearance.size(); ++t)
+        for (int k = first; k <= last + 1; ++k)
+          for (int i = 0; i < 3; ++i)
+            clearance[t] = std::min(clearance[t], (record.position(k, i) - config_->threats[t].position).norm());
+    }
+    const PhaseComparison& p = comparison.phases[static_cast<std::size_t>(phase)];
+    EXPECT_NEAR(p.summary.rmse, std::sqrt(squared_error_sum / 6.0), 1e-9 * p.summary.rmse);
+    EXPECT_NEAR(p.summary.crlb_trace, crlb_sum / 6.0, 1e-9 * p.summary.crlb_trace);
+    EXPECT_NEAR(p.summary.efficiency, (crlb_sum / 6.0) / (squared_error_sum / 6.0), 1e-9);
+    EXPECT_EQ(p.trials_reaching_min_range, reached);
+    if (reached > 0) {
+      ASSERT_TRUE(p.mean_waypoints_to_min_range);
+      EXPECT_DOUBLE_EQ(*p.mean_waypoints_to_min_range, waypoint_sum / reached);
+    }
+    ASSERT_EQ(p.min_threat_clearance.size(), clearance.size());
+    for (std::size_t t = 0; t < clearance.size(); ++t) EXPECT_DOUBLE_EQ(p.min_threat_clearance[t], clearance[t]);
+    double gap_sum = 0.0;
+    for (const double gap : p.mean_final_gaps_deg) gap_sum += gap;
+    EXPECT_NEAR(gap_sum, 360.0, 1e-9);
+  }
+}
+
+TEST_F(ComparisonTest, TableHasAColumnPerCampaignAndEveryRow) {
+  const CampaignFile file = CampaignFile::open(*path_, false);
+  const std::vector<CampaignComparison> campaigns{compare_campaign(file), compare_campaign(file)};
+  std::ostringstream out;
+  print_comparison(campaigns, out);
+  const std::string table = out.str();
+  for (const char* row : {"final RMSE (m)", "final sqrt(CRLB) (m)", "efficiency CRLB/MSE", "waypoints to RMSE < 1 km",
+                          "waypoints to RMSE < 100 m", "waypoints to d_min circle", "final gaps (deg)",
+                          "min threat clearance (m)", "phase 0", "phase 1"})
+    EXPECT_NE(table.find(row), std::string::npos) << row << "\n" << table;
+  const std::string label = path_->filename().string();
+  EXPECT_NE(table.find(label + "  " + label), std::string::npos) << table;
+  char rmse[32];
+  std::snprintf(rmse, sizeof rmse, "%.1f", campaigns[0].phases[0].summary.rmse);
+  EXPECT_NE(table.find(rmse), std::string::npos) << table;
+}
+
+// Key numbers of the figures (trial 0 of the default seed of `uavgeo
+// figures`): recorded in tests/data/figure_key_numbers.json. When the model
+// changes on purpose, rerun with UAVGEO_UPDATE_GOLDEN=1 to record new values,
+// and say why in the commit. The tolerances (0.01°, 1 m) absorb rounding-level
+// differences between builds and are far below any change of the model.
+TEST(FigureKeyNumbers, MatchTheRecordedValues) {
+  const std::uint64_t figures_seed = FiguresOptions{}.seed;
+  nlohmann::json actual;
+  for (const std::string& panel : kPaperPanels) {
+    const MissionConfig config = load_panel(panel);
+    const MissionGeometry geometry = MissionGeometry::from_config(config);
+    MleEstimator estimator(EstimatorSetup::from_config(config));
+    MissionRunner runner(config, estimator);
+    RandomStream rng = RandomStream::for_trial(figures_seed, 0);
+    TrialRecord record;
+    runner.run(rng, record);
+    for (int phase = 0; phase < geometry.num_phases(); ++phase) {
+      nlohmann::json numbers;
+      numbers["final_gaps_deg"] = final_angular_gaps_deg(geometry, record, phase);
+      const auto waypoints = waypoints_to_min_range(geometry, record, phase);
+      numbers["waypoints_to_min_range"] = waypoints ? *waypoints : -1;
+      std::vector<double> clearances;
+      for (const ThreatConfig& threat : geometry.threats)
+        clearances.push_back(min_threat_clearance(geometry, record, phase, threat));
+      numbers["min_threat_clearance_m"] = clearances;
+      actual[panel].push_back(numbers);
+    }
+  }
+  const fs::path golden = fs::path(UAVGEO_TEST_DATA_DIR) / "figure_key_numbers.json";
+  if (const char* update = std::getenv("UAVGEO_UPDATE_GOLDEN"); update && std::string(update) == "1") {
+    std::ofstream(golden) << actual.dump(1) << "\n";
+    GTEST_SKIP() << "recorded " << golden;
+  }
+  const nlohmann::json expected = testing::load_reference("figure_key_numbers.json");
+  for (const std::string& panel : kPaperPanels) {
+    ASSERT_TRUE(expected.contains(panel)) << panel << " missing from " << golden;
+    for (std::size_t phase = 0; phase < actual[panel].size(); ++phase) {
+      const auto& a = actual[panel][phase];
+      const auto& e = expected[panel][phase];
+      SCOPED_TRACE(panel + " phase " + std::to_string(phase));
+      EXPECT_EQ(a["waypoints_to_min_range"], e["waypoints_to_min_range"]);
+      for (std::size_t g = 0; g < 3; ++g)
+        EXPECT_NEAR(a["final_gaps_deg"][g].get<double>(), e["final_gaps_deg"][g].get<double>(), 1e-2);
+      ASSERT_EQ(a["min_threat_clearance_m"].size(), e["min_threat_clearance_m"].size());
+      for (std::size_t t = 0; t < a["min_threat_clearance_m"].size(); ++t)
+        EXPECT_NEAR(a["min_threat_clearance_m"][t].get<double>(), e["min_threat_clearance_m"][t].get<double>(), 1.0);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace uavgeo
