@@ -51,10 +51,7 @@ int run_campaign_command(const CampaignArguments& arguments) {
   if (!config || !problem.empty()) return kExitBadInput;
 
   const CampaignResult result = run_campaign(*config, options, mission_trial_workers(*config), mpi);
-  if (mpi.is_root() && !result.message.empty()) {
-    const bool error = result.status == CampaignStatus::bad_input || result.status == CampaignStatus::runtime_failure;
-    std::cerr << "uavgeo campaign: " << (error ? "error: " : "") << result.message << '\n';
-  }
+  report_outcome("campaign", result.status, result.message, mpi);
   return exit_status(result);
 }
 

@@ -30,10 +30,7 @@ int run_figures_command(FiguresArguments& arguments) {
     if (!format.empty()) options.formats.push_back(format);
   options.progress = mpi.is_root() ? stderr : nullptr;
   const FiguresResult result = make_figures(options, mpi);
-  if (mpi.is_root() && !result.message.empty()) {
-    const bool error = result.status == CampaignStatus::bad_input || result.status == CampaignStatus::runtime_failure;
-    std::cerr << "uavgeo figures: " << (error ? "error: " : "") << result.message << '\n';
-  }
+  report_outcome("figures", result.status, result.message, mpi);
   return exit_status(result);
 }
 

@@ -14,6 +14,8 @@
 #include <CLI/CLI.hpp>
 
 #include "uavgeo/core/config_yaml.hpp"
+#include "uavgeo/montecarlo/campaign.hpp"
+#include "uavgeo/montecarlo/mpi_session.hpp"
 
 namespace uavgeo::cli {
 
@@ -46,6 +48,15 @@ inline std::optional<MissionConfig> load_config_or_report(const std::string& pat
   ConfigLoadResult result = load_mission_config(path, overrides);
   for (const ConfigDiagnostic& diagnostic : result.errors) std::cerr << diagnostic.format() << '\n';
   return std::move(result.config);
+}
+
+// The closing message of a long-running command, printed once (by rank 0);
+// failures are marked as errors, notes (e.g. how to resume) are not.
+inline void report_outcome(const char* command, CampaignStatus status, const std::string& message,
+                           const MpiSession& mpi) {
+  if (!mpi.is_root() || message.empty()) return;
+  const bool error = status == CampaignStatus::bad_input || status == CampaignStatus::runtime_failure;
+  std::cerr << "uavgeo " << command << ": " << (error ? "error: " : "") << message << '\n';
 }
 
 void register_validate(CLI::App& app);

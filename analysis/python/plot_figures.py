@@ -158,9 +158,13 @@ def fig4c(beta0, beta20, out_dir, formats):
     save(fig, out_dir, "fig4c", formats)
 
 
+# Raster resolution; --dpi changes it (the README gallery uses less).
+SETTINGS = {"dpi": 200}
+
+
 def save(fig, out_dir, stem, formats):
     for extension in formats:
-        fig.savefig(os.path.join(out_dir, f"{stem}.{extension}"), dpi=200)
+        fig.savefig(os.path.join(out_dir, f"{stem}.{extension}"), dpi=SETTINGS["dpi"])
     plt.close(fig)
 
 
@@ -177,7 +181,7 @@ def overlay(paths, out_path):
     ax.set_ylabel("MSE (m$^2$); dashed: mean trace CRLB")
     ax.grid(True, which="both", linewidth=0.3)
     ax.legend(fontsize=7)
-    fig.savefig(out_path, dpi=200)
+    fig.savefig(out_path, dpi=SETTINGS["dpi"])
     plt.close(fig)
 
 
@@ -189,7 +193,9 @@ def main(argv):
     parser.add_argument("--panels", default=",".join(PANELS), help="comma-separated subset of the panels")
     parser.add_argument("--overlay", metavar="FILE", help="draw the MSE curves of --files into FILE instead")
     parser.add_argument("--files", nargs="*", default=[], help="campaign files for --overlay")
+    parser.add_argument("--dpi", type=int, default=SETTINGS["dpi"], help="resolution of raster figures")
     args = parser.parse_args(argv)
+    SETTINGS["dpi"] = args.dpi
     try:
         if args.overlay:
             if not args.files:

@@ -94,7 +94,9 @@ FiguresResult make_figures(const FiguresOptions& options, const MpiSession& mpi)
     campaign.store = StoreMode::full;
     campaign.output = output;
     // Reuse a finished matching file, finish an interrupted one, replace the rest.
-    campaign.resume = true;
+    std::error_code exists_error;
+    campaign.resume = std::filesystem::exists(output, exists_error) ||
+                      std::filesystem::exists(partial_path(output), exists_error);
     campaign.force = true;
     campaign.progress = options.progress;
     const CampaignResult run = run_campaign(configs[p], campaign, mission_trial_workers(configs[p]), mpi);

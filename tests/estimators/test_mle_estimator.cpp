@@ -505,7 +505,9 @@ TEST_P(EveryMix, EstimateIsTheGlobalMinimum) {
         const ReferenceCost reference(setup, trial, epochs, result.estimate);
         const Minimum best = brute_force_minimum(reference, region);
         const double estimate_cost = reference.cost(result.estimate);
-        EXPECT_LE(estimate_cost, best.cost * (1.0 + 1e-9) + 1e-12)
+        // 1e-9 of the cost, or of its scale (half the residual count, the
+        // expected cost at the truth) where the data fit exactly.
+        EXPECT_LE(estimate_cost, best.cost + 1e-9 * std::max(best.cost, 0.5 * reference.NumResiduals()))
             << where << ": estimate " << result.estimate.transpose() << " (cost " << estimate_cost
             << "), brute-force minimum " << best.point.transpose() << " (cost " << best.cost << "), truth "
             << trial.emitter.transpose();
