@@ -8,8 +8,9 @@
 //     900 m per epoch: well conditioned from the first epochs, so every timed
 //     update warm-starts from p̂(k) (counter `global` = 0).
 //   BM_ColdUpdate: the paper's start (section 8), three UAVs 5 km apart 50 km
-//     from the emitter: the estimate stays poorly conditioned for tens of
-//     epochs and every update seeds from the global search.
+//     from the emitter: the estimate stays poorly conditioned for its first
+//     10–25 epochs, whose updates seed from the global search (`global` = 1).
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <vector>
@@ -27,7 +28,7 @@ enum class Geometry { circle, paper_start };
 
 struct Scenario {
   EstimatorSetup setup;
-  std::vector<std::vector<Vec2>> positions;      // [epoch][uav]
+  std::vector<std::vector<Vec2>> positions;       // [epoch][uav]
   std::vector<std::vector<double>> measurements;  // [epoch]
 };
 
@@ -54,7 +55,8 @@ Scenario make_scenario(int mix, Geometry geometry, int epochs) {
   }
   Vec2 centroid = Vec2::Zero();
   for (const Vec2& uav : scenario.positions.front()) centroid += uav / 3.0;
-  scenario.setup.search_region = {centroid.x() - 200e3, centroid.x() + 200e3, centroid.y() - 200e3, centroid.y() + 200e3};
+  scenario.setup.search_region = {centroid.x() - 200e3, centroid.x() + 200e3, centroid.y() - 200e3,
+                                  centroid.y() + 200e3};
   const MeasurementSimulator simulator(scenario.setup.layout, scenario.setup.noise, 1);
   RandomStream rng = RandomStream::for_trial(2024, static_cast<std::uint64_t>(mix));
   for (const auto& positions : scenario.positions) {
@@ -98,15 +100,21 @@ void time_update(benchmark::State& state, Geometry geometry) {
 void BM_WarmUpdate(benchmark::State& state) { time_update(state, Geometry::circle); }
 void BM_ColdUpdate(benchmark::State& state) { time_update(state, Geometry::paper_start); }
 
+// On a shared machine, preemption only ever adds time: with
+// --benchmark_repetitions the minimum is the figure to quote.
+double minimum(const std::vector<double>& values) { return *std::min_element(values.begin(), values.end()); }
+
 BENCHMARK(BM_WarmUpdate)
     ->ArgNames({"mix", "epochs"})
     ->ArgsProduct({{0, 1, 2}, {1, 2, 5, 10, 20, 50, 100, 150, 200, 300}})
     ->UseManualTime()
+    ->ComputeStatistics("min", minimum)
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ColdUpdate)
     ->ArgNames({"mix", "epochs"})
     ->ArgsProduct({{0, 1, 2}, {1, 2, 5, 10, 20}})
     ->UseManualTime()
+    ->ComputeStatistics("min", minimum)
     ->Unit(benchmark::kMicrosecond);
 
 }  // namespace

@@ -102,10 +102,11 @@ void EmitterCost::set_reference_range(double range) {
 // ω²(σ_0² 1·1ᵀ + diag(σ_1², …)) (SPEC §3.3) without forming Σ_scan: u_j =
 // z + n_j with z = −s·ω·n_0 common to all, so L⁻¹u is the sequence of
 // innovations of u_j given u_1 … u_{j−1} (the lower-triangular factor is
-// unique), which for this structure is the O(M) recursion
-//   P_0 = 1/v_0,  S_j = v_j + 1/P_{j−1},  P_j = P_{j−1} + 1/v_j   (v_i = ω²σ_i²)
-//   r_j = (u_j − s_{j−1}/P_{j−1}) / √S_j,  s_j = s_{j−1} + u_j / v_j,  s_0 = 0.
-// Stored per difference j: a_j = 1/√S_j, b_j = 1/(P_{j−1}√S_j), q_j = 1/v_j,
+// unique), which for this structure is the O(M) recursion, with c_j the
+// posterior variance of z and v_i = ω²σ_i²,
+//   c_0 = v_0,  S_j = v_j + c_{j−1},  c_j = c_{j−1} v_j / S_j,
+//   r_j = (u_j − c_{j−1} s_{j−1}) / √S_j,  s_j = s_{j−1} + u_j / v_j,  s_0 = 0.
+// Stored per difference j: a_j = 1/√S_j, b_j = c_{j−1}/√S_j, q_j = 1/v_j,
 // so that r_j = a_j u_j − b_j s_{j−1}.
 void EmitterCost::weigh_epoch(int epoch) {
   const Vec2* uavs = positions_.data() + static_cast<std::size_t>(epoch) * num_uavs_;
@@ -118,14 +119,14 @@ void EmitterCost::weigh_epoch(int epoch) {
   if (scan_uavs_.empty()) return;
   const double omega_squared = noise_.omega * noise_.omega;
   double* whitening = scan_whitening_.data() + static_cast<std::size_t>(epoch) * 3 * (scan_uavs_.size() - 1);
-  double precision = 1.0 / (omega_squared * scan_variance_(range_squared(scan_uavs_.front())));
+  double common_variance = omega_squared * scan_variance_(range_squared(scan_uavs_.front()));
   for (std::size_t j = 1; j < scan_uavs_.size(); ++j, whitening += 3) {
     const double variance = omega_squared * scan_variance_(range_squared(scan_uavs_[j]));
-    const double inv_sqrt_innovation = 1.0 / std::sqrt(variance + 1.0 / precision);
+    const double inv_sqrt_innovation = 1.0 / std::sqrt(variance + common_variance);
     whitening[0] = inv_sqrt_innovation;
-    whitening[1] = inv_sqrt_innovation / precision;
+    whitening[1] = inv_sqrt_innovation * common_variance;
     whitening[2] = 1.0 / variance;
-    precision += whitening[2];
+    common_variance *= variance * inv_sqrt_innovation * inv_sqrt_innovation;
   }
 }
 
@@ -169,8 +170,8 @@ bool EmitterCost::accumulate(const Vec2& emitter, int stride, Sink& sink) {
   const int epochs = epochs_;
   // A strided pass leaves other epochs' bearings behind, so it neither uses
   // nor keeps the cache.
-  const Source cached_source = stride > 1                            ? Source::computed
-                               : p == cached_point_                   ? Source::cached
+  const Source cached_source = stride > 1                         ? Source::computed
+                               : p == cached_point_               ? Source::cached
                                : cached_turns_ < kMaxBearingTurns ? Source::turned
                                                                   : Source::computed;
   const int cached_epochs = cached_epochs_;
@@ -252,7 +253,7 @@ bool EmitterCost::accumulate(const Vec2& emitter, int stride, Sink& sink) {
     }
   }
   if (stride > 1) return true;
-  cached_turns_ = cached_source == Source::cached ? cached_turns_
+  cached_turns_ = cached_source == Source::cached                        ? cached_turns_
                   : cached_source == Source::turned && cached_epochs > 0 ? cached_turns_ + 1
                                                                          : 0;
   cached_point_ = p;

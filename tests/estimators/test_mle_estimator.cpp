@@ -23,6 +23,7 @@
 
 #include "uavgeo/core/fim.hpp"
 #include "uavgeo/core/random.hpp"
+#include "uavgeo/estimators/square_root_problem.hpp"
 
 // Counts every heap allocation of the test executable, so that the steady
 // state of the estimator can be shown to allocate nothing.
@@ -50,9 +51,12 @@ enum class Mix { aoa, scan, hybrid };
 
 std::string name_of(Mix mix) {
   switch (mix) {
-    case Mix::aoa: return "aoa";
-    case Mix::scan: return "scan";
-    case Mix::hybrid: return "hybrid";
+    case Mix::aoa:
+      return "aoa";
+    case Mix::scan:
+      return "scan";
+    case Mix::hybrid:
+      return "hybrid";
   }
   return "";
 }
@@ -64,7 +68,8 @@ std::vector<SensorSet> layout_of(Mix mix, int uavs = 3) {
 
 // The paper's sensors (section 8): AOA 2.5° and TOI 10 ms at 50 km, ω = π.
 SensorNoise paper_noise() {
-  return SensorNoise{.aoa = {.sigma_ref = deg_to_rad(2.5)}, .scan = {.sigma_ref = 0.010}, .omega = kPi, .beam_sign = 1.0};
+  return SensorNoise{
+      .aoa = {.sigma_ref = deg_to_rad(2.5)}, .scan = {.sigma_ref = 0.010}, .omega = kPi, .beam_sign = 1.0};
 }
 
 // Exact measurements: the simulator with zero noise.
@@ -106,8 +111,8 @@ void measure(Trial& trial, const std::vector<SensorSet>& layout, const SensorNoi
 // Three UAVs within `baseline` of each other about the origin, each flying
 // 900 m per epoch on its own random heading; the emitter `range` away on a
 // random bearing.
-Trial random_geometry(RandomStream& rng, double min_range, double max_range, double min_baseline,
-                      double max_baseline, int epochs) {
+Trial random_geometry(RandomStream& rng, double min_range, double max_range, double min_baseline, double max_baseline,
+                      int epochs) {
   const auto between = [&](double lo, double hi) { return lo + (hi - lo) * rng.uniform(); };
   const auto unit = [](double angle) { return Vec2(std::cos(angle), std::sin(angle)); };
   Trial trial;
@@ -126,8 +131,7 @@ Trial random_geometry(RandomStream& rng, double min_range, double max_range, dou
 }
 
 bool in_region(const Vec2& point, const SearchRegion& region) {
-  return point.x() >= region.xmin && point.x() <= region.xmax && point.y() >= region.ymin &&
-         point.y() <= region.ymax;
+  return point.x() >= region.xmin && point.x() <= region.xmax && point.y() >= region.ymin && point.y() <= region.ymax;
 }
 
 double mean_range(const Vec2& point, const std::vector<Vec2>& uavs) {
@@ -153,8 +157,7 @@ void expect_well_formed(const EstimateResult& result) {
 // Templated for ceres::TinySolverAutoDiffFunction.
 class ReferenceCost {
  public:
-  ReferenceCost(const EstimatorSetup& setup, const Trial& trial, int epochs, const Vec2& weight_point)
-      : setup_(setup) {
+  ReferenceCost(const EstimatorSetup& setup, const Trial& trial, int epochs, const Vec2& weight_point) : setup_(setup) {
     const std::size_t uavs = setup.layout.size();
     for (int e = 0; e < epochs; ++e) {
       Epoch epoch;
@@ -170,8 +173,8 @@ class ReferenceCost {
       }
       if (epoch.scan_uavs.size() >= 2) {
         const Eigen::MatrixXd covariance = scan_angle_covariance(toi_sigmas, setup.noise.omega);
-        epoch.whitening = covariance.llt().matrixL().solve(
-            Eigen::MatrixXd::Identity(covariance.rows(), covariance.cols()));
+        epoch.whitening =
+            covariance.llt().matrixL().solve(Eigen::MatrixXd::Identity(covariance.rows(), covariance.cols()));
       }
       epoch.measured = trial.measurements[static_cast<std::size_t>(e)];
       residuals_ += setup.repeats * (static_cast<int>(std::count_if(setup.layout.begin(), setup.layout.end(),
@@ -251,8 +254,8 @@ class ReferenceCost {
 };
 
 EstimatorSetup setup_for(Mix mix, const Vec2& centre = Vec2::Zero(), int repeats = 1) {
-  return EstimatorSetup{.layout = layout_of(mix), .noise = paper_noise(), .repeats = repeats,
-                        .search_region = box_around(centre, 200e3)};
+  return EstimatorSetup{
+      .layout = layout_of(mix), .noise = paper_noise(), .repeats = repeats, .search_region = box_around(centre, 200e3)};
 }
 
 // ---------------------------------------------------------------------------
@@ -278,8 +281,11 @@ struct CostFixture {
   Vec2 weight_point{3000.0, -2000.0};
 
   CostFixture() {
-    setup.layout = {{.aoa = true, .scan = true}, {.aoa = false, .scan = true}, {.aoa = true, .scan = false},
-                    {.aoa = true, .scan = true}, {.aoa = false, .scan = true}};
+    setup.layout = {{.aoa = true, .scan = true},
+                    {.aoa = false, .scan = true},
+                    {.aoa = true, .scan = false},
+                    {.aoa = true, .scan = true},
+                    {.aoa = false, .scan = true}};
     setup.noise = paper_noise();
     setup.noise.beam_sign = -1.0;
     setup.repeats = 2;
@@ -295,7 +301,8 @@ struct CostFixture {
 
   EmitterCost make_cost() const {
     EmitterCost cost(setup.layout, setup.noise, setup.repeats);
-    for (int e = 0; e < trial.epochs(); ++e) cost.add_epoch(trial.positions[static_cast<std::size_t>(e)], trial.view(e));
+    for (int e = 0; e < trial.epochs(); ++e)
+      cost.add_epoch(trial.positions[static_cast<std::size_t>(e)], trial.view(e));
     cost.set_reference(weight_point);
     return cost;
   }
@@ -364,7 +371,8 @@ TEST(EmitterCost, GaussNewtonMatrixAtTheTruthIsTheFim) {
   ASSERT_TRUE(cost.evaluate(fixture.trial.emitter, normal));
   Mat2 fim = Mat2::Zero();
   for (const auto& positions : fixture.trial.positions)
-    fim += epoch_fim(fixture.trial.emitter, positions, fixture.setup.layout, fixture.setup.noise, fixture.setup.repeats);
+    fim +=
+        epoch_fim(fixture.trial.emitter, positions, fixture.setup.layout, fixture.setup.noise, fixture.setup.repeats);
   EXPECT_LT((normal.jtj - fim).norm(), 1e-10 * fim.norm()) << normal.jtj << "\nvs\n" << fim;
 }
 
@@ -414,6 +422,93 @@ TEST(EmitterCost, PseudoLinearAoaIsExactOnExactBearings) {
 }
 
 // ---------------------------------------------------------------------------
+// The problem handed to ceres::TinySolver.
+
+// All N residuals and their Jacobian in the solver's parameters, for
+// TinySolver: the plain formulation that SquareRootProblem compresses.
+struct FullProblem {
+  using Scalar = double;
+  enum { NUM_RESIDUALS = Eigen::Dynamic, NUM_PARAMETERS = 2 };
+  EmitterCost* cost;
+  Vec2 origin;
+  double scale;
+  int NumResiduals() const { return cost->num_residuals(); }
+  bool operator()(const double* x, double* residuals, double* jacobian) const {
+    Eigen::VectorXd r;
+    Eigen::Matrix<double, Eigen::Dynamic, 2> j;
+    cost->residuals(origin + scale * Vec2(x[0], x[1]), r, &j);
+    Eigen::Map<Eigen::VectorXd>(residuals, r.size()) = r;
+    if (jacobian) Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, 2>>(jacobian, j.rows(), 2) = scale * j;
+    return r.allFinite();
+  }
+};
+
+void expect_same_normal_equations(EmitterCost& cost, const Vec2& p, double scale) {
+  const SquareRootProblem problem(cost, p, scale);
+  const Eigen::Vector2d x = SquareRootProblem::start();
+  Eigen::Vector3d compressed, cost_only;
+  Eigen::Matrix<double, 3, 2> compressed_jacobian;
+  ASSERT_TRUE(problem(x.data(), compressed.data(), compressed_jacobian.data()));
+  ASSERT_TRUE(problem(x.data(), cost_only.data(), nullptr));
+  Eigen::VectorXd r;
+  Eigen::Matrix<double, Eigen::Dynamic, 2> j;
+  cost.residuals(problem.position(x), r, &j);
+  j *= scale;
+  const Mat2 jtj = j.transpose() * j;
+  EXPECT_LT((compressed_jacobian.transpose() * compressed_jacobian - jtj).norm(), 1e-12 * jtj.norm());
+  EXPECT_LT((compressed_jacobian.transpose() * compressed - j.transpose() * r).norm(),
+            1e-9 * (j.transpose() * r).norm() + 1e-12 * std::sqrt(jtj.norm() * r.squaredNorm()));
+  EXPECT_NEAR(compressed.squaredNorm(), r.squaredNorm(), 1e-12 * r.squaredNorm());
+  EXPECT_NEAR(cost_only.squaredNorm(), r.squaredNorm(), 1e-12 * r.squaredNorm());
+}
+
+TEST(SquareRootProblem, HasTheNormalEquationsOfAllResiduals) {
+  const CostFixture fixture;
+  EmitterCost cost = fixture.make_cost();
+  for (const Vec2& p : {Vec2(-8000.0, 12000.0), Vec2(4000.0, 1500.0), Vec2(90e3, -60e3)})
+    expect_same_normal_equations(cost, p, cost.mean_range(p));
+}
+
+// One bearing: JᵀJ has rank one, and its null direction must get a zero row.
+TEST(SquareRootProblem, HandlesRankDeficientInformation) {
+  const std::vector<SensorSet> layout{{.aoa = true, .scan = false}};
+  Trial trial;
+  trial.emitter = Vec2(30e3, 20e3);
+  trial.positions = {{Vec2(0, 0)}};
+  RandomStream rng = RandomStream::for_trial(3, 0);
+  measure(trial, layout, paper_noise(), 1, rng);
+  EmitterCost cost(layout, paper_noise(), 1);
+  cost.add_epoch(trial.positions[0], trial.view(0));
+  cost.set_reference(trial.emitter);
+  expect_same_normal_equations(cost, Vec2(25e3, 25e3), 35e3);
+}
+
+TEST(SquareRootProblem, TinySolverFollowsTheFullProblem) {
+  const CostFixture fixture;
+  EmitterCost cost = fixture.make_cost();
+  const Vec2 start(-20e3, 35e3);
+  const double scale = cost.mean_range(start);
+  ceres::TinySolver<SquareRootProblem> compressed_solver;
+  ceres::TinySolver<FullProblem> full_solver;
+  const auto configure = [](auto& options) {
+    options.gradient_tolerance = 0.0;
+    options.function_tolerance = 0.0;
+    options.parameter_tolerance = 1e-10;
+  };
+  configure(compressed_solver.options);
+  configure(full_solver.options);
+  const SquareRootProblem compressed(cost, start, scale);
+  const FullProblem full{&cost, start - scale * Vec2::UnitX(), scale};
+  Eigen::Vector2d x_compressed = SquareRootProblem::start(), x_full = SquareRootProblem::start();
+  const auto& compressed_summary = compressed_solver.Solve(compressed, &x_compressed);
+  const auto& full_summary = full_solver.Solve(full, &x_full);
+  EXPECT_EQ(compressed_summary.iterations, full_summary.iterations);
+  EXPECT_GT(compressed_summary.iterations, 2);
+  EXPECT_LT((compressed.position(x_compressed) - (full.origin + scale * x_full)).norm(), 1e-6);
+  EXPECT_NEAR(compressed_summary.final_cost, full_summary.final_cost, 1e-12 * full_summary.final_cost);
+}
+
+// ---------------------------------------------------------------------------
 // The estimator.
 
 class EveryMix : public ::testing::TestWithParam<Mix> {};
@@ -453,7 +548,8 @@ Minimum brute_force_minimum(const ReferenceCost& reference, const SearchRegion& 
   constexpr std::size_t kPolished = 25;
   std::vector<std::pair<double, Vec2>> grid;
   for (double x = region.xmin; x <= region.xmax; x += kSpacing)
-    for (double y = region.ymin; y <= region.ymax; y += kSpacing) grid.emplace_back(reference.cost(Vec2(x, y)), Vec2(x, y));
+    for (double y = region.ymin; y <= region.ymax; y += kSpacing)
+      grid.emplace_back(reference.cost(Vec2(x, y)), Vec2(x, y));
   std::partial_sort(grid.begin(), grid.begin() + kPolished, grid.end(),
                     [](const auto& a, const auto& b) { return a.first < b.first; });
   // The grid points themselves count: where the cost falls towards the
@@ -491,8 +587,8 @@ TEST_P(EveryMix, EstimateIsTheGlobalMinimum) {
     RandomStream rng = RandomStream::for_trial(12 + f, static_cast<std::uint64_t>(GetParam()));
     for (int geometry = 0; geometry < kGeometries; ++geometry) {
       const int epochs = 1 + geometry % family.max_epochs;
-      Trial trial = random_geometry(rng, family.min_range, family.max_range, family.min_baseline,
-                                    family.max_baseline, epochs);
+      Trial trial =
+          random_geometry(rng, family.min_range, family.max_range, family.min_baseline, family.max_baseline, epochs);
       measure(trial, setup.layout, setup.noise, 1, rng);
       const std::string where = "family " + std::to_string(f) + ", geometry " + std::to_string(geometry) + ", " +
                                 std::to_string(epochs) + " epochs";
@@ -552,7 +648,8 @@ TEST_P(EveryMix, MseMatchesCrlbOnAFixedCircle) {
   constexpr int kEpochs = 20;
   const Vec2 emitter(2000.0, -1000.0);
   std::vector<Vec2> circle;
-  for (const double degrees : {10.0, 140.0, 250.0}) circle.push_back(emitter + 20e3 * Vec2(std::cos(deg_to_rad(degrees)), std::sin(deg_to_rad(degrees))));
+  for (const double degrees : {10.0, 140.0, 250.0})
+    circle.push_back(emitter + 20e3 * Vec2(std::cos(deg_to_rad(degrees)), std::sin(deg_to_rad(degrees))));
   const EstimatorSetup setup = setup_for(GetParam(), (circle[0] + circle[1] + circle[2]) / 3.0);
   const Mat2 crlb = crlb_from_fim(kEpochs * epoch_fim(emitter, circle, setup.layout, setup.noise, 1));
   const MeasurementSimulator simulator(setup.layout, setup.noise, 1);
@@ -630,7 +727,8 @@ TEST(MleEstimator, ParameterDependentWeightsRunAwayReweightingDoesNot) {
   const EstimatorSetup setup = setup_for(Mix::aoa);
   Trial trial;
   trial.emitter = Vec2(52e3, 21e3);
-  for (int k = 0; k < 4; ++k) trial.positions.push_back({Vec2(0, 300.0 * k), Vec2(1500, -800), Vec2(-700, 1400 + 200.0 * k)});
+  for (int k = 0; k < 4; ++k)
+    trial.positions.push_back({Vec2(0, 300.0 * k), Vec2(1500, -800), Vec2(-700, 1400 + 200.0 * k)});
   RandomStream rng = RandomStream::for_trial(15, 0);
   measure(trial, setup.layout, setup.noise, 1, rng);
 
@@ -681,8 +779,8 @@ TEST(MleEstimator, ParameterDependentWeightsRunAwayReweightingDoesNot) {
   ceres::Solve(options, &problem, &summary);
   const SearchRegion& region = setup.search_region;
   const bool inside = p.x() >= region.xmin && p.x() <= region.xmax && p.y() >= region.ymin && p.y() <= region.ymax;
-  EXPECT_FALSE(inside) << "the parameter-dependent solve stopped at " << p.transpose() << " ("
-                       << summary.BriefReport() << ")";
+  EXPECT_FALSE(inside) << "the parameter-dependent solve stopped at " << p.transpose() << " (" << summary.BriefReport()
+                       << ")";
   EXPECT_GT((p - trial.emitter).norm(), 3.0 * (trial.emitter - centroid).norm());
 }
 
@@ -691,8 +789,8 @@ TEST(MleEstimator, ParameterDependentWeightsRunAwayReweightingDoesNot) {
 
 TEST(MleEstimator, OneAoaUavFirstEpochIsInsufficientThenMotionLocalizes) {
   const std::vector<SensorSet> layout{{.aoa = true, .scan = false}};
-  const EstimatorSetup setup{.layout = layout, .noise = paper_noise(), .repeats = 1,
-                             .search_region = box_around(Vec2::Zero(), 200e3)};
+  const EstimatorSetup setup{
+      .layout = layout, .noise = paper_noise(), .repeats = 1, .search_region = box_around(Vec2::Zero(), 200e3)};
   Trial trial;
   trial.emitter = Vec2(40e3, 30e3);
   trial.positions = {{Vec2(0, 0)}, {Vec2(0, 900)}, {Vec2(0, 1800)}};
@@ -734,7 +832,7 @@ TEST(MleEstimator, EmitterOutsideTheRegionIsASolverFailure) {
   MleEstimator estimator(setup);
   const EstimateResult result = estimator.add_epoch(trial.positions[0], trial.view(0));
   expect_well_formed(result);
-  EXPECT_FALSE(has_estimate(result.status)) << to_string(result.status) << " at " << result.estimate.transpose();
+  EXPECT_EQ(result.status, EstimatorStatus::solver_failure) << to_string(result.status);
 }
 
 TEST(MleEstimator, MalformedEpochIsRejectedAndLaterEpochsStillWork) {
@@ -759,9 +857,12 @@ TEST(MleEstimator, MalformedEpochIsRejectedAndLaterEpochsStillWork) {
   EXPECT_EQ(estimator.add_epoch(trial.positions[0], EpochMeasurementsView(short_data, 2)).status,
             EstimatorStatus::invalid_input);
 
+  EXPECT_EQ(estimator.cost().num_epochs(), 0);
+
   const EstimateResult result = estimator.add_epoch(trial.positions[0], trial.view(0));
   expect_well_formed(result);
   ASSERT_EQ(result.status, EstimatorStatus::converged);
+  EXPECT_EQ(estimator.cost().num_epochs(), 1);
   EXPECT_LT((result.estimate - trial.emitter).norm(), 1e-6 * trial.emitter.norm());
 }
 
@@ -840,9 +941,9 @@ TEST(EstimatorSetup, FromConfigTakesEverythingButTheTruth) {
 }
 
 TEST(EstimatorStatus, NamesAreDistinct) {
-  const std::vector<EstimatorStatus> all{EstimatorStatus::converged,      EstimatorStatus::insufficient_data,
+  const std::vector<EstimatorStatus> all{EstimatorStatus::converged,         EstimatorStatus::insufficient_data,
                                          EstimatorStatus::singular_geometry, EstimatorStatus::solver_failure,
-                                         EstimatorStatus::not_converged,  EstimatorStatus::invalid_input};
+                                         EstimatorStatus::not_converged,     EstimatorStatus::invalid_input};
   std::vector<std::string> names;
   for (const EstimatorStatus status : all) names.emplace_back(to_string(status));
   EXPECT_EQ(names.front(), "converged");

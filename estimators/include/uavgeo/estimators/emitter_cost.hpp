@@ -43,6 +43,7 @@ class RangeVariance {
   RangeNoiseConfig noise_;
 };
 
+// C(p) and its derivatives over the epochs of one emitter's phase.
 class EmitterCost {
  public:
   EmitterCost(std::vector<SensorSet> layout, const SensorNoise& noise, int repeats);
@@ -67,19 +68,18 @@ class EmitterCost {
   const Vec2& reference_point() const { return reference_; }
 
   int num_epochs() const { return epochs_; }
-  int num_uavs() const { return num_uavs_; }
-  // Residuals per epoch, N_aoa + (M − 1) per repeat: the scalar measurements
-  // that carry information about p.
-  int residuals_per_epoch() const { return residuals_per_epoch_; }
+  // N_aoa + (M − 1) per epoch and repeat: the scalar measurements that carry
+  // information about p.
   int num_residuals() const { return epochs_ * residuals_per_epoch_; }
   std::span<const Vec2> epoch_positions(int epoch) const;
   // "Range" of SPEC §5: mean distance from p to the UAVs of the latest epoch.
   double mean_range(const Vec2& emitter) const;
   Vec2 latest_centroid() const;
 
-  // Evaluations keep the bearings θ_i(p) of their pass, so that evaluating the
-  // same point again (after set_reference(), or with the Jacobian after
-  // without) needs no atan2; hence they are not const.
+  // Evaluations keep the bearings θ_i(p) of their pass: at the same point
+  // again (after set_reference(), say) they are reused, and at a nearby point
+  // (the next solver iterate) turned by the small angle between the two,
+  // either way without atan2. Hence evaluations are not const.
 
   // ½‖r(p)‖²; +∞ at a UAV position, where a bearing is undefined.
   double cost(const Vec2& emitter);
@@ -96,8 +96,7 @@ class EmitterCost {
   // Every residual and, if jacobian is not null, ∂r/∂p (N × 2), in the order
   // epoch, repeat, AOA UAVs, then scan differences; NaN at a UAV position.
   // For tests and diagnostics.
-  void residuals(const Vec2& emitter, Eigen::VectorXd& residuals,
-                 Eigen::Matrix<double, Eigen::Dynamic, 2>* jacobian);
+  void residuals(const Vec2& emitter, Eigen::VectorXd& residuals, Eigen::Matrix<double, Eigen::Dynamic, 2>* jacobian);
 
   // Closed-form pseudo-linear (orthogonal-vector, Stansfield) estimate from the
   // AOA measurements alone: minimizes Σ w_i (n_iᵀ(p − r_i))², n_i ⟂ θ̃_i, whose
@@ -108,7 +107,7 @@ class EmitterCost {
 
  private:
   void weigh_epoch(int epoch);
-  // Every stride-th epoch back from the latest (1: all, with the bearing cache).
+  // Every stride-th epoch, ending on the latest (1: all, with the bearing cache).
   template <bool kWithJacobian, typename Sink>
   bool accumulate(const Vec2& emitter, int stride, Sink& sink);
 

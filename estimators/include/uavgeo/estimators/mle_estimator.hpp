@@ -64,12 +64,22 @@ struct MleOptions {
 
 // What the last add_epoch() did, for tests and diagnostics.
 struct MleEpochInfo {
-  bool global_search = false;    // seeded from the grid (not warm-started)
-  int reweighting_passes = 0;    // passes of the accepted fixed point
-  int cost_evaluations = 0;      // passes over the residuals, grid included
+  bool global_search = false;         // seeded from the grid (not warm-started)
+  int reweighting_passes = 0;         // passes of the accepted fixed point
+  int cost_evaluations = 0;           // passes over the residuals, grid included
   double relative_uncertainty = 0.0;  // sqrt(trace CRLB(p̂))/range; +∞ without an estimate
 };
 
+// One estimator per trial and thread. It keeps every epoch since reset() and
+// the buffers for them: add_epoch() appends that epoch's residual data and,
+// once the estimate is well conditioned, reweights from p̂(k−1) without
+// rebuilding or allocating anything; before that, every epoch runs the global
+// search. Statuses: insufficient_data below two scalar measurements;
+// singular_geometry when the FIM at the fixed point is singular (collinear
+// bearings); solver_failure when no fixed point inside the region is the
+// global minimizer of its own cost (bearings meeting beyond the region, say);
+// not_converged after max_reweighting_passes; invalid_input for a malformed
+// epoch, which is not stored. Copyable, so that a benchmark can snapshot it.
 class MleEstimator final : public EmitterEstimator {
  public:
   // Throws std::invalid_argument for an invalid setup or options (a
@@ -79,8 +89,6 @@ class MleEstimator final : public EmitterEstimator {
   void reset() override;
   EstimateResult add_epoch(std::span<const Vec2> uav_positions, const EpochMeasurementsView& measurements) override;
 
-  const EstimatorSetup& setup() const { return setup_; }
-  const MleOptions& options() const { return options_; }
   const MleEpochInfo& last_epoch_info() const { return info_; }
   // The cost with the weights of the last solve (those of the estimate's
   // fixed point after a converged epoch).
@@ -126,7 +134,7 @@ class MleEstimator final : public EmitterEstimator {
   // Global-search scratch, kept to allocate nothing once warm.
   std::vector<double> grid_cost_;
   std::vector<std::pair<double, int>> grid_minima_;  // (cost, grid index)
-  Vec2 grid_lowest_ = Vec2::Zero();                 // the grid's lowest point
+  Vec2 grid_lowest_ = Vec2::Zero();                  // the grid's lowest point
   std::vector<Vec2> seeds_;
   std::vector<Solution> candidates_;
   std::vector<Vec2> escaped_;  // seeds whose polished minimum left the region
