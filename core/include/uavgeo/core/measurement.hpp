@@ -25,7 +25,12 @@ T noise_sigma(const RangeNoiseConfig& noise, const T& range) {
   using std::pow;
   if (noise.range_exponent == 0.0) return T(noise.sigma_ref);
   const T clamped = range < T(kMinNoiseRange) ? T(kMinNoiseRange) : range;
-  return noise.sigma_ref * pow(clamped / noise.reference_range, noise.range_exponent);
+  const T ratio = clamped / noise.reference_range;
+  // The paper's γ = 1 and the common γ = 2 without pow, which dominates the
+  // planner's FIM otherwise; pow(x, 1) and pow(x, 2) round to these exactly.
+  if (noise.range_exponent == 1.0) return noise.sigma_ref * ratio;
+  if (noise.range_exponent == 2.0) return noise.sigma_ref * (ratio * ratio);
+  return noise.sigma_ref * pow(ratio, noise.range_exponent);
 }
 
 // 1 / sigma(d)^2 without a second pow.
