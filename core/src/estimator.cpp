@@ -27,4 +27,22 @@ std::string_view to_string(EstimatorStatus status) {
   return "unknown";  // a value read from a file written by a newer version
 }
 
+std::string_view describe(EstimatorStatus status) {
+  switch (status) {
+    case EstimatorStatus::converged:
+      return "a valid estimate: the reweighting reached its fixed point";
+    case EstimatorStatus::insufficient_data:
+      return "not enough independent measurements yet; no estimate";
+    case EstimatorStatus::singular_geometry:
+      return "the cost has no unique minimum (e.g. collinear bearings); no estimate";
+    case EstimatorStatus::solver_failure:
+      return "the solver failed or left the search region; no estimate";
+    case EstimatorStatus::not_converged:
+      return "reweighting passes exhausted; the estimate is usable but not a fixed point";
+    case EstimatorStatus::invalid_input:
+      return "the epoch's positions or measurements were malformed (wrong size, non-finite); epoch ignored, no estimate";
+  }
+  return "unknown status";
+}
+
 }  // namespace uavgeo

@@ -20,21 +20,6 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-// Every value the estimator may report, with its meaning, documented in the
-// attributes of /trials/estimator_status (SPEC §11). Codes are part of the
-// format: append, never renumber (core/estimator.hpp).
-struct StatusDoc {
-  EstimatorStatus status;
-  const char* meaning;
-};
-constexpr std::array kStatusDocs{
-    StatusDoc{EstimatorStatus::converged, "a valid estimate: the reweighting reached its fixed point"},
-    StatusDoc{EstimatorStatus::insufficient_data, "not enough independent measurements yet; no estimate"},
-    StatusDoc{EstimatorStatus::singular_geometry, "the cost has no unique minimum (e.g. collinear bearings); no estimate"},
-    StatusDoc{EstimatorStatus::solver_failure, "the solver failed or left the search region; no estimate"},
-    StatusDoc{EstimatorStatus::not_converged, "reweighting passes exhausted; the estimate is usable but not a fixed point"},
-};
-
 std::string now_iso8601_utc() {
   const std::time_t now = std::time(nullptr);
   std::tm utc{};
@@ -339,10 +324,11 @@ void CampaignFile::Impl::create_trial_datasets() {
     }
   }
   std::string codes;
-  for (const StatusDoc& doc : kStatusDocs) {
-    const std::string name(to_string(doc.status));
-    h5::write_scalar_attribute<std::int8_t>(datasets[kEstimatorStatus], name.c_str(), static_cast<std::int8_t>(doc.status));
-    codes += std::to_string(static_cast<int>(doc.status)) + " " + name + ": " + doc.meaning + "\n";
+  // Every status with its meaning (SPEC §11: values documented in the file).
+  for (const EstimatorStatus status : kEstimatorStatuses) {
+    const std::string name(to_string(status));
+    h5::write_scalar_attribute<std::int8_t>(datasets[kEstimatorStatus], name.c_str(), static_cast<std::int8_t>(status));
+    codes += std::to_string(static_cast<int>(status)) + " " + name + ": " + std::string(describe(status)) + "\n";
   }
   codes += "-1 (fill value): trial not run yet\n";
   h5::write_attribute(datasets[kEstimatorStatus], "codes", codes);

@@ -3,6 +3,7 @@
 // positions and their measurements — never the true emitter.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <limits>
 #include <span>
@@ -16,17 +17,25 @@
 namespace uavgeo {
 
 // Stored as int8 in /trials/estimator_status; values are part of the file
-// format (documented in its attributes): append, never renumber.
+// format (documented in its attributes, see describe()): append, never renumber.
 enum class EstimatorStatus : std::int8_t {
-  converged = 0,          // a valid estimate: the reweighting reached its fixed point
-  insufficient_data = 1,  // not enough independent measurements yet; no estimate
-  singular_geometry = 2,  // the cost has no unique minimum (e.g. collinear bearings); no estimate
-  solver_failure = 3,     // the solver failed or left the search region; no estimate
-  not_converged = 4,      // reweighting passes exhausted; the estimate is usable but not a fixed point
-  invalid_input = 5,      // the epoch's positions or measurements were malformed (wrong size, non-finite); epoch ignored, no estimate
+  converged = 0,
+  insufficient_data = 1,
+  singular_geometry = 2,
+  solver_failure = 3,
+  not_converged = 4,
+  invalid_input = 5,
 };
 
+// Every status, in code order, for whoever documents or validates them.
+inline constexpr std::array kEstimatorStatuses{
+    EstimatorStatus::converged,     EstimatorStatus::insufficient_data, EstimatorStatus::singular_geometry,
+    EstimatorStatus::solver_failure, EstimatorStatus::not_converged,     EstimatorStatus::invalid_input};
+
 std::string_view to_string(EstimatorStatus);
+// One line for the reader of a campaign file (the attributes of
+// /trials/estimator_status).
+std::string_view describe(EstimatorStatus);
 inline bool has_estimate(EstimatorStatus status) {
   return status == EstimatorStatus::converged || status == EstimatorStatus::not_converged;
 }
