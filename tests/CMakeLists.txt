@@ -1,9 +1,10 @@
 include(GoogleTest)
 
-# uavgeo_add_test(NAME SOURCES... LIBS ...): one GoogleTest executable, each
-# TEST registered with ctest; UAVGEO_TEST_DATA_DIR points at tests/data.
+# uavgeo_add_test(NAME SOURCES... LIBS ... [LABELS ...]): one GoogleTest
+# executable, each TEST registered with ctest; UAVGEO_TEST_DATA_DIR points at
+# tests/data. LABELS "slow" keeps a test out of scripts/run-sanitized-tests.
 function(uavgeo_add_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest_main nlohmann_json::nlohmann_json uavgeo_build_flags)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -11,7 +12,11 @@ function(uavgeo_add_test name)
     UAVGEO_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
     UAVGEO_CONFIGS_DIR="${PROJECT_SOURCE_DIR}/configs"
     UAVGEO_EXECUTABLE="$<TARGET_FILE:uavgeo>")
-  gtest_discover_tests(${name} TEST_PREFIX "${name}." DISCOVERY_TIMEOUT 60)
+  set(labels "")
+  if(ARG_LABELS)
+    set(labels PROPERTIES LABELS "${ARG_LABELS}")
+  endif()
+  gtest_discover_tests(${name} TEST_PREFIX "${name}." DISCOVERY_TIMEOUT 60 ${labels})
 endfunction()
 
 uavgeo_add_test(test_core_models SOURCES core/test_angles.cpp core/test_measurement.cpp core/test_fim.cpp LIBS uavgeo::core Ceres::ceres)
@@ -27,8 +32,18 @@ add_dependencies(test_montecarlo_cli uavgeo)  # runs the executable
 if(UAVGEO_WITH_MPI)
   target_compile_definitions(test_montecarlo_cli PRIVATE UAVGEO_WITH_MPI UAVGEO_MPIEXEC="${MPIEXEC_EXECUTABLE}")
 endif()
-uavgeo_add_test(test_montecarlo_statistics SOURCES montecarlo/test_campaign_statistics.cpp LIBS uavgeo::montecarlo)
+uavgeo_add_test(test_montecarlo_statistics SOURCES montecarlo/test_campaign_statistics.cpp LIBS uavgeo::montecarlo LABELS slow)
 add_dependencies(test_montecarlo_statistics uavgeo)  # runs the executable
 uavgeo_add_test(test_analysis SOURCES analysis/test_comparison.cpp analysis/test_figures.cpp LIBS uavgeo::analysis uavgeo::estimators HDF5::HDF5)
 target_compile_definitions(test_analysis PRIVATE UAVGEO_PLOTTER="${PROJECT_SOURCE_DIR}/analysis/python/plot_figures.py")
 add_dependencies(test_analysis uavgeo)
+# Issue #7: fault injection on the executable's files, numerical edge cases,
+# and the fuzzers' findings replayed.
+uavgeo_add_test(test_hardening_faults SOURCES hardening/test_fault_injection.cpp LIBS uavgeo::montecarlo HDF5::HDF5)
+add_dependencies(test_hardening_faults uavgeo)  # runs the executable
+uavgeo_add_test(test_hardening_numerics SOURCES hardening/test_numerical_faults.cpp LIBS uavgeo::core uavgeo::estimators)
+uavgeo_add_test(test_hardening_fuzz_regressions SOURCES hardening/test_fuzz_regressions.cpp
+  ${PROJECT_SOURCE_DIR}/fuzz/sanitizer_defaults.cpp LIBS uavgeo::montecarlo)
+target_include_directories(test_hardening_fuzz_regressions PRIVATE ${PROJECT_SOURCE_DIR}/fuzz)
+target_compile_definitions(test_hardening_fuzz_regressions PRIVATE
+  UAVGEO_FUZZ_DIR="${PROJECT_SOURCE_DIR}/fuzz" UAVGEO_HARDENING_DIR="${CMAKE_CURRENT_SOURCE_DIR}/hardening")

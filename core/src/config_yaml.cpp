@@ -1,5 +1,6 @@
 #include "uavgeo/core/config_yaml.hpp"
 
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -53,7 +54,9 @@ struct Node {
   std::string text{};  // scalar
   std::string tag{};   // yaml-cpp's: "?" plain, "!" quoted, else an explicit tag
   std::vector<Node> items{};
-  std::vector<Entry> entries{};  // document order; a duplicate key is reported, not kept
+  // Document order; a duplicate key is reported, not kept. No `{}` here:
+  // clang 14 would instantiate ~vector<Entry> while Entry is incomplete.
+  std::vector<Entry> entries;
   Location where{};
 
   Node* value_of(std::string_view key);
@@ -162,21 +165,42 @@ class TreeBuilder {
       return node;
     }
     node.where = locate(yaml.Mark(), fallback);
+    if (!within_bounds(node.where, path)) return Node{.entries = {}, .where = node.where};
     if (yaml.IsScalar()) {
       node.kind = Node::Kind::scalar;
       node.text = yaml.Scalar();
     } else if (yaml.IsSequence()) {
       node.kind = Node::Kind::sequence;
+      ++depth_;
       for (const YAML::Node& item : yaml)
         node.items.push_back(build(item, item_key(path, node.items.size()), node.where));
+      --depth_;
     } else {
       node.kind = Node::Kind::mapping;
+      ++depth_;
       for (const auto& pair : yaml) add_entry(node, pair.first, pair.second, path);
+      --depth_;
     }
     return node;
   }
 
  private:
+  // yaml-cpp resolves an alias to its anchor's node, so an alias inside its
+  // own anchor ("a: &x [*x]") is a cycle, and aliases of aliases multiply a
+  // short text exponentially. No config comes near these bounds; reported once.
+  static constexpr int kMaxDepth = 64;
+  static constexpr std::size_t kMaxNodes = 100000;
+  bool within_bounds(const Location& where, const std::string& path) {
+    if (depth_ < kMaxDepth && ++nodes_ <= kMaxNodes) return true;
+    if (!out_of_bounds_) {
+      diagnostics_.error(where, path,
+                         "nested more than " + std::to_string(kMaxDepth) + " levels deep or more than " +
+                             std::to_string(kMaxNodes) + " values (a recursive or repeated alias?)");
+    }
+    out_of_bounds_ = true;
+    return false;
+  }
+
   void add_entry(Node& mapping, const YAML::Node& key, const YAML::Node& value, const std::string& path) {
     const Location key_where = locate(key.Mark(), mapping.where);
     if (!key.IsScalar()) {
@@ -196,25 +220,68 @@ class TreeBuilder {
 
   const TextOrigin& origin_;
   Diagnostics& diagnostics_;
+  int depth_ = 0;
+  std::size_t nodes_ = 0;
+  bool out_of_bounds_ = false;
 };
+
+// Where the root node of the second YAML document in `text` is, if there is
+// one. Not YAML::LoadAll: on some malformed text (a leading ",") yaml-cpp
+// 0.7 reports empty documents forever without consuming input, and LoadAll
+// collects them until memory runs out (fixed upstream in jbeder/yaml-cpp#1319).
+// Two documents are all the check needs.
+std::optional<YAML::Mark> second_document(const std::string& text) {
+  class SecondRoot final : public YAML::EventHandler {
+   public:
+    std::optional<YAML::Mark> mark;
+    void OnDocumentStart(const YAML::Mark&) override { ++documents_; }
+    void OnDocumentEnd() override {}
+    void OnNull(const YAML::Mark& at, YAML::anchor_t) override { node(at); }
+    void OnAlias(const YAML::Mark& at, YAML::anchor_t) override { node(at); }
+    void OnScalar(const YAML::Mark& at, const std::string&, YAML::anchor_t, const std::string&) override {
+      node(at);
+    }
+    void OnSequenceStart(const YAML::Mark& at, const std::string&, YAML::anchor_t,
+                         YAML::EmitterStyle::value) override {
+      node(at);
+    }
+    void OnSequenceEnd() override {}
+    void OnMapStart(const YAML::Mark& at, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {
+      node(at);
+    }
+    void OnMapEnd() override {}
+
+   private:
+    void node(const YAML::Mark& at) {
+      if (documents_ == 2 && !mark) mark = at;
+    }
+    int documents_ = 0;
+  };
+  std::istringstream stream(text);
+  YAML::Parser parser(stream);
+  SecondRoot handler;
+  for (int document = 0; document < 2 && parser.HandleNextDocument(handler); ++document) {
+  }
+  return handler.mark;
+}
 
 // nullopt after a YAML syntax error, which ends reading: yaml-cpp cannot go on.
 std::optional<Node> parse_document(const std::string& text, const TextOrigin& origin, const Location& start,
                                    Diagnostics& diagnostics) {
   TreeBuilder builder(origin, diagnostics);
-  std::vector<YAML::Node> documents;
+  YAML::Node document;
+  std::optional<YAML::Mark> second;
   try {
-    documents = YAML::LoadAll(text);
+    document = YAML::Load(text);  // null for an empty text
+    second = second_document(text);
   } catch (const YAML::Exception& e) {
     diagnostics.error(builder.locate(e.mark, start), "", "YAML syntax error: " + e.msg);
     return std::nullopt;
   }
-  if (documents.empty()) return Node{.where = start};
-  if (documents.size() > 1) {
-    diagnostics.error(builder.locate(documents[1].Mark(), start), "",
-                      "a config holds one YAML document; found a second one here");
+  if (second) {
+    diagnostics.error(builder.locate(*second, start), "", "a config holds one YAML document; found a second one here");
   }
-  return builder.build(documents.front(), "", start);
+  return builder.build(document, "", start);
 }
 
 // ---------------------------------------------------------------------------
@@ -333,7 +400,8 @@ class OverrideApplier {
     }
     for (; i < steps.size(); ++i) {
       node->entries.push_back(
-          Entry{steps[i].key, at(steps[i].offset), Node{.kind = Node::Kind::mapping, .where = at(steps[i].offset)}});
+          Entry{steps[i].key, at(steps[i].offset),
+                Node{.kind = Node::Kind::mapping, .entries = {}, .where = at(steps[i].offset)}});
       node = &node->entries.back().value;
     }
     return node;

@@ -338,7 +338,9 @@ CampaignResult finish_on_root(const CampaignOptions& options, CampaignFile& file
                        std::to_string(options.trials) + " trials are kept in " + partial.string() +
                        "; run the same command with --resume to finish the campaign";
     } else {
-      file.write_statistics(compute_epoch_statistics(file));
+      // A partial file already has them when only the rename failed last
+      // time (a read-only directory); they are a function of the trials.
+      if (!file.statistics()) file.write_statistics(compute_epoch_statistics(file));
       file.close();
       std::filesystem::rename(partial, options.output);
       result.status = CampaignStatus::completed;
@@ -346,7 +348,11 @@ CampaignResult finish_on_root(const CampaignOptions& options, CampaignFile& file
     }
   } catch (const std::exception& e) {
     result.status = CampaignStatus::runtime_failure;
-    result.message = std::string("finishing the campaign failed: ") + e.what();
+    // A failed write (a full disk) usually makes the close fail too: the
+    // first failure is the cause.
+    result.message = outcome.failure.empty() ? std::string("finishing the campaign failed: ") + e.what()
+                                             : outcome.failure + "; closing " + partial.string() +
+                                                   " failed as well (" + e.what() + ")";
   }
   return result;
 }

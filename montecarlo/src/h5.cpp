@@ -102,7 +102,15 @@ void check(herr_t status, std::string_view what) {
   if (status < 0) throw H5Error(describe(what));
 }
 
-void silence_library_errors() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
+void silence_library_errors() {
+  // HDF5 1.10 leaves a file whose H5Fclose failed (a full disk) freed but in
+  // its ID table, and its exit-time cleanup then closes it again and crashes
+  // (HDFFV-11052, fixed in 1.14). Every file is closed by its Handle before
+  // exit anyway. Only effective before the library's first use, hence here.
+  static const herr_t no_exit_cleanup = H5dont_atexit();
+  (void)no_exit_cleanup;
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+}
 
 Handle create_file(const std::filesystem::path& path, bool overwrite) {
   silence_library_errors();

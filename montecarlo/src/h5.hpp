@@ -47,7 +47,8 @@ class Handle {
 
 void check(herr_t status, std::string_view what);
 
-// Silences HDF5's own error printing: failures surface as H5Error instead.
+// Silences HDF5's own error printing (failures surface as H5Error instead)
+// and turns off its exit-time cleanup (why: h5.cpp).
 void silence_library_errors();
 
 template <typename T>

@@ -1,0 +1,22 @@
+# Paper figure 4(a): scan sensors on all three UAVs, beta_max 0, no threats.
+name: fig4a-scan-beta0
+uavs:
+  - {position: [-45000, 25000], sensors: [scan]}
+  - {position: [-42000, 30000], sensors: [scan]}
+  - {position: [-44000, 33000], sensors: [scan]}
+emitters:                     # localized in this order
+  - {position: [0, 0], waypoints: 250}
+  - {position: [-10000, 50000], waypoints: 250}
+emitter_scan: {period_s: 2.0, direction: ccw}
+sensors:
+  aoa:  {sigma_deg: 2.5, reference_range: 50000, range_exponent: 1}
+  scan: {sigma_s: 0.010, reference_range: 50000, range_exponent: 1}
+measurements_per_waypoint: 1
+platform: {speed: 30, update_interval: 30}
+planner:
+  beta_max: 0
+  beta_ramp_waypoints: 150
+  min_range: 5000
+  fim: instantaneous
+  gradient: analytic
+threats: []

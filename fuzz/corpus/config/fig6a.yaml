@@ -1,0 +1,24 @@
+# Paper figure 6(a): AOA sensors on all three UAVs, beta_max 10, threats with kappa 1 km.
+name: fig6a-aoa-kappa1
+uavs:
+  - {position: [-45000, 25000], sensors: [aoa]}
+  - {position: [-42000, 30000], sensors: [aoa]}
+  - {position: [-44000, 33000], sensors: [aoa]}
+emitters:                     # localized in this order
+  - {position: [0, 0], waypoints: 250}
+  - {position: [-10000, 50000], waypoints: 250}
+emitter_scan: {period_s: 2.0, direction: ccw}
+sensors:
+  aoa:  {sigma_deg: 2.5, reference_range: 50000, range_exponent: 1}
+  scan: {sigma_s: 0.010, reference_range: 50000, range_exponent: 1}
+measurements_per_waypoint: 1
+platform: {speed: 30, update_interval: 30}
+planner:
+  beta_max: 10
+  beta_ramp_waypoints: 150
+  min_range: 5000
+  fim: instantaneous
+  gradient: analytic
+threats:
+  - {position: [-19000, 18000], kappa: 1000}
+  - {position: [-25000, 2000], kappa: 1000}
