@@ -133,29 +133,23 @@ TEST(NumericalFaults, UavStartingExactlyOnAThreatStaysFinite) {
   // eq. (16)'s threat term at distance 0: its direction is undefined.
   const Outcome outcome =
       fly(mission_yaml(kThreeUavs, "[0, 0]", "threats:\n  - {position: [-42000, 30000], kappa: 1000}\n"));
-  if (!outcome.accepted) {
-    EXPECT_NE(outcome.reasons.find("threat"), std::string::npos) << outcome.reasons;
-  }
+  ASSERT_TRUE(outcome.accepted) << outcome.reasons;
 }
 
-TEST(NumericalFaults, UavStartingExactlyOnTheEmitterIsRefusedOrStaysFinite) {
+TEST(NumericalFaults, UavStartingExactlyOnTheEmitterStaysFinite) {
   // Range 0: every bearing and its gradient (eq. 1) is undefined there.
   const Outcome outcome = fly(mission_yaml("  - {position: [0, 0], sensors: [aoa, scan]}\n"
                                            "  - {position: [-42000, 30000], sensors: [aoa, scan]}\n"
                                            "  - {position: [-44000, 33000], sensors: [aoa, scan]}\n",
                                            "[0, 0]"));
-  if (!outcome.accepted) {
-    EXPECT_NE(outcome.reasons.find("uavs[0]"), std::string::npos) << outcome.reasons;
-  }
+  ASSERT_TRUE(outcome.accepted) << outcome.reasons;
 }
 
 TEST(NumericalFaults, ThreatOnTheEmitterStaysFinite) {
   // The planner is pulled to the emitter estimate and pushed from a threat
   // at the same point: the two terms of eq. (16) meet head on.
   const Outcome outcome = fly(mission_yaml(kThreeUavs, "[0, 0]", "threats:\n  - {position: [0, 0], kappa: 5000}\n"));
-  if (!outcome.accepted) {
-    EXPECT_NE(outcome.reasons.find("threat"), std::string::npos) << outcome.reasons;
-  }
+  ASSERT_TRUE(outcome.accepted) << outcome.reasons;
 }
 
 TEST(NumericalFaults, BetaMax50CompletesWithFinitePositions) {
