@@ -6,10 +6,18 @@
 #include <limits>
 
 #include <Eigen/LU>
+#include <sleef.h>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "uavgeo/core/fim.hpp"
 
 namespace uavgeo {
+
+namespace {
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+}  // namespace
 
 double RangeVariance::operator()(double range_squared) const {
   const double sigma_ref_squared = noise_.sigma_ref * noise_.sigma_ref;
@@ -49,6 +57,7 @@ void EmitterCost::clear() {
   bearing_cache_.clear();
   cached_epochs_ = 0;
   cached_turns_ = 0;
+  resumable_epochs_ = 0;
 }
 
 void EmitterCost::reserve(int epochs) {
@@ -87,12 +96,14 @@ void EmitterCost::add_epoch(std::span<const Vec2> uav_positions, const EpochMeas
 }
 
 void EmitterCost::set_reference(const Vec2& reference) {
+  resumable_epochs_ = 0;
   reference_is_point_ = true;
   reference_ = reference;
   for (int e = 0; e < epochs_; ++e) weigh_epoch(e);
 }
 
 void EmitterCost::set_reference_range(double range) {
+  resumable_epochs_ = 0;
   reference_is_point_ = false;
   reference_range_ = range;
   for (int e = 0; e < epochs_; ++e) weigh_epoch(e);
@@ -157,8 +168,11 @@ double wrap_residual(double a) {
 // iterates turn every bearing by far less than kSeriesLimit, where atan's odd
 // series to t⁹ is exact to 2e-18 rad (next term t¹¹/11), at a fraction of the
 // cost of an atan2.
+//
+// A pass from first_epoch > 0 continues one that ended at this very point
+// (cached bearings) over the epochs before it; the caller holds its sums.
 template <bool kWithJacobian, typename Sink>
-bool EmitterCost::accumulate(const Vec2& emitter, int stride, Sink& sink) {
+bool EmitterCost::accumulate(const Vec2& emitter, int first_epoch, Sink& sink) {
   enum class Source { cached, turned, computed };
   // Locals throughout: the stores below go through double pointers, which
   // could otherwise alias `emitter` and the members and force reloads.
@@ -168,22 +182,20 @@ bool EmitterCost::accumulate(const Vec2& emitter, int stride, Sink& sink) {
   const std::size_t differences = scan_uavs_.empty() ? 0 : scan_uavs_.size() - 1;
   const int repeats = repeats_;
   const int epochs = epochs_;
-  // A strided pass leaves other epochs' bearings behind, so it neither uses
-  // nor keeps the cache.
-  const Source cached_source = stride > 1                         ? Source::computed
-                               : p == cached_point_               ? Source::cached
+  const Source cached_source = p == cached_point_               ? Source::cached
                                : cached_turns_ < kMaxBearingTurns ? Source::turned
                                                                   : Source::computed;
   const int cached_epochs = cached_epochs_;
   const double step_x = p.x() - cached_point_.x();
   const double step_y = p.y() - cached_point_.y();
+  assert(first_epoch == 0 || (p == cached_point_ && first_epoch <= cached_epochs));
   cached_epochs_ = 0;  // until the pass completes
+  resumable_epochs_ = 0;
   double* __restrict gradient_x = gradient_scratch_.data();
   double* __restrict gradient_y = gradient_scratch_.data() + uavs;
   const int* aoa_uavs = aoa_uavs_.data();
   const int* scan_uavs = scan_uavs_.data();
-  // A strided pass starts where it ends on the latest epoch.
-  for (int e = (epochs - 1) % stride; e < epochs; e += stride) {
+  for (int e = first_epoch; e < epochs; ++e) {
     const auto epoch = static_cast<std::size_t>(e);
     const Vec2* __restrict positions = positions_.data() + epoch * uavs;
     double* __restrict bearings = bearing_cache_.data() + epoch * uavs;
@@ -252,7 +264,6 @@ bool EmitterCost::accumulate(const Vec2& emitter, int stride, Sink& sink) {
       }
     }
   }
-  if (stride > 1) return true;
   cached_turns_ = cached_source == Source::cached                        ? cached_turns_
                   : cached_source == Source::turned && cached_epochs > 0 ? cached_turns_ + 1
                                                                          : 0;
@@ -264,21 +275,141 @@ bool EmitterCost::accumulate(const Vec2& emitter, int stride, Sink& sink) {
 double EmitterCost::cost(const Vec2& emitter) {
   double squared_norm = 0.0;
   auto sink = [&](double r, double, double) { squared_norm += r * r; };
-  const bool valid = accumulate<false>(emitter, 1, sink);
-  return valid ? 0.5 * squared_norm : std::numeric_limits<double>::infinity();
+  const bool valid = accumulate<false>(emitter, 0, sink);
+  return valid ? 0.5 * squared_norm : kInfinity;
 }
 
-double EmitterCost::sampled_cost(const Vec2& emitter, int max_epochs) {
+namespace {
+
+// atan2(y − from.y, x − from.x) for `count` points (an even count), two at a
+// time with SLEEF's SSE2 atan2 (3.5 ulp): the seeding grid takes thousands of
+// bearings per epoch, where libm's scalar atan2 was the largest single cost.
+// The SSE2 variant is named rather than dispatched at run time, so that every
+// x86-64 machine computes the same bits.
+void batch_bearings(const double* x, const double* y, std::size_t count, const Vec2& from, double* out) {
+#if defined(__SSE2__)
+  const __m128d from_x = _mm_set1_pd(from.x());
+  const __m128d from_y = _mm_set1_pd(from.y());
+  for (std::size_t g = 0; g < count; g += 2) {
+    const __m128d dx = _mm_sub_pd(_mm_loadu_pd(x + g), from_x);
+    const __m128d dy = _mm_sub_pd(_mm_loadu_pd(y + g), from_y);
+    _mm_storeu_pd(out + g, Sleef_atan2d2_u35sse2(dy, dx));
+  }
+#else
+  for (std::size_t g = 0; g < count; ++g) out[g] = Sleef_atan2_u35(y[g] - from.y(), x[g] - from.x());
+#endif
+}
+
+// wrap_residual() for |a| < 3π as arithmetic on selected constants, which
+// (unlike a select between two sums) lets the loops over a batch vectorize.
+double wrap_residual_select(double a) {
+  a -= a > kPi ? kTwoPi : 0.0;
+  return a + (a <= -kPi ? kTwoPi : 0.0);
+}
+
+}  // namespace
+
+void EmitterCost::set_batch(std::span<const Vec2> points, int max_epochs) {
+  assert(epochs_ > 0 && max_epochs >= 1);
   const int stride = std::max(1, (epochs_ + max_epochs - 1) / max_epochs);
-  const int sampled = (epochs_ + stride - 1) / stride;
-  double squared_norm = 0.0;
-  auto sink = [&](double r, double, double) { squared_norm += r * r; };
-  const bool valid = accumulate<false>(emitter, stride, sink);
-  return valid ? 0.5 * squared_norm * epochs_ / sampled : std::numeric_limits<double>::infinity();
+  batch_epochs_.clear();
+  // Evenly spaced, ending on the latest epoch.
+  for (int e = (epochs_ - 1) % stride; e < epochs_; e += stride) batch_epochs_.push_back(e);
+  batch_scale_ = static_cast<double>(epochs_) / static_cast<double>(batch_epochs_.size());
+
+  batch_points_ = points.size();
+  const std::size_t padded = batch_points_ + batch_points_ % 2;
+  batch_x_.resize(padded);
+  batch_y_.resize(padded);
+  for (std::size_t g = 0; g < batch_points_; ++g) {
+    batch_x_[g] = points[g].x();
+    batch_y_[g] = points[g].y();
+  }
+  if (padded > batch_points_) {  // a copy of the last point fills the last lane
+    batch_x_.back() = batch_x_[padded - 2];
+    batch_y_.back() = batch_y_[padded - 2];
+  }
+  const auto uavs = static_cast<std::size_t>(num_uavs_);
+  batch_bearings_.resize(batch_epochs_.size() * uavs * padded);
+  batch_blocked_.assign(padded, 0.0);
+  batch_scan_sum_.resize(padded);
+  double* bearings = batch_bearings_.data();
+  for (const int e : batch_epochs_) {
+    for (const Vec2& uav : epoch_positions(e)) {
+      batch_bearings(batch_x_.data(), batch_y_.data(), padded, uav, bearings);
+      bearings += padded;
+      for (std::size_t g = 0; g < padded; ++g)
+        if (batch_x_[g] == uav.x() && batch_y_[g] == uav.y()) batch_blocked_[g] = kInfinity;
+    }
+  }
 }
 
+void EmitterCost::batch_costs(std::span<double> costs) {
+  assert(costs.size() == batch_points_);
+  const std::size_t padded = batch_x_.size();
+  const std::size_t uavs = static_cast<std::size_t>(num_uavs_);
+  const std::size_t aoa = aoa_uavs_.size();
+  const std::size_t differences = scan_uavs_.empty() ? 0 : scan_uavs_.size() - 1;
+  // Summed per point in the order of accumulate(): epoch, repeat, AOA UAVs,
+  // then the scan differences.
+  double* __restrict sum = batch_scan_sum_.data();
+  std::fill(costs.begin(), costs.end(), 0.0);
+  double* __restrict squared_norm = costs.data();
+  const std::size_t count = batch_points_;
+  const double* epoch_bearings = batch_bearings_.data();
+  for (const int e : batch_epochs_) {
+    const auto epoch = static_cast<std::size_t>(e);
+    const double* aoa_measured = aoa_measured_.data() + epoch * static_cast<std::size_t>(repeats_) * aoa;
+    const double* scan_measured = scan_measured_.data() + epoch * static_cast<std::size_t>(repeats_) * differences;
+    const double* aoa_weight = aoa_weight_.data() + epoch * aoa;
+    const double* whitening = scan_whitening_.data() + epoch * 3 * differences;
+    for (int repeat = 0; repeat < repeats_; ++repeat) {
+      for (std::size_t k = 0; k < aoa; ++k) {
+        const double* __restrict theta = epoch_bearings + static_cast<std::size_t>(aoa_uavs_[k]) * padded;
+        const double weight = aoa_weight[k];
+        const double measured = *aoa_measured++;
+        for (std::size_t g = 0; g < count; ++g) {
+          const double residual = weight * wrap_residual_select(measured - theta[g]);
+          squared_norm[g] += residual * residual;
+        }
+      }
+      if (differences == 0) continue;
+      const double* __restrict reference = epoch_bearings + static_cast<std::size_t>(scan_uavs_[0]) * padded;
+      std::fill_n(sum, count, 0.0);
+      const double* w = whitening;
+      for (std::size_t j = 1; j <= differences; ++j, w += 3) {
+        const double* __restrict theta = epoch_bearings + static_cast<std::size_t>(scan_uavs_[j]) * padded;
+        const double measured = *scan_measured++;
+        const double a = w[0], b = w[1], q = w[2];
+        for (std::size_t g = 0; g < count; ++g) {
+          const double difference = wrap_residual_select(measured - (theta[g] - reference[g]));
+          const double residual = a * difference - b * sum[g];
+          sum[g] += q * difference;
+          squared_norm[g] += residual * residual;
+        }
+      }
+    }
+    epoch_bearings += uavs * padded;
+  }
+  const double* blocked = batch_blocked_.data();
+  for (std::size_t g = 0; g < count; ++g) costs[g] = 0.5 * squared_norm[g] * batch_scale_ + blocked[g];
+}
+
+// The warm start evaluates where the previous epoch's last pass ended, with
+// the same weights: that pass's sums, in epoch order, are the first terms of
+// this one's, so only the new epochs are added, to the same bits.
 bool EmitterCost::evaluate(const Vec2& emitter, NormalEquations& out) {
   double h00 = 0.0, h01 = 0.0, h11 = 0.0, g0 = 0.0, g1 = 0.0, squared_norm = 0.0;
+  int first_epoch = 0;
+  if (resumable_epochs_ > 0 && emitter == cached_point_) {
+    h00 = resumable_.jtj(0, 0);
+    h01 = resumable_.jtj(0, 1);
+    h11 = resumable_.jtj(1, 1);
+    g0 = resumable_.jtr.x();
+    g1 = resumable_.jtr.y();
+    squared_norm = resumable_.squared_norm;
+    first_epoch = resumable_epochs_;
+  }
   auto sink = [&](double r, double dr_x, double dr_y) {
     h00 += dr_x * dr_x;
     h01 += dr_x * dr_y;
@@ -287,10 +418,12 @@ bool EmitterCost::evaluate(const Vec2& emitter, NormalEquations& out) {
     g1 += dr_y * r;
     squared_norm += r * r;
   };
-  if (!accumulate<true>(emitter, 1, sink)) return false;
+  if (!accumulate<true>(emitter, first_epoch, sink)) return false;
   out.jtj << h00, h01, h01, h11;
   out.jtr << g0, g1;
   out.squared_norm = squared_norm;
+  resumable_ = out;
+  resumable_epochs_ = epochs_;
   return std::isfinite(squared_norm) && out.jtj.allFinite();
 }
 
@@ -304,7 +437,7 @@ void EmitterCost::residuals(const Vec2& emitter, Eigen::VectorXd& residuals,
     if (jacobian) jacobian->row(row) << dr_x, dr_y;
     ++row;
   };
-  if (!accumulate<true>(emitter, 1, sink)) {
+  if (!accumulate<true>(emitter, 0, sink)) {
     residuals.setConstant(std::numeric_limits<double>::quiet_NaN());
     if (jacobian) jacobian->setConstant(std::numeric_limits<double>::quiet_NaN());
   }

@@ -78,6 +78,10 @@ MleEstimator::MleEstimator(EstimatorSetup setup, MleOptions options)
       cost_(setup_.layout, setup_.noise, setup_.repeats) {
   cost_.reserve(options_.reserve_epochs);
   const auto grid_size = static_cast<std::size_t>(options_.grid_bearings) * options_.grid_ranges;
+  grid_points_.reserve(grid_size);
+  grid_in_region_.reserve(grid_size);
+  grid_region_points_.reserve(grid_size);
+  grid_region_cost_.reserve(grid_size);
   grid_cost_.reserve(grid_size);
   grid_minima_.reserve(grid_size);
   // Grid seeds, the previous candidates and three more (SPEC §5 seeds).
@@ -196,10 +200,11 @@ bool MleEstimator::polish(std::span<const Vec2> seeds) {
   return last_survived;
 }
 
-// Seeds at the lowest local minima of the cost on a polar grid about the
-// latest UAV centroid (bearing-like cost surfaces vary with bearing at a
-// rate ∝ 1/range, hence geometric range spacing).
-void MleEstimator::grid_seeds() {
+// The seeding grid: polar about the latest UAV centroid, with geometric range
+// spacing, because bearing-like cost surfaces vary with bearing at a rate ∝
+// 1/range. The points inside the region form the cost's batch, so that every
+// grid of this epoch (one per set of weights) reuses their bearings.
+void MleEstimator::build_grid() {
   const Vec2 centre = cost_.latest_centroid();
   const SearchRegion& region = setup_.search_region;
   double farthest = 0.0;
@@ -209,24 +214,40 @@ void MleEstimator::grid_seeds() {
   const int bearings = options_.grid_bearings;
   const int ranges = options_.grid_ranges;
   const double growth = std::pow(farthest / nearest, 1.0 / (ranges - 1));
-  grid_cost_.resize(static_cast<std::size_t>(bearings) * ranges);
-  const auto at = [&](int b, int r) -> double& {
-    return grid_cost_[static_cast<std::size_t>(b) * ranges + static_cast<std::size_t>(r)];
-  };
-  const auto point = [&](int b, int r) {
-    const double angle = kTwoPi * b / bearings;
-    return Vec2(centre + nearest * std::pow(growth, r) * Vec2(std::cos(angle), std::sin(angle)));
-  };
+  grid_points_.clear();
+  grid_in_region_.clear();
+  grid_region_points_.clear();
   for (int b = 0; b < bearings; ++b) {
+    const double angle = kTwoPi * b / bearings;
+    const Vec2 direction(std::cos(angle), std::sin(angle));
     for (int r = 0; r < ranges; ++r) {
-      const Vec2 p = point(b, r);
-      at(b, r) = in_region(p) ? cost_.sampled_cost(p, options_.grid_max_epochs) : kInfinity;
+      const Vec2 point = centre + nearest * std::pow(growth, r) * direction;
+      if (in_region(point)) {
+        grid_in_region_.push_back(static_cast<int>(grid_points_.size()));
+        grid_region_points_.push_back(point);
+      }
+      grid_points_.push_back(point);
     }
   }
-  info_.cost_evaluations += bearings * ranges;
+  cost_.set_batch(grid_region_points_, options_.grid_max_epochs);
+}
+
+// Seeds at the lowest local minima of the grid's cost under the current weights.
+void MleEstimator::grid_seeds() {
+  const int bearings = options_.grid_bearings;
+  const int ranges = options_.grid_ranges;
+  grid_region_cost_.resize(grid_region_points_.size());
+  cost_.batch_costs(grid_region_cost_);
+  info_.cost_evaluations += static_cast<int>(grid_region_points_.size());
+  grid_cost_.assign(grid_points_.size(), kInfinity);
+  for (std::size_t k = 0; k < grid_in_region_.size(); ++k)
+    grid_cost_[static_cast<std::size_t>(grid_in_region_[k])] = grid_region_cost_[k];
+  const auto at = [&](int b, int r) {
+    return grid_cost_[static_cast<std::size_t>(b) * ranges + static_cast<std::size_t>(r)];
+  };
   const auto lowest = std::ranges::min_element(grid_cost_);
-  const auto lowest_index = static_cast<int>(lowest - grid_cost_.begin());
-  grid_lowest_ = std::isfinite(*lowest) ? point(lowest_index / ranges, lowest_index % ranges) : centre;
+  grid_lowest_ = std::isfinite(*lowest) ? grid_points_[static_cast<std::size_t>(lowest - grid_cost_.begin())]
+                                        : cost_.latest_centroid();
   grid_minima_.clear();
   for (int b = 0; b < bearings; ++b) {
     for (int r = 0; r < ranges; ++r) {
@@ -246,10 +267,8 @@ void MleEstimator::grid_seeds() {
   const auto count = std::min(grid_minima_.size(), static_cast<std::size_t>(options_.grid_seeds));
   std::partial_sort(grid_minima_.begin(), grid_minima_.begin() + static_cast<std::ptrdiff_t>(count),
                     grid_minima_.end());
-  for (std::size_t m = 0; m < count; ++m) {
-    const int index = grid_minima_[m].second;
-    seeds_.push_back(point(index / ranges, index % ranges));
-  }
+  for (std::size_t m = 0; m < count; ++m)
+    seeds_.push_back(grid_points_[static_cast<std::size_t>(grid_minima_[m].second)]);
 }
 
 // SPEC §5: the estimate must be the global minimizer of the cost with the
@@ -269,6 +288,7 @@ MleEstimator::FixedPoint MleEstimator::global_search() {
     cost_.set_reference_range(any_aoa ? setup_.noise.aoa.reference_range : setup_.noise.scan.reference_range);
   }
   seeds_.clear();
+  build_grid();
   grid_seeds();
   if (Vec2 linear; cost_.pseudo_linear_aoa(linear) && in_region(linear)) seeds_.push_back(linear);
   if (has_estimate_ && in_region(estimate_)) seeds_.push_back(estimate_);

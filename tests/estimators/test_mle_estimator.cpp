@@ -396,6 +396,36 @@ TEST(EmitterCost, CachedBearingsGiveTheExactCost) {
   }
 }
 
+// The warm start's first evaluation adds only the new epoch to the sums of
+// the last pass at the same point; it must equal a whole pass to the bit, and
+// new weights must end the shortcut.
+TEST(EmitterCost, EvaluationAfterANewEpochEqualsAWholePassExactly) {
+  const CostFixture fixture;
+  const Vec2 p(-8000.0, 12000.0);
+  EmitterCost grown(fixture.setup.layout, fixture.setup.noise, fixture.setup.repeats);
+  NormalEquations normal, whole;
+  for (int e = 0; e < fixture.trial.epochs(); ++e) {
+    grown.add_epoch(fixture.trial.positions[static_cast<std::size_t>(e)], fixture.trial.view(e));
+    if (e == 0) grown.set_reference(fixture.weight_point);
+    ASSERT_TRUE(grown.evaluate(p, normal));
+    EmitterCost fresh(fixture.setup.layout, fixture.setup.noise, fixture.setup.repeats);
+    for (int f = 0; f <= e; ++f) fresh.add_epoch(fixture.trial.positions[static_cast<std::size_t>(f)], fixture.trial.view(f));
+    fresh.set_reference(fixture.weight_point);
+    ASSERT_TRUE(fresh.evaluate(p, whole));
+    EXPECT_EQ(normal.squared_norm, whole.squared_norm) << "epochs " << e + 1;
+    EXPECT_EQ(normal.jtr, whole.jtr) << "epochs " << e + 1;
+    EXPECT_EQ(normal.jtj, whole.jtj) << "epochs " << e + 1;
+  }
+  const Vec2 other_weights(-20e3, 35e3);
+  grown.set_reference(other_weights);
+  EmitterCost fresh = fixture.make_cost();
+  fresh.set_reference(other_weights);
+  ASSERT_TRUE(grown.evaluate(p, normal));
+  ASSERT_TRUE(fresh.evaluate(p, whole));
+  EXPECT_EQ(normal.squared_norm, whole.squared_norm);
+  EXPECT_EQ(normal.jtj, whole.jtj);
+}
+
 TEST(EmitterCost, UavPositionHasNoCost) {
   const CostFixture fixture;
   EmitterCost cost = fixture.make_cost();
@@ -403,6 +433,51 @@ TEST(EmitterCost, UavPositionHasNoCost) {
   EXPECT_FALSE(cost.evaluate(fixture.trial.positions[1][2], normal));
   EXPECT_EQ(cost.cost(fixture.trial.positions[1][2]), std::numeric_limits<double>::infinity());
   EXPECT_FALSE(cost.evaluate(Vec2::Constant(std::numeric_limits<double>::quiet_NaN()), normal));
+}
+
+// The grid's batch is the cost of the sampled epochs alone (every third of
+// eleven, ending on the latest, for at most four), scaled to all eleven: the
+// reference cost of a trial made of those epochs only. Its bearings are taken
+// once; a new reference reweighs them.
+TEST(EmitterCost, BatchCostsAreTheScaledCostsOfTheSampledEpochs) {
+  CostFixture fixture;
+  fixture.trial.positions.resize(11, fixture.trial.positions.front());
+  for (int k = 0; k < 11; ++k)
+    for (Vec2& uav : fixture.trial.positions[static_cast<std::size_t>(k)]) uav += Vec2(700.0 * k, -300.0 * k);
+  RandomStream rng = RandomStream::for_trial(7, 1);
+  measure(fixture.trial, fixture.setup.layout, fixture.setup.noise, fixture.setup.repeats, rng);
+  EmitterCost cost = fixture.make_cost();
+  Trial sampled = fixture.trial;
+  sampled.positions.clear();
+  sampled.measurements.clear();
+  for (const int e : {1, 4, 7, 10}) {
+    sampled.positions.push_back(fixture.trial.positions[static_cast<std::size_t>(e)]);
+    sampled.measurements.push_back(fixture.trial.measurements[static_cast<std::size_t>(e)]);
+  }
+  // An odd count (the last SIMD lane is padding), far and near points, and
+  // one on a sampled UAV.
+  const std::vector<Vec2> points{Vec2(4000.0, 1500.0), Vec2(-70e3, 80e3), Vec2(10.0, -30e3),
+                                 sampled.positions[2][3], Vec2(150e3, -190e3)};
+  cost.set_batch(points, 4);
+  for (const Vec2& weight_point : {fixture.weight_point, Vec2(-20e3, 35e3)}) {
+    cost.set_reference(weight_point);
+    std::vector<double> costs(points.size());
+    cost.batch_costs(costs);
+    const ReferenceCost reference(fixture.setup, sampled, sampled.epochs(), weight_point);
+    for (std::size_t g = 0; g < points.size(); ++g) {
+      if (g == 3) {
+        EXPECT_EQ(costs[g], std::numeric_limits<double>::infinity());
+        continue;
+      }
+      const double expected = reference.cost(points[g]) * 11.0 / 4.0;
+      EXPECT_NEAR(costs[g], expected, 1e-12 * expected) << "point " << g << " weights at " << weight_point.transpose();
+    }
+  }
+  // With no more epochs than the limit, every epoch counts once.
+  cost.set_batch(points, 11);
+  std::vector<double> costs(points.size());
+  cost.batch_costs(costs);
+  EXPECT_NEAR(costs[1], cost.cost(points[1]), 1e-12 * costs[1]);
 }
 
 TEST(EmitterCost, PseudoLinearAoaIsExactOnExactBearings) {

@@ -84,10 +84,17 @@ class EmitterCost {
   // ½‖r(p)‖²; +∞ at a UAV position, where a bearing is undefined.
   double cost(const Vec2& emitter);
 
-  // cost() over at most max_epochs epochs evenly spaced back from the latest,
-  // scaled to all of them: the seeding grid's stand-in for the cost, whose
-  // shape a subset of epochs spanning the same geometry already shows. >= 1.
-  double sampled_cost(const Vec2& emitter, int max_epochs);
+  // The seeding grid's stand-in for the cost at many points at once: cost()
+  // over at most max_epochs epochs evenly spaced back from the latest, scaled
+  // to all of them (a subset of epochs spanning the same geometry already
+  // shows the cost's shape). set_batch() fixes the points and takes their
+  // bearings from the sampled epochs, vectorized; batch_costs() then weighs
+  // them under the current weights, as often as the weights change, without
+  // trigonometry. The batch lasts until the next add_epoch() or clear().
+  // max_epochs >= 1.
+  void set_batch(std::span<const Vec2> points, int max_epochs);
+  // One sampled cost per point of the batch, in its order; +∞ at a UAV position.
+  void batch_costs(std::span<double> costs);
 
   // Cost, gradient and JᵀJ at p in one pass; false (and `out` unspecified) at
   // a UAV position.
@@ -107,9 +114,8 @@ class EmitterCost {
 
  private:
   void weigh_epoch(int epoch);
-  // Every stride-th epoch, ending on the latest (1: all, with the bearing cache).
   template <bool kWithJacobian, typename Sink>
-  bool accumulate(const Vec2& emitter, int stride, Sink& sink);
+  bool accumulate(const Vec2& emitter, int first_epoch, Sink& sink);
 
   std::vector<int> aoa_uavs_;   // indices of the AOA UAVs, in order
   std::vector<int> scan_uavs_;  // indices of the scan UAVs, the first is the reference
@@ -141,6 +147,23 @@ class EmitterCost {
   int cached_epochs_ = 0;
   int cached_turns_ = 0;
   std::vector<double> gradient_scratch_;  // ∂θ_i/∂p of the epoch in hand: [uav] x, then [uav] y
+  // The sums of the last evaluate() over its first resumable_epochs_ epochs,
+  // at cached_point_ with the current weights (0: none).
+  NormalEquations resumable_;
+  int resumable_epochs_ = 0;
+
+  // The batch of set_batch(): its points' coordinates (padded to an even
+  // count for the two-lane atan2), the epochs sampled, their bearings
+  // [sampled epoch][uav][point], the cost scale, and +∞ at points that sit on
+  // a sampled UAV position (0 elsewhere).
+  std::vector<double> batch_x_;
+  std::vector<double> batch_y_;
+  std::size_t batch_points_ = 0;
+  std::vector<int> batch_epochs_;
+  std::vector<double> batch_bearings_;
+  double batch_scale_ = 1.0;
+  std::vector<double> batch_blocked_;
+  std::vector<double> batch_scan_sum_;  // scratch: the whitening sum s_{j−1} per point
 };
 
 }  // namespace uavgeo

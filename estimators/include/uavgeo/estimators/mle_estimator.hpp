@@ -44,8 +44,8 @@ struct MleOptions {
   int grid_ranges = 16;
   double grid_min_range = 1000.0;
   // The grid evaluates the cost of at most this many epochs, evenly spaced
-  // back from the latest (EmitterCost::sampled_cost); seeds are polished on
-  // all of them. >= 1.
+  // back from the latest (EmitterCost::set_batch); seeds are polished on all
+  // of them. >= 1.
   int grid_max_epochs = 8;
   // How many of the lowest local minima of the grid are polished by a local
   // solve. >= 1.
@@ -118,6 +118,9 @@ class MleEstimator final : public EmitterEstimator {
   // (escaped_ by the seeds whose minimum lies outside); true when the last
   // seed's survived (it is then candidates_.back()).
   bool polish(std::span<const Vec2> seeds);
+  // Lays the grid of this epoch; grid_seeds() adds the seeds of its cost
+  // under the current weights.
+  void build_grid();
   void grid_seeds();
   EstimateResult finish(const FixedPoint& fixed_point);
 
@@ -132,7 +135,11 @@ class MleEstimator final : public EmitterEstimator {
   int iterations_ = 0;  // solver iterations of the epoch in hand
 
   // Global-search scratch, kept to allocate nothing once warm.
-  std::vector<double> grid_cost_;
+  std::vector<Vec2> grid_points_;         // [bearing][range]
+  std::vector<int> grid_in_region_;       // indices of the points inside the region
+  std::vector<Vec2> grid_region_points_;  // those points, the cost's batch
+  std::vector<double> grid_region_cost_;
+  std::vector<double> grid_cost_;  // [bearing][range], +∞ outside the region
   std::vector<std::pair<double, int>> grid_minima_;  // (cost, grid index)
   Vec2 grid_lowest_ = Vec2::Zero();                  // the grid's lowest point
   std::vector<Vec2> seeds_;
