@@ -1,5 +1,6 @@
 // uavgeo campaign CONFIG --trials N --seed S --out FILE.h5 [--threads T]
 //   [--set k=v]... [--resume] [--store full|summary] [--force]   (SPEC §10)
+//   [--flush-interval SECONDS]
 // Wires the command line to montecarlo/campaign.hpp, which does the work.
 #include <cstdio>
 #include <iostream>
@@ -26,6 +27,7 @@ struct CampaignArguments {
   std::string store = "full";
   bool resume = false;
   bool force = false;
+  double flush_interval_s = CampaignOptions{}.flush_interval_s;
 };
 
 int run_campaign_command(const CampaignArguments& arguments) {
@@ -45,6 +47,7 @@ int run_campaign_command(const CampaignArguments& arguments) {
   options.output = arguments.output;
   options.resume = arguments.resume;
   options.force = arguments.force;
+  options.flush_interval_s = arguments.flush_interval_s;
   options.progress = mpi.is_root() ? stderr : nullptr;
   const std::string problem = options.validate();
   if (mpi.is_root() && !problem.empty()) std::cerr << "uavgeo campaign: error: " << problem << '\n';
@@ -75,6 +78,10 @@ void register_campaign(CLI::App& app) {
       ->check(CLI::IsMember({"full", "summary"}))
       ->capture_default_str();
   campaign->add_flag("--force", arguments->force, "Replace an existing output (without --resume: and a partial one)");
+  campaign->add_option("--flush-interval", arguments->flush_interval_s,
+                       "Seconds between flushes of the completed trials to disk: a killed process loses at most "
+                       "the trials of one interval (> 0)")
+      ->capture_default_str();
   on_run(*campaign, [arguments] { return run_campaign_command(*arguments); });
 }
 

@@ -64,6 +64,32 @@ std::vector<std::int64_t> missing_trials(const std::vector<std::uint8_t>& comple
   return missing;
 }
 
+// A resume never writes into the file that a stopped process left: killed in
+// the middle of a flush, HDF5 1.10 (which keeps no journal) can leave a file
+// that opens and reads but whose space allocation no longer matches its
+// contents, so that the next write fails. The trials it marks completed are
+// carried, chunks as stored, into a fresh file that then takes its place; a
+// marked trial that cannot be read back is simply run again.
+CampaignFile carry_over(const CampaignFile& stopped, const std::filesystem::path& partial) {
+  std::filesystem::path fresh_path = partial;
+  fresh_path += ".resuming";
+  try {
+    CampaignFile fresh = CampaignFile::create(fresh_path, stopped.header(), true);
+    const std::vector<std::uint8_t> completed = stopped.completed();
+    for (std::size_t n = 0; n < completed.size(); ++n) {
+      // One that cannot be read is left missing, to be run again.
+      if (completed[n] != 0) fresh.copy_trial(stopped, static_cast<std::int64_t>(n));
+    }
+    fresh.close();
+    std::filesystem::rename(fresh_path, partial);
+  } catch (...) {
+    std::error_code ec;
+    std::filesystem::remove(fresh_path, ec);
+    throw;
+  }
+  return CampaignFile::open(partial, true);
+}
+
 PreparedOutput prepare_output(const CampaignHeader& header, const CampaignOptions& options) {
   PreparedOutput out;
   const std::filesystem::path& final_path = options.output;
@@ -99,14 +125,15 @@ PreparedOutput prepare_output(const CampaignHeader& header, const CampaignOption
     }
     if (partial_exists) {
       try {
-        // Checked read-only first: a refused resume leaves the file untouched.
-        const std::string mismatch = resume_mismatch(CampaignFile::open(partial, false).header(), header);
+        // Read-only until it is replaced: a refused resume leaves the file untouched.
+        const CampaignFile stopped = CampaignFile::open(partial, false);
+        const std::string mismatch = resume_mismatch(stopped.header(), header);
         if (!mismatch.empty()) {
           out.error = "cannot resume from " + partial.string() + ": " + mismatch +
                       "; run without --resume and with --force to start over";
           return out;
         }
-        out.file = CampaignFile::open(partial, true);
+        out.file = carry_over(stopped, partial);
         out.missing = missing_trials(out.file->completed());
       } catch (const std::exception& e) {
         out.error = "cannot resume from " + partial.string() + ": " + e.what() +
@@ -128,7 +155,12 @@ PreparedOutput prepare_output(const CampaignHeader& header, const CampaignOption
   }
   try {
     out.file = CampaignFile::create(partial, header, options.force);
+    // On disk at once: a process killed before its first periodic flush
+    // would otherwise leave a file whose superblock was never written, which
+    // no resume can open.
+    out.file->flush();
   } catch (const std::exception& e) {
+    out.file.reset();
     std::filesystem::remove(partial, ec);  // H5Fcreate may leave an empty file behind
     out.error = "cannot create the output " + partial.string() + " (" + e.what() +
                 "); check that its directory exists and is writable";
@@ -390,7 +422,7 @@ std::string CampaignOptions::validate() const {
   if (trials < 1) return "--trials must be at least 1 (got " + std::to_string(trials) + ")";
   if (threads < 1) return "--threads must be at least 1 (got " + std::to_string(threads) + ")";
   if (output.empty()) return "--out needs a file name";
-  if (!(flush_interval_s > 0.0)) return "the flush interval must be positive";
+  if (!(flush_interval_s > 0.0)) return "--flush-interval must be positive (seconds)";
   return {};
 }
 

@@ -268,6 +268,8 @@ struct CampaignFile::Impl {
   h5::Handle trials_group;
   std::array<h5::Handle, kTrialDatasetCount> datasets;  // by TrialDatasetId; empty where not stored
   h5::Handle completed;
+  // Written but not yet marked in /trials/completed: see flush().
+  std::vector<std::int64_t> unmarked;
   std::optional<TrialEncoder> encoder;  // for write_trial(TrialRecord)
   EncodedTrial encoded;
 
@@ -332,9 +334,12 @@ void CampaignFile::Impl::create_trial_datasets() {
   }
   codes += "-1 (fill value): trial not run yet\n";
   h5::write_attribute(datasets[kEstimatorStatus], "codes", codes);
-  // One byte per trial: contiguous, so that checking progress reads one block.
+  // One byte per trial: contiguous, so that checking progress reads one block,
+  // and written out now, so that marking trials later rewrites bytes in place
+  // and never has to allocate (see flush()).
   const std::array<hsize_t, 1> trials{to_hsize(header.trials)};
   completed = h5::create_dataset<std::uint8_t>(trials_group, "completed", trials, h5::Layout{}, 0);
+  h5::write_all<std::uint8_t>(completed, std::vector<std::uint8_t>(static_cast<std::size_t>(header.trials), 0));
 }
 
 void CampaignFile::Impl::read_header() {
@@ -385,6 +390,10 @@ void CampaignFile::Impl::open_trial_datasets() {
     if (h5::dataset_dims(datasets[d]) != trial_dims(kTrialDatasets[d], header)) {
       throw std::runtime_error(path.string() + ": /trials/" + kTrialDatasets[d].name + " does not match the header");
     }
+    // A process killed in mid-flush (or a full disk) can leave an index that
+    // points past the end of the file; better refused now than failing halfway
+    // through a resume or a summary.
+    h5::written_chunks(datasets[d]);
   }
   completed = h5::open_dataset(trials_group, "completed");
   if (h5::dataset_dims(completed) != std::vector<hsize_t>{to_hsize(header.trials)}) {
@@ -438,9 +447,26 @@ void CampaignFile::write_trial(std::int64_t trial, const EncodedTrial& encoded) 
     h5::write_chunk(f.datasets[d], to_hsize(trial), encoded.chunks[chunk++]);
   }
   if (chunk != encoded.chunks.size()) throw std::logic_error("CampaignFile::write_trial: too many chunks");
-  // Last, so that a trial counts as completed only once all its rows are in.
-  const std::uint8_t done = 1;
-  h5::write_rows<std::uint8_t>(f.completed, to_hsize(trial), 1, std::span<const std::uint8_t>(&done, 1));
+  f.unmarked.push_back(trial);
+}
+
+bool CampaignFile::copy_trial(const CampaignFile& from, std::int64_t trial) {
+  Impl& f = *impl_;
+  if (!f.writable) throw std::logic_error("CampaignFile::copy_trial on a read-only file");
+  if (!resume_mismatch(from.header(), f.header).empty()) throw std::logic_error("CampaignFile::copy_trial: another campaign");
+  EncodedTrial& copied = f.encoded;
+  copied.chunks.clear();
+  try {
+    for (std::size_t d = 0; d < kTrialDatasetCount; ++d) {
+      if (!f.datasets[d]) continue;
+      copied.chunks.emplace_back();
+      if (!h5::read_chunk(from.impl_->datasets[d], to_hsize(trial), copied.chunks.back())) return false;
+    }
+  } catch (const h5::H5Error&) {
+    return false;  // unreadable there
+  }
+  write_trial(trial, copied);
+  return true;
 }
 
 void CampaignFile::write_trial(std::int64_t trial, const TrialRecord& record) {
@@ -473,10 +499,27 @@ void CampaignFile::write_statistics(const EpochStatistics& statistics) {
   h5::write_attribute(count, "description", "trials counted at epoch k");
 }
 
-void CampaignFile::flush() { h5::flush(impl_->file); }
+// Between flushes HDF5 writes chunks and, whenever its caches evict them,
+// metadata in any order, so a mark written with its trial could reach the disk
+// before the index that finds the trial's chunks; a killed process would then
+// leave a file claiming a trial it cannot read back, and a resume would skip
+// it. Hence two steps: the rows and their metadata go to disk first, the marks
+// after them, as bytes rewritten in place. Killed at any moment, the file
+// marks only trials that are wholly in it.
+void CampaignFile::flush() {
+  Impl& f = *impl_;
+  h5::flush(f.file);
+  if (f.unmarked.empty()) return;
+  const std::uint8_t done = 1;
+  for (const std::int64_t trial : f.unmarked)
+    h5::write_rows<std::uint8_t>(f.completed, to_hsize(trial), 1, std::span<const std::uint8_t>(&done, 1));
+  f.unmarked.clear();
+  h5::flush(f.file);
+}
 
 void CampaignFile::close() {
   Impl& f = *impl_;
+  if (f.writable) flush();
   for (h5::Handle& dataset : f.datasets) dataset.close("close a dataset of " + f.path.string());
   f.completed.close("close a dataset of " + f.path.string());
   f.trials_group.close("close a group of " + f.path.string());
@@ -486,6 +529,7 @@ void CampaignFile::close() {
 std::vector<std::uint8_t> CampaignFile::completed() const {
   std::vector<std::uint8_t> flags(static_cast<std::size_t>(impl_->header.trials));
   h5::read_all<std::uint8_t>(impl_->completed, flags);
+  for (const std::int64_t trial : impl_->unmarked) flags[static_cast<std::size_t>(trial)] = 1;
   return flags;
 }
 

@@ -112,16 +112,44 @@ void silence_library_errors() {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
 }
 
+namespace {
+
+// File access for a writer whose file must stay readable if the process is
+// killed. HDF5 1.10 keeps no journal: whenever its metadata cache evicts a
+// dirty entry (to make room, or one unused for a few epochs) it writes it at
+// once, so a chunk index node can reach the disk pointing at nodes that are
+// still only in memory. With evictions off, dirty metadata leaves memory only
+// in H5Fflush, and between two flushes the disk holds the state of the last
+// one plus raw chunks that nothing on disk refers to yet. The cost is memory:
+// the cache keeps every metadata entry it has loaded (the chunk indexes, some
+// tens of bytes per chunk).
+Handle writer_access() {
+  Handle access = property_list(H5P_FILE_ACCESS, "create file access properties");
+  H5AC_cache_config_t config{};
+  config.version = H5AC__CURR_CACHE_CONFIG_VERSION;
+  check(H5Pget_mdc_config(access.get(), &config), "read the metadata cache configuration");
+  config.evictions_enabled = false;
+  config.incr_mode = H5C_incr__off;
+  config.flash_incr_mode = H5C_flash_incr__off;
+  config.decr_mode = H5C_decr__off;
+  check(H5Pset_mdc_config(access.get(), &config), "configure the metadata cache");
+  return access;
+}
+
+}  // namespace
+
 Handle create_file(const std::filesystem::path& path, bool overwrite) {
   silence_library_errors();
-  return Handle(H5Fcreate(path.c_str(), overwrite ? H5F_ACC_TRUNC : H5F_ACC_EXCL, H5P_DEFAULT, H5P_DEFAULT),
+  const Handle access = writer_access();
+  return Handle(H5Fcreate(path.c_str(), overwrite ? H5F_ACC_TRUNC : H5F_ACC_EXCL, H5P_DEFAULT, access.get()),
                 H5Fclose, "create " + path.string());
 }
 
 Handle open_file(const std::filesystem::path& path, bool writable) {
   silence_library_errors();
-  return Handle(H5Fopen(path.c_str(), writable ? H5F_ACC_RDWR : H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose,
-                "open " + path.string() + " as an HDF5 file");
+  const Handle access = writable ? writer_access() : Handle();
+  return Handle(H5Fopen(path.c_str(), writable ? H5F_ACC_RDWR : H5F_ACC_RDONLY, access ? access.get() : H5P_DEFAULT),
+                H5Fclose, "open " + path.string() + " as an HDF5 file");
 }
 
 Handle create_group(const Handle& location, const char* name) {
@@ -231,6 +259,14 @@ std::vector<hsize_t> dataset_dims(const Handle& dataset) {
   return dims;
 }
 
+hsize_t written_chunks(const Handle& dataset) {
+  // HDF5 1.10.8 takes no H5S_ALL here, despite its documentation.
+  const Handle space(H5Dget_space(dataset.get()), H5Sclose, "get a dataset's dataspace");
+  hsize_t count = 0;
+  check(H5Dget_num_chunks(dataset.get(), space.get(), &count), "read a dataset's chunk index");
+  return count;
+}
+
 template <typename T>
 void write_all(const Handle& dataset, std::span<const T> data) {
   const std::vector<hsize_t> dims = dataset_dims(dataset);
@@ -272,6 +308,18 @@ void write_chunk(const Handle& dataset, hsize_t row, std::span<const std::byte> 
   offset.at(0) = row;
   check(H5Dwrite_chunk(dataset.get(), H5P_DEFAULT, 0, offset.data(), filtered.size(), filtered.data()),
         "write a chunk");
+}
+
+bool read_chunk(const Handle& dataset, hsize_t row, std::vector<std::byte>& filtered) {
+  std::vector<hsize_t> offset(dataset_dims(dataset).size(), 0);
+  offset.at(0) = row;
+  hsize_t bytes = 0;
+  check(H5Dget_chunk_storage_size(dataset.get(), offset.data(), &bytes), "read a chunk's size");
+  if (bytes == 0) return false;
+  filtered.resize(static_cast<std::size_t>(bytes));
+  std::uint32_t skipped_filters = 0;
+  check(H5Dread_chunk(dataset.get(), H5P_DEFAULT, offset.data(), &skipped_filters, filtered.data()), "read a chunk");
+  return skipped_filters == 0;
 }
 
 template <typename T>

@@ -94,6 +94,9 @@ Handle create_dataset(const Handle& location, const char* name, std::span<const 
                       T fill);
 
 std::vector<hsize_t> dataset_dims(const Handle& dataset);
+// The number of chunks a chunked dataset has written, found by walking its
+// whole chunk index: fails where the index points outside the file.
+hsize_t written_chunks(const Handle& dataset);
 
 // Whole-dataset and leading-index-range (rows [first, first + count)) I/O;
 // `data` holds exactly the selected elements in row-major order.
@@ -109,6 +112,9 @@ void read_rows(const Handle& dataset, hsize_t first, hsize_t count, std::span<T>
 // Writes row `row` of a dataset chunked by row as an already filtered chunk
 // (every filter of its pipeline applied), bypassing HDF5's own filtering.
 void write_chunk(const Handle& dataset, hsize_t row, std::span<const std::byte> filtered);
+// Row `row`'s chunk as stored (filtered), into `filtered`; false when the row
+// has no chunk, or one stored with a filter skipped.
+bool read_chunk(const Handle& dataset, hsize_t row, std::vector<std::byte>& filtered);
 
 // Creates `name` of `dims` and writes `data` to it in one go.
 template <typename T>

@@ -6,6 +6,9 @@
 #include <fstream>
 #include <limits>
 #include <sstream>
+#include <string>
+
+#include <unistd.h>
 
 #include <gtest/gtest.h>
 
@@ -30,7 +33,8 @@ MissionConfig load_panel(const std::string& panel, const std::vector<std::string
 class ComparisonTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    path_ = new fs::path(fs::temp_directory_path() / "uavgeo-comparison-test.h5");
+    // ctest runs each test in a process of its own, side by side: one file each.
+    path_ = new fs::path(fs::temp_directory_path() / ("uavgeo-comparison-test-" + std::to_string(getpid()) + ".h5"));
     config_ = new MissionConfig(load_panel("fig7a", {"emitters[0].waypoints=60", "emitters[1].waypoints=60"}));
     CampaignOptions options;
     options.seed = 77;

@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 #include <hdf5.h>
 
@@ -20,7 +22,8 @@ class FiguresTest : public ::testing::Test {
  protected:
   void SetUp() override {
     scratch_ = fs::temp_directory_path() /
-               ("uavgeo-figures-" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+               ("uavgeo-figures-" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "-" +
+                std::to_string(getpid()));
     fs::remove_all(scratch_);
     fs::create_directories(scratch_);
   }

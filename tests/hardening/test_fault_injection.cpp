@@ -231,27 +231,55 @@ TEST_F(FaultInjectionTest, FullDiskFailsClearlyAndKeepsOnlyIntactTrials) {
   EXPECT_EQ(compare_h5_files(reference().string(), moved.string()), "");
 }
 
-TEST_F(FaultInjectionTest, SigkillMidWriteThenResumeGivesTheUninterruptedResultOrARefusal) {
+// The file is flushed as soon as it is created; with no flush due before the
+// kill, that is what the disk holds: no trial marked, and a resume that runs
+// them all gives the uninterrupted file.
+TEST_F(FaultInjectionTest, SigkillThenResumeGivesTheUninterruptedResult) {
   make_reference();
   const fs::path out = output_dir() / "c.h5";
-  // Late enough that the 2 s flush may have happened, so that both outcomes
-  // of a kill are seen across machines; either must be clean.
-  const ProcessResult killed = run(campaign_command(out, {}, 1), SignalWhen{SIGKILL, "(80%)"});
+  const ProcessResult killed =
+      run(campaign_command(out, {"--flush-interval", "1e9"}, 1), SignalWhen{SIGKILL, "(80%)"});
   ASSERT_TRUE(killed.signal_sent) << killed.err;
   ASSERT_EQ(killed.exit_code, 128 + SIGKILL);
   ASSERT_FALSE(fs::exists(out));
-  ASSERT_TRUE(fs::exists(partial_path(out)));
-  const std::string before = file_bytes(partial_path(out));
+  EXPECT_EQ(expect_completed_trials_match(partial_path(out), reference()), 0);
 
   const ProcessResult resumed = run(campaign_command(out, {"--resume"}));
-  ASSERT_LT(resumed.exit_code, kSignalled) << resumed.err;
-  if (resumed.exit_code == 0) {
-    EXPECT_EQ(compare_h5_files(reference().string(), out.string()), "");
-  } else {
-    EXPECT_EQ(resumed.exit_code, 2) << resumed.err;
-    EXPECT_NE(resumed.err.find("cannot resume from"), std::string::npos) << resumed.err;
-    EXPECT_NE(resumed.err.find("--force"), std::string::npos) << resumed.err;
-    EXPECT_EQ(file_bytes(partial_path(out)), before) << "a refused resume must not touch the file";
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
+  EXPECT_EQ(compare_h5_files(reference().string(), out.string()), "");
+}
+
+// Flushing after every trial, the kill may land anywhere, in the middle of a
+// flush too. HDF5 1.10 keeps no journal, so the file may then be unreadable
+// and the resume must refuse it cleanly; if it opens, every trial it marks is
+// the reference's bit for bit (rows first, marks after them), and the resume
+// finishes it exactly.
+TEST_F(FaultInjectionTest, SigkillAmidFlushesLeavesOnlyIntactTrialsMarked) {
+  make_reference();
+  for (const char* when : {"(30%)", "(60%)", "(90%)"}) {
+    SCOPED_TRACE(when);
+    const fs::path out = output_dir() / (std::string("c") + when[1] + ".h5");
+    const ProcessResult killed =
+        run(campaign_command(out, {"--flush-interval", "1e-9"}, 1), SignalWhen{SIGKILL, when});
+    ASSERT_TRUE(killed.signal_sent) << killed.err;
+    ASSERT_EQ(killed.exit_code, 128 + SIGKILL);
+    const std::string before = file_bytes(partial_path(out));
+    bool readable = true;
+    try {
+      expect_completed_trials_match(partial_path(out), reference());
+    } catch (const std::exception&) {
+      readable = false;
+    }
+    const ProcessResult resumed = run(campaign_command(out, {"--resume"}));
+    if (readable) {
+      ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
+      EXPECT_EQ(compare_h5_files(reference().string(), out.string()), "");
+    } else {
+      EXPECT_EQ(resumed.exit_code, 2) << resumed.err;
+      EXPECT_NE(resumed.err.find("cannot resume from"), std::string::npos) << resumed.err;
+      EXPECT_NE(resumed.err.find("--force"), std::string::npos) << resumed.err;
+      EXPECT_EQ(file_bytes(partial_path(out)), before) << "a refused resume must not touch the file";
+    }
   }
 }
 

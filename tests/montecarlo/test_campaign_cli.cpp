@@ -63,7 +63,7 @@ class CampaignCliTest : public ::testing::Test {
   void SetUp() override {
     ASSERT_EQ(reference_result_.exit_code, 0) << reference_result_.err;
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    directory_ = fs::temp_directory_path() / (std::string("uavgeo_cli_") + info->name());
+    directory_ = fs::temp_directory_path() / (std::string("uavgeo_cli_") + info->name() + "_" + std::to_string(getpid()));
     fs::remove_all(directory_);
     fs::create_directories(directory_);
   }
@@ -169,6 +169,8 @@ TEST_F(CampaignCliTest, BadInputIsRefusedWithStatus2AndNothingWritten) {
       {"no threads", campaign_command(out, 2, 0), "--threads must be at least 1"},
       {"unwritable output", campaign_command(directory_ / "no_dir" / "x.h5", 2, 1), "cannot create the output"},
       {"unknown store", campaign_command(out, 2, 1, {"--store", "some"}), "--store"},
+      {"no flush interval", campaign_command(out, 2, 1, {"--flush-interval", "0"}), "--flush-interval must be positive"},
+      {"unreadable flush interval", campaign_command(out, 2, 1, {"--flush-interval", "soon"}), "--flush-interval"},
       {"missing --seed", {UAVGEO_EXECUTABLE, "campaign", kConfig, "--trials", "2", "--out", out.string()}, "--seed"},
   };
   for (const BadInput& c : cases) {

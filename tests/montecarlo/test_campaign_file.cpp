@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 #include <hdf5.h>
 
@@ -25,7 +27,7 @@ class CampaignFileTest : public ::testing::Test {
  protected:
   void SetUp() override {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    directory_ = fs::temp_directory_path() / (std::string("uavgeo_file_") + info->name());
+    directory_ = fs::temp_directory_path() / (std::string("uavgeo_file_") + info->name() + "_" + std::to_string(getpid()));
     fs::remove_all(directory_);
     fs::create_directories(directory_);
   }

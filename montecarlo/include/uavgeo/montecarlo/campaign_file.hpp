@@ -115,16 +115,22 @@ class CampaignFile {
   const CampaignHeader& header() const;
   const std::filesystem::path& path() const;
 
-  // Stores trial `trial`'s rows and marks it completed. Not thread-safe: one
-  // writer at a time.
+  // Stores trial `trial`'s rows; /trials/completed marks it at the next
+  // flush() or close(), once they are on disk (completed() counts it at once).
+  // Not thread-safe: one writer at a time.
   void write_trial(std::int64_t trial, const EncodedTrial& encoded);
   // Encodes and stores a record (whose sizes must match the header).
   void write_trial(std::int64_t trial, const TrialRecord& record);
+  // Stores trial `trial` of `from` (a file of the same campaign) as it is
+  // there, compressed chunks and all; false, with nothing stored, when
+  // `from` does not hold all of it.
+  bool copy_trial(const CampaignFile& from, std::int64_t trial);
   // Writes /summary; once per file.
   void write_statistics(const EpochStatistics& statistics);
-  // Pushes everything written so far to disk (H5Fflush).
+  // Pushes everything written so far to disk (H5Fflush), then marks the
+  // trials written since the last flush completed and pushes again.
   void flush();
-  // Closes the file, reporting errors the destructor would swallow.
+  // Flushes, then closes the file, reporting errors the destructor would swallow.
   void close();
 
   std::vector<std::uint8_t> completed() const;  // [N]
