@@ -23,6 +23,27 @@ Handle string_type(std::size_t size) {
   return type;
 }
 
+// A corrupt file can give a dataset or attribute any datatype (one element of
+// 4 GB, say), for which HDF5 would allocate its conversion buffer before
+// reading a byte: accept only the kind and size of number we write, in
+// either byte order.
+void require_number_type(hid_t stored, hid_t native, std::string_view what) {
+  const H5T_class_t kind = H5Tget_class(native);
+  const bool same = H5Tget_class(stored) == kind && H5Tget_size(stored) == H5Tget_size(native) &&
+                    (kind != H5T_INTEGER || H5Tget_sign(stored) == H5Tget_sign(native));
+  if (!same) throw H5Error("HDF5: " + std::string(what) + " does not hold the numbers it should (corrupt datatype)");
+}
+
+std::string object_name(hid_t object) {
+  char name[256] = "";
+  return H5Iget_name(object, name, sizeof name) > 0 ? std::string(name) : std::string("a dataset");
+}
+
+void require_dataset_type(const Handle& dataset, hid_t native) {
+  Handle stored(H5Dget_type(dataset.get()), H5Tclose, "get a dataset's datatype");
+  require_number_type(stored.get(), native, "dataset " + object_name(dataset.get()));
+}
+
 Handle scalar_space() { return Handle(H5Screate(H5S_SCALAR), H5Sclose, "create a scalar dataspace"); }
 
 Handle simple_space(std::span<const hsize_t> dims) {
@@ -203,6 +224,8 @@ std::string read_string_attribute(const Handle& object, const char* name) {
 template <typename T>
 T read_scalar_attribute(const Handle& object, const char* name) {
   Handle attribute(H5Aopen(object.get(), name, H5P_DEFAULT), H5Aclose, std::string("open attribute ") + name);
+  Handle stored(H5Aget_type(attribute.get()), H5Tclose, std::string("get the type of attribute ") + name);
+  require_number_type(stored.get(), native_type<T>(), std::string("attribute ") + name);
   T value{};
   check(H5Aread(attribute.get(), native_type<T>(), &value), std::string("read attribute ") + name);
   return value;
@@ -280,6 +303,7 @@ void read_all(const Handle& dataset, std::span<T> data) {
   const std::vector<hsize_t> dims = dataset_dims(dataset);
   require_size(data.size(), std::accumulate(dims.begin(), dims.end(), hsize_t{1}, std::multiplies<>()));
   if (data.empty()) return;
+  require_dataset_type(dataset, native_type<T>());
   check(H5Dread(dataset.get(), native_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()), "read a dataset");
 }
 
@@ -299,6 +323,7 @@ void read_rows(const Handle& dataset, hsize_t first, hsize_t count, std::span<T>
   Handle file_space = row_selection(dataset, first, count, elements);
   require_size(data.size(), elements);
   Handle memory_space = simple_space(std::span<const hsize_t>(&elements, 1));
+  require_dataset_type(dataset, native_type<T>());
   check(H5Dread(dataset.get(), native_type<T>(), memory_space.get(), file_space.get(), H5P_DEFAULT, data.data()),
         "read dataset rows");
 }
