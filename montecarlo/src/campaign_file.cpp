@@ -399,6 +399,7 @@ void CampaignFile::Impl::open_trial_datasets() {
   if (h5::dataset_dims(completed) != std::vector<hsize_t>{to_hsize(header.trials)}) {
     throw std::runtime_error(path.string() + ": /trials/completed does not match the header");
   }
+  h5::require_written_whole(completed, to_hsize(header.trials));
 }
 
 CampaignFile::CampaignFile(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}

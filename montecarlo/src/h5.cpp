@@ -52,9 +52,11 @@ Handle simple_space(std::span<const hsize_t> dims) {
 }
 
 // Reads a fixed- or variable-length string held by an attribute or dataset
-// whose type is `stored_type`, through `read(memory_type, buffer)`.
+// whose type is `stored_type`, through `read(memory_type, buffer)`. A fixed
+// length must be the `stored_bytes` the object holds: a corrupt type could
+// claim gigabytes.
 template <typename Read>
-std::string read_string(hid_t stored_type, Read read) {
+std::string read_string(hid_t stored_type, hsize_t stored_bytes, Read read) {
   if (H5Tis_variable_str(stored_type) > 0) {
     Handle type(H5Tcopy(H5T_C_S1), H5Tclose, "copy the string type");
     check(H5Tset_size(type.get(), H5T_VARIABLE), "size a string type");
@@ -65,6 +67,7 @@ std::string read_string(hid_t stored_type, Read read) {
     return value;
   }
   const std::size_t size = H5Tget_size(stored_type);
+  if (size != stored_bytes) throw H5Error("HDF5: a string's length does not match what is stored (corrupt datatype)");
   std::string value(size, '\0');
   Handle type = string_type(size);
   read(type.get(), value.data());
@@ -216,7 +219,7 @@ std::string read_string_attribute(const Handle& object, const char* name) {
   Handle attribute(H5Aopen(object.get(), name, H5P_DEFAULT), H5Aclose, std::string("open attribute ") + name);
   Handle type(H5Aget_type(attribute.get()), H5Tclose, std::string("get the type of attribute ") + name);
   if (H5Tget_class(type.get()) != H5T_STRING) throw H5Error(std::string("HDF5: attribute ") + name + " is not a string");
-  return read_string(type.get(), [&](hid_t memory_type, void* buffer) {
+  return read_string(type.get(), H5Aget_storage_size(attribute.get()), [&](hid_t memory_type, void* buffer) {
     check(H5Aread(attribute.get(), memory_type, buffer), std::string("read attribute ") + name);
   });
 }
@@ -246,7 +249,7 @@ std::string read_string_dataset(const Handle& location, const char* name) {
   Handle dataset = open_dataset(location, name);
   Handle type(H5Dget_type(dataset.get()), H5Tclose, std::string("get the type of dataset ") + name);
   if (H5Tget_class(type.get()) != H5T_STRING) throw H5Error(std::string("HDF5: dataset ") + name + " is not a string");
-  return read_string(type.get(), [&](hid_t memory_type, void* buffer) {
+  return read_string(type.get(), H5Dget_storage_size(dataset.get()), [&](hid_t memory_type, void* buffer) {
     check(H5Dread(dataset.get(), memory_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, buffer),
           std::string("read dataset ") + name);
   });
@@ -280,6 +283,15 @@ std::vector<hsize_t> dataset_dims(const Handle& dataset) {
   std::vector<hsize_t> dims(static_cast<std::size_t>(rank));
   H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr);
   return dims;
+}
+
+void require_written_whole(const Handle& dataset, hsize_t bytes) {
+  const Handle properties(H5Dget_create_plist(dataset.get()), H5Pclose, "get a dataset's creation properties");
+  const H5D_layout_t layout = H5Pget_layout(properties.get());
+  if ((layout != H5D_CONTIGUOUS && layout != H5D_COMPACT) || H5Dget_storage_size(dataset.get()) != bytes) {
+    throw H5Error("HDF5: dataset " + object_name(dataset.get()) +
+                  " does not hold the data its dataspace claims (corrupt dataspace or layout)");
+  }
 }
 
 hsize_t written_chunks(const Handle& dataset) {
@@ -351,7 +363,9 @@ template <typename T>
 std::vector<T> read_dataset(const Handle& location, const char* name, std::vector<hsize_t>* dims_out) {
   Handle dataset = open_dataset(location, name);
   const std::vector<hsize_t> dims = dataset_dims(dataset);
-  std::vector<T> data(std::accumulate(dims.begin(), dims.end(), hsize_t{1}, std::multiplies<>()));
+  const hsize_t elements = std::accumulate(dims.begin(), dims.end(), hsize_t{1}, std::multiplies<>());
+  require_written_whole(dataset, elements * sizeof(T));
+  std::vector<T> data(elements);
   read_all<T>(dataset, data);
   if (dims_out != nullptr) *dims_out = dims;
   return data;

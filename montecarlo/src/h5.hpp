@@ -94,6 +94,12 @@ Handle create_dataset(const Handle& location, const char* name, std::span<const 
                       T fill);
 
 std::vector<hsize_t> dataset_dims(const Handle& dataset);
+// Refuses (H5Error) a dataset that is not contiguous (or compact) with
+// exactly `bytes` stored: what a dataset written whole holds. Checked before
+// reading, because a corrupt dataspace can claim any number of elements, and
+// a reader would otherwise allocate for all of them.
+void require_written_whole(const Handle& dataset, hsize_t bytes);
+
 // The number of chunks a chunked dataset has written, found by walking its
 // whole chunk index: fails where the index points outside the file.
 hsize_t written_chunks(const Handle& dataset);
