@@ -5,12 +5,15 @@
 // HDF5 1.10 leaks on its own error paths when it opens a malformed file: the
 // failing H5Fopen/H5Dopen2 returns no handle that could be closed, and what
 // it had read is orphaned (found by fuzz_campaign: a corrupt dataset layout
-// message, a corrupt root group header). Suppressed are leaks whose stack
-// passes through the library's internal file or dataset open only, so that
-// what our code must free itself (variable-length strings it read) still
-// reports. Matching names inside libhdf5, which has no frame pointers,
-// needs the slow unwinder.
-extern "C" const char* __lsan_default_suppressions() { return "leak:H5F_open\nleak:H5D_open\n"; }
+// message, a corrupt root group header, and a corrupt object header met while
+// H5Dopen2 or H5Gopen2 look up the object's type, H5O_obj_type). Suppressed
+// are leaks whose stack passes through those internal steps of opening only,
+// so that what our code must free itself (variable-length strings
+// it read) still reports. Matching names inside libhdf5, which has no frame
+// pointers, needs the slow unwinder.
+extern "C" const char* __lsan_default_suppressions() {
+  return "leak:H5F_open\nleak:H5D_open\nleak:H5O_obj_type\n";
+}
 
 // A corrupt object header makes HDF5 ask malloc for absurd sizes (found by
 // fuzz_campaign: 0xfbfb…fb bytes); it handles the null that malloc returns
