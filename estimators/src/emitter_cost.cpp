@@ -4,6 +4,7 @@
 #include <cassert>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 #include <Eigen/LU>
 #include <sleef.h>
@@ -19,15 +20,37 @@ namespace {
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 }  // namespace
 
+RangeVariance::RangeVariance(const RangeNoiseConfig& noise)
+    : noise_(noise),
+      law_(noise.range_exponent == 0.0   ? Law::constant
+           : noise.range_exponent == 1.0 ? Law::linear
+           : noise.range_exponent == 2.0 ? Law::quadratic
+                                         : Law::power) {}
+
+namespace {
+
+// Calls f with law as a compile-time constant.
+template <typename F>
+void with_law(RangeVariance::Law law, F&& f) {
+  using Law = RangeVariance::Law;
+  switch (law) {
+    case Law::constant:
+      return f(std::integral_constant<Law, Law::constant>{});
+    case Law::linear:
+      return f(std::integral_constant<Law, Law::linear>{});
+    case Law::quadratic:
+      return f(std::integral_constant<Law, Law::quadratic>{});
+    case Law::power:
+      return f(std::integral_constant<Law, Law::power>{});
+  }
+}
+
+}  // namespace
+
 double RangeVariance::operator()(double range_squared) const {
-  const double sigma_ref_squared = noise_.sigma_ref * noise_.sigma_ref;
-  if (noise_.range_exponent == 0.0) return sigma_ref_squared;
-  constexpr double kMinRangeSquared = kMinNoiseRange * kMinNoiseRange;
-  const double ratio = (range_squared < kMinRangeSquared ? kMinRangeSquared : range_squared) /
-                       (noise_.reference_range * noise_.reference_range);
-  if (noise_.range_exponent == 1.0) return sigma_ref_squared * ratio;
-  if (noise_.range_exponent == 2.0) return sigma_ref_squared * ratio * ratio;
-  return sigma_ref_squared * std::pow(ratio, noise_.range_exponent);
+  double variance = 0.0;
+  with_law(law_, [&](auto law) { variance = evaluate<decltype(law)::value>(range_squared); });
+  return variance;
 }
 
 EmitterCost::EmitterCost(std::vector<SensorSet> layout, const SensorNoise& noise, int repeats)
@@ -71,6 +94,7 @@ void EmitterCost::reserve(int epochs) {
   scan_measured_.reserve(k * repeats * differences);
   aoa_weight_.reserve(k * aoa);
   scan_whitening_.reserve(k * 3 * differences);
+  common_variance_scratch_.reserve(k);
 }
 
 std::span<const Vec2> EmitterCost::epoch_positions(int epoch) const {
@@ -92,21 +116,22 @@ void EmitterCost::add_epoch(std::span<const Vec2> uav_positions, const EpochMeas
   aoa_weight_.resize(aoa_weight_.size() + aoa_uavs_.size());
   if (!scan_uavs_.empty()) scan_whitening_.resize(scan_whitening_.size() + 3 * (scan_uavs_.size() - 1));
   ++epochs_;
-  weigh_epoch(epochs_ - 1);
+  common_variance_scratch_.resize(static_cast<std::size_t>(epochs_));
+  weigh_epochs(epochs_ - 1, epochs_);
 }
 
 void EmitterCost::set_reference(const Vec2& reference) {
   resumable_epochs_ = 0;
   reference_is_point_ = true;
   reference_ = reference;
-  for (int e = 0; e < epochs_; ++e) weigh_epoch(e);
+  weigh_epochs(0, epochs_);
 }
 
 void EmitterCost::set_reference_range(double range) {
   resumable_epochs_ = 0;
   reference_is_point_ = false;
   reference_range_ = range;
-  for (int e = 0; e < epochs_; ++e) weigh_epoch(e);
+  weigh_epochs(0, epochs_);
 }
 
 // The scan residuals whiten u = (u_1 … u_{M−1}) by L⁻¹ with L Lᵀ = Σ_scan =
@@ -119,25 +144,70 @@ void EmitterCost::set_reference_range(double range) {
 //   r_j = (u_j − c_{j−1} s_{j−1}) / √S_j,  s_j = s_{j−1} + u_j / v_j,  s_0 = 0.
 // Stored per difference j: a_j = 1/√S_j, b_j = c_{j−1}/√S_j, q_j = 1/v_j,
 // so that r_j = a_j u_j − b_j s_{j−1}.
-void EmitterCost::weigh_epoch(int epoch) {
-  const Vec2* uavs = positions_.data() + static_cast<std::size_t>(epoch) * num_uavs_;
-  const auto range_squared = [&](int uav) {
-    return reference_is_point_ ? (reference_ - uavs[uav]).squaredNorm() : reference_range_ * reference_range_;
-  };
-  double* aoa_weight = aoa_weight_.data() + static_cast<std::size_t>(epoch) * aoa_uavs_.size();
-  for (std::size_t k = 0; k < aoa_uavs_.size(); ++k)
-    aoa_weight[k] = 1.0 / std::sqrt(aoa_variance_(range_squared(aoa_uavs_[k])));
-  if (scan_uavs_.empty()) return;
+//
+// The weights of different epochs are independent: each loop below runs over
+// the epochs for one UAV (or difference) with the noise law fixed at compile
+// time, and GCC vectorizes it, so that the square roots and divisions (most
+// of the cost) go two at a time, correctly rounded as one at a time.
+void EmitterCost::weigh_epochs(int first, int end) {
+  with_law(aoa_variance_.law(), [&](auto law) { weigh_aoa<decltype(law)::value>(first, end); });
+  if (!scan_uavs_.empty()) with_law(scan_variance_.law(), [&](auto law) { weigh_scan<decltype(law)::value>(first, end); });
+}
+
+namespace {
+
+// Squared distances from the reference (or the fixed range) to one UAV over
+// epochs, as a select rather than a branch.
+struct ReferenceRanges {
+  const Vec2* positions;
+  std::size_t uavs;
+  bool at_point;
+  double x, y, fixed_squared;
+  double operator()(std::size_t epoch, int uav) const {
+    const Vec2& position = positions[epoch * uavs + static_cast<std::size_t>(uav)];
+    const double dx = x - position.x(), dy = y - position.y();
+    const double squared = dx * dx + dy * dy;
+    return at_point ? squared : fixed_squared;
+  }
+};
+
+}  // namespace
+
+template <RangeVariance::Law kLaw>
+void EmitterCost::weigh_aoa(int first, int end) {
+  const ReferenceRanges range_squared{positions_.data(), static_cast<std::size_t>(num_uavs_), reference_is_point_,
+                                      reference_.x(), reference_.y(), reference_range_ * reference_range_};
+  const std::size_t aoa = aoa_uavs_.size();
+  double* __restrict weight = aoa_weight_.data();
+  for (std::size_t k = 0; k < aoa; ++k) {
+    const int uav = aoa_uavs_[k];
+    for (auto e = static_cast<std::size_t>(first); e < static_cast<std::size_t>(end); ++e)
+      weight[e * aoa + k] = 1.0 / std::sqrt(aoa_variance_.evaluate<kLaw>(range_squared(e, uav)));
+  }
+}
+
+template <RangeVariance::Law kLaw>
+void EmitterCost::weigh_scan(int first, int end) {
+  const ReferenceRanges range_squared{positions_.data(), static_cast<std::size_t>(num_uavs_), reference_is_point_,
+                                      reference_.x(), reference_.y(), reference_range_ * reference_range_};
+  const std::size_t differences = scan_uavs_.size() - 1;
   const double omega_squared = noise_.omega * noise_.omega;
-  double* whitening = scan_whitening_.data() + static_cast<std::size_t>(epoch) * 3 * (scan_uavs_.size() - 1);
-  double common_variance = omega_squared * scan_variance_(range_squared(scan_uavs_.front()));
-  for (std::size_t j = 1; j < scan_uavs_.size(); ++j, whitening += 3) {
-    const double variance = omega_squared * scan_variance_(range_squared(scan_uavs_[j]));
-    const double inv_sqrt_innovation = 1.0 / std::sqrt(variance + common_variance);
-    whitening[0] = inv_sqrt_innovation;
-    whitening[1] = inv_sqrt_innovation * common_variance;
-    whitening[2] = 1.0 / variance;
-    common_variance *= variance * inv_sqrt_innovation * inv_sqrt_innovation;
+  double* __restrict whitening = scan_whitening_.data();
+  double* __restrict common_variance = common_variance_scratch_.data();
+  const auto begin = static_cast<std::size_t>(first), stop = static_cast<std::size_t>(end);
+  for (std::size_t e = begin; e < stop; ++e)
+    common_variance[e] = omega_squared * scan_variance_.evaluate<kLaw>(range_squared(e, scan_uavs_.front()));
+  for (std::size_t j = 1; j <= differences; ++j) {
+    const int uav = scan_uavs_[j];
+    for (std::size_t e = begin; e < stop; ++e) {
+      const double variance = omega_squared * scan_variance_.evaluate<kLaw>(range_squared(e, uav));
+      const double inv_sqrt_innovation = 1.0 / std::sqrt(variance + common_variance[e]);
+      double* w = whitening + (e * differences + (j - 1)) * 3;
+      w[0] = inv_sqrt_innovation;
+      w[1] = inv_sqrt_innovation * common_variance[e];
+      w[2] = 1.0 / variance;
+      common_variance[e] *= variance * inv_sqrt_innovation * inv_sqrt_innovation;
+    }
   }
 }
 

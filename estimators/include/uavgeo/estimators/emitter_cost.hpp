@@ -12,6 +12,7 @@
 // bearing_gradient).
 #pragma once
 
+#include <cmath>
 #include <span>
 #include <vector>
 
@@ -36,11 +37,32 @@ struct NormalEquations {
 // epoch, where a sqrt and a pow per UAV would dominate.
 class RangeVariance {
  public:
-  explicit RangeVariance(const RangeNoiseConfig& noise) : noise_(noise) {}
+  // How σ² grows with the range: the exponents written out, and any other.
+  enum class Law { constant, linear, quadratic, power };
+
+  explicit RangeVariance(const RangeNoiseConfig& noise);
+  Law law() const { return law_; }
   double operator()(double range_squared) const;
+  // operator() for a law known at compile time, so that loops over many
+  // ranges have no branch left in them. kLaw must be law().
+  template <Law kLaw>
+  double evaluate(double range_squared) const {
+    const double sigma_ref_squared = noise_.sigma_ref * noise_.sigma_ref;
+    if constexpr (kLaw == Law::constant) {
+      return sigma_ref_squared;
+    } else {
+      constexpr double kMinRangeSquared = kMinNoiseRange * kMinNoiseRange;
+      const double ratio = (range_squared < kMinRangeSquared ? kMinRangeSquared : range_squared) /
+                           (noise_.reference_range * noise_.reference_range);
+      if constexpr (kLaw == Law::linear) return sigma_ref_squared * ratio;
+      if constexpr (kLaw == Law::quadratic) return sigma_ref_squared * ratio * ratio;
+      if constexpr (kLaw == Law::power) return sigma_ref_squared * std::pow(ratio, noise_.range_exponent);
+    }
+  }
 
  private:
   RangeNoiseConfig noise_;
+  Law law_;
 };
 
 // C(p) and its derivatives over the epochs of one emitter's phase.
@@ -113,7 +135,13 @@ class EmitterCost {
   bool pseudo_linear_aoa(Vec2& estimate) const;
 
  private:
-  void weigh_epoch(int epoch);
+  // Weighs epochs [first, end) at the current reference, one UAV (or scan
+  // difference) at a time over the epochs, for each noise law.
+  void weigh_epochs(int first, int end);
+  template <RangeVariance::Law kLaw>
+  void weigh_aoa(int first, int end);
+  template <RangeVariance::Law kLaw>
+  void weigh_scan(int first, int end);
   template <bool kWithJacobian, typename Sink>
   bool accumulate(const Vec2& emitter, int first_epoch, Sink& sink);
 
@@ -134,6 +162,7 @@ class EmitterCost {
   // [epoch][j = 1…M−1] {a_j, b_j, q_j} of the whitening recursion (see .cpp).
   std::vector<double> aoa_weight_;
   std::vector<double> scan_whitening_;
+  std::vector<double> common_variance_scratch_;  // [epoch] c_j of the whitening recursion
   bool reference_is_point_ = false;
   Vec2 reference_ = Vec2::Zero();
   double reference_range_ = 0.0;
