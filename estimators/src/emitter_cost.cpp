@@ -149,11 +149,6 @@ void EmitterCost::set_reference_range(double range) {
 // the epochs for one UAV (or difference) with the noise law fixed at compile
 // time, and GCC vectorizes it, so that the square roots and divisions (most
 // of the cost) go two at a time, correctly rounded as one at a time.
-void EmitterCost::weigh_epochs(int first, int end) {
-  with_law(aoa_variance_.law(), [&](auto law) { weigh_aoa<decltype(law)::value>(first, end); });
-  if (!scan_uavs_.empty()) with_law(scan_variance_.law(), [&](auto law) { weigh_scan<decltype(law)::value>(first, end); });
-}
-
 namespace {
 
 // Squared distances from the reference (or the fixed range) to one UAV over
@@ -173,10 +168,16 @@ struct ReferenceRanges {
 
 }  // namespace
 
-template <RangeVariance::Law kLaw>
-void EmitterCost::weigh_aoa(int first, int end) {
+void EmitterCost::weigh_epochs(int first, int end) {
   const ReferenceRanges range_squared{positions_.data(), static_cast<std::size_t>(num_uavs_), reference_is_point_,
                                       reference_.x(), reference_.y(), reference_range_ * reference_range_};
+  with_law(aoa_variance_.law(), [&](auto law) { weigh_aoa<decltype(law)::value>(first, end, range_squared); });
+  if (scan_uavs_.empty()) return;
+  with_law(scan_variance_.law(), [&](auto law) { weigh_scan<decltype(law)::value>(first, end, range_squared); });
+}
+
+template <RangeVariance::Law kLaw, typename Ranges>
+void EmitterCost::weigh_aoa(int first, int end, const Ranges& range_squared) {
   const std::size_t aoa = aoa_uavs_.size();
   double* __restrict weight = aoa_weight_.data();
   for (std::size_t k = 0; k < aoa; ++k) {
@@ -186,10 +187,8 @@ void EmitterCost::weigh_aoa(int first, int end) {
   }
 }
 
-template <RangeVariance::Law kLaw>
-void EmitterCost::weigh_scan(int first, int end) {
-  const ReferenceRanges range_squared{positions_.data(), static_cast<std::size_t>(num_uavs_), reference_is_point_,
-                                      reference_.x(), reference_.y(), reference_range_ * reference_range_};
+template <RangeVariance::Law kLaw, typename Ranges>
+void EmitterCost::weigh_scan(int first, int end, const Ranges& range_squared) {
   const std::size_t differences = scan_uavs_.size() - 1;
   const double omega_squared = noise_.omega * noise_.omega;
   double* __restrict whitening = scan_whitening_.data();

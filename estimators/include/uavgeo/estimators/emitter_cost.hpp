@@ -138,10 +138,11 @@ class EmitterCost {
   // Weighs epochs [first, end) at the current reference, one UAV (or scan
   // difference) at a time over the epochs, for each noise law.
   void weigh_epochs(int first, int end);
-  template <RangeVariance::Law kLaw>
-  void weigh_aoa(int first, int end);
-  template <RangeVariance::Law kLaw>
-  void weigh_scan(int first, int end);
+  // range_squared(epoch, uav): the squared distance the weights are taken at.
+  template <RangeVariance::Law kLaw, typename Ranges>
+  void weigh_aoa(int first, int end, const Ranges& range_squared);
+  template <RangeVariance::Law kLaw, typename Ranges>
+  void weigh_scan(int first, int end, const Ranges& range_squared);
   template <bool kWithJacobian, typename Sink>
   bool accumulate(const Vec2& emitter, int first_epoch, Sink& sink);
 
