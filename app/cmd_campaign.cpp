@@ -2,7 +2,9 @@
 //   [--set k=v]... [--resume] [--store full|summary] [--force]   (SPEC §10)
 //   [--flush-interval SECONDS]
 // Wires the command line to montecarlo/campaign.hpp, which does the work.
+#include <cstdint>
 #include <cstdio>
+#include <limits>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -11,6 +13,7 @@
 
 #include "commands.hpp"
 #include "uavgeo/montecarlo/campaign.hpp"
+#include "uavgeo/montecarlo/interrupt.hpp"
 #include "uavgeo/montecarlo/mpi_session.hpp"
 
 namespace uavgeo::cli {
@@ -20,10 +23,10 @@ namespace {
 struct CampaignArguments {
   std::string config;
   std::vector<std::string> overrides;
-  std::int64_t trials = 0;
-  std::uint64_t seed = 0;
+  std::string trials;
+  std::string seed;
   std::string output;
-  int threads = default_thread_count();
+  std::string threads = std::to_string(default_thread_count());
   std::string store = "full";
   bool resume = false;
   bool force = false;
@@ -33,6 +36,11 @@ struct CampaignArguments {
 int run_campaign_command(const CampaignArguments& arguments) {
   // Every rank of an mpirun loads the config and runs; only rank 0 speaks.
   const MpiSession mpi;
+  const auto trials = parse_integer_option<std::int64_t>("campaign", "--trials", arguments.trials, 1, kMaxTrials);
+  const auto seed = parse_integer_option<std::uint64_t>("campaign", "--seed", arguments.seed, 0,
+                                                        std::numeric_limits<std::uint64_t>::max());
+  const auto threads = parse_integer_option<int>("campaign", "--threads", arguments.threads, 1, kMaxThreads);
+  if (!trials || !seed || !threads) return kExitBadInput;
   std::optional<MissionConfig> config;
   if (mpi.is_root()) {
     config = load_config_or_report(arguments.config, arguments.overrides);
@@ -40,9 +48,10 @@ int run_campaign_command(const CampaignArguments& arguments) {
     config = load_mission_config(arguments.config, arguments.overrides).config;
   }
   CampaignOptions options;
-  options.seed = arguments.seed;
-  options.trials = arguments.trials;
-  options.threads = arguments.threads;
+  options.seed = *seed;
+  options.trials = *trials;
+  options.threads = *threads;
+  options.inputs = {arguments.config};
   options.store = store_mode_from_string(arguments.store).value_or(StoreMode::full);
   options.output = arguments.output;
   options.resume = arguments.resume;
@@ -53,6 +62,8 @@ int run_campaign_command(const CampaignArguments& arguments) {
   if (mpi.is_root() && !problem.empty()) std::cerr << "uavgeo campaign: error: " << problem << '\n';
   if (!config || !problem.empty()) return kExitBadInput;
 
+  const InterruptScope interrupts;
+  options.stop = interrupts.token();
   const CampaignResult result = run_campaign(*config, options, mission_trial_workers(*config), mpi);
   report_outcome("campaign", result.status, result.message, mpi);
   return exit_status(result);
@@ -65,12 +76,19 @@ void register_campaign(CLI::App& app) {
   CLI::App* campaign = app.add_subcommand(
       "campaign", "Run a Monte Carlo campaign of a mission and write every trial to an HDF5 file");
   campaign->add_option("config", arguments->config, "Mission config file (YAML)")->required();
-  campaign->add_option("--trials", arguments->trials, "Number of trials N (>= 1)")->required();
-  campaign->add_option("--seed", arguments->seed, "Campaign seed: trial n's noise depends on (seed, n) only")
+  campaign->add_option("--trials", arguments->trials, "Number of trials N (1 to " + std::to_string(kMaxTrials) + ")")
+      ->type_name("INT")
+      ->required();
+  campaign->add_option("--seed", arguments->seed,
+                       "Campaign seed, 0 to 2^64-1: trial n's noise depends on (seed, n) only")
+      ->type_name("UINT64")
       ->required();
   campaign->add_option("--out", arguments->output, "Output file (HDF5); written as FILE.partial until complete")
       ->required();
-  campaign->add_option("--threads", arguments->threads, "OpenMP threads per process (>= 1)")
+  campaign->add_option("--threads", arguments->threads,
+                       "OpenMP threads per process (1 to " + std::to_string(kMaxThreads) +
+                           "; no more are used than there are trials to run)")
+      ->type_name("INT")
       ->capture_default_str();
   add_set_option(*campaign, arguments->overrides);
   campaign->add_flag("--resume", arguments->resume, "Finish an interrupted campaign: run only its missing trials");

@@ -1,10 +1,13 @@
 // uavgeo figures --out DIR [--trials N] [--seed S] [--threads T] [--formats png,pdf]
 // Wires the command line to analysis/figures.hpp.
+#include <cstdint>
+#include <limits>
 #include <memory>
 #include <sstream>
 
 #include "commands.hpp"
 #include "uavgeo/analysis/figures.hpp"
+#include "uavgeo/montecarlo/interrupt.hpp"
 
 namespace uavgeo::cli {
 
@@ -12,6 +15,9 @@ namespace {
 
 struct FiguresArguments {
   FiguresOptions options;
+  std::string trials = std::to_string(FiguresOptions{}.trials);
+  std::string seed = std::to_string(FiguresOptions{}.seed);
+  std::string threads = std::to_string(default_thread_count());
   std::string out_dir;
   std::string configs_dir = UAVGEO_DEFAULT_CONFIGS_DIR;
   std::string plotter = UAVGEO_DEFAULT_PLOTTER;
@@ -21,6 +27,14 @@ struct FiguresArguments {
 int run_figures_command(FiguresArguments& arguments) {
   const MpiSession mpi;
   FiguresOptions& options = arguments.options;
+  const auto trials = parse_integer_option<std::int64_t>("figures", "--trials", arguments.trials, 1, kMaxTrials);
+  const auto seed = parse_integer_option<std::uint64_t>("figures", "--seed", arguments.seed, 0,
+                                                        std::numeric_limits<std::uint64_t>::max());
+  const auto threads = parse_integer_option<int>("figures", "--threads", arguments.threads, 1, kMaxThreads);
+  if (!trials || !seed || !threads) return kExitBadInput;
+  options.trials = *trials;
+  options.seed = *seed;
+  options.threads = *threads;
   options.out_dir = arguments.out_dir;
   options.configs_dir = arguments.configs_dir;
   options.plotter.script = arguments.plotter;
@@ -29,6 +43,8 @@ int run_figures_command(FiguresArguments& arguments) {
   for (std::string format; std::getline(formats, format, ',');)
     if (!format.empty()) options.formats.push_back(format);
   options.progress = mpi.is_root() ? stderr : nullptr;
+  const InterruptScope interrupts;
+  options.stop = interrupts.token();
   const FiguresResult result = make_figures(options, mpi);
   report_outcome("figures", result.status, result.message, mpi);
   return exit_status(result);
@@ -38,14 +54,18 @@ int run_figures_command(FiguresArguments& arguments) {
 
 void register_figures(CLI::App& app) {
   auto arguments = std::make_shared<FiguresArguments>();
-  arguments->options.threads = default_thread_count();
   CLI::App* figures = app.add_subcommand(
       "figures", "Regenerate the paper's figures 4-7: run the panel configs as campaigns and plot them");
   figures->add_option("--out", arguments->out_dir, "Folder for the figures (campaign files in DIR/campaigns)")
       ->required();
-  figures->add_option("--trials", arguments->options.trials, "Trials per panel (>= 1)")->capture_default_str();
-  figures->add_option("--seed", arguments->options.seed, "Campaign seed")->capture_default_str();
-  figures->add_option("--threads", arguments->options.threads, "OpenMP threads per process (>= 1)")
+  figures->add_option("--trials", arguments->trials, "Trials per panel (1 to " + std::to_string(kMaxTrials) + ")")
+      ->type_name("INT")
+      ->capture_default_str();
+  figures->add_option("--seed", arguments->seed, "Campaign seed, 0 to 2^64-1")
+      ->type_name("UINT64")
+      ->capture_default_str();
+  figures->add_option("--threads", arguments->threads, "OpenMP threads per process (1 to " + std::to_string(kMaxThreads) + ")")
+      ->type_name("INT")
       ->capture_default_str();
   figures->add_option("--formats", arguments->formats, "Comma-separated figure formats: png, pdf")
       ->capture_default_str();

@@ -4,10 +4,13 @@
 // of SPEC §10.
 #pragma once
 
+#include <charconv>
 #include <functional>
 #include <iostream>
 #include <optional>
 #include <string>
+#include <string_view>
+#include <system_error>
 #include <utility>
 #include <vector>
 
@@ -39,6 +42,24 @@ inline CLI::Option* add_set_option(CLI::App& subcommand, std::vector<std::string
       .add_option("--set", overrides, "Override a config key, e.g. --set planner.beta_max=20 (repeatable)")
       ->type_name("KEY=VALUE")
       ->allow_extra_args(false);
+}
+
+// The value of an integer option, parsed exactly: CLI11 turns "-1" into
+// 2^64 - 1 for an unsigned option and saturates past the type's range, so
+// that distinct seeds on the command line could run identical campaigns.
+// Nullopt after printing why (the caller exits with kExitBadInput).
+template <typename Integer>
+std::optional<Integer> parse_integer_option(const char* command, std::string_view option, const std::string& text,
+                                            Integer minimum, Integer maximum) {
+  Integer value{};
+  const char* const end = text.data() + text.size();
+  const auto [stop, error] = std::from_chars(text.data(), end, value);
+  if (text.empty() || error != std::errc{} || stop != end || value < minimum || value > maximum) {
+    std::cerr << "uavgeo " << command << ": error: " << option << ": expected a whole number from " << +minimum
+              << " to " << +maximum << ", got \"" << text << "\"\n";
+    return std::nullopt;
+  }
+  return value;
 }
 
 // The config at `path` with `overrides` applied, or nullopt after printing

@@ -7,6 +7,7 @@ add_library(uavgeo_montecarlo
   src/campaign_statistics.cpp
   src/campaign_report.cpp
   src/campaign.cpp
+  src/campaign_lock.cpp
   src/trial_worker.cpp
   src/trial_codec.cpp
   src/chunk_filter.cpp

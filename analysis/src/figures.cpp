@@ -6,6 +6,7 @@
 
 #include "uavgeo/analysis/comparison.hpp"
 #include "uavgeo/core/config_yaml.hpp"
+#include "uavgeo/montecarlo/campaign_lock.hpp"
 #include "uavgeo/montecarlo/trial_worker.hpp"
 
 namespace uavgeo {
@@ -21,7 +22,9 @@ std::filesystem::path campaign_path(const FiguresOptions& options, const std::st
 void discard_stale_partial(const std::filesystem::path& output, const CampaignHeader& expected) {
   const std::filesystem::path partial = partial_path(output);
   std::error_code ec;
-  if (!std::filesystem::exists(partial, ec)) return;
+  // Another process's running campaign is not ours to judge: run_campaign
+  // refuses it with who is writing it.
+  if (!std::filesystem::exists(partial, ec) || !campaign_in_use(partial).empty()) return;
   bool stale = true;
   try {
     stale = !resume_mismatch(CampaignFile::open(partial, false).header(), expected).empty();
@@ -99,6 +102,8 @@ FiguresResult make_figures(const FiguresOptions& options, const MpiSession& mpi)
                       std::filesystem::exists(partial_path(output), exists_error);
     campaign.force = true;
     campaign.progress = options.progress;
+    campaign.stop = options.stop;
+    campaign.inputs = {options.configs_dir / (kPaperPanels[p] + ".yaml")};
     const CampaignResult run = run_campaign(configs[p], campaign, mission_trial_workers(configs[p]), mpi);
     if (run.status != CampaignStatus::completed) {
       result.status = run.status;

@@ -60,7 +60,7 @@ Mat2 MissionRunner::cumulative_fim_at(const Vec2& point, const TrialRecord& reco
   return fim;
 }
 
-void MissionRunner::run(RandomStream& rng, TrialRecord& record) {
+bool MissionRunner::run(RandomStream& rng, TrialRecord& record, StopToken stop) {
   const int uavs = static_cast<int>(config_.uavs.size());
   const int epochs = schedule_.num_epochs();
   record.resize(epochs, uavs, config_.measurements_per_waypoint);
@@ -76,6 +76,7 @@ void MissionRunner::run(RandomStream& rng, TrialRecord& record) {
   int phase_first_epoch = 0;
 
   for (int k = 0; k < epochs; ++k) {
+    if (stop.stop_requested()) return false;
     const int phase = schedule_.phase[static_cast<std::size_t>(k)];
     if (schedule_.waypoint_in_phase[static_cast<std::size_t>(k)] == 0) {
       estimator_.reset();
@@ -112,6 +113,7 @@ void MissionRunner::run(RandomStream& rng, TrialRecord& record) {
   }
   std::copy(positions_.begin(), positions_.end(),
             record.uav_positions.begin() + static_cast<std::ptrdiff_t>(epochs) * uavs);
+  return true;
 }
 
 }  // namespace uavgeo

@@ -1,21 +1,26 @@
 #include "uavgeo/montecarlo/campaign.hpp"
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <csignal>
+#include <cstdio>
 #include <exception>
 #include <functional>
+#include <limits>
 #include <optional>
 #include <span>
 #include <system_error>
 #include <utility>
+#include <variant>
 
 #include <omp.h>
+#include <unistd.h>
 
 #include "uavgeo/core/random.hpp"
 #include "uavgeo/montecarlo/campaign_statistics.hpp"
-#include "uavgeo/montecarlo/interrupt.hpp"
+#include "uavgeo/montecarlo/campaign_lock.hpp"
 #include "uavgeo/montecarlo/progress.hpp"
 #include "trial_codec.hpp"
 
@@ -35,6 +40,7 @@ constexpr std::size_t kMaxRoundBytesPerRank = std::size_t{256} << 20;
 std::string signal_name(int signal) {
   if (signal == SIGINT) return "SIGINT";
   if (signal == SIGTERM) return "SIGTERM";
+  if (signal == SIGHUP) return "SIGHUP";
   return "signal " + std::to_string(signal);
 }
 
@@ -45,16 +51,6 @@ std::size_t record_bytes(const CampaignHeader& header) {
          sizeof(double) * k * epoch_measurement_size(header.num_uavs, header.repeats) +
          (sizeof(std::int8_t) + sizeof(std::int32_t) + u) * k;
 }
-
-// What rank 0 found at the output: an error (bad input), a finished campaign,
-// or an open partial file and the trials it still lacks.
-struct PreparedOutput {
-  std::string error;
-  bool already_complete = false;
-  std::string note;  // said on the progress stream before starting
-  std::optional<CampaignFile> file;
-  std::vector<std::int64_t> missing;
-};
 
 std::vector<std::int64_t> missing_trials(const std::vector<std::uint8_t>& completed) {
   std::vector<std::int64_t> missing;
@@ -90,111 +86,268 @@ CampaignFile carry_over(const CampaignFile& stopped, const std::filesystem::path
   return CampaignFile::open(partial, true);
 }
 
-PreparedOutput prepare_output(const CampaignHeader& header, const CampaignOptions& options) {
-  PreparedOutput out;
-  const std::filesystem::path& final_path = options.output;
-  const std::filesystem::path partial = partial_path(final_path);
-  std::error_code ec;
-  if (std::filesystem::is_directory(final_path, ec)) {
-    out.error = final_path.string() + " is a directory; --out takes a file name";
-    return out;
-  }
-  const bool final_exists = std::filesystem::exists(final_path, ec);
-  const bool partial_exists = std::filesystem::exists(partial, ec);
+// The output rules of montecarlo/README.md, one row per (--resume, --force).
+// Before any row applies, a campaign that another process is writing, an
+// output that is not a regular file and an output that is an input are
+// refused whatever the flags say.
+enum class IfFinalExists {
+  refuse,
+  replace,                      // at the end, by the rename
+  done_if_complete_else_refuse, // "already complete" when it is this campaign
+  done_if_complete_else_replace,
+};
+enum class IfPartialExists { refuse, discard, continue_it };
+struct OutputRule {
+  bool resume;
+  bool force;
+  IfFinalExists final_exists;
+  IfPartialExists partial_exists;
+};
+constexpr std::array<OutputRule, 4> kOutputRules{{
+    // --resume --force  OUT exists                                    OUT.partial exists
+    {false, false, IfFinalExists::refuse, IfPartialExists::refuse},
+    {false, true, IfFinalExists::replace, IfPartialExists::discard},
+    {true, false, IfFinalExists::done_if_complete_else_refuse, IfPartialExists::continue_it},
+    {true, true, IfFinalExists::done_if_complete_else_replace, IfPartialExists::continue_it},
+}};
 
-  if (options.resume) {
-    if (final_exists) {
-      try {
-        const CampaignFile existing = CampaignFile::open(final_path, false);
-        const std::string mismatch = resume_mismatch(existing.header(), header);
-        if (mismatch.empty() && existing.statistics() && missing_trials(existing.completed()).empty()) {
-          out.already_complete = true;
-          return out;
-        }
-        if (!options.force) {
-          out.error = final_path.string() + " exists and is not this campaign (" +
-                      (mismatch.empty() ? std::string("it is unfinished") : mismatch) + "); --force replaces it";
-          return out;
-        }
-      } catch (const std::exception& e) {
-        if (!options.force) {
-          out.error = final_path.string() + " exists (" + e.what() + "); --force replaces it";
-          return out;
-        }
-      }
-    }
-    if (partial_exists) {
-      try {
-        // Read-only until it is replaced: a refused resume leaves the file untouched.
-        const CampaignFile stopped = CampaignFile::open(partial, false);
-        const std::string mismatch = resume_mismatch(stopped.header(), header);
-        if (!mismatch.empty()) {
-          out.error = "cannot resume from " + partial.string() + ": " + mismatch +
-                      "; run without --resume and with --force to start over";
-          return out;
-        }
-        out.file = carry_over(stopped, partial);
-        out.missing = missing_trials(out.file->completed());
-      } catch (const std::exception& e) {
-        out.error = "cannot resume from " + partial.string() + ": " + e.what() +
-                    "; run without --resume and with --force to start over";
-      }
-      return out;
-    }
-    out.note = "no partial campaign at " + partial.string() + " to resume; starting a new one";
-  } else {
-    if (final_exists && !options.force) {
-      out.error = final_path.string() + " exists; --force replaces it, --resume finishes an interrupted campaign";
-      return out;
-    }
-    if (partial_exists && !options.force) {
-      out.error = "an interrupted campaign is in " + partial.string() +
-                  "; --resume continues it, --force discards it and starts over";
-      return out;
+const OutputRule& output_rule(const CampaignOptions& options) {
+  return *std::ranges::find_if(kOutputRules, [&](const OutputRule& rule) {
+    return rule.resume == options.resume && rule.force == options.force;
+  });
+}
+
+std::string_view file_kind(std::filesystem::file_type type) {
+  switch (type) {
+    case std::filesystem::file_type::directory:
+      return "a directory";
+    case std::filesystem::file_type::fifo:
+      return "a FIFO";
+    case std::filesystem::file_type::character:
+      return "a character device";
+    case std::filesystem::file_type::block:
+      return "a block device";
+    case std::filesystem::file_type::socket:
+      return "a socket";
+    default:
+      return "not a regular file";
+  }
+}
+
+// Why `path` may not be written (replaced or renamed over), or empty.
+std::string unwritable_output(const std::filesystem::path& path, const CampaignOptions& options) {
+  std::error_code ec;
+  const std::filesystem::file_status status = std::filesystem::status(path, ec);
+  if (!std::filesystem::exists(status)) return {};
+  if (!std::filesystem::is_regular_file(status)) {
+    return path.string() + " is " + std::string(file_kind(status.type())) +
+           "; --out takes the name of a regular file, and " + path.string() + " is not replaced, even with --force";
+  }
+  for (const std::filesystem::path& input : options.inputs) {
+    if (std::filesystem::equivalent(input, path, ec)) {
+      return path.string() + " is the input " + input.string() + "; the campaign would overwrite it: choose another --out";
     }
   }
+  return {};
+}
+
+// Memory the writing process needs whatever the trials do: HDF5 keeps the
+// chunk index of every trial in its metadata cache until the file is closed
+// (the writer's cache never evicts, h5.cpp), and each thread holds one
+// record, its encoding and its encoder's scratch. The index measured 2.7 kB
+// per trial with --store full and 1.5 kB with summary (peak RSS at 2k to 40k
+// trials, the same at 6 and 100 epochs: one chunk per trial and dataset),
+// rounded up.
+constexpr std::size_t kIndexBytesPerTrial = 4096;
+
+std::size_t physical_memory_bytes() {
+  const long pages = sysconf(_SC_PHYS_PAGES);
+  const long page_size = sysconf(_SC_PAGE_SIZE);
+  if (pages <= 0 || page_size <= 0) return std::numeric_limits<std::size_t>::max();
+  return static_cast<std::size_t>(pages) * static_cast<std::size_t>(page_size);
+}
+
+std::string gigabytes(double bytes) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.1f GB", bytes / 1e9);
+  return text;
+}
+
+std::string exceeds_memory(const CampaignHeader& header, int requested_threads) {
+  const auto threads = std::min<std::int64_t>(requested_threads, header.trials);
+  const double index = static_cast<double>(header.trials) * static_cast<double>(kIndexBytesPerTrial);
+  const double buffers = 3.0 * static_cast<double>(threads) * static_cast<double>(record_bytes(header));
+  const auto available = static_cast<double>(physical_memory_bytes());
+  if (index + buffers <= available) return {};
+  return "a campaign of " + std::to_string(header.trials) + " trials with " + std::to_string(threads) +
+         " threads needs about " + gigabytes(index + buffers) + " of memory (the file's index, about " +
+         std::to_string(kIndexBytesPerTrial) + " bytes per trial, and " + gigabytes(buffers) +
+         " of trial buffers), more than this machine's " + gigabytes(available) +
+         ": run fewer trials per file or fewer threads";
+}
+
+// What rank 0 found at the output: an error (bad input), a finished campaign,
+// or an open partial file and the trials it still lacks, under the lock.
+struct PreparedOutput {
+  std::string error;
+  bool already_complete = false;
+  std::string note;  // said on the progress stream before starting
+  std::optional<CampaignLock> lock;
+  std::optional<CampaignFile> file;
+  std::vector<std::int64_t> missing;
+};
+
+PreparedOutput refused(std::string error) {
+  PreparedOutput out;
+  out.error = std::move(error);
+  return out;
+}
+
+// Applies the row's rule for an existing OUT: empty to go on, else the
+// outcome (refused, or already complete).
+std::optional<PreparedOutput> judge_final(const CampaignHeader& header, const OutputRule& rule,
+                                          const std::filesystem::path& final_path) {
+  if (rule.final_exists == IfFinalExists::replace) return std::nullopt;
+  if (rule.final_exists == IfFinalExists::refuse) {
+    return refused(final_path.string() + " exists; --force replaces it, --resume finishes an interrupted campaign");
+  }
+  std::string why;
   try {
-    out.file = CampaignFile::create(partial, header, options.force);
+    const CampaignFile existing = CampaignFile::open(final_path, false);
+    const std::string mismatch = resume_mismatch(existing.header(), header);
+    if (mismatch.empty() && existing.statistics() && missing_trials(existing.completed()).empty()) {
+      PreparedOutput done;
+      done.already_complete = true;
+      return done;
+    }
+    why = mismatch.empty() ? std::string("it is unfinished") : mismatch;
+  } catch (const std::exception& e) {
+    why = e.what();
+  }
+  if (rule.final_exists == IfFinalExists::done_if_complete_else_replace) return std::nullopt;
+  return refused(final_path.string() + " exists and is not this campaign (" + why + "); --force replaces it");
+}
+
+void resume_partial(const CampaignHeader& header, const std::filesystem::path& partial, PreparedOutput& out) {
+  const std::string start_over = "; run without --resume and with --force to start over";
+  try {
+    // Read-only until it is replaced: a refused resume leaves the file untouched.
+    const CampaignFile stopped = CampaignFile::open(partial, false);
+    if (const std::string mismatch = resume_mismatch(stopped.header(), header); !mismatch.empty()) {
+      out.error = "cannot resume from " + partial.string() + ": " + mismatch + start_over;
+      return;
+    }
+    out.file = carry_over(stopped, partial);
+    out.missing = missing_trials(out.file->completed());
+  } catch (const std::exception& e) {
+    out.error = "cannot resume from " + partial.string() + ": " + e.what() + start_over;
+  }
+}
+
+void start_new(const CampaignHeader& header, const std::filesystem::path& partial, PreparedOutput& out) {
+  try {
+    out.file = CampaignFile::create(partial, header, true);
     // On disk at once: a process killed before its first periodic flush
     // would otherwise leave a file whose superblock was never written, which
     // no resume can open.
     out.file->flush();
   } catch (const std::exception& e) {
     out.file.reset();
+    std::error_code ec;
     std::filesystem::remove(partial, ec);  // H5Fcreate may leave an empty file behind
     out.error = "cannot create the output " + partial.string() + " (" + e.what() +
                 "); check that its directory exists and is writable";
-    return out;
+    return;
   }
   out.missing.resize(static_cast<std::size_t>(header.trials));
   for (std::size_t n = 0; n < out.missing.size(); ++n) out.missing[n] = static_cast<std::int64_t>(n);
+}
+
+PreparedOutput prepare_output(const CampaignHeader& header, const CampaignOptions& options) {
+  const std::filesystem::path& final_path = options.output;
+  const std::filesystem::path partial = partial_path(final_path);
+  for (const std::filesystem::path& path : {final_path, partial}) {
+    if (std::string why = unwritable_output(path, options); !why.empty()) return refused(std::move(why));
+  }
+  if (std::string why = exceeds_memory(header, options.threads); !why.empty()) return refused(std::move(why));
+  std::variant<CampaignLock, std::string> lock = CampaignLock::acquire(final_path);
+  if (auto* why = std::get_if<std::string>(&lock)) return refused(std::move(*why));
+
+  const OutputRule& rule = output_rule(options);
+  std::error_code ec;
+  if (std::filesystem::exists(final_path, ec)) {
+    if (std::optional<PreparedOutput> decided = judge_final(header, rule, final_path)) return std::move(*decided);
+  }
+  PreparedOutput out;
+  out.lock = std::move(std::get<CampaignLock>(lock));
+  if (std::filesystem::exists(partial, ec)) {
+    if (rule.partial_exists == IfPartialExists::refuse) {
+      return refused("an interrupted campaign is in " + partial.string() +
+                     "; --resume continues it, --force discards it and starts over");
+    }
+    if (rule.partial_exists == IfPartialExists::continue_it) {
+      resume_partial(header, partial, out);
+      return out;
+    }
+  } else if (options.resume) {
+    out.note = "no partial campaign at " + partial.string() + " to resume; starting a new one";
+  }
+  start_new(header, partial, out);
   return out;
 }
 
-// Rank 0's decision, sent to every rank as bytes.
+// ---------------------------------------------------------------------------
+// The MPI messages. Each lists its fields once (trial_codec.hpp).
+
+// Rank 0's decision about the output, to every rank.
 struct Plan {
   std::string error;
-  bool already_complete = false;
+  std::uint8_t already_complete = 0;
   std::vector<std::int64_t> missing;
+  template <typename Self>
+  static auto fields(Self& m) {
+    return std::tie(m.error, m.already_complete, m.missing);
+  }
 };
 
-Plan share_plan(const PreparedOutput& prepared, const MpiSession& mpi) {
-  std::vector<std::byte> bytes;
-  if (mpi.is_root()) {
-    ByteWriter writer(bytes);
-    writer.put(prepared.error);
-    writer.put<std::uint8_t>(prepared.already_complete ? 1 : 0);
-    writer.put<std::uint64_t>(prepared.missing.size());
-    writer.put_raw(prepared.missing.data(), prepared.missing.size() * sizeof(std::int64_t));
+// A rank's end of a round, to rank 0: why it stopped, if it did, and its
+// encoded trials (a ByteWriter stream of (trial, EncodedTrial)).
+struct RoundReport {
+  std::int32_t stop_reason = 0;
+  std::string failure;
+  std::vector<std::byte> trials;
+  template <typename Self>
+  static auto fields(Self& m) {
+    return std::tie(m.stop_reason, m.failure, m.trials);
   }
+};
+
+// How one round ended, as rank 0 announces it to every rank.
+struct RoundOutcome {
+  std::int32_t stop_reason = 0;
+  std::string failure;
+  std::uint64_t next_share = 0;  // trials per rank in the next round
+  template <typename Self>
+  static auto fields(Self& m) {
+    return std::tie(m.stop_reason, m.failure, m.next_share);
+  }
+};
+
+// Rank 0's CampaignResult, to every rank, so that all ranks exit alike.
+struct ResultLayout {
+  template <typename Self>
+  static auto fields(Self& m) {
+    return std::tie(m.status, m.signal, m.trials_done, m.message);
+  }
+};
+
+// Rank 0's `message` on every rank.
+template <typename Message, typename Layout = Message>
+Message broadcast_message(const MpiSession& mpi, const Message& message) {
+  std::vector<std::byte> bytes;
+  if (mpi.is_root()) bytes = encode_message<Message, Layout>(message);
   mpi.broadcast(bytes);
-  ByteReader reader(bytes);
-  Plan plan;
-  plan.error = reader.get_string();
-  plan.already_complete = reader.get<std::uint8_t>() != 0;
-  plan.missing.resize(reader.get<std::uint64_t>());
-  reader.get_raw(plan.missing.data(), plan.missing.size() * sizeof(std::int64_t));
-  return plan;
+  return decode_message<Message, Layout>(bytes);
 }
 
 // Per thread one worker, record, encoder and encoded trial: no state shared
@@ -212,28 +365,30 @@ class ThreadPool {
   int threads() const { return static_cast<int>(workers_.size()); }
 
   // Runs and encodes `trials` with dynamic scheduling; `deliver(trial,
-  // encoded)` sees each finished trial, one call at a time. No trial starts
-  // once a signal has arrived or a trial has failed; the first failure is
-  // rethrown.
-  void run(std::span<const std::int64_t> trials,
+  // encoded)` sees each completed trial, one call at a time. Once `stop` is
+  // requested the running trials end at their next epoch and are dropped,
+  // and no trial starts; nor after a failure, the first of which is rethrown.
+  void run(std::span<const std::int64_t> trials, StopToken stop,
            const std::function<void(std::int64_t, const EncodedTrial&)>& deliver) {
     std::atomic<bool> failed{false};
     std::exception_ptr first_failure;
     const auto count = static_cast<std::int64_t>(trials.size());
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads())
     for (std::int64_t i = 0; i < count; ++i) {
-      if (failed.load(std::memory_order_relaxed) || InterruptScope::received() != 0) continue;
+      if (failed.load(std::memory_order_relaxed) || stop.stop_requested()) continue;
       const auto thread = static_cast<std::size_t>(omp_get_thread_num());
       const std::int64_t trial = trials[static_cast<std::size_t>(i)];
       EncodedTrial& encoded = encoded_[thread];
       std::exception_ptr failure;
+      bool completed = false;
       try {
         RandomStream rng = RandomStream::for_trial(seed_, static_cast<std::uint64_t>(trial));
-        workers_[thread]->run(rng, records_[thread]);
-        encoders_[thread].encode(records_[thread], encoded);
+        completed = workers_[thread]->run(rng, records_[thread], stop);
+        if (completed) encoders_[thread].encode(records_[thread], encoded);
       } catch (...) {
         failure = std::current_exception();
       }
+      if (!completed && !failure) continue;
       // HDF5 (serial build) and the progress stream are used by one thread at a time.
 #pragma omp critical(uavgeo_campaign_delivery)
       {
@@ -266,11 +421,19 @@ class Writer {
       : file_(file), progress_(progress), flush_interval_(flush_interval_s), done_(done), last_flush_(Clock::now()) {}
 
   void write(std::int64_t trial, const EncodedTrial& encoded) {
-    file_.write_trial(trial, encoded);
-    progress_.update(++done_);
-    flush_if_due();
+    try {
+      file_.write_trial(trial, encoded);
+      ++done_;
+      flush_if_due();
+    } catch (...) {
+      file_failed_ = true;
+      throw;
+    }
+    progress_.update(done_);
   }
   std::int64_t done() const { return done_; }
+  // A write or flush failed: the file is only as good as its last flush.
+  bool file_failed() const { return file_failed_; }
 
  private:
   void flush_if_due() {
@@ -285,42 +448,26 @@ class Writer {
   double flush_interval_;
   std::int64_t done_;
   Clock::time_point last_flush_;
+  bool file_failed_ = false;
 };
 
-// How one round ended, as rank 0 announces it.
-struct RoundOutcome {
-  int signal = 0;
-  std::string failure;
-  std::size_t next_share = 0;  // trials per rank in the next round
-};
-
-// Rank 0 gathers every rank's signal, failure and encoded trials of the round
-// and writes the trials; its verdict (first signal, first failure) is
-// meaningful on rank 0 only.
-RoundOutcome collect_round(const MpiSession& mpi, const std::string& failure, std::span<const std::byte> outbox,
-                           Writer* writer) {
-  std::vector<std::byte> message;
-  ByteWriter header(message);
-  header.put<std::int32_t>(InterruptScope::received());
-  header.put(failure);
-  message.insert(message.end(), outbox.begin(), outbox.end());
-  const std::vector<std::vector<std::byte>> gathered = mpi.gather(message);
-
+// Rank 0 gathers every rank's report of the round and writes their trials;
+// its verdict (first stop, first failure) is meaningful on rank 0 only.
+RoundOutcome collect_round(const MpiSession& mpi, const RoundReport& own, Writer* writer) {
+  const std::vector<std::vector<std::byte>> gathered = mpi.gather(encode_message(own));
   RoundOutcome decided;
-  decided.signal = InterruptScope::received();
-  decided.failure = failure;
+  decided.stop_reason = own.stop_reason;
+  decided.failure = own.failure;
   EncodedTrial incoming;
   for (std::size_t r = 1; r < gathered.size(); ++r) {
-    ByteReader reader(gathered[r]);
-    const auto signal = reader.get<std::int32_t>();
-    if (decided.signal == 0) decided.signal = signal;
-    const std::string rank_failure = reader.get_string();
-    if (decided.failure.empty() && !rank_failure.empty()) {
-      decided.failure = "rank " + std::to_string(r) + ": " + rank_failure;
-    }
     try {
-      while (!reader.done()) {
-        const std::int64_t trial = reader.get(incoming);
+      const auto report = decode_message<RoundReport>(gathered[r]);
+      if (decided.stop_reason == 0) decided.stop_reason = report.stop_reason;
+      if (decided.failure.empty() && !report.failure.empty()) {
+        decided.failure = "rank " + std::to_string(r) + ": " + report.failure;
+      }
+      for (ByteReader trials(report.trials); !trials.done();) {
+        const std::int64_t trial = trials.get(incoming);
         writer->write(trial, incoming);
       }
     } catch (const std::exception& e) {
@@ -330,43 +477,32 @@ RoundOutcome collect_round(const MpiSession& mpi, const std::string& failure, st
   return decided;
 }
 
-// Rank 0's `decided` on every rank.
-RoundOutcome broadcast_outcome(const MpiSession& mpi, const RoundOutcome& decided) {
-  std::vector<std::byte> bytes;
-  if (mpi.is_root()) {
-    ByteWriter writer(bytes);
-    writer.put<std::int32_t>(decided.signal);
-    writer.put(decided.failure);
-    writer.put<std::uint64_t>(decided.next_share);
-  }
-  mpi.broadcast(bytes);
-  ByteReader reader(bytes);
-  RoundOutcome outcome;
-  outcome.signal = reader.get<std::int32_t>();
-  outcome.failure = reader.get_string();
-  outcome.next_share = reader.get<std::uint64_t>();
-  return outcome;
-}
-
 // Rank 0 closes the file: with the statistics, renamed to the final name,
 // when every trial is in; as it is otherwise.
-CampaignResult finish_on_root(const CampaignOptions& options, CampaignFile& file, ProgressReporter& progress,
-                              const RoundOutcome& outcome, std::int64_t done, const std::string& run_detail) {
+CampaignResult finish_on_root(const CampaignOptions& options, CampaignFile& file, const Writer& writer,
+                              ProgressReporter& progress, const RoundOutcome& outcome, const std::string& run_detail) {
   CampaignResult result;
-  result.signal = outcome.signal;
+  const std::int64_t done = writer.done();
+  result.signal = outcome.stop_reason;
   result.trials_done = done;
   const std::filesystem::path partial = partial_path(options.output);
+  const std::string resume_hint = "; run the same command with --resume once the cause is fixed";
   try {
-    if (!outcome.failure.empty()) {
-      file.close();
+    if (writer.file_failed()) {
       result.status = CampaignStatus::runtime_failure;
+      file.abandon();
+      result.message = outcome.failure + "; the trials completed by its last flush are kept in " + partial.string() +
+                       resume_hint;
+    } else if (!outcome.failure.empty()) {
+      result.status = CampaignStatus::runtime_failure;
+      file.close();
       result.message = outcome.failure + "; the " + std::to_string(done) + " completed trials are kept in " +
-                       partial.string();
-    } else if (outcome.signal != 0) {
+                       partial.string() + resume_hint;
+    } else if (outcome.stop_reason != 0) {
       file.close();
       result.status = CampaignStatus::interrupted;
       progress.finish("interrupted", run_detail);
-      result.message = "interrupted by " + signal_name(outcome.signal) + ": " + std::to_string(done) + " of " +
+      result.message = "interrupted by " + signal_name(outcome.stop_reason) + ": " + std::to_string(done) + " of " +
                        std::to_string(options.trials) + " trials are kept in " + partial.string() +
                        "; run the same command with --resume to finish the campaign";
     } else {
@@ -380,32 +516,13 @@ CampaignResult finish_on_root(const CampaignOptions& options, CampaignFile& file
     }
   } catch (const std::exception& e) {
     result.status = CampaignStatus::runtime_failure;
-    // A failed write (a full disk) usually makes the close fail too: the
-    // first failure is the cause.
-    result.message = outcome.failure.empty() ? std::string("finishing the campaign failed: ") + e.what()
-                                             : outcome.failure + "; closing " + partial.string() +
-                                                   " failed as well (" + e.what() + ")";
+    // A failed write (a full disk, the file-size limit) usually makes the
+    // close fail too: the first failure is the cause, and the file on disk
+    // is that of the last flush, which marks only trials it holds whole.
+    result.message = (outcome.failure.empty() ? std::string("finishing the campaign failed: ") + e.what()
+                                              : outcome.failure + "; closing it failed as well (" + e.what() + ")") +
+                     "; the trials completed by the last flush are kept in " + partial.string() + resume_hint;
   }
-  return result;
-}
-
-// Rank 0's result on every rank, so that all ranks exit alike.
-CampaignResult broadcast_result(const MpiSession& mpi, const CampaignResult& root) {
-  std::vector<std::byte> bytes;
-  if (mpi.is_root()) {
-    ByteWriter writer(bytes);
-    writer.put<std::int32_t>(static_cast<std::int32_t>(root.status));
-    writer.put<std::int32_t>(root.signal);
-    writer.put<std::int64_t>(root.trials_done);
-    writer.put(root.message);
-  }
-  mpi.broadcast(bytes);
-  ByteReader reader(bytes);
-  CampaignResult result;
-  result.status = static_cast<CampaignStatus>(reader.get<std::int32_t>());
-  result.signal = reader.get<std::int32_t>();
-  result.trials_done = reader.get<std::int64_t>();
-  result.message = reader.get_string();
   return result;
 }
 
@@ -419,8 +536,12 @@ CampaignResult bad_input(std::string message) {
 }  // namespace
 
 std::string CampaignOptions::validate() const {
-  if (trials < 1) return "--trials must be at least 1 (got " + std::to_string(trials) + ")";
-  if (threads < 1) return "--threads must be at least 1 (got " + std::to_string(threads) + ")";
+  if (trials < 1 || trials > kMaxTrials) {
+    return "--trials must be from 1 to " + std::to_string(kMaxTrials) + " (got " + std::to_string(trials) + ")";
+  }
+  if (threads < 1 || threads > kMaxThreads) {
+    return "--threads must be from 1 to " + std::to_string(kMaxThreads) + " (got " + std::to_string(threads) + ")";
+  }
   if (output.empty()) return "--out needs a file name";
   if (!(flush_interval_s > 0.0)) return "--flush-interval must be positive (seconds)";
   return {};
@@ -456,46 +577,60 @@ CampaignResult run_campaign(const MissionConfig& config, const CampaignOptions& 
 
   PreparedOutput prepared;
   if (mpi.is_root()) prepared = prepare_output(header, options);
-  const Plan plan = share_plan(prepared, mpi);
+  Plan own_plan;
+  if (mpi.is_root()) own_plan = {prepared.error, prepared.already_complete ? std::uint8_t{1} : std::uint8_t{0}, prepared.missing};
+  const Plan plan = broadcast_message(mpi, own_plan);
   if (!plan.error.empty()) return bad_input(plan.error);
-  if (plan.already_complete) {
+  if (plan.already_complete != 0) {
     CampaignResult result;
     result.status = CampaignStatus::completed;
     result.trials_done = options.trials;
     result.message = options.output.string() + " is already complete; nothing to do";
     return result;
   }
-  if (options.progress != nullptr && mpi.is_root() && !prepared.note.empty()) {
-    std::fprintf(options.progress, "%s\n", prepared.note.c_str());
-  }
-
-  InterruptScope interrupts;
-  const std::int64_t already_done = options.trials - static_cast<std::int64_t>(plan.missing.size());
-  ProgressReporter progress(mpi.is_root() ? options.progress : nullptr, options.trials, already_done);
-  std::optional<Writer> writer;
-  if (mpi.is_root()) writer.emplace(*prepared.file, progress, options.flush_interval_s, already_done);
-  ThreadPool pool(options.threads, workers, header);
+  std::FILE* const notes = mpi.is_root() ? options.progress : nullptr;
+  if (notes != nullptr && !prepared.note.empty()) std::fprintf(notes, "%s\n", prepared.note.c_str());
 
   const auto ranks = static_cast<std::size_t>(mpi.size());
   const auto rank = static_cast<std::size_t>(mpi.rank());
+  // Threads beyond the trials there are to run would only sit idle, each
+  // holding a mission's buffers.
+  const std::size_t trials_per_rank = (plan.missing.size() + ranks - 1) / ranks;
+  const int threads = static_cast<int>(std::clamp<std::size_t>(trials_per_rank, 1, static_cast<std::size_t>(options.threads)));
+  if (notes != nullptr && threads < options.threads) {
+    std::fprintf(notes, "using %d thread%s, one per trial to run (--threads %d)\n", threads, threads == 1 ? "" : "s",
+                 options.threads);
+  }
+
+  const std::int64_t already_done = options.trials - static_cast<std::int64_t>(plan.missing.size());
+  if (notes != nullptr) {
+    std::fprintf(notes, "running %zu of %lld trials on %d thread%s x %zu rank%s into %s\n", plan.missing.size(),
+                 static_cast<long long>(options.trials), threads, threads == 1 ? "" : "s", ranks, ranks == 1 ? "" : "s",
+                 partial_path(options.output).c_str());
+  }
+  ProgressReporter progress(notes, options.trials, already_done);
+  std::optional<Writer> writer;
+  if (mpi.is_root()) writer.emplace(*prepared.file, progress, options.flush_interval_s, already_done);
+  ThreadPool pool(threads, workers, header);
+
   const std::size_t max_share = std::max<std::size_t>(
       static_cast<std::size_t>(pool.threads()), kMaxRoundBytesPerRank / std::max<std::size_t>(1, record_bytes(header)));
   RoundOutcome outcome;
   outcome.next_share = ranks == 1 ? plan.missing.size() : 2 * static_cast<std::size_t>(pool.threads());
   std::vector<std::int64_t> share;
-  std::vector<std::byte> outbox;
-  for (std::size_t next = 0; next < plan.missing.size() && outcome.signal == 0 && outcome.failure.empty();) {
+  RoundReport report;
+  for (std::size_t next = 0; next < plan.missing.size() && outcome.stop_reason == 0 && outcome.failure.empty();) {
     const std::size_t round_size = std::min(plan.missing.size() - next, ranks * outcome.next_share);
     share.clear();
     for (std::size_t j = rank; j < round_size; j += ranks) share.push_back(plan.missing[next + j]);
     next += round_size;
 
     const Clock::time_point round_start = Clock::now();
-    outbox.clear();
-    ByteWriter box(outbox);
-    std::string failure;
+    report.trials.clear();
+    report.failure.clear();
+    ByteWriter box(report.trials);
     try {
-      pool.run(share, [&](std::int64_t trial, const EncodedTrial& encoded) {
+      pool.run(share, options.stop, [&](std::int64_t trial, const EncodedTrial& encoded) {
         if (writer) {
           writer->write(trial, encoded);
         } else {
@@ -503,20 +638,21 @@ CampaignResult run_campaign(const MissionConfig& config, const CampaignOptions& 
         }
       });
     } catch (const std::exception& e) {
-      failure = e.what();
+      report.failure = e.what();
     }
+    report.stop_reason = options.stop.reason();
     if (ranks == 1) {
-      outcome.signal = InterruptScope::received();
-      outcome.failure = failure;
+      outcome.stop_reason = report.stop_reason;
+      outcome.failure = report.failure;
       continue;
     }
     const double round_seconds = std::chrono::duration<double>(Clock::now() - round_start).count();
-    RoundOutcome decided = collect_round(mpi, failure, outbox, writer ? &*writer : nullptr);
+    RoundOutcome decided = collect_round(mpi, report, writer ? &*writer : nullptr);
     // Size the next round from this one's pace on rank 0.
     const double per_second = round_seconds > 0.0 ? static_cast<double>(share.size()) / round_seconds : 0.0;
     decided.next_share = std::clamp<std::size_t>(static_cast<std::size_t>(per_second * kRoundSeconds),
                                                  static_cast<std::size_t>(pool.threads()), max_share);
-    outcome = broadcast_outcome(mpi, decided);
+    outcome = broadcast_message(mpi, decided);
   }
 
   CampaignResult root;
@@ -524,9 +660,9 @@ CampaignResult run_campaign(const MissionConfig& config, const CampaignOptions& 
     const std::string run_detail = ", " + std::to_string(pool.threads()) + " thread" +
                                    (pool.threads() == 1 ? "" : "s") + " x " + std::to_string(ranks) + " rank" +
                                    (ranks == 1 ? "" : "s");
-    root = finish_on_root(options, *prepared.file, progress, outcome, writer->done(), run_detail);
+    root = finish_on_root(options, *prepared.file, *writer, progress, outcome, run_detail);
   }
-  CampaignResult result = broadcast_result(mpi, root);
+  CampaignResult result = broadcast_message<CampaignResult, ResultLayout>(mpi, root);
   result.trials_run = result.trials_done - already_done;
   result.wall_seconds = progress.elapsed_seconds();
   return result;

@@ -12,6 +12,7 @@
 
 #include "uavgeo/core/config_yaml.hpp"
 #include "uavgeo/core/estimator.hpp"
+#include "uavgeo/montecarlo/campaign_lock.hpp"
 #include "chunk_filter.hpp"
 #include "h5.hpp"
 
@@ -421,6 +422,8 @@ CampaignFile CampaignFile::create(const std::filesystem::path& path, const Campa
 CampaignFile CampaignFile::open(const std::filesystem::path& path, bool writable) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw std::runtime_error(path.string() + ": no such file");
+  // Before HDF5, whose own lock would only say "unable to lock file".
+  if (std::string writer = campaign_in_use(path); !writer.empty()) throw std::runtime_error(writer);
   auto impl = std::make_unique<Impl>();
   impl->path = path;
   impl->writable = writable;
@@ -525,6 +528,14 @@ void CampaignFile::close() {
   f.completed.close("close a dataset of " + f.path.string());
   f.trials_group.close("close a group of " + f.path.string());
   f.file.close("close " + f.path.string());
+}
+
+void CampaignFile::abandon() noexcept {
+  Impl& f = *impl_;
+  for (h5::Handle& dataset : f.datasets) dataset.abandon();
+  f.completed.abandon();
+  f.trials_group.abandon();
+  f.file.abandon();
 }
 
 std::vector<std::uint8_t> CampaignFile::completed() const {

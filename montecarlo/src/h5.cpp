@@ -7,7 +7,24 @@
 namespace uavgeo::h5 {
 namespace {
 
-std::string describe(std::string_view what) { return "HDF5: cannot " + std::string(what); }
+// The operating system's word on a failed read or write ("File too large",
+// "No space left on device"), which HDF5 puts only in the description of the
+// innermost entry of its error stack.
+herr_t find_system_error(unsigned /*depth*/, const H5E_error2_t* entry, void* found) {
+  constexpr std::string_view kMarker = "error message = '";
+  const std::string_view description = entry->desc != nullptr ? entry->desc : "";
+  if (const std::size_t start = description.find(kMarker); start != std::string_view::npos) {
+    const std::string_view rest = description.substr(start + kMarker.size());
+    *static_cast<std::string*>(found) = std::string(rest.substr(0, rest.find('\'')));
+  }
+  return 0;
+}
+
+std::string describe(std::string_view what) {
+  std::string system_error;
+  H5Ewalk2(H5E_DEFAULT, H5E_WALK_DOWNWARD, find_system_error, &system_error);
+  return "HDF5: cannot " + std::string(what) + (system_error.empty() ? "" : " (" + system_error + ")");
+}
 
 Handle property_list(hid_t list_class, std::string_view what) {
   return Handle(H5Pcreate(list_class), H5Pclose, what);
@@ -133,7 +150,10 @@ void silence_library_errors() {
   // exit anyway. Only effective before the library's first use, hence here.
   static const herr_t no_exit_cleanup = H5dont_atexit();
   (void)no_exit_cleanup;
-  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  // Debian's HDF5 is the thread-safe build, whose error stacks (and their
+  // printing) are per thread: each thread that writes is silenced once.
+  thread_local const herr_t silenced = H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  (void)silenced;
 }
 
 namespace {
@@ -193,7 +213,10 @@ bool exists(const Handle& location, const char* name) {
   return H5Lexists(location.get(), name, H5P_DEFAULT) > 0;
 }
 
-void flush(const Handle& file) { check(H5Fflush(file.get(), H5F_SCOPE_GLOBAL), "flush the file"); }
+void flush(const Handle& file) {
+  silence_library_errors();  // the campaign flushes from whichever thread wrote the last trial
+  check(H5Fflush(file.get(), H5F_SCOPE_GLOBAL), "flush the file");
+}
 
 void write_attribute(const Handle& object, const char* name, std::string_view value) {
   Handle type = string_type(value.size());
@@ -321,6 +344,7 @@ void read_all(const Handle& dataset, std::span<T> data) {
 
 template <typename T>
 void write_rows(const Handle& dataset, hsize_t first, hsize_t count, std::span<const T> data) {
+  silence_library_errors();  // the completion flags are written from the campaign's worker threads
   hsize_t elements = 0;
   Handle file_space = row_selection(dataset, first, count, elements);
   require_size(data.size(), elements);
@@ -341,6 +365,7 @@ void read_rows(const Handle& dataset, hsize_t first, hsize_t count, std::span<T>
 }
 
 void write_chunk(const Handle& dataset, hsize_t row, std::span<const std::byte> filtered) {
+  silence_library_errors();  // called from the campaign's worker threads
   std::vector<hsize_t> offset(dataset_dims(dataset).size(), 0);
   offset.at(0) = row;
   check(H5Dwrite_chunk(dataset.get(), H5P_DEFAULT, 0, offset.data(), filtered.size(), filtered.data()),

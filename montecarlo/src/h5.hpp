@@ -38,6 +38,11 @@ class Handle {
   // Closes now, reporting a failure (closing a file flushes it) instead of
   // swallowing it as the destructor must.
   void close(std::string_view what);
+  // Lets go of the id without closing it (see CampaignFile::abandon).
+  void abandon() noexcept {
+    id_ = H5I_INVALID_HID;
+    close_ = nullptr;
+  }
 
  private:
   void reset() noexcept;

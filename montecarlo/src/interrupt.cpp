@@ -1,37 +1,62 @@
 #include "uavgeo/montecarlo/interrupt.hpp"
 
+#include <array>
 #include <csignal>
+#include <cstring>
+
+#include <unistd.h>
 
 namespace uavgeo {
 namespace {
 
-// The only state a handler may touch: a lock-free atomic of the signal number.
-volatile std::sig_atomic_t g_received_signal = 0;
+// The handler's only state: a lock-free atomic.
+StopSource g_stop;
 
-extern "C" void record_signal(int signal_number) {
-  if (g_received_signal == 0) g_received_signal = signal_number;
+constexpr std::array kStopSignals{SIGINT, SIGTERM, SIGHUP};
+constexpr std::array kIgnoredSignals{SIGPIPE, SIGXFSZ};
+
+std::array<struct sigaction, kStopSignals.size()> g_previous_stop{};
+std::array<struct sigaction, kIgnoredSignals.size()> g_previous_ignored{};
+
+void say(const char* text) {
+  // write(2) is async-signal-safe; a failure has nowhere to be reported.
+  const ssize_t ignored = write(STDERR_FILENO, text, std::strlen(text));
+  (void)ignored;
 }
 
-struct sigaction g_previous_int {};
-struct sigaction g_previous_term {};
+extern "C" void request_stop_on_signal(int signal_number) {
+  const bool first = !g_stop.token().stop_requested();
+  g_stop.request_stop(signal_number);
+  say(first ? "\nuavgeo: stopping: the running trials end at their next waypoint; every completed trial is kept\n"
+            : "\nuavgeo: already stopping; the completed trials are being saved\n");
+}
 
 }  // namespace
 
 InterruptScope::InterruptScope() {
-  g_received_signal = 0;
+  g_stop.reset();
   struct sigaction action {};
-  action.sa_handler = record_signal;
+  action.sa_handler = request_stop_on_signal;
+  // One stop signal at a time, so that the first to arrive is the one reported.
   sigemptyset(&action.sa_mask);
+  for (const int signal_number : kStopSignals) sigaddset(&action.sa_mask, signal_number);
   action.sa_flags = SA_RESTART;  // let interrupted writes finish rather than fail with EINTR
-  sigaction(SIGINT, &action, &g_previous_int);
-  sigaction(SIGTERM, &action, &g_previous_term);
+  for (std::size_t i = 0; i < kStopSignals.size(); ++i) sigaction(kStopSignals[i], &action, &g_previous_stop[i]);
+  struct sigaction ignore {};
+  ignore.sa_handler = SIG_IGN;
+  sigemptyset(&ignore.sa_mask);
+  for (std::size_t i = 0; i < kIgnoredSignals.size(); ++i) {
+    sigaction(kIgnoredSignals[i], &ignore, &g_previous_ignored[i]);
+  }
 }
 
 InterruptScope::~InterruptScope() {
-  sigaction(SIGINT, &g_previous_int, nullptr);
-  sigaction(SIGTERM, &g_previous_term, nullptr);
+  for (std::size_t i = 0; i < kStopSignals.size(); ++i) sigaction(kStopSignals[i], &g_previous_stop[i], nullptr);
+  for (std::size_t i = 0; i < kIgnoredSignals.size(); ++i) {
+    sigaction(kIgnoredSignals[i], &g_previous_ignored[i], nullptr);
+  }
 }
 
-int InterruptScope::received() { return g_received_signal; }
+StopToken InterruptScope::token() const { return g_stop.token(); }
 
 }  // namespace uavgeo

@@ -46,6 +46,16 @@ double ProgressReporter::trials_per_second() const {
   return elapsed > 0.0 ? static_cast<double>(run_this_time()) / elapsed : 0.0;
 }
 
+// A reader that went away (progress piped into `head -1`: EPIPE, with
+// SIGPIPE ignored by InterruptScope) must not stop the campaign; progress
+// just ends.
+void ProgressReporter::flush_or_give_up() {
+  if (std::fflush(stream_) != 0 || std::ferror(stream_) != 0) {
+    std::clearerr(stream_);
+    stream_ = nullptr;
+  }
+}
+
 void ProgressReporter::update(std::int64_t done) {
   done_ = done;
   if (stream_ == nullptr) return;
@@ -75,8 +85,8 @@ void ProgressReporter::draw_bar() {
                std::string(static_cast<std::size_t>(kBarWidth - filled), '.').c_str(),
                static_cast<long long>(done_), static_cast<long long>(total_), 100.0 * fraction, rate,
                format_duration(eta).c_str());
-  std::fflush(stream_);
   bar_drawn_ = true;
+  flush_or_give_up();
 }
 
 void ProgressReporter::print_line() {
@@ -86,7 +96,7 @@ void ProgressReporter::print_line() {
                static_cast<long long>(done_), static_cast<long long>(total_),
                total_ > 0 ? 100.0 * static_cast<double>(done_) / static_cast<double>(total_) : 100.0, rate,
                format_duration(eta).c_str());
-  std::fflush(stream_);
+  flush_or_give_up();
 }
 
 void ProgressReporter::finish(std::string_view what, std::string_view detail) {
@@ -96,7 +106,7 @@ void ProgressReporter::finish(std::string_view what, std::string_view detail) {
                what.data(), static_cast<long long>(run_this_time()), elapsed_seconds(), trials_per_second(),
                static_cast<int>(detail.size()),
                detail.data());
-  std::fflush(stream_);
+  flush_or_give_up();
 }
 
 }  // namespace uavgeo

@@ -11,7 +11,9 @@ class MissionTrialWorker final : public TrialWorker {
   explicit MissionTrialWorker(const MissionConfig& config)
       : estimator_(EstimatorSetup::from_config(config)), runner_(config, estimator_) {}
 
-  void run(RandomStream& rng, TrialRecord& record) override { runner_.run(rng, record); }
+  bool run(RandomStream& rng, TrialRecord& record, StopToken stop) override {
+    return runner_.run(rng, record, stop);
+  }
 
  private:
   MleEstimator estimator_;

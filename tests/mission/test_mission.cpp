@@ -2,6 +2,7 @@
 // estimator: what the paper reports must come out of the engine.
 #include <algorithm>
 #include <array>
+#include <csignal>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -14,6 +15,7 @@
 #include "uavgeo/analysis/mission_metrics.hpp"
 #include "uavgeo/core/config_yaml.hpp"
 #include "uavgeo/core/mission.hpp"
+#include "uavgeo/core/stop.hpp"
 #include "uavgeo/estimators/mle_estimator.hpp"
 
 namespace uavgeo {
@@ -53,6 +55,41 @@ TEST(Mission, SameStreamGivesBitIdenticalRecords) {
   EXPECT_TRUE(same_bytes(a.estimator_status, b.estimator_status));
   EXPECT_TRUE(same_bytes(a.estimator_iterations, b.estimator_iterations));
   EXPECT_FALSE(same_bytes(a.measurements, other.measurements));
+}
+
+// A stop request ends a trial at the next epoch, not at its end: a trial of
+// 10^5 waypoints runs for minutes, and Ctrl-C must not wait for it.
+TEST(Mission, AStopRequestEndsTheTrialBeforeTheNextEpoch) {
+  const MissionConfig config = load_panel("fig7a", {"emitters[0].waypoints=40", "emitters[1].waypoints=40"});
+  // Counts the epochs the mission asks for and requests the stop inside the 5th.
+  class StoppingEstimator final : public EmitterEstimator {
+   public:
+    StoppingEstimator(const MissionConfig& c, StopSource& stop) : inner_(EstimatorSetup::from_config(c)), stop_(stop) {}
+    void reset() override { inner_.reset(); }
+    EstimateResult add_epoch(std::span<const Vec2> positions, const EpochMeasurementsView& measured) override {
+      if (++epochs == 5) stop_.request_stop(SIGINT);
+      return inner_.add_epoch(positions, measured);
+    }
+    int epochs = 0;
+
+   private:
+    MleEstimator inner_;
+    StopSource& stop_;
+  };
+  StopSource stop;
+  StoppingEstimator estimator(config, stop);
+  MissionRunner runner(config, estimator);
+  RandomStream rng = RandomStream::for_trial(kSeed, 0);
+  TrialRecord record;
+  EXPECT_FALSE(runner.run(rng, record, stop.token()));
+  EXPECT_EQ(estimator.epochs, 5);
+
+  // Without a request the same runner flies every epoch.
+  StopSource never;
+  estimator.epochs = 0;
+  rng = RandomStream::for_trial(kSeed, 0);
+  EXPECT_TRUE(runner.run(rng, record, never.token()));
+  EXPECT_EQ(estimator.epochs, 80);
 }
 
 TEST(Mission, EveryUavMovesOneStepOrIsProjectedOntoTheMinRangeCircle) {

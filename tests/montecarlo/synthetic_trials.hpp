@@ -17,6 +17,7 @@
 #include "uavgeo/core/config_yaml.hpp"
 #include "uavgeo/core/estimator.hpp"
 #include "uavgeo/core/mission.hpp"
+#include "uavgeo/core/stop.hpp"
 #include "uavgeo/montecarlo/trial_worker.hpp"
 
 namespace uavgeo::testing {
@@ -67,30 +68,40 @@ inline void fill_synthetic_trial(const MissionConfig& config, RandomStream& rng,
   }
 }
 
+// Stops a campaign after a number of completed trials over all threads, as
+// a user pressing Ctrl-C would; pass `source.token()` as CampaignOptions::stop.
+struct StopAfterTrials {
+  explicit StopAfterTrials(int count) : trials(count) {}
+  int trials;
+  std::atomic<int> completed{0};
+  StopSource source;
+};
+
 // Sleeps a random fraction of a millisecond per trial, so that trials finish
-// out of order on several threads; can raise SIGINT after a number of trials
-// over all threads, as a user would.
+// out of order on several threads. A trial that starts after a stop request
+// ends at once, unfinished, as a mission does at its next epoch.
 class SyntheticWorker final : public TrialWorker {
  public:
-  SyntheticWorker(const MissionConfig& config, std::atomic<int>* trials_run, int interrupt_after)
-      : config_(config), trials_run_(trials_run), interrupt_after_(interrupt_after) {}
+  SyntheticWorker(const MissionConfig& config, StopAfterTrials* stop_after) : config_(config), stop_after_(stop_after) {}
 
-  void run(RandomStream& rng, TrialRecord& record) override {
+  bool run(RandomStream& rng, TrialRecord& record, StopToken stop) override {
+    if (stop.stop_requested()) return false;
     fill_synthetic_trial(config_, rng, record);
     std::this_thread::sleep_for(std::chrono::microseconds(static_cast<int>(800 * rng.uniform())));
-    if (trials_run_ != nullptr && ++*trials_run_ == interrupt_after_) std::raise(SIGINT);
+    if (stop_after_ != nullptr && ++stop_after_->completed == stop_after_->trials) {
+      stop_after_->source.request_stop(SIGINT);
+    }
+    return true;
   }
 
  private:
   const MissionConfig& config_;
-  std::atomic<int>* trials_run_;
-  int interrupt_after_;
+  StopAfterTrials* stop_after_;
 };
 
-inline TrialWorkerFactory synthetic_workers(const MissionConfig& config, std::atomic<int>* trials_run = nullptr,
-                                            int interrupt_after = -1) {
-  return [&config, trials_run, interrupt_after]() -> std::unique_ptr<TrialWorker> {
-    return std::make_unique<SyntheticWorker>(config, trials_run, interrupt_after);
+inline TrialWorkerFactory synthetic_workers(const MissionConfig& config, StopAfterTrials* stop_after = nullptr) {
+  return [&config, stop_after]() -> std::unique_ptr<TrialWorker> {
+    return std::make_unique<SyntheticWorker>(config, stop_after);
   };
 }
 

@@ -5,6 +5,10 @@
 #include <csignal>
 #include <filesystem>
 #include <fstream>
+#include <utility>
+#include <variant>
+
+#include <sys/stat.h>
 
 #include <unistd.h>
 
@@ -13,6 +17,8 @@
 #include "montecarlo/h5_compare.hpp"
 #include "montecarlo/synthetic_trials.hpp"
 #include "uavgeo/montecarlo/campaign.hpp"
+#include "uavgeo/montecarlo/campaign_lock.hpp"
+#include "support/run_process.hpp"
 
 namespace uavgeo {
 namespace {
@@ -20,6 +26,7 @@ namespace {
 namespace fs = std::filesystem;
 using testing::compare_h5_files;
 using testing::small_mission_config;
+using testing::StopAfterTrials;
 using testing::synthetic_workers;
 
 constexpr std::int64_t kTrials = 60;
@@ -79,12 +86,14 @@ TEST_F(CampaignRunTest, DatasetsAreIdenticalAtAnyThreadCount) {
 TEST_F(CampaignRunTest, InterruptedCampaignResumesToTheUninterruptedResult) {
   ASSERT_EQ(run(options("whole.h5"), synthetic_workers(config_)).status, CampaignStatus::completed);
 
-  std::atomic<int> trials_run{0};
-  const CampaignResult interrupted = run(options("split.h5", 4), synthetic_workers(config_, &trials_run, 20));
+  StopAfterTrials stop(20);
+  CampaignOptions stopped = options("split.h5", 4);
+  stopped.stop = stop.source.token();
+  const CampaignResult interrupted = run(stopped, synthetic_workers(config_, &stop));
   ASSERT_EQ(interrupted.status, CampaignStatus::interrupted) << interrupted.message;
   EXPECT_EQ(interrupted.signal, SIGINT);
   EXPECT_EQ(exit_status(interrupted), 130);
-  // The trials running when the signal came finish; no new one starts.
+  // The trials running when the stop came may finish; no new one starts.
   EXPECT_GE(interrupted.trials_done, 20);
   EXPECT_LE(interrupted.trials_done, 20 + 3);
   EXPECT_NE(interrupted.message.find("--resume"), std::string::npos) << interrupted.message;
@@ -110,8 +119,10 @@ TEST_F(CampaignRunTest, InterruptedCampaignResumesToTheUninterruptedResult) {
 }
 
 TEST_F(CampaignRunTest, ResumeRefusesADifferentCampaign) {
-  std::atomic<int> trials_run{0};
-  ASSERT_EQ(run(options("c.h5"), synthetic_workers(config_, &trials_run, 5)).status, CampaignStatus::interrupted);
+  StopAfterTrials stop(5);
+  CampaignOptions stopped = options("c.h5");
+  stopped.stop = stop.source.token();
+  ASSERT_EQ(run(stopped, synthetic_workers(config_, &stop)).status, CampaignStatus::interrupted);
   const auto before = fs::last_write_time(directory_ / "c.h5.partial");
 
   CampaignOptions seed = options("c.h5");
@@ -180,9 +191,10 @@ TEST_F(CampaignRunTest, AFailingTrialStopsTheCampaignAndKeepsTheCompletedOnes) {
   class Flaky final : public TrialWorker {
    public:
     Flaky(const MissionConfig& c, std::atomic<int>& n) : config_(c), calls_(n) {}
-    void run(RandomStream& rng, TrialRecord& record) override {
+    bool run(RandomStream& rng, TrialRecord& record, StopToken) override {
       if (++calls_ == 10) throw std::runtime_error("estimator exploded");
       testing::fill_synthetic_trial(config_, rng, record);
+      return true;
     }
 
    private:
@@ -198,6 +210,135 @@ TEST_F(CampaignRunTest, AFailingTrialStopsTheCampaignAndKeepsTheCompletedOnes) {
   EXPECT_EQ(files(), std::vector<std::string>{"f.h5.partial"});
   const std::vector<std::uint8_t> completed = CampaignFile::open(directory_ / "f.h5.partial", false).completed();
   EXPECT_EQ(std::count(completed.begin(), completed.end(), 1), 9);
+}
+
+// A stop that arrives inside a trial ends it unfinished: it is not kept, the
+// ones before it are, and a resume runs it again to the uninterrupted result.
+TEST_F(CampaignRunTest, ATrialStoppedMidwayIsNotKept) {
+  ASSERT_EQ(run(options("whole.h5", 1), synthetic_workers(config_)).status, CampaignStatus::completed);
+  StopSource stop;
+  class HaltingWorker final : public TrialWorker {
+   public:
+    HaltingWorker(const MissionConfig& c, StopSource& s) : config_(c), stop_(s) {}
+    bool run(RandomStream& rng, TrialRecord& record, StopToken token) override {
+      testing::fill_synthetic_trial(config_, rng, record);
+      if (++started_ == 7) stop_.request_stop(SIGTERM);  // halfway through the 7th trial
+      return !token.stop_requested();
+    }
+
+   private:
+    const MissionConfig& config_;
+    StopSource& stop_;
+    int started_ = 0;
+  };
+  CampaignOptions halted = options("split.h5", 1);
+  halted.stop = stop.token();
+  const CampaignResult result =
+      run(halted, [&]() -> std::unique_ptr<TrialWorker> { return std::make_unique<HaltingWorker>(config_, stop); });
+  ASSERT_EQ(result.status, CampaignStatus::interrupted) << result.message;
+  EXPECT_EQ(exit_status(result), 128 + SIGTERM);
+  EXPECT_EQ(result.trials_done, 6);
+  const std::vector<std::uint8_t> completed = CampaignFile::open(directory_ / "split.h5.partial", false).completed();
+  EXPECT_EQ(std::count(completed.begin(), completed.end(), 1), 6);
+  EXPECT_EQ(completed[6], 0);
+
+  CampaignOptions resume = options("split.h5", 2);
+  resume.resume = true;
+  ASSERT_EQ(run(resume, synthetic_workers(config_)).status, CampaignStatus::completed);
+  EXPECT_EQ(compare_h5_files((directory_ / "whole.h5").string(), (directory_ / "split.h5").string()), "");
+}
+
+TEST_F(CampaignRunTest, ThreadsBeyondTheTrialsToRunAreNotStartedAndTheNoteSaysSo) {
+  char* text = nullptr;
+  std::size_t size = 0;
+  std::FILE* notes = open_memstream(&text, &size);
+  CampaignOptions few = options("few.h5", 64);
+  few.trials = 3;
+  few.progress = notes;
+  std::atomic<int> workers_made{0};
+  const TrialWorkerFactory counting = [&]() -> std::unique_ptr<TrialWorker> {
+    ++workers_made;
+    return synthetic_workers(config_)();
+  };
+  const CampaignResult result = run(few, counting);
+  std::fclose(notes);
+  const std::string said(text, size);
+  std::free(text);
+  ASSERT_EQ(result.status, CampaignStatus::completed) << result.message;
+  EXPECT_EQ(workers_made.load(), 3);
+  EXPECT_NE(said.find("using 3 threads, one per trial to run (--threads 64)"), std::string::npos) << said;
+}
+
+// Another writer holds the campaign: refused whatever the flags, and its
+// partial file is neither truncated nor resumed.
+TEST_F(CampaignRunTest, ACampaignInUseIsRefusedEvenWithForce) {
+  StopAfterTrials stop(5);
+  CampaignOptions stopped = options("c.h5");
+  stopped.stop = stop.source.token();
+  ASSERT_EQ(run(stopped, synthetic_workers(config_, &stop)).status, CampaignStatus::interrupted);
+  const fs::path partial = directory_ / "c.h5.partial";
+  const auto size = fs::file_size(partial);
+  const auto written = fs::last_write_time(partial);
+
+  auto held = CampaignLock::acquire(directory_ / "c.h5");
+  ASSERT_TRUE(std::holds_alternative<CampaignLock>(held)) << std::get<std::string>(held);
+  for (const auto& [resume, force] : {std::pair{false, false}, {false, true}, {true, false}, {true, true}}) {
+    CampaignOptions again = options("c.h5");
+    again.resume = resume;
+    again.force = force;
+    const CampaignResult refused = run(again, synthetic_workers(config_));
+    EXPECT_EQ(refused.status, CampaignStatus::bad_input) << "resume " << resume << " force " << force;
+    EXPECT_NE(refused.message.find("in use by process " + std::to_string(getpid()) + " on "), std::string::npos)
+        << refused.message;
+  }
+  EXPECT_EQ(fs::file_size(partial), size);
+  EXPECT_EQ(fs::last_write_time(partial), written);
+  // A second lock of the same campaign is refused as well, and the lock goes with its holder.
+  EXPECT_TRUE(std::holds_alternative<std::string>(CampaignLock::acquire(directory_ / "c.h5")));
+  held = std::string("released");
+  EXPECT_FALSE(fs::exists(lock_path(directory_ / "c.h5")));
+  CampaignOptions resume = options("c.h5");
+  resume.resume = true;
+  EXPECT_EQ(run(resume, synthetic_workers(config_)).status, CampaignStatus::completed);
+  EXPECT_EQ(files(), std::vector<std::string>{"c.h5"});
+}
+
+TEST_F(CampaignRunTest, OutputsThatAreNotRegularFilesOrAreTheInputAreRefusedEvenWithForce) {
+  const fs::path fifo = directory_ / "fifo.h5";
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0644), 0);
+  const fs::path config = directory_ / "mission.yaml";
+  std::ofstream(config) << "name: x\n";
+  for (const bool force : {false, true}) {
+    CampaignOptions to_fifo = options("fifo.h5");
+    to_fifo.force = force;
+    const CampaignResult refused = run(to_fifo, synthetic_workers(config_));
+    EXPECT_EQ(refused.status, CampaignStatus::bad_input);
+    EXPECT_NE(refused.message.find("is a FIFO"), std::string::npos) << refused.message;
+    EXPECT_TRUE(fs::is_fifo(fifo));
+
+    CampaignOptions onto_config = options("mission.yaml");
+    onto_config.inputs = {config};
+    onto_config.force = force;
+    const CampaignResult kept = run(onto_config, synthetic_workers(config_));
+    EXPECT_EQ(kept.status, CampaignStatus::bad_input);
+    EXPECT_NE(kept.message.find("is the input"), std::string::npos) << kept.message;
+    EXPECT_EQ(testing::read_text(config), "name: x\n");
+  }
+  EXPECT_EQ(files(), (std::vector<std::string>{"fifo.h5", "mission.yaml"}));
+}
+
+// The writer's memory grows with the trials (HDF5's chunk index); a count
+// that cannot fit is refused before anything is written, not run into
+// std::bad_alloc with a partial file of gigabytes left behind.
+TEST_F(CampaignRunTest, TrialsBeyondThisMachinesMemoryAreRefusedBeforeAnythingIsWritten) {
+  CampaignOptions huge = options("huge.h5");
+  huge.trials = kMaxTrials;
+  const CampaignResult refused = run(huge, synthetic_workers(config_));
+  EXPECT_EQ(refused.status, CampaignStatus::bad_input);
+  EXPECT_NE(refused.message.find("of memory"), std::string::npos) << refused.message;
+  EXPECT_TRUE(files().empty());
+  huge.trials = kMaxTrials + 1;
+  EXPECT_NE(run(huge, synthetic_workers(config_)).message.find("--trials must be from 1 to"), std::string::npos);
 }
 
 }  // namespace

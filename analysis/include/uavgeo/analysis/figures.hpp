@@ -29,6 +29,7 @@ struct FiguresOptions {
   std::vector<std::string> formats{"png"};  // png and/or pdf
   Plotter plotter;
   std::FILE* progress = nullptr;  // campaign progress and pipeline notes
+  StopToken stop;                 // ends the running campaign early (CampaignOptions::stop)
 
   std::string validate() const;  // empty when valid
 };

@@ -13,6 +13,7 @@
 #include "uavgeo/core/measurement.hpp"
 #include "uavgeo/core/planner.hpp"
 #include "uavgeo/core/random.hpp"
+#include "uavgeo/core/stop.hpp"
 
 namespace uavgeo {
 
@@ -51,8 +52,10 @@ class MissionRunner {
   MissionRunner(const MissionConfig& config, EmitterEstimator& estimator);
 
   // Runs one trial, drawing every noise value from `rng`, into `record`
-  // (whose buffers are reused across trials).
-  void run(RandomStream& rng, TrialRecord& record);
+  // (whose buffers are reused across trials). Returns false, with `record`
+  // only partly filled, when `stop` was requested before the last epoch: a
+  // trial of 10^5 waypoints takes minutes, and a stop must not wait for it.
+  bool run(RandomStream& rng, TrialRecord& record, StopToken stop = {});
 
   const EpochSchedule& schedule() const { return schedule_; }
 

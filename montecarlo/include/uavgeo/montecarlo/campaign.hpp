@@ -9,9 +9,12 @@
 //
 // Files: results go to OUT.partial next to OUT and are renamed to OUT when
 // the last trial and the statistics are in, so OUT never holds a truncated
-// campaign. On SIGINT/SIGTERM the running trials finish, the partial file is
-// closed with every completed trial, and `--resume` later runs only the
-// missing ones. The file is flushed at least every `flush_interval_s`.
+// campaign. When CampaignOptions::stop is requested (the executable's
+// SIGINT/SIGTERM/SIGHUP) the running trials stop at their next epoch, the
+// partial file is closed with every completed trial, and `--resume` later
+// runs only the missing ones. The file is flushed at least every
+// `flush_interval_s`. One process at a time writes a campaign: it holds
+// OUT.lock (campaign_lock.hpp) from start to end.
 //
 // MPI: rank 0 owns the file. Trials are dealt round-robin to the ranks in
 // rounds; each rank runs its share with its threads and sends the records to
@@ -26,32 +29,50 @@
 #include <cstdio>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "uavgeo/core/config.hpp"
+#include "uavgeo/core/stop.hpp"
 #include "uavgeo/montecarlo/campaign_file.hpp"
 #include "uavgeo/montecarlo/mpi_session.hpp"
 #include "uavgeo/montecarlo/trial_worker.hpp"
 
 namespace uavgeo {
 
+// Bounds of the command-line integers, so that a typo is refused rather than
+// run: more threads than this per process only adds scheduling overhead (and
+// each thread holds a mission's buffers); more trials than this would keep
+// more bookkeeping in memory than a file of one machine should (issue 15's
+// shards are the way past it).
+inline constexpr int kMaxThreads = 4096;
+inline constexpr std::int64_t kMaxTrials = 100'000'000;
+
 struct CampaignOptions {
   // Campaign seed; trial n's stream is a function of (seed, n) only.
   std::uint64_t seed = 0;
-  // N, >= 1.
+  // N, in [1, kMaxTrials].
   std::int64_t trials = 0;
-  // OpenMP threads per rank, >= 1.
+  // OpenMP threads per rank, in [1, kMaxThreads]; a campaign uses no more
+  // threads than it has trials to run, and says so.
   int threads = 1;
   StoreMode store = StoreMode::full;
   // The final file name; the campaign writes to `output` + ".partial" first.
   std::filesystem::path output;
+  // Files the campaign reads (its config): the output may not be one of them.
+  std::vector<std::filesystem::path> inputs;
   // Continue the partial campaign at `output` (same config, seed, trials, store).
   bool resume = false;
-  // Replace an existing output (and discard an existing partial one).
+  // Replace an existing output (and discard an existing partial one); never
+  // one that another campaign is writing.
   bool force = false;
   // Longest time between two H5Fflush calls, s, > 0.
   double flush_interval_s = 2.0;
-  // Where progress goes (stderr in the executable); null for none.
+  // Where progress and notes go (stderr in the executable); null for none.
   std::FILE* progress = nullptr;
+  // Ends the campaign early: running trials stop at their next epoch and are
+  // not kept, completed ones are; the result is `interrupted` with the
+  // token's reason as its signal. The executable passes InterruptScope's.
+  StopToken stop;
 
   // An empty string when valid, else what is wrong.
   std::string validate() const;
@@ -61,7 +82,7 @@ std::filesystem::path partial_path(const std::filesystem::path& output);
 
 enum class CampaignStatus {
   completed,        // every trial and the statistics are in `output`
-  interrupted,      // stopped by a signal; the partial file holds the completed trials
+  interrupted,      // stopped by CampaignOptions::stop; the partial file holds the completed trials
   bad_input,        // refused before any work: nothing was written
   runtime_failure,  // failed while running; the partial file keeps what was completed
 };
@@ -69,7 +90,7 @@ enum class CampaignStatus {
 struct CampaignResult {
   CampaignStatus status = CampaignStatus::bad_input;
   std::string message;          // for the user; empty when there is nothing to add
-  int signal = 0;               // the signal that interrupted it
+  int signal = 0;               // the stop's reason (the signal) when interrupted
   std::int64_t trials_done = 0;  // completed trials in the file, all invocations
   std::int64_t trials_run = 0;   // of which this invocation ran
   double wall_seconds = 0.0;

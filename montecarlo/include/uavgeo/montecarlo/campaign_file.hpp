@@ -132,6 +132,13 @@ class CampaignFile {
   void flush();
   // Flushes, then closes the file, reporting errors the destructor would swallow.
   void close();
+  // After a failed write (a full disk, the file-size limit): lets go of the
+  // file without flushing or closing it, because closing would flush
+  // metadata that points at data the disk refused over the consistent state
+  // of the last flush. HDF5's exit-time cleanup is off (h5.cpp), so the disk
+  // keeps that state, and a resume carries its marked trials over. The
+  // object is unusable afterwards.
+  void abandon() noexcept;
 
   std::vector<std::uint8_t> completed() const;  // [N]
   // Reads trial `trial`'s row of every stored dataset into `record`; datasets

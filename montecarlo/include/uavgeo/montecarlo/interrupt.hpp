@@ -1,20 +1,30 @@
-// Clean interruption (SPEC §8): while an InterruptScope lives, SIGINT and
-// SIGTERM only raise a flag that the campaign checks between trials, so every
-// completed trial is kept and the file is closed properly.
+// Clean interruption (SPEC §8). While an InterruptScope lives:
+// - SIGINT, SIGTERM and SIGHUP (the terminal closed) request a stop through
+//   the scope's token: the campaign stops within one epoch of each running
+//   trial, keeps every completed trial and closes its file properly. A
+//   repeated signal says that the stop is under way rather than going
+//   unanswered.
+// - SIGPIPE is ignored, so a progress stream piped into `head -1` fails
+//   with EPIPE (and progress stops) instead of killing the process.
+// - SIGXFSZ is ignored, so a write past the file-size limit (ulimit -f)
+//   fails with EFBIG and takes the path of a full disk: status 1, the
+//   completed trials kept for a resume.
+// The previous dispositions come back on destruction.
 #pragma once
+
+#include "uavgeo/core/stop.hpp"
 
 namespace uavgeo {
 
 class InterruptScope {
  public:
-  // Installs the handlers; the previous ones come back on destruction.
   InterruptScope();
   ~InterruptScope();
   InterruptScope(const InterruptScope&) = delete;
   InterruptScope& operator=(const InterruptScope&) = delete;
 
-  // The first signal received since the scope began (SIGINT or SIGTERM), or 0.
-  static int received();
+  // Stops once one of the signals has arrived; its reason is the signal number.
+  StopToken token() const;
 };
 
 }  // namespace uavgeo

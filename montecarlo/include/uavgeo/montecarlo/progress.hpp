@@ -29,6 +29,7 @@ class ProgressReporter {
  private:
   void draw_bar();
   void print_line();
+  void flush_or_give_up();
 
   using Clock = std::chrono::steady_clock;
   std::FILE* stream_;

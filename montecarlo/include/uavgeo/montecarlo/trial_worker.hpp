@@ -8,6 +8,7 @@
 #include "uavgeo/core/config.hpp"
 #include "uavgeo/core/mission.hpp"
 #include "uavgeo/core/random.hpp"
+#include "uavgeo/core/stop.hpp"
 
 namespace uavgeo {
 
@@ -15,8 +16,9 @@ class TrialWorker {
  public:
   virtual ~TrialWorker() = default;
   // Fills `record` from the noise of `rng` alone: the same stream gives the
-  // same record, whichever worker runs it.
-  virtual void run(RandomStream& rng, TrialRecord& record) = 0;
+  // same record, whichever worker runs it. False when `stop` ended the trial
+  // before it was complete; the record is then to be discarded.
+  virtual bool run(RandomStream& rng, TrialRecord& record, StopToken stop) = 0;
 };
 
 // Makes one worker per thread; called from the campaign's thread before any
