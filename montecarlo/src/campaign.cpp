@@ -478,7 +478,9 @@ RoundOutcome collect_round(const MpiSession& mpi, const RoundReport& own, Writer
 }
 
 // Rank 0 closes the file: with the statistics, renamed to the final name,
-// when every trial is in; as it is otherwise.
+// when every trial is in; as it is otherwise, with what is kept and how to go
+// on. A partial file that holds no completed trial at all is removed: it
+// keeps nothing, and it would only make the next run ask for --force.
 CampaignResult finish_on_root(const CampaignOptions& options, CampaignFile& file, const Writer& writer,
                               ProgressReporter& progress, const RoundOutcome& outcome, const std::string& run_detail) {
   CampaignResult result;
@@ -486,25 +488,24 @@ CampaignResult finish_on_root(const CampaignOptions& options, CampaignFile& file
   result.signal = outcome.stop_reason;
   result.trials_done = done;
   const std::filesystem::path partial = partial_path(options.output);
-  const std::string resume_hint = "; run the same command with --resume once the cause is fixed";
+  std::string cause = outcome.failure;
+  std::string kept = "the " + std::to_string(done) + " completed trials are kept in " + partial.string();
+  std::string next = "run the same command with --resume once the cause is fixed";
   try {
     if (writer.file_failed()) {
       result.status = CampaignStatus::runtime_failure;
       file.abandon();
-      result.message = outcome.failure + "; the trials completed by its last flush are kept in " + partial.string() +
-                       resume_hint;
+      kept = "the trials completed by its last flush are kept in " + partial.string();
     } else if (!outcome.failure.empty()) {
       result.status = CampaignStatus::runtime_failure;
       file.close();
-      result.message = outcome.failure + "; the " + std::to_string(done) + " completed trials are kept in " +
-                       partial.string() + resume_hint;
     } else if (outcome.stop_reason != 0) {
       file.close();
       result.status = CampaignStatus::interrupted;
       progress.finish("interrupted", run_detail);
-      result.message = "interrupted by " + signal_name(outcome.stop_reason) + ": " + std::to_string(done) + " of " +
-                       std::to_string(options.trials) + " trials are kept in " + partial.string() +
-                       "; run the same command with --resume to finish the campaign";
+      cause = "interrupted by " + signal_name(outcome.stop_reason);
+      kept = std::to_string(done) + " of " + std::to_string(options.trials) + " trials are kept in " + partial.string();
+      next = "run the same command with --resume to finish the campaign";
     } else {
       // A partial file already has them when only the rename failed last
       // time (a read-only directory); they are a function of the trials.
@@ -513,15 +514,23 @@ CampaignResult finish_on_root(const CampaignOptions& options, CampaignFile& file
       std::filesystem::rename(partial, options.output);
       result.status = CampaignStatus::completed;
       progress.finish("campaign", run_detail + ", wrote " + options.output.string());
+      return result;
     }
   } catch (const std::exception& e) {
     result.status = CampaignStatus::runtime_failure;
     // A failed write (a full disk, the file-size limit) usually makes the
     // close fail too: the first failure is the cause, and the file on disk
     // is that of the last flush, which marks only trials it holds whole.
-    result.message = (outcome.failure.empty() ? std::string("finishing the campaign failed: ") + e.what()
-                                              : outcome.failure + "; closing it failed as well (" + e.what() + ")") +
-                     "; the trials completed by the last flush are kept in " + partial.string() + resume_hint;
+    cause = cause.empty() ? std::string("finishing the campaign failed: ") + e.what()
+                          : cause + "; closing it failed as well (" + e.what() + ")";
+    kept = "the trials completed by the last flush are kept in " + partial.string();
+  }
+  if (done == 0) {
+    std::error_code ec;
+    std::filesystem::remove(partial, ec);
+    result.message = cause + "; no trial had completed, so nothing was kept";
+  } else {
+    result.message = cause + ": " + kept + "; " + next;
   }
   return result;
 }

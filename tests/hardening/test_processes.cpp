@@ -156,7 +156,7 @@ TEST_F(ProcessTest, SighupKeepsTheCompletedTrialsForAResume) {
   const fs::path reference = make_reference();
   const fs::path out = root_ / "c.h5";
   ChildProcess campaign(campaign_command(out, kTrials, {"--flush-interval", "0.001"}), root_, "hup");
-  ASSERT_TRUE(campaign.wait_for_stderr("running ")) << campaign.err_so_far();
+  ASSERT_TRUE(campaign.wait_for_stderr("progress: ")) << campaign.err_so_far();  // 10 % done
   campaign.signal(SIGHUP);
   const ProcessResult hung_up = campaign.wait();
   EXPECT_EQ(hung_up.exit_code, 128 + SIGHUP) << hung_up.err;
@@ -219,7 +219,10 @@ TEST_F(ProcessTest, AStopEndsALongTrialWithinAnEpochAndARepeatedSignalIsAnswered
   EXPECT_LT(seconds, 20.0);  // an epoch is milliseconds; the whole trial, minutes
   EXPECT_NE(stopped.err.find("uavgeo: stopping"), std::string::npos) << stopped.err;
   EXPECT_NE(stopped.err.find("uavgeo: already stopping"), std::string::npos) << stopped.err;
-  EXPECT_NE(stopped.err.find("0 of 1 trials are kept"), std::string::npos) << stopped.err;
+  // Nothing completed, so nothing is left to block the next run.
+  EXPECT_NE(stopped.err.find("no trial had completed, so nothing was kept"), std::string::npos) << stopped.err;
+  EXPECT_FALSE(fs::exists(partial_path(out)));
+  EXPECT_FALSE(fs::exists(lock_path(out)));
 }
 
 }  // namespace
