@@ -4,6 +4,7 @@
 // returns satisfies every invariant documented in config.hpp.
 #pragma once
 
+#include <cstddef>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -31,8 +32,13 @@ struct ConfigLoadResult {
   bool ok() const { return config.has_value() && errors.empty(); }
 };
 
+// Configs are a few kB (the paper's under 2 kB); a bigger file, or a device
+// or pipe that never ends, is refused before any of it is parsed.
+inline constexpr std::size_t kMaxConfigBytes = std::size_t{1} << 20;
+
 // Reads and validates the mission config at `path`, after applying the
-// `--set key.path=value` overrides in order (SPEC §9). An unreadable file is a
+// `--set key.path=value` overrides in order (SPEC §9). An unreadable file, one
+// that is not a regular file, or one larger than kMaxConfigBytes is a
 // diagnostic like any other.
 ConfigLoadResult load_mission_config(const std::string& path, const std::vector<std::string>& overrides = {});
 
