@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <array>
+#include <cstdint>
+#include <limits>
 #include <numeric>
 #include <utility>
 
@@ -31,6 +33,22 @@ std::vector<SensorSet> MissionConfig::sensor_layout() const {
   layout.reserve(uavs.size());
   for (const UavConfig& uav : uavs) layout.push_back(uav.sensors);
   return layout;
+}
+
+std::uint64_t MissionConfig::trial_record_bytes() const {
+  // In double: 1000 UAVs × 1000 repeats × 10^9 epochs is near 2^64 bytes, and
+  // a saturated answer is as good as an exact one for the caps it is held to.
+  const double epochs =
+      std::accumulate(emitters.begin(), emitters.end(), 0.0,
+                      [](double sum, const EmitterConfig& emitter) { return sum + emitter.waypoints; });
+  const auto count = [](auto n) { return static_cast<double>(n); };
+  const double u = count(uavs.size());
+  const double per_epoch_uav =
+      sizeof(Vec2) + count(measurements_per_waypoint) * 2 * sizeof(double) + sizeof(std::uint8_t);
+  const double per_epoch = sizeof(Vec2) + sizeof(Mat2) + sizeof(std::int8_t) + sizeof(std::int32_t);
+  const double bytes = u * sizeof(Vec2) + epochs * (per_epoch + u * per_epoch_uav);
+  constexpr auto kMax = std::numeric_limits<std::uint64_t>::max();
+  return bytes >= static_cast<double>(kMax) ? kMax : static_cast<std::uint64_t>(bytes);
 }
 
 namespace {

@@ -15,7 +15,9 @@
 #include <functional>
 #include <initializer_list>
 #include <limits>
+#include <map>
 #include <sstream>
+#include <stdexcept>
 #include <system_error>
 #include <tuple>
 #include <utility>
@@ -25,9 +27,93 @@ namespace uavgeo {
 std::string ConfigDiagnostic::format() const {
   std::string out = source;
   if (line > 0) out += ":" + std::to_string(line) + ":" + std::to_string(column);
-  out += ": error: ";
+  out += severity == Severity::warning ? ": warning: " : ": error: ";
   if (!key.empty()) out += key + ": ";
   return out + message;
+}
+
+// ---------------------------------------------------------------------------
+// The admissible ranges. Coordinates, and every length that is compared with
+// them, stay within Earth scale: squared distances then stay far from
+// overflow, and a coordinate's rounding (2e-9 m at 1e7 m) far below a step.
+
+namespace {
+
+constexpr double kEarthScale = 1e7;  // m, a quarter of the Earth's circumference
+constexpr std::string_view kCoordinateWhy = "Earth scale: no mission spans more than 10 000 km";
+// σ(d) = σ_ref·(max(d, 1 km)/reference_range)^γ (SPEC §3.1): with d at most
+// 3e7 m, these bounds keep the factor within 1e-20 .. 1e30 and σ² finite.
+constexpr std::string_view kReferenceRangeWhy = "1 m to beyond any range: σ(d) stays finite for every γ <= 4";
+constexpr std::string_view kRangeExponentWhy =
+    "γ = 2 is free-space loss at fixed power, 4 a two-way path; beyond, σ(d)² overflows at long range";
+
+using Kind = ConfigLimit::Kind;
+
+constexpr std::array kLimits{
+    ConfigLimit{"name", Kind::characters, "bytes", 0, 256, "a label for files and plots"},
+    ConfigLimit{"uavs", Kind::items, "UAVs", 1, 1000, "any swarm; every planning step and FIM grows with each UAV"},
+    ConfigLimit{"uavs[].position[]", Kind::real, "m", -kEarthScale, kEarthScale, kCoordinateWhy},
+    ConfigLimit{"uavs[].sensors", Kind::items, "sensors", 1, 2, "aoa and scan, each at most once"},
+    ConfigLimit{"emitters", Kind::items, "emitters", 1, 1000, "localized one after another, a phase each"},
+    ConfigLimit{"emitters[].position[]", Kind::real, "m", -kEarthScale, kEarthScale, kCoordinateWhy},
+    // 1000 phases of 10^6 waypoints keep K = Σ waypoints within an int.
+    ConfigLimit{"emitters[].waypoints", Kind::whole, "waypoints", 1, 1e6,
+                "10^6 waypoints of the shortest interval already span 17 minutes, of the paper's 30 s a year"},
+    ConfigLimit{"emitter_scan.period_s", Kind::real, "s", 1e-3, 1e6,
+                "from 1000 turns a second to one in 11 days: beyond either no beam scans"},
+    ConfigLimit{"sensors.aoa.sigma_deg", Kind::real, "deg", 1e-6, 180,
+                "no direction finder resolves a microdegree, and beyond 180 deg a bearing says nothing"},
+    ConfigLimit{"sensors.aoa.reference_range", Kind::real, "m", 1, 1e8, kReferenceRangeWhy},
+    ConfigLimit{"sensors.aoa.range_exponent", Kind::real, "", 0, 4, kRangeExponentWhy},
+    ConfigLimit{"sensors.scan.sigma_s", Kind::real, "s", 1e-12, 1e6,
+                "a picosecond is beyond any intercept receiver's clock, and no noise exceeds the longest period"},
+    ConfigLimit{"sensors.scan.reference_range", Kind::real, "m", 1, 1e8, kReferenceRangeWhy},
+    ConfigLimit{"sensors.scan.range_exponent", Kind::real, "", 0, 4, kRangeExponentWhy},
+    ConfigLimit{"measurements_per_waypoint", Kind::whole, "", 1, 1000,
+                "repeats from one place add no direction; 1000 already makes the noise negligible"},
+    ConfigLimit{"platform.speed", Kind::real, "m/s", 1e-3, 1e4,
+                "from drifting to beyond any aircraft; slower steps are lost in the coordinates' rounding"},
+    ConfigLimit{"platform.update_interval", Kind::real, "s", 1e-3, 1e6,
+                "from a millisecond to 11 days between waypoints"},
+    ConfigLimit{"planner.beta_max", Kind::real, "", 0, 100,
+                "β weighs log range against log det FIM (eq. 16); beyond 100 range alone steers the UAVs"},
+    ConfigLimit{"planner.beta_ramp_waypoints", Kind::whole, "waypoints", 1, 1e6, "as long as the longest phase can be"},
+    ConfigLimit{"planner.min_range", Kind::real, "m", 0, kEarthScale,
+                "d_min of eq. (17): a keep-out radius beyond Earth scale excludes everything"},
+    ConfigLimit{"threats", Kind::items, "threats", 0, 1000, "each adds a term to every UAV's planning step"},
+    ConfigLimit{"threats[].position[]", Kind::real, "m", -kEarthScale, kEarthScale, kCoordinateWhy},
+    ConfigLimit{"threats[].kappa", Kind::real, "m", 1, kEarthScale,
+                "κ of eq. (16): a threat narrower than 1 m is a point, one wider than Earth scale covers everything"},
+    ConfigLimit{"estimator.search_region[]", Kind::real, "m", -kEarthScale, kEarthScale, kCoordinateWhy},
+};
+
+// Shortest round-trip text: "1e-06", "0.001", "10000".
+std::string shortest(double value) {
+  std::array<char, 32> buffer{};
+  const auto result = std::to_chars(buffer.data(), buffer.data() + buffer.size(), value);
+  return std::string(buffer.data(), result.ptr);
+}
+
+}  // namespace
+
+std::string ConfigLimit::range_text() const { return "[" + shortest(min) + ", " + shortest(max) + "]"; }
+
+std::span<const ConfigLimit> config_limits() { return kLimits; }
+
+std::string key_pattern(std::string_view key_path) {
+  std::string out;
+  for (std::size_t i = 0; i < key_path.size(); ++i) {
+    out += key_path[i];
+    if (key_path[i] == '[') i = std::min(key_path.find(']', i), key_path.size()) - 1;
+  }
+  return out;
+}
+
+const ConfigLimit& config_limit(std::string_view key_path) {
+  const std::string pattern = key_pattern(key_path);
+  const auto it = std::ranges::find(kLimits, pattern, &ConfigLimit::key);
+  if (it == kLimits.end()) throw std::logic_error("config key " + pattern + " has no admissible range");
+  return *it;
 }
 
 namespace {
@@ -118,25 +204,40 @@ std::string join(const Range& items, NameOf name_of = {}) {
 class Diagnostics {
  public:
   void error(const Location& at, std::string key, std::string message) {
-    if (!at.override_text.empty()) message += " (from --set " + at.override_text + ")";
-    errors_.push_back({at.source, at.line, at.column, std::move(key), std::move(message)});
+    add(errors_, Severity::error, at, std::move(key), std::move(message));
+  }
+  void warning(const Location& at, std::string key, std::string message) {
+    add(warnings_, Severity::warning, at, std::move(key), std::move(message));
   }
 
   bool empty() const { return errors_.empty(); }
 
-  // The file's errors in reading order, then the overrides' in the order given.
-  std::vector<ConfigDiagnostic> take_sorted() && {
+  // Each list with the file's diagnostics in reading order, then the
+  // overrides' in the order given.
+  ConfigLoadResult take_sorted(std::optional<MissionConfig> config) && {
+    sort(errors_);
+    sort(warnings_);
+    return ConfigLoadResult{std::move(config), std::move(errors_), std::move(warnings_)};
+  }
+
+ private:
+  static void add(std::vector<ConfigDiagnostic>& to, Severity severity, const Location& at, std::string key,
+                  std::string message) {
+    if (!at.override_text.empty()) message += " (from --set " + at.override_text + ")";
+    to.push_back({at.source, at.line, at.column, std::move(key), std::move(message), severity});
+  }
+
+  static void sort(std::vector<ConfigDiagnostic>& diagnostics) {
     const auto from_override = [](const ConfigDiagnostic& d) { return d.source == kOverrideSource; };
-    std::ranges::stable_sort(errors_, [&](const ConfigDiagnostic& a, const ConfigDiagnostic& b) {
+    std::ranges::stable_sort(diagnostics, [&](const ConfigDiagnostic& a, const ConfigDiagnostic& b) {
       if (from_override(a) != from_override(b)) return from_override(b);
       if (from_override(a)) return false;
       return std::tie(a.line, a.column) < std::tie(b.line, b.column);
     });
-    return std::move(errors_);
   }
 
- private:
   std::vector<ConfigDiagnostic> errors_;
+  std::vector<ConfigDiagnostic> warnings_;
 };
 
 // A piece of YAML text: a whole file, or the value part of one override.
@@ -475,7 +576,6 @@ std::optional<double> parse_number(const Node& node) {
   return std::nullopt;
 }
 
-enum class Bound { any, positive, non_negative };
 enum class Need { optional, required };
 
 template <typename T>
@@ -506,7 +606,9 @@ class Reader {
     diagnostics_.error(at, std::move(key), std::move(message));
   }
 
-  std::optional<double> number(const Node& node, const std::string& key, Bound bound) {
+  // Within the key's row of kLimits, and whole when the row says so.
+  std::optional<double> number(const Node& node, const std::string& key) {
+    const ConfigLimit& limit = limit_of(key, {Kind::real, Kind::whole});
     const std::optional<double> value = parse_number(node);
     if (!value) {
       error(node.where, key, "expected a number, got " + describe(node));
@@ -516,30 +618,23 @@ class Reader {
       error(node.where, key, "expected a finite number within the range of a double, got " + node.text);
       return std::nullopt;
     }
-    if ((bound == Bound::positive && !(*value > 0.0)) || (bound == Bound::non_negative && !(*value >= 0.0))) {
+    if (limit.kind == Kind::whole && *value != std::trunc(*value)) {
+      error(node.where, key, "expected a whole number, got " + node.text);
+      return std::nullopt;
+    }
+    if (!limit.admits(*value)) {
       error(node.where, key,
-            std::string(bound == Bound::positive ? "must be > 0" : "must be >= 0") + ", got " + node.text);
+            "must be within " + limit.range_text() + with_unit(limit) + ", got " + node.text + " (" +
+                std::string(limit.why) + ")");
       return std::nullopt;
     }
     return value;
   }
 
-  std::optional<int> whole_number(const Node& node, const std::string& key, int minimum) {
-    const std::optional<double> value = number(node, key, Bound::any);
+  // kLimits bounds whole numbers well within an int.
+  std::optional<int> whole_number(const Node& node, const std::string& key) {
+    const std::optional<double> value = number(node, key);
     if (!value) return std::nullopt;
-    if (*value != std::trunc(*value)) {
-      error(node.where, key, "expected a whole number, got " + node.text);
-      return std::nullopt;
-    }
-    if (*value < minimum) {
-      error(node.where, key, "must be >= " + std::to_string(minimum) + ", got " + node.text);
-      return std::nullopt;
-    }
-    if (*value > std::numeric_limits<int>::max()) {
-      error(node.where, key,
-            "must be at most " + std::to_string(std::numeric_limits<int>::max()) + ", got " + node.text);
-      return std::nullopt;
-    }
     return static_cast<int>(*value);
   }
 
@@ -558,7 +653,7 @@ class Reader {
     }
     std::vector<double> values;
     for (std::size_t i = 0; i < count; ++i) {
-      if (const auto value = number(node.items[i], item_key(key, i), Bound::any)) values.push_back(*value);
+      if (const auto value = number(node.items[i], item_key(key, i))) values.push_back(*value);
     }
     if (values.size() != count) return std::nullopt;
     return values;
@@ -581,26 +676,67 @@ class Reader {
   }
 
   std::optional<std::string> text(const Node& node, const std::string& key) {
-    if (node.kind == Node::Kind::scalar) return node.text;
-    error(node.where, key, "expected a string, got " + describe(node));
-    return std::nullopt;
+    const ConfigLimit& limit = limit_of(key, {Kind::characters});
+    if (node.kind != Node::Kind::scalar) {
+      error(node.where, key, "expected a string, got " + describe(node));
+      return std::nullopt;
+    }
+    if (!limit.admits(static_cast<double>(node.text.size()))) {
+      error(node.where, key,
+            "is " + std::to_string(node.text.size()) + " bytes long, more than the " + shortest(limit.max) +
+                with_unit(limit) + " allowed (" + std::string(limit.why) + ")");
+      return std::nullopt;
+    }
+    return node.text;
   }
 
-  // The node if it is a list (non-empty when `non_empty`), else nullptr.
-  const Node* list(const Node& node, const std::string& key, bool non_empty) {
+  // The node if it is a list of an admissible length, else nullptr.
+  const Node* list(const Node& node, const std::string& key) {
+    const ConfigLimit& limit = limit_of(key, {Kind::items});
     if (node.kind != Node::Kind::sequence) {
       error(node.where, key, "expected a list, got " + describe(node));
       return nullptr;
     }
-    if (non_empty && node.items.empty()) {
+    const std::size_t size = node.items.size();
+    if (size == 0 && limit.min > 0) {
       error(node.where, key, "must not be empty");
+      return nullptr;
+    }
+    if (!limit.admits(static_cast<double>(size))) {
+      error(node.where, key,
+            "has " + std::to_string(size) + " items, more than the " + shortest(limit.max) + with_unit(limit) +
+                " a config may list (" + std::string(limit.why) + ")");
       return nullptr;
     }
     return &node;
   }
 
+  void warning(const Location& at, std::string key, std::string message) {
+    diagnostics_.warning(at, std::move(key), std::move(message));
+  }
+
+  // The node each present key was given by, for the checks that span keys;
+  // the tree outlives the reader.
+  void note(const std::string& key, const Node& node) { given_.insert_or_assign(key, &node); }
+  const Node* given(const std::string& key) const {
+    const auto it = given_.find(key);
+    return it == given_.end() ? nullptr : it->second;
+  }
+
  private:
+  static const ConfigLimit& limit_of(const std::string& key, std::initializer_list<Kind> kinds) {
+    const ConfigLimit& limit = config_limit(key);
+    if (std::ranges::find(kinds, limit.kind) == kinds.end()) {
+      throw std::logic_error("config key " + std::string(limit.key) + " is read as another kind than its range's");
+    }
+    return limit;
+  }
+  static std::string with_unit(const ConfigLimit& limit) {
+    return limit.unit.empty() ? "" : " " + std::string(limit.unit);
+  }
+
   Diagnostics& diagnostics_;
+  std::map<std::string, const Node*> given_;
 };
 
 // One mapping of the schema. Unknown keys are reported when it is opened;
@@ -638,21 +774,22 @@ class Section {
     return Section(reader_, find(key), key_path(key), keys);
   }
 
-  const Node* list(std::string_view key, Need need, bool non_empty) const {
+  const Node* list(std::string_view key, Need need) const {
     const Node* node = find(key, need);
-    return node == nullptr ? nullptr : reader_.list(*node, key_path(key), non_empty);
+    if (node == nullptr) return nullptr;
+    reader_.note(key_path(key), *node);
+    return reader_.list(*node, key_path(key));
   }
 
   // Each returns false when the key is present but its value is wrong.
   template <typename Field>
-  bool number(std::string_view key, Field& field, Bound bound) const {
-    return read(key, Need::optional, field,
-                [&](const Node& n, const std::string& k) { return reader_.number(n, k, bound); });
+  bool number(std::string_view key, Field& field) const {
+    return read(key, Need::optional, field, [&](const Node& n, const std::string& k) { return reader_.number(n, k); });
   }
   template <typename Field>
-  bool whole_number(std::string_view key, Field& field, int minimum) const {
+  bool whole_number(std::string_view key, Field& field) const {
     return read(key, Need::optional, field,
-                [&](const Node& n, const std::string& k) { return reader_.whole_number(n, k, minimum); });
+                [&](const Node& n, const std::string& k) { return reader_.whole_number(n, k); });
   }
   bool position(std::string_view key, Vec2& field, Need need) const {
     return read(key, need, field, [&](const Node& n, const std::string& k) { return reader_.position(n, k); });
@@ -671,6 +808,7 @@ class Section {
   bool read(std::string_view key, Need need, Field& field, ReadValue read_value) const {
     const Node* node = find(key, need);
     if (node == nullptr) return need == Need::optional;
+    reader_.note(key_path(key), *node);
     auto value = read_value(*node, key_path(key));
     if (value) field = std::move(*value);
     return value.has_value();
@@ -687,7 +825,7 @@ class Section {
 // False when some sensor list could not be read: the counting rules below
 // must not judge a partial list.
 bool read_sensors(Reader& reader, const Section& uav, SensorSet& sensors) {
-  const Node* list = uav.list("sensors", Need::required, /*non_empty=*/true);
+  const Node* list = uav.list("sensors", Need::required);
   if (list == nullptr) return false;
   bool ok = true;
   for (std::size_t j = 0; j < list->items.size(); ++j) {
@@ -707,7 +845,7 @@ bool read_sensors(Reader& reader, const Section& uav, SensorSet& sensors) {
 }
 
 bool read_uavs(Reader& reader, const Section& top, std::vector<UavConfig>& uavs) {
-  const Node* list = top.list("uavs", Need::required, /*non_empty=*/true);
+  const Node* list = top.list("uavs", Need::required);
   if (list == nullptr) return false;
   bool sensors_ok = true;
   for (std::size_t i = 0; i < list->items.size(); ++i) {
@@ -720,32 +858,24 @@ bool read_uavs(Reader& reader, const Section& top, std::vector<UavConfig>& uavs)
 }
 
 void read_emitters(Reader& reader, const Section& top, std::vector<EmitterConfig>& emitters) {
-  const Node* list = top.list("emitters", Need::required, /*non_empty=*/true);
+  const Node* list = top.list("emitters", Need::required);
   if (list == nullptr) return;
-  long long total_waypoints = 0;
   for (std::size_t i = 0; i < list->items.size(); ++i) {
     const Section item(reader, &list->items[i], item_key("emitters", i), {"position", "waypoints"});
     EmitterConfig& emitter = emitters.emplace_back();
     item.position("position", emitter.position, Need::required);
-    item.whole_number("waypoints", emitter.waypoints, 1);
-    total_waypoints += emitter.waypoints;
-  }
-  // MissionConfig::total_epochs() counts in int.
-  if (total_waypoints > std::numeric_limits<int>::max()) {
-    reader.error(
-        list->where, "emitters",
-        "the phases add up to " + std::to_string(total_waypoints) + " waypoints, more than a mission can hold");
+    item.whole_number("waypoints", emitter.waypoints);
   }
 }
 
 void read_threats(Reader& reader, const Section& top, std::vector<ThreatConfig>& threats) {
-  const Node* list = top.list("threats", Need::optional, /*non_empty=*/false);
+  const Node* list = top.list("threats", Need::optional);
   if (list == nullptr) return;
   for (std::size_t i = 0; i < list->items.size(); ++i) {
     const Section item(reader, &list->items[i], item_key("threats", i), {"position", "kappa"});
     ThreatConfig& threat = threats.emplace_back();
     item.position("position", threat.position, Need::required);
-    item.number("kappa", threat.kappa, Bound::positive);
+    item.number("kappa", threat.kappa);
   }
 }
 
@@ -755,10 +885,10 @@ void read_noise(const Section& sensors, std::string_view sensor, std::string_vie
                 RangeNoiseConfig& noise) {
   const Section section = sensors.section(sensor, {sigma_key, "reference_range", "range_exponent"});
   std::optional<double> sigma;
-  section.number(sigma_key, sigma, Bound::positive);
+  section.number(sigma_key, sigma);
   if (sigma) noise.sigma_ref = *sigma * to_internal;
-  section.number("reference_range", noise.reference_range, Bound::positive);
-  section.number("range_exponent", noise.range_exponent, Bound::non_negative);
+  section.number("reference_range", noise.reference_range);
+  section.number("range_exponent", noise.range_exponent);
 }
 
 void read_search_region(Reader& reader, const Section& top, EstimatorConfig& estimator) {
@@ -766,17 +896,20 @@ void read_search_region(Reader& reader, const Section& top, EstimatorConfig& est
   const Node* node = section.find("search_region");
   if (node == nullptr) return;
   const std::string key = section.key_path("search_region");
+  reader.note(key, *node);
   const auto bounds = reader.numbers(*node, key, 4, "[xmin, xmax, ymin, ymax]");
   if (!bounds) return;
   const std::vector<double>& v = *bounds;
-  const auto ordered = [&](std::size_t low, std::string_view rule) {
-    if (v[low] < v[low + 1]) return true;
+  // A box narrower than kMinSeparation has no room for the estimator's search.
+  const auto wide = [&](std::size_t low, std::string_view high_name, std::string_view low_name) {
+    if (v[low + 1] - v[low] >= kMinSeparation) return true;
     reader.error(node->where, key,
-                 "needs " + std::string(rule) + ", got " + node->items[low].text + " and " + node->items[low + 1].text);
+                 "needs " + std::string(high_name) + " >= " + std::string(low_name) + " + " + shortest(kMinSeparation) +
+                     " m, got " + node->items[low].text + " and " + node->items[low + 1].text);
     return false;
   };
-  const bool x_ok = ordered(0, "xmin < xmax");
-  const bool y_ok = ordered(2, "ymin < ymax");
+  const bool x_ok = wide(0, "xmax", "xmin");
+  const bool y_ok = wide(2, "ymax", "ymin");
   if (x_ok && y_ok) estimator.search_region = SearchRegion{.xmin = v[0], .xmax = v[1], .ymin = v[2], .ymax = v[3]};
 }
 
@@ -807,6 +940,124 @@ void check_sensor_counts(Reader& reader, const Section& top, const Section& plan
   }
 }
 
+// One trial's buffers must always be allocatable (kMaxTrialRecordBytes).
+void check_record_size(Reader& reader, const Section& top, const MissionConfig& config) {
+  const std::uint64_t bytes = config.trial_record_bytes();
+  if (bytes <= kMaxTrialRecordBytes) return;
+  reader.error(top.find("emitters")->where, "emitters",
+               "a trial of " + std::to_string(config.total_epochs()) + " epochs, " +
+                   std::to_string(config.uavs.size()) + " UAVs and " +
+                   std::to_string(config.measurements_per_waypoint) + " measurements per waypoint records " +
+                   std::to_string(bytes) + " bytes, more than the " + std::to_string(kMaxTrialRecordBytes) +
+                   " (1 GiB) one trial may hold: give fewer waypoints, UAVs or measurements_per_waypoint");
+}
+
+// Geometries that no sensor can localize from at all (SPEC §3-§4).
+void check_geometry(Reader& reader, const Section& top, const MissionConfig& config) {
+  const std::vector<UavConfig>& uavs = config.uavs;
+  const auto near = [](const Vec2& a, const Vec2& b) { return (a - b).norm() < kMinSeparation; };
+  if (uavs.size() >= 2 &&
+      std::ranges::all_of(uavs, [&](const UavConfig& uav) { return near(uav.position, uavs.front().position); })) {
+    reader.error(top.find("uavs")->where, "uavs",
+                 "all UAVs start within " + shortest(kMinSeparation) +
+                     " m of one point: they see every point along the same line, so their bearings share one "
+                     "gradient and their scan time differences have none, and the FIM is singular; the planner "
+                     "moves UAVs at one point alike, so it stays singular for the whole mission. Give them "
+                     "distinct starts");
+  }
+  const Vec2& emitter = config.emitters.front().position;
+  const auto on_emitter = std::ranges::find_if(uavs, [&](const UavConfig& uav) { return near(uav.position, emitter); });
+  if (on_emitter != uavs.end()) {
+    const std::string uav = item_key("uavs", static_cast<std::size_t>(on_emitter - uavs.begin()));
+    const std::string key = "emitters[0].position";
+    reader.error(reader.given(key)->where, key,
+                 "lies within " + shortest(kMinSeparation) + " m of " + uav +
+                     "'s start, where its bearing and the bearing's gradient (eq. 1) are undefined: move the "
+                     "emitter or the UAV");
+  }
+}
+
+// All UAVs on one line through the first emitter: every bearing, and every
+// scan time difference, then varies in one direction, so the first epoch's
+// FIM is singular. The planner moves them off it, so this costs epochs, not
+// the mission (tests/hardening: a finite trial). Within this sine of the
+// angle the FIM is singular to within rounding of a CRLB.
+constexpr double kCollinearSine = 1e-6;
+
+void warn_collinear(Reader& reader, const Section& top, const MissionConfig& config) {
+  if (config.uavs.size() < 2) return;
+  const Vec2& emitter = config.emitters.front().position;
+  const Vec2 first = config.uavs.front().position - emitter;
+  const bool collinear = std::ranges::all_of(config.uavs, [&](const UavConfig& uav) {
+    const Vec2 line = uav.position - emitter;
+    return std::abs(first.x() * line.y() - first.y() * line.x()) <= kCollinearSine * first.norm() * line.norm();
+  });
+  if (!collinear) return;
+  reader.warning(top.find("uavs")->where, "uavs",
+                 "all UAVs start on one line through emitters[0]: their bearings share one gradient, so the first "
+                 "epoch's FIM is singular and its CRLB unbounded until the planner moves them off the line");
+}
+
+// Six significant digits, for values quoted back in warnings.
+std::string brief(double value) {
+  std::array<char, 32> buffer{};
+  const auto result = std::to_chars(buffer.data(), buffer.data() + buffer.size(), value, std::chars_format::general, 6);
+  return std::string(buffer.data(), result.ptr);
+}
+
+// Legal values that are probably not what was meant (docs/config.md).
+void warn_suspicious(Reader& reader, const Section& top, const MissionConfig& config) {
+  const auto warn = [&](const std::string& key, const std::string& message) {
+    if (const Node* node = reader.given(key)) reader.warning(node->where, key, message);
+  };
+  const double sigma_deg = rad_to_deg(config.aoa_noise.sigma_ref);
+  if (sigma_deg < 0.1) {
+    warn("sensors.aoa.sigma_deg", brief(sigma_deg) +
+                                      " deg is finer than direction finders resolve; sigma_deg is in degrees, and " +
+                                      brief(sigma_deg) + " rad would be " + brief(rad_to_deg(sigma_deg)) + " deg");
+  }
+  for (std::size_t i = 0; i < config.threats.size(); ++i) {
+    const double kappa = config.threats[i].kappa;
+    if (kappa < 100.0) {
+      warn(item_key("threats", i) + ".kappa", brief(kappa) +
+                                                  " m is narrower than any threat reaches; kappa is in metres, and " +
+                                                  brief(kappa) + " km would be " + brief(kappa * 1000.0) + " m");
+    }
+  }
+  // ω = 2π / period (SPEC §3.3): beyond σ·ω = π the scan angle's noise wraps
+  // around the turn, and an intercept time no longer tells a direction.
+  const double scan_angle_sigma = config.scan_noise.sigma_ref * 2.0 * kPi / config.emitter_scan.period_s;
+  if (scan_angle_sigma > kPi) {
+    const std::string key =
+        reader.given("sensors.scan.sigma_s") != nullptr ? "sensors.scan.sigma_s" : "emitter_scan.period_s";
+    warn(key, "sigma_s · 2π / period_s = " + brief(scan_angle_sigma) +
+                  " rad exceeds π: the scan angle's noise wraps around the beam's turn, so intercept times tell no "
+                  "direction");
+  }
+  // Only the first emitter's phase starts where the UAVs do.
+  const Vec2& first_emitter = config.emitters.front().position;
+  for (std::size_t i = 0; i < config.uavs.size(); ++i) {
+    const double range = (config.uavs[i].position - first_emitter).norm();
+    if (range < config.planner.min_range) {
+      warn(item_key("uavs", i) + ".position",
+           "starts " + brief(range) + " m from emitters[0], inside planner.min_range (" +
+               brief(config.planner.min_range) + " m, d_min of eq. 17): the first steps are spent leaving it");
+    }
+  }
+  const SearchRegion region = config.resolved_search_region();
+  for (std::size_t j = 0; j < config.emitters.size(); ++j) {
+    const Vec2& p = config.emitters[j].position;
+    if (p.x() < region.xmin || p.x() > region.xmax || p.y() < region.ymin || p.y() > region.ymax) {
+      warn(item_key("emitters", j) + ".position",
+           "lies outside the search region [" + brief(region.xmin) + ", " + brief(region.xmax) + "] x [" +
+               brief(region.ymin) + ", " + brief(region.ymax) + "]" +
+               (config.estimator.search_region ? "" : " (the default 400 km box about the UAVs' starts)") +
+               ": the estimator never looks there, so every estimate sits on the region's edge");
+    }
+  }
+  warn_collinear(reader, top, config);
+}
+
 std::optional<MissionConfig> read_mission(const Node& root, Diagnostics& diagnostics) {
   Reader reader(diagnostics);
   MissionConfig config;
@@ -818,23 +1069,23 @@ std::optional<MissionConfig> read_mission(const Node& root, Diagnostics& diagnos
   read_emitters(reader, top, config.emitters);
 
   const Section scan = top.section("emitter_scan", {"period_s", "direction"});
-  scan.number("period_s", config.emitter_scan.period_s, Bound::positive);
+  scan.number("period_s", config.emitter_scan.period_s);
   scan.choice("direction", config.emitter_scan.direction, kDirectionChoices);
 
   const Section sensors = top.section("sensors", {"aoa", "scan"});
   read_noise(sensors, "aoa", "sigma_deg", deg_to_rad(1.0), config.aoa_noise);
   read_noise(sensors, "scan", "sigma_s", 1.0, config.scan_noise);
 
-  top.whole_number("measurements_per_waypoint", config.measurements_per_waypoint, 1);
+  top.whole_number("measurements_per_waypoint", config.measurements_per_waypoint);
 
   const Section platform = top.section("platform", {"speed", "update_interval"});
-  platform.number("speed", config.platform.speed, Bound::positive);
-  platform.number("update_interval", config.platform.update_interval, Bound::positive);
+  platform.number("speed", config.platform.speed);
+  platform.number("update_interval", config.platform.update_interval);
 
   const Section planner = top.section("planner", {"beta_max", "beta_ramp_waypoints", "min_range", "fim", "gradient"});
-  planner.number("beta_max", config.planner.beta_max, Bound::non_negative);
-  planner.whole_number("beta_ramp_waypoints", config.planner.beta_ramp_waypoints, 1);
-  planner.number("min_range", config.planner.min_range, Bound::non_negative);
+  planner.number("beta_max", config.planner.beta_max);
+  planner.whole_number("beta_ramp_waypoints", config.planner.beta_ramp_waypoints);
+  planner.number("min_range", config.planner.min_range);
   const bool fim_ok = planner.choice("fim", config.planner.fim, kFimChoices);
   planner.choice("gradient", config.planner.gradient, kGradientChoices);
 
@@ -842,7 +1093,11 @@ std::optional<MissionConfig> read_mission(const Node& root, Diagnostics& diagnos
   read_search_region(reader, top, config.estimator);
 
   if (sensors_ok) check_sensor_counts(reader, top, planner, config, fim_ok);
+  // These weigh values against each other, so only values read as given.
+  if (diagnostics.empty()) check_record_size(reader, top, config);
+  if (diagnostics.empty()) check_geometry(reader, top, config);
   if (!diagnostics.empty()) return std::nullopt;
+  warn_suspicious(reader, top, config);
   return config;
 }
 
@@ -981,7 +1236,7 @@ ConfigLoadResult parse_mission_config(std::string_view yaml_text, std::string_vi
   const std::string source(source_name);
   if (yaml_text.size() > kMaxConfigBytes) {
     diagnostics.error(Location{source, 0, 0, ""}, "", too_large());
-    return ConfigLoadResult{std::nullopt, std::move(diagnostics).take_sorted()};
+    return std::move(diagnostics).take_sorted(std::nullopt);
   }
   std::optional<Node> root =
       parse_document(std::string(yaml_text), TextOrigin{source, "", 0}, Location{source, 1, 1, ""}, diagnostics);
@@ -990,13 +1245,13 @@ ConfigLoadResult parse_mission_config(std::string_view yaml_text, std::string_vi
     for (const std::string& text : overrides) OverrideApplier(text, diagnostics).apply_to(*root);
     config = read_mission(*root, diagnostics);
   }
-  return ConfigLoadResult{std::move(config), std::move(diagnostics).take_sorted()};
+  return std::move(diagnostics).take_sorted(std::move(config));
 }
 
 ConfigLoadResult load_mission_config(const std::string& path, const std::vector<std::string>& overrides) {
   std::string text;
   if (const std::string refusal = read_config_file(path, text); !refusal.empty()) {
-    return ConfigLoadResult{std::nullopt, {ConfigDiagnostic{path, 0, 0, "", refusal}}};
+    return ConfigLoadResult{std::nullopt, {ConfigDiagnostic{path, 0, 0, "", refusal}}, {}};
   }
   return parse_mission_config(text, path, overrides);
 }

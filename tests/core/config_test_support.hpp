@@ -52,20 +52,40 @@ inline MissionConfig parse_ok(std::string_view text, const std::vector<std::stri
   return result.config.value_or(MissionConfig{});
 }
 
-// Exactly one diagnostic, from `source` at line:column for `key`, whose
-// message contains `fragment`.
-inline ::testing::AssertionResult has_single_error(const ConfigLoadResult& result, std::string_view source, int line,
-                                                   int column, std::string_view key, std::string_view fragment) {
-  if (result.config) return ::testing::AssertionFailure() << "config accepted";
-  if (result.errors.size() != 1)
-    return ::testing::AssertionFailure() << "expected one error, got:\n" << all_errors(result);
-  const ConfigDiagnostic& d = result.errors.front();
+inline std::string all_warnings(const ConfigLoadResult& result) {
+  std::string out;
+  for (const ConfigDiagnostic& d : result.warnings) out += d.format() + "\n";
+  return out;
+}
+
+// Exactly one diagnostic in `diagnostics`, from `source` at line:column for
+// `key`, whose message contains `fragment`.
+inline ::testing::AssertionResult is_single(const std::vector<ConfigDiagnostic>& diagnostics, std::string_view source,
+                                            int line, int column, std::string_view key, std::string_view fragment) {
+  std::string all;
+  for (const ConfigDiagnostic& d : diagnostics) all += d.format() + "\n";
+  if (diagnostics.size() != 1) return ::testing::AssertionFailure() << "expected one diagnostic, got:\n" << all;
+  const ConfigDiagnostic& d = diagnostics.front();
   if (d.source != source || d.line != line || d.column != column || d.key != key ||
       d.message.find(fragment) == std::string::npos) {
     return ::testing::AssertionFailure() << "got " << d.format() << "\nwanted " << source << ":" << line << ":"
-                                         << column << ": error: " << key << ": ...'" << fragment << "'...";
+                                         << column << ": " << key << ": ...'" << fragment << "'...";
   }
   return ::testing::AssertionSuccess();
+}
+
+// The config refused with exactly that one error.
+inline ::testing::AssertionResult has_single_error(const ConfigLoadResult& result, std::string_view source, int line,
+                                                   int column, std::string_view key, std::string_view fragment) {
+  if (result.config) return ::testing::AssertionFailure() << "config accepted";
+  return is_single(result.errors, source, line, column, key, fragment);
+}
+
+// The config accepted with exactly that one warning.
+inline ::testing::AssertionResult has_single_warning(const ConfigLoadResult& result, std::string_view source, int line,
+                                                     int column, std::string_view key, std::string_view fragment) {
+  if (!result.ok()) return ::testing::AssertionFailure() << "config refused:\n" << all_errors(result);
+  return is_single(result.warnings, source, line, column, key, fragment);
 }
 
 class ScratchDirectory : public ::testing::Test {

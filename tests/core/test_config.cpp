@@ -77,6 +77,7 @@ TEST(ConfigFiles, ConfigsDirectoryHoldsExactlyTheEightPanelsAndAllLoad) {
     found.insert(entry.path().stem().string());
     const ConfigLoadResult result = load_mission_config(entry.path().string());
     EXPECT_TRUE(result.ok()) << all_errors(result);
+    EXPECT_TRUE(result.warnings.empty()) << all_warnings(result);
   }
   std::set<std::string> expected;
   for (const Panel& panel : panels()) expected.insert(panel.file);
@@ -135,15 +136,15 @@ TEST(ConfigDefaults, SigmaDegIsStoredInRadians) {
 }
 
 TEST(ConfigDerived, TotalEpochsSumsThePhases) {
-  const MissionConfig config =
-      parse_ok(std::string(kUavs) + "emitters: [{position: [0, 0], waypoints: 7}, {position: [1, 1], waypoints: 5}]\n");
+  const MissionConfig config = parse_ok(
+      std::string(kUavs) + "emitters: [{position: [5000, 0], waypoints: 7}, {position: [1, 1], waypoints: 5}]\n");
   EXPECT_EQ(config.total_epochs(), 12);
 }
 
 TEST(ConfigDerived, DefaultSearchRegionIs400KmAboutTheStartCentroid) {
   const MissionConfig config = parse_ok(
       "uavs: [{position: [0, 0], sensors: [aoa]}, {position: [3000, 6000], sensors: [aoa]}]\n"
-      "emitters: [{position: [0, 0]}]\n");
+      "emitters: [{position: [5000, 0]}]\n");
   const SearchRegion region = config.resolved_search_region();
   EXPECT_DOUBLE_EQ(region.xmin, 1500 - 200000.0);
   EXPECT_DOUBLE_EQ(region.xmax, 1500 + 200000.0);
@@ -158,8 +159,8 @@ TEST(ConfigDerived, ExplicitSearchRegionIsUsedAsGiven) {
 
 TEST(ConfigDerived, SensorLayoutFollowsUavOrder) {
   const MissionConfig config = parse_ok(
-      "uavs: [{position: [0, 0], sensors: [scan]}, {position: [1, 0], sensors: [scan, aoa]}]\n"
-      "emitters: [{position: [0, 0]}]\n");
+      "uavs: [{position: [0, 0], sensors: [scan]}, {position: [1000, 0], sensors: [scan, aoa]}]\n"
+      "emitters: [{position: [5000, 5000]}]\n");
   const std::vector<SensorSet> layout = config.sensor_layout();
   ASSERT_EQ(layout.size(), 2u);
   EXPECT_TRUE(layout[0] == (SensorSet{.aoa = false, .scan = true}));
@@ -284,35 +285,41 @@ const std::vector<ErrorCase>& error_cases() {
        "within the range of a double"},
       // Out-of-range values.
       {"ZeroSigmaDeg", kMinimal + "sensors: {aoa: {sigma_deg: 0}}\n", 6, 28, "sensors.aoa.sigma_deg",
-       "must be > 0, got 0"},
-      {"NegativeSigmaS", kMinimal + "sensors: {scan: {sigma_s: -1}}\n", 6, 27, "sensors.scan.sigma_s", "must be > 0"},
+       "must be within [1e-06, 180] deg, got 0 (no direction finder"},
+      {"NegativeSigmaS", kMinimal + "sensors: {scan: {sigma_s: -1}}\n", 6, 27, "sensors.scan.sigma_s",
+       "must be within [1e-12, 1e+06] s, got -1"},
       {"ZeroReferenceRange", kMinimal + "sensors: {aoa: {reference_range: 0}}\n", 6, 34, "sensors.aoa.reference_range",
-       "must be > 0"},
+       "must be within [1, 1e+08] m, got 0"},
       {"NegativeRangeExponent", kMinimal + "sensors: {scan: {range_exponent: -1}}\n", 6, 34,
-       "sensors.scan.range_exponent", "must be >= 0, got -1"},
-      {"ZeroSpeed", kMinimal + "platform: {speed: 0}\n", 6, 19, "platform.speed", "must be > 0"},
+       "sensors.scan.range_exponent", "must be within [0, 4], got -1 ("},
+      {"ZeroSpeed", kMinimal + "platform: {speed: 0}\n", 6, 19, "platform.speed",
+       "must be within [0.001, 10000] m/s, got 0"},
       {"NegativeUpdateInterval", kMinimal + "platform: {update_interval: -30}\n", 6, 29, "platform.update_interval",
-       "must be > 0"},
-      {"ZeroScanPeriod", kMinimal + "emitter_scan: {period_s: 0}\n", 6, 26, "emitter_scan.period_s", "must be > 0"},
-      {"ZeroKappa", kMinimal + "threats: [{position: [0, 0], kappa: 0}]\n", 6, 37, "threats[0].kappa", "must be > 0"},
-      {"NegativeMinRange", kMinimal + "planner: {min_range: -1}\n", 6, 22, "planner.min_range", "must be >= 0"},
-      {"NegativeBetaMax", kMinimal + "planner: {beta_max: -0.5}\n", 6, 21, "planner.beta_max", "must be >= 0"},
+       "must be within [0.001, 1e+06] s, got -30"},
+      {"ZeroScanPeriod", kMinimal + "emitter_scan: {period_s: 0}\n", 6, 26, "emitter_scan.period_s",
+       "must be within [0.001, 1e+06] s"},
+      {"ZeroKappa", kMinimal + "threats: [{position: [0, 0], kappa: 0}]\n", 6, 37, "threats[0].kappa",
+       "must be within [1, 1e+07] m"},
+      {"NegativeMinRange", kMinimal + "planner: {min_range: -1}\n", 6, 22, "planner.min_range",
+       "must be within [0, 1e+07] m"},
+      {"NegativeBetaMax", kMinimal + "planner: {beta_max: -0.5}\n", 6, 21, "planner.beta_max",
+       "must be within [0, 100]"},
       {"ZeroBetaRamp", kMinimal + "planner: {beta_ramp_waypoints: 0}\n", 6, 32, "planner.beta_ramp_waypoints",
-       "must be >= 1, got 0"},
+       "must be within [1, 1e+06] waypoints, got 0"},
       {"ZeroMeasurementsPerWaypoint", kMinimal + "measurements_per_waypoint: 0\n", 6, 28, "measurements_per_waypoint",
-       "must be >= 1"},
+       "must be within [1, 1000], got 0"},
       {"FractionalMeasurementsPerWaypoint", kMinimal + "measurements_per_waypoint: 1.5\n", 6, 28,
        "measurements_per_waypoint", "expected a whole number, got 1.5"},
       {"ZeroWaypoints", with_emitters("emitters:\n  - {position: [5000, 5000], waypoints: 0}\n"), 5, 41,
-       "emitters[0].waypoints", "must be >= 1"},
+       "emitters[0].waypoints", "must be within [1, 1e+06] waypoints"},
       {"FractionalWaypoints", with_emitters("emitters:\n  - {position: [5000, 5000], waypoints: 2.5}\n"), 5, 41,
        "emitters[0].waypoints", "expected a whole number"},
       {"HugeWaypoints", with_emitters("emitters:\n  - {position: [5000, 5000], waypoints: 1e10}\n"), 5, 41,
-       "emitters[0].waypoints", "must be at most 2147483647"},
+       "emitters[0].waypoints", "must be within [1, 1e+06] waypoints, got 1e10"},
       {"SearchRegionXReversed", kMinimal + "estimator: {search_region: [5, 5, 0, 1]}\n", 6, 28,
-       "estimator.search_region", "xmin < xmax"},
+       "estimator.search_region", "xmax >= xmin + 1 m, got 5 and 5"},
       {"SearchRegionYReversed", kMinimal + "estimator: {search_region: [0, 1, 2, -2]}\n", 6, 28,
-       "estimator.search_region", "ymin < ymax"},
+       "estimator.search_region", "ymax >= ymin + 1 m, got 2 and -2"},
       {"SearchRegionOfThreeNumbers", kMinimal + "estimator: {search_region: [0, 1, 2]}\n", 6, 28,
        "estimator.search_region", "a list of 3"},
       {"EmptyUavs", "uavs: []\nemitters: [{position: [0, 0]}]\n", 1, 7, "uavs", "must not be empty"},
@@ -368,7 +375,7 @@ INSTANTIATE_TEST_SUITE_P(Classes, ConfigError, ::testing::ValuesIn(error_cases()
 
 TEST(ConfigErrors, CumulativeFimAcceptsASingleAoaUav) {
   const MissionConfig config = parse_ok(
-      "uavs:\n  - {position: [0, 0], sensors: [aoa]}\nemitters: [{position: [0, 0]}]\nplanner: {fim: cumulative}\n");
+      "uavs:\n  - {position: [0, 0], sensors: [aoa]}\nemitters: [{position: [9000, 0]}]\nplanner: {fim: cumulative}\n");
   EXPECT_EQ(config.planner.fim, PlannerFim::cumulative);
 }
 
@@ -448,10 +455,10 @@ TEST(ConfigToYaml, RoundTripsEveryFieldBitForBit) {
   config.emitters[0].position = Vec2(0.1 + 0.2, -1.0 / 3.0);
   config.emitters[1].waypoints = 7;
   config.emitter_scan = EmitterScanConfig{.period_s = 1.0 / 7.0, .direction = BeamDirection::cw};
-  config.aoa_noise =
-      RangeNoiseConfig{.sigma_ref = deg_to_rad(1.2345678901234567), .reference_range = 1e-300, .range_exponent = 0.0};
+  config.aoa_noise = RangeNoiseConfig{
+      .sigma_ref = deg_to_rad(1.2345678901234567), .reference_range = 1.0000000000000002, .range_exponent = 0.0};
   config.scan_noise =
-      RangeNoiseConfig{.sigma_ref = 3e-9, .reference_range = 1.2345678901234567e+20, .range_exponent = 2.5};
+      RangeNoiseConfig{.sigma_ref = 3e-9, .reference_range = 1.2345678901234567e+7, .range_exponent = 2.5};
   config.measurements_per_waypoint = 3;
   config.platform = PlatformConfig{.speed = 33.3, .update_interval = 12.5};
   config.planner = PlannerConfig{.beta_max = 17.25,
@@ -460,8 +467,7 @@ TEST(ConfigToYaml, RoundTripsEveryFieldBitForBit) {
                                  .fim = PlannerFim::cumulative,
                                  .gradient = GradientMethod::finite_difference};
   config.threats = {ThreatConfig{.position = Vec2(-1e5, 2e5), .kappa = 123.456}};
-  config.estimator.search_region =
-      SearchRegion{.xmin = -1.5e5, .xmax = 1.5e5, .ymin = -0.5, .ymax = 9007199254740993.0};
+  config.estimator.search_region = SearchRegion{.xmin = -1.5e5, .xmax = 1.5e5, .ymin = -0.5, .ymax = 9999999.999999998};
 
   const std::string yaml = to_yaml(config);
   const ConfigLoadResult result = parse(yaml);
@@ -559,7 +565,7 @@ TEST(ConfigOverrides, BadValueIsRejectedAndNamesTheOverride) {
 
 TEST(ConfigOverrides, OutOfRangeValueIsRejected) {
   EXPECT_TRUE(has_single_error(parse(fig7a_text(), {"threats[1].kappa=-5"}), "--set", 1, 18, "threats[1].kappa",
-                               "must be > 0, got -5 (from --set threats[1].kappa=-5)"));
+                               "must be within [1, 1e+07] m, got -5 (κ of eq. (16)"));
 }
 
 TEST(ConfigOverrides, ValueInsideAFlowListIsLocatedWithinTheOverride) {
@@ -583,9 +589,11 @@ TEST(ConfigOverrides, ValueWithAYamlSyntaxErrorIsRejected) {
 TEST(ConfigOverrides, FileErrorsComeBeforeOverrideErrors) {
   const ConfigLoadResult result = parse(kMinimal + "planner: {beta_max: -1}\n", {"platform.speed=0"});
   ASSERT_EQ(result.errors.size(), 2u) << all_errors(result);
-  EXPECT_EQ(result.errors[0].format(), "test.yaml:6:21: error: planner.beta_max: must be >= 0, got -1");
-  EXPECT_EQ(result.errors[1].format(),
-            "--set:1:16: error: platform.speed: must be > 0, got 0 (from --set platform.speed=0)");
+  EXPECT_EQ(result.errors[0].format(), "test.yaml:6:21: error: planner.beta_max: must be within [0, 100], got -1 (" +
+                                           std::string(config_limit("planner.beta_max").why) + ")");
+  EXPECT_EQ(result.errors[1].format(), "--set:1:16: error: platform.speed: must be within [0.001, 10000] m/s, got 0 (" +
+                                           std::string(config_limit("platform.speed").why) +
+                                           ") (from --set platform.speed=0)");
 }
 
 struct BadOverride {
@@ -646,7 +654,8 @@ TEST_F(ValidateCommand, BadConfigExitsTwoWithFileLineColumn) {
   EXPECT_EQ(result.status, 2);
   EXPECT_EQ(result.out, good + ": ok\n");
   EXPECT_EQ(result.err, bad.string() + ":6:21: error: planner.beta_max: expected a number, got \"ten\"\n" +
-                            bad.string() + ":7:19: error: platform.speed: must be > 0, got 0\n");
+                            bad.string() + ":7:19: error: platform.speed: must be within [0.001, 10000] m/s, got 0 (" +
+                            std::string(config_limit("platform.speed").why) + ")\n");
 }
 
 TEST_F(ValidateCommand, OverridesAreAppliedAndChecked) {

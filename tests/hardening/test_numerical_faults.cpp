@@ -136,13 +136,16 @@ TEST(NumericalFaults, UavStartingExactlyOnAThreatStaysFinite) {
   ASSERT_TRUE(outcome.accepted) << outcome.reasons;
 }
 
-TEST(NumericalFaults, UavStartingExactlyOnTheEmitterStaysFinite) {
-  // Range 0: every bearing and its gradient (eq. 1) is undefined there.
+TEST(NumericalFaults, UavStartingExactlyOnTheEmitterIsRefused) {
+  // Range 0: every bearing and its gradient (eq. 1) is undefined there, so
+  // the loader refuses it (issue #11, docs/config.md).
   const Outcome outcome = fly(mission_yaml("  - {position: [0, 0], sensors: [aoa, scan]}\n"
                                            "  - {position: [-42000, 30000], sensors: [aoa, scan]}\n"
                                            "  - {position: [-44000, 33000], sensors: [aoa, scan]}\n",
                                            "[0, 0]"));
-  ASSERT_TRUE(outcome.accepted) << outcome.reasons;
+  EXPECT_FALSE(outcome.accepted);
+  EXPECT_NE(outcome.reasons.find("emitters[0].position: lies within 1 m of uavs[0]'s start"), std::string::npos)
+      << outcome.reasons;
 }
 
 TEST(NumericalFaults, ThreatOnTheEmitterStaysFinite) {

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -107,11 +108,21 @@ struct MissionConfig {
   int total_epochs() const;                   // K = Σ waypoints
   SearchRegion resolved_search_region() const;
   std::vector<SensorSet> sensor_layout() const;
+  // Bytes of one trial's TrialRecord (mission.hpp) for this mission:
+  // (K+1)·U positions, K·M·U·2 measurements and K estimates, CRLBs and
+  // statuses. Saturates instead of overflowing, so that it can judge a
+  // config before its counts are known to be small.
+  std::uint64_t trial_record_bytes() const;
 
   // Exact, field by field: a config written by to_yaml and read back compares
   // equal (config_yaml.hpp).
   friend bool operator==(const MissionConfig&, const MissionConfig&) = default;
 };
+
+// The loader refuses a mission whose trial_record_bytes() exceeds this, so
+// that one trial's buffers can always be allocated; a campaign must still
+// check trials × trial_record_bytes() against what it keeps in memory.
+inline constexpr std::uint64_t kMaxTrialRecordBytes = std::uint64_t{1} << 30;
 
 std::string_view to_string(BeamDirection);
 std::string_view to_string(PlannerFim);
