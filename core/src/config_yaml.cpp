@@ -50,7 +50,7 @@ constexpr std::string_view kRangeExponentWhy =
 using Kind = ConfigLimit::Kind;
 
 constexpr std::array kLimits{
-    ConfigLimit{"name", Kind::characters, "bytes", 0, 256, "a label for files and plots"},
+    ConfigLimit{"name", Kind::text, "bytes", 0, 256, "a label for files and plots"},
     ConfigLimit{"uavs", Kind::items, "UAVs", 1, 1000, "any swarm; every planning step and FIM grows with each UAV"},
     ConfigLimit{"uavs[].position[]", Kind::real, "m", -kEarthScale, kEarthScale, kCoordinateWhy},
     ConfigLimit{"uavs[].sensors", Kind::items, "sensors", 1, 2, "aoa and scan, each at most once"},
@@ -676,7 +676,7 @@ class Reader {
   }
 
   std::optional<std::string> text(const Node& node, const std::string& key) {
-    const ConfigLimit& limit = limit_of(key, {Kind::characters});
+    const ConfigLimit& limit = limit_of(key, {Kind::text});
     if (node.kind != Node::Kind::scalar) {
       error(node.where, key, "expected a string, got " + describe(node));
       return std::nullopt;

@@ -237,8 +237,10 @@ TEST(ConfigLimits, EveryKeyTheReaderReadsHasARow) {
   yaml += "name: every-key\n";
   ConfigLoadResult result;
   ASSERT_NO_THROW(result = parse(yaml));
-  EXPECT_TRUE(result.ok()) << all_errors(result);
+  ASSERT_TRUE(result.ok()) << all_errors(result);
   EXPECT_TRUE(result.warnings.empty()) << all_warnings(result);
+  // to_yaml writes every key the schema has, including any added later.
+  EXPECT_NO_THROW(result = parse(to_yaml(*result.config)));
   EXPECT_THROW(config_limit("planner.no_such_key"), std::logic_error);
 }
 

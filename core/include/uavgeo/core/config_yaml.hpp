@@ -48,10 +48,10 @@ struct ConfigLoadResult {
 
 struct ConfigLimit {
   enum class Kind {
-    real,        // a number in [min, max]
-    whole,       // a whole number in [min, max]
-    items,       // a list of min to max items
-    characters,  // a string of at most max bytes
+    real,   // a number in [min, max]
+    whole,  // a whole number in [min, max]
+    items,  // a list of min to max items
+    text,   // a string of min to max bytes
   };
   std::string_view key;  // key path; "[]" stands for any list index
   Kind kind;
