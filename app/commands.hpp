@@ -62,12 +62,13 @@ std::optional<Integer> parse_integer_option(const char* command, std::string_vie
   return value;
 }
 
-// The config at `path` with `overrides` applied, or nullopt after printing
-// every diagnostic to stderr.
+// The config at `path` with `overrides` applied, or nullopt; every error and
+// warning goes to stderr.
 inline std::optional<MissionConfig> load_config_or_report(const std::string& path,
                                                           const std::vector<std::string>& overrides) {
   ConfigLoadResult result = load_mission_config(path, overrides);
   for (const ConfigDiagnostic& diagnostic : result.errors) std::cerr << diagnostic.format() << '\n';
+  for (const ConfigDiagnostic& diagnostic : result.warnings) std::cerr << diagnostic.format() << '\n';
   return std::move(result.config);
 }
 

@@ -180,7 +180,9 @@ TEST_P(NumericLimit, BoundsAreAdmittedAndTheNumbersBeyondThemRefused) {
   for (const double bound : {limit().min, limit().max}) expect_admitted(text_of(bound));
   expect_refused(text_of(below(limit().min)), range_message(text_of(below(limit().min))));
   expect_refused(text_of(above(limit().max)), range_message(text_of(above(limit().max))));
-  if (!whole) {
+  if (whole) {
+    expect_refused("1.5", "expected a whole number, got 1.5");
+  } else {
     expect_admitted(text_of(above(limit().min)));
     expect_admitted(text_of(below(limit().max)));
   }
@@ -204,11 +206,6 @@ TEST_P(NumericLimit, DenormalsAndHugeNumbersFollowTheRange) {
       expect_refused(text, range_message(text));
     }
   }
-}
-
-TEST_P(NumericLimit, WholeNumbersRefuseFractions) {
-  if (limit().kind != ConfigLimit::Kind::whole) GTEST_SKIP() << "a real number";
-  expect_refused("1.5", "expected a whole number, got 1.5");
 }
 
 INSTANTIATE_TEST_SUITE_P(Schema, NumericLimit, ::testing::ValuesIn(probed_keys()),

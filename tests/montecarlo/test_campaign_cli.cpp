@@ -88,6 +88,16 @@ TEST_F(CampaignCliTest, ReportsProgressAndAClosingLine) {
   EXPECT_FALSE(fs::exists(shared_ / "reference.h5.partial"));
 }
 
+// A suspicious value is run, not refused, but the user is told at once (issue 11).
+TEST_F(CampaignCliTest, ConfigWarningsArePrintedAndTheCampaignRuns) {
+  const fs::path out = directory_ / "warned.h5";
+  const ProcessResult result = run(campaign_command(out, 2, 1, {"--set", "sensors.aoa.sigma_deg=0.04"}));
+  EXPECT_EQ(result.exit_code, 0) << result.err;
+  EXPECT_NE(result.err.find("--set:1:23: warning: sensors.aoa.sigma_deg: "), std::string::npos) << result.err;
+  EXPECT_TRUE(fs::exists(out));
+  EXPECT_EQ(reference_result_.err.find("warning"), std::string::npos) << reference_result_.err;
+}
+
 TEST_F(CampaignCliTest, DatasetsAreIdenticalAtOneAndFourThreads) {
   for (int threads : {1, 4}) {
     const fs::path out = directory_ / (std::to_string(threads) + ".h5");
