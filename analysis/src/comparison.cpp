@@ -56,7 +56,9 @@ void add_trajectory_metrics(const CampaignFile& file, const MissionGeometry& geo
   }
 }
 
+// NaN is a statistic with no trial to count.
 std::string formatted(const char* pattern, double value) {
+  if (std::isnan(value)) return "n/a";
   char text[64];
   std::snprintf(text, sizeof text, pattern, value);
   return text;

@@ -483,7 +483,9 @@ void CampaignFile::write_statistics(const EpochStatistics& statistics) {
   const std::array<hsize_t, 1> dims{to_hsize(f.epochs())};
   h5::Handle group = h5::create_group(f.file, "summary");
   h5::write_attribute(group, "trials_counted",
-                      "completed trials with a finite estimate and CRLB at epoch k (see trials_with_estimate)");
+                      "mse, mse_stderr, rmse: the completed trials with a finite estimate at epoch k "
+                      "(trials_with_estimate); crlb_trace, efficiency: those of them with a finite CRLB too "
+                      "(trials_with_crlb)");
   const auto write = [&](const char* name, const std::vector<double>& values, const char* units,
                          const char* meaning) {
     h5::Handle dataset = h5::write_dataset<double>(group, name, dims, as_span(values));
@@ -492,12 +494,17 @@ void CampaignFile::write_statistics(const EpochStatistics& statistics) {
   };
   write("mse", statistics.mse, "m^2", "mean over trials of |estimate(k) - true emitter|^2");
   write("mse_stderr", statistics.mse_stderr, "m^2", "standard error of mse (sample deviation / sqrt(count))");
-  write("crlb_trace", statistics.crlb_trace, "m^2", "mean over the same trials of trace CRLB(k)");
-  write("efficiency", statistics.efficiency, "1", "crlb_trace / mse: 1 efficient, < 1 above the bound");
+  write("crlb_trace", statistics.crlb_trace, "m^2", "mean over the trials_with_crlb of trace CRLB(k)");
+  write("efficiency", statistics.efficiency, "1",
+        "crlb_trace / (mse over the trials_with_crlb): 1 efficient, < 1 above the bound");
   write("rmse", statistics.rmse, "m", "sqrt(mse)");
-  h5::Handle count = h5::write_dataset<std::int64_t>(group, "trials_with_estimate", dims,
-                                                     as_span(statistics.trials_with_estimate));
-  h5::write_attribute(count, "description", "trials counted at epoch k");
+  const auto write_count = [&](const char* name, const std::vector<std::int64_t>& counts, const char* meaning) {
+    h5::Handle dataset = h5::write_dataset<std::int64_t>(group, name, dims, as_span(counts));
+    h5::write_attribute(dataset, "description", meaning);
+  };
+  write_count("trials_with_estimate", statistics.trials_with_estimate, "completed trials with a finite estimate at epoch k");
+  write_count("trials_with_crlb", statistics.trials_with_crlb,
+              "of those, trials with a finite CRLB(k): the FIM at the truth is singular for the others");
 }
 
 // Between flushes HDF5 writes chunks and, whenever its caches evict them,
@@ -575,6 +582,13 @@ std::optional<EpochStatistics> CampaignFile::statistics() const {
   statistics.efficiency = h5::read_dataset<double>(group, "efficiency");
   statistics.rmse = h5::read_dataset<double>(group, "rmse");
   statistics.trials_with_estimate = h5::read_dataset<std::int64_t>(group, "trials_with_estimate");
+  // Files of format version 1 written before /summary/trials_with_crlb
+  // counted only the trials with both an estimate and a finite CRLB, in
+  // trials_with_estimate, and took every statistic over those: the same count
+  // then serves for both.
+  statistics.trials_with_crlb = h5::exists(group, "trials_with_crlb")
+                                    ? h5::read_dataset<std::int64_t>(group, "trials_with_crlb")
+                                    : statistics.trials_with_estimate;
   return statistics;
 }
 

@@ -1,16 +1,27 @@
 #include "uavgeo/montecarlo/campaign_report.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <string>
 
 namespace uavgeo {
 namespace {
 
+// NaN is a statistic with no trial to count.
 std::string format(const char* pattern, double value) {
+  if (std::isnan(value)) return "n/a";
   char text[64];
   std::snprintf(text, sizeof text, pattern, value);
   return text;
+}
+
+std::string counted(const PhaseSummary& phase) {
+  std::string text = std::to_string(phase.trials_with_estimate) + " trials with an estimate";
+  if (phase.trials_with_crlb == phase.trials_with_estimate) return text;
+  return text + ", " + std::to_string(phase.trials_with_crlb) +
+         " of them with a finite CRLB (the FIM at the truth is singular for the others), over which the CRLB and "
+         "efficiency are taken";
 }
 
 std::string time_to_accuracy(const std::optional<int>& waypoint, const CampaignHeader& header, int first_epoch) {
@@ -49,6 +60,7 @@ std::vector<PhaseSummary> summarize_phases(const CampaignHeader& header, const E
     phase.crlb_trace = statistics.crlb_trace[last];
     phase.efficiency = statistics.efficiency[last];
     phase.trials_with_estimate = statistics.trials_with_estimate[last];
+    phase.trials_with_crlb = statistics.trials_with_crlb[last];
     phase.waypoints_to_1km = waypoints_until_below(statistics.rmse, phase.first_epoch, phase.waypoints, 1000.0);
     phase.waypoints_to_100m = waypoints_until_below(statistics.rmse, phase.first_epoch, phase.waypoints, 100.0);
     phases.push_back(phase);
@@ -73,8 +85,7 @@ void print_campaign_report(const CampaignFile& file, std::ostream& out) {
         << format("%.0f", phase.emitter.y()) << ") m, " << phase.waypoints << " waypoints\n";
     out << "  final epoch: MSE " << format("%.4g", phase.mse) << " m^2 (+/- " << format("%.2g", phase.mse_stderr)
         << "), RMSE " << format("%.4g", phase.rmse) << " m, mean trace CRLB " << format("%.4g", phase.crlb_trace)
-        << " m^2, efficiency " << format("%.3f", phase.efficiency) << ", " << phase.trials_with_estimate
-        << " trials with an estimate\n";
+        << " m^2, efficiency " << format("%.3f", phase.efficiency) << ", " << counted(phase) << "\n";
     out << "  RMSE < 1 km " << time_to_accuracy(phase.waypoints_to_1km, header, phase.first_epoch) << "\n";
     out << "  RMSE < 100 m " << time_to_accuracy(phase.waypoints_to_100m, header, phase.first_epoch) << "\n";
   }

@@ -16,22 +16,29 @@ constexpr std::int64_t kTrialsPerBlock = 256;
 
 }  // namespace
 
+void EpochStatisticsAccumulator::ErrorMoments::add(double error) {
+  const double n = static_cast<double>(++count);
+  const double delta = error - mean;
+  mean += delta / n;
+  sum_squared_deviation += delta * (error - mean);
+}
+
 EpochStatisticsAccumulator::EpochStatisticsAccumulator(std::vector<Vec2> truth)
     : truth_(std::move(truth)),
-      count_(truth_.size(), 0),
-      mean_error_(truth_.size(), 0.0),
-      sum_squared_deviation_(truth_.size(), 0.0),
+      error_(truth_.size()),
+      error_with_crlb_(truth_.size()),
       crlb_trace_sum_(truth_.size(), 0.0) {}
 
 void EpochStatisticsAccumulator::add_trial(std::span<const Vec2> estimates, std::span<const Mat2> crlbs) {
   for (std::size_t k = 0; k < truth_.size(); ++k) {
-    const double crlb_trace = crlbs[k].trace();
-    if (!estimates[k].allFinite() || !std::isfinite(crlb_trace)) continue;
+    if (!estimates[k].allFinite()) continue;
     const double error = (estimates[k] - truth_[k]).squaredNorm();
-    const double n = static_cast<double>(++count_[k]);
-    const double delta = error - mean_error_[k];
-    mean_error_[k] += delta / n;
-    sum_squared_deviation_[k] += delta * (error - mean_error_[k]);
+    error_[k].add(error);
+    const double crlb_trace = crlbs[k].trace();
+    if (!std::isfinite(crlb_trace)) continue;
+    // The same updates as error_[k] when every estimate has a CRLB, so the
+    // efficiency is then crlb_trace / mse to the bit.
+    error_with_crlb_[k].add(error);
     crlb_trace_sum_[k] += crlb_trace;
   }
 }
@@ -44,15 +51,21 @@ EpochStatistics EpochStatisticsAccumulator::result() const {
   s.crlb_trace.assign(epochs, kNaN);
   s.efficiency.assign(epochs, kNaN);
   s.rmse.assign(epochs, kNaN);
-  s.trials_with_estimate = count_;
+  s.trials_with_estimate.assign(epochs, 0);
+  s.trials_with_crlb.assign(epochs, 0);
   for (std::size_t k = 0; k < epochs; ++k) {
-    const auto n = static_cast<double>(count_[k]);
-    if (count_[k] == 0) continue;
-    s.mse[k] = mean_error_[k];
-    if (count_[k] > 1) s.mse_stderr[k] = std::sqrt(sum_squared_deviation_[k] / (n - 1.0) / n);
-    s.crlb_trace[k] = crlb_trace_sum_[k] / n;
-    s.efficiency[k] = s.crlb_trace[k] / s.mse[k];
+    const ErrorMoments& all = error_[k];
+    s.trials_with_estimate[k] = all.count;
+    if (all.count == 0) continue;
+    const auto n = static_cast<double>(all.count);
+    s.mse[k] = all.mean;
+    if (all.count > 1) s.mse_stderr[k] = std::sqrt(all.sum_squared_deviation / (n - 1.0) / n);
     s.rmse[k] = std::sqrt(s.mse[k]);
+    const ErrorMoments& with_crlb = error_with_crlb_[k];
+    s.trials_with_crlb[k] = with_crlb.count;
+    if (with_crlb.count == 0) continue;
+    s.crlb_trace[k] = crlb_trace_sum_[k] / static_cast<double>(with_crlb.count);
+    s.efficiency[k] = s.crlb_trace[k] / with_crlb.mean;
   }
   return s;
 }

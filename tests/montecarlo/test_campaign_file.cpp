@@ -5,6 +5,8 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
+#include <sstream>
 
 #include <unistd.h>
 
@@ -242,35 +244,45 @@ TEST_F(CampaignFileTest, ResumeMismatchNamesWhatDiffers) {
   EXPECT_EQ(resume_mismatch(header, other), "");
 }
 
-// MSE, its standard error and the mean CRLB trace by the textbook two-pass
-// formulas, over the trials with a finite estimate and CRLB at each epoch.
+double mean(const std::vector<double>& values) {
+  double sum = 0.0;
+  for (const double v : values) sum += v;
+  return sum / static_cast<double>(values.size());
+}
+
+// MSE and its standard error by the textbook two-pass formulas over the
+// trials with a finite estimate at each epoch; the mean CRLB trace and the
+// efficiency over those of them with a finite CRLB too.
 EpochStatistics recompute(const CampaignFile& file) {
   const CampaignHeader& header = file.header();
   const auto epochs = static_cast<std::size_t>(header.num_epochs());
   const std::vector<std::uint8_t> completed = file.completed();
-  std::vector<std::vector<double>> errors(epochs), traces(epochs);
+  std::vector<std::vector<double>> errors(epochs), errors_with_crlb(epochs), traces(epochs);
   for (std::int64_t n = 0; n < header.trials; ++n) {
     if (completed[static_cast<std::size_t>(n)] == 0) continue;
     TrialRecord record;
     file.read_trial(n, record);
     for (std::size_t k = 0; k < epochs; ++k) {
       const Vec2& truth = header.emitters[static_cast<std::size_t>(header.epochs.phase[k])];
-      if (!record.estimates[k].allFinite() || !std::isfinite(record.crlb[k].trace())) continue;
+      if (!record.estimates[k].allFinite()) continue;
       errors[k].push_back((record.estimates[k] - truth).squaredNorm());
+      if (!std::isfinite(record.crlb[k].trace())) continue;
+      errors_with_crlb[k].push_back(errors[k].back());
       traces[k].push_back(record.crlb[k].trace());
     }
   }
   EpochStatistics s;
   for (std::size_t k = 0; k < epochs; ++k) {
     const auto n = static_cast<double>(errors[k].size());
-    double mean = 0.0, trace = 0.0, squares = 0.0;
-    for (double e : errors[k]) mean += e / n;
-    for (double t : traces[k]) trace += t / n;
-    for (double e : errors[k]) squares += (e - mean) * (e - mean);
-    s.mse.push_back(mean);
+    const double mse = mean(errors[k]);
+    double squares = 0.0;
+    for (double e : errors[k]) squares += (e - mse) * (e - mse);
+    s.mse.push_back(mse);
     s.mse_stderr.push_back(std::sqrt(squares / (n - 1.0) / n));
-    s.crlb_trace.push_back(trace);
+    s.crlb_trace.push_back(mean(traces[k]));
+    s.efficiency.push_back(mean(traces[k]) / mean(errors_with_crlb[k]));
     s.trials_with_estimate.push_back(static_cast<std::int64_t>(errors[k].size()));
+    s.trials_with_crlb.push_back(static_cast<std::int64_t>(traces[k].size()));
   }
   return s;
 }
@@ -280,7 +292,11 @@ TEST_F(CampaignFileTest, StatisticsEqualARecomputationFromTheTrials) {
   const CampaignHeader header = CampaignHeader::from_config(config_, 3, kTrials, StoreMode::summary);
   CampaignFile out = CampaignFile::create(file("stats.h5"), header, false);
   for (std::int64_t n = 0; n < kTrials; ++n) {
-    if (n % 9 != 5) out.write_trial(n, synthetic_trial(n));  // some trials never ran
+    TrialRecord record = synthetic_trial(n);
+    // Degenerate geometry in some trials: the FIM at the truth is singular
+    // at epochs that have an estimate.
+    if (n % 4 == 1) record.crlb[2] = record.crlb[5] = Mat2::Constant(std::numeric_limits<double>::quiet_NaN());
+    if (n % 9 != 5) out.write_trial(n, record);  // some trials never ran
   }
   const EpochStatistics computed = compute_epoch_statistics(out);
   out.write_statistics(computed);
@@ -295,16 +311,87 @@ TEST_F(CampaignFileTest, StatisticsEqualARecomputationFromTheTrials) {
     SCOPED_TRACE(k);
     const auto e = static_cast<std::size_t>(k);
     EXPECT_EQ(stored->trials_with_estimate[e], expected.trials_with_estimate[e]);
+    EXPECT_EQ(stored->trials_with_crlb[e], expected.trials_with_crlb[e]);
     EXPECT_NEAR(stored->mse[e], expected.mse[e], 1e-12 * expected.mse[e]);
     EXPECT_NEAR(stored->mse_stderr[e], expected.mse_stderr[e], 1e-9 * expected.mse_stderr[e]);
     EXPECT_NEAR(stored->crlb_trace[e], expected.crlb_trace[e], 1e-12 * expected.crlb_trace[e]);
+    EXPECT_NEAR(stored->efficiency[e], expected.efficiency[e], 1e-12 * expected.efficiency[e]);
     EXPECT_DOUBLE_EQ(stored->rmse[e], std::sqrt(stored->mse[e]));
-    EXPECT_DOUBLE_EQ(stored->efficiency[e], stored->crlb_trace[e] / stored->mse[e]);
+    // Where every estimate has a CRLB, as in a campaign of sound geometry,
+    // the statistics are those of the MSE and CRLB over one set, to the bit.
+    if (stored->trials_with_crlb[e] == stored->trials_with_estimate[e]) {
+      EXPECT_EQ(stored->efficiency[e], stored->crlb_trace[e] / stored->mse[e]);
+    }
   }
   // The synthetic trials lack an estimate at about half the phases' first
   // epochs, so the count must fall below the completed trials there.
   EXPECT_LT(stored->trials_with_estimate[0], kTrials - 4);
   EXPECT_EQ(stored->trials_with_estimate[1], kTrials - 4);
+  // Trials 1, 9, 13, ..., 37 (not 5: it never ran) have no CRLB at epoch 2.
+  EXPECT_EQ(stored->trials_with_estimate[2], kTrials - 4);
+  EXPECT_EQ(stored->trials_with_crlb[2], kTrials - 4 - 9);
+}
+
+TEST(EpochStatistics, ASingularFimHidesNoEstimate) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  EpochStatisticsAccumulator accumulator({Vec2(0.0, 0.0), Vec2(0.0, 0.0)});
+  const Mat2 singular = Mat2::Constant(nan);
+  const Mat2 bound = Vec2(10.0, 20.0).asDiagonal();
+  // Errors 25, 25 and 100 m² at both epochs; a CRLB only for the last trial
+  // at epoch 0, for none at epoch 1.
+  accumulator.add_trial(std::vector<Vec2>{{3.0, 4.0}, {3.0, 4.0}}, std::vector<Mat2>{singular, singular});
+  accumulator.add_trial(std::vector<Vec2>{{0.0, 5.0}, {0.0, 5.0}}, std::vector<Mat2>{singular, singular});
+  accumulator.add_trial(std::vector<Vec2>{{6.0, 8.0}, {6.0, 8.0}}, std::vector<Mat2>{bound, singular});
+  const EpochStatistics s = accumulator.result();
+  for (std::size_t k = 0; k < 2; ++k) {
+    SCOPED_TRACE(k);
+    EXPECT_EQ(s.trials_with_estimate[k], 3);
+    EXPECT_DOUBLE_EQ(s.mse[k], 50.0);
+    EXPECT_DOUBLE_EQ(s.rmse[k], std::sqrt(50.0));
+    EXPECT_TRUE(std::isfinite(s.mse_stderr[k]));
+  }
+  EXPECT_EQ(s.trials_with_crlb[0], 1);
+  EXPECT_DOUBLE_EQ(s.crlb_trace[0], 30.0);
+  EXPECT_DOUBLE_EQ(s.efficiency[0], 30.0 / 100.0);  // over the one trial with both
+  EXPECT_EQ(s.trials_with_crlb[1], 0);
+  EXPECT_TRUE(std::isnan(s.crlb_trace[1]));
+  EXPECT_TRUE(std::isnan(s.efficiency[1]));
+}
+
+TEST_F(CampaignFileTest, ReportSaysHowManyEstimatesHaveACrlb) {
+  const CampaignHeader header = CampaignHeader::from_config(config_, 3, 5, StoreMode::summary);
+  CampaignFile out = CampaignFile::create(file("singular.h5"), header, false);
+  for (std::int64_t n = 0; n < 5; ++n) {
+    TrialRecord record = synthetic_trial(n);
+    // Every UAV on one line through the emitter, say: no CRLB at any epoch.
+    for (Mat2& crlb : record.crlb) crlb = Mat2::Constant(std::numeric_limits<double>::quiet_NaN());
+    out.write_trial(n, record);
+  }
+  out.write_statistics(compute_epoch_statistics(out));
+  out.close();
+  std::ostringstream report;
+  print_campaign_report(CampaignFile::open(file("singular.h5"), false), report);
+  EXPECT_NE(report.str().find("RMSE "), std::string::npos) << report.str();
+  EXPECT_EQ(report.str().find("nan"), std::string::npos) << report.str();
+  EXPECT_NE(report.str().find("mean trace CRLB n/a m^2, efficiency n/a, 5 trials with an estimate, 0 of them with a "
+                              "finite CRLB (the FIM at the truth is singular for the others)"),
+            std::string::npos)
+      << report.str();
+}
+
+TEST_F(CampaignFileTest, FilesWithoutTheCrlbCountAreRead) {
+  const CampaignHeader header = CampaignHeader::from_config(config_, 3, 4, StoreMode::summary);
+  CampaignFile out = CampaignFile::create(file("older.h5"), header, false);
+  for (std::int64_t n = 0; n < 4; ++n) out.write_trial(n, synthetic_trial(n));
+  out.write_statistics(compute_epoch_statistics(out));
+  out.close();
+  // As written before /summary/trials_with_crlb: its one count covered both.
+  const hid_t h5file = H5Fopen(file("older.h5").c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  ASSERT_GE(H5Ldelete(h5file, "/summary/trials_with_crlb", H5P_DEFAULT), 0);
+  H5Fclose(h5file);
+  const std::optional<EpochStatistics> stored = CampaignFile::open(file("older.h5"), false).statistics();
+  ASSERT_TRUE(stored.has_value());
+  EXPECT_EQ(stored->trials_with_crlb, stored->trials_with_estimate);
 }
 
 TEST_F(CampaignFileTest, StatisticsDoNotDependOnWriteOrder) {

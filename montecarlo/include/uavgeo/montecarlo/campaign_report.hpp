@@ -21,6 +21,7 @@ struct PhaseSummary {
   // At the phase's last epoch.
   double mse = 0.0, mse_stderr = 0.0, rmse = 0.0, crlb_trace = 0.0, efficiency = 0.0;  // m², m², m, m², 1
   std::int64_t trials_with_estimate = 0;
+  std::int64_t trials_with_crlb = 0;  // of those, trials with a finite CRLB (crlb_trace and efficiency count these)
   // Time to accuracy: the 1-based waypoint of the phase from which the RMSE
   // stays below 1 km (100 m) to the phase's end; unset if it never does.
   // "Stays" rather than "first dips": an RMSE over few trials can dip early.

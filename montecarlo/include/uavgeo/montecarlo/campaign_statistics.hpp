@@ -2,14 +2,16 @@
 // /summary. Analysis may use the truth: the error of trial n at epoch k is
 // ‖p̂_n(k) − p_e‖² with p_e the true emitter of epoch k's phase.
 //
-// Which trials count at epoch k: those that are completed, have an estimate
-// at k (a finite p̂(k): after a failed solve the mission carries the previous
+// Which trials count at epoch k: the completed ones with an estimate at k (a
+// finite p̂(k): after a failed solve the mission carries the previous
 // estimate forward, SPEC §5, so only epochs before a phase's first estimate
-// lack one) and a finite CRLB(k).
-// The MSE and the mean CRLB trace are both taken over that same set, so their
-// ratio compares like with like; `trials_with_estimate` says how many there
-// were, which shows when failures thin it out (at the first epochs of a phase,
-// for instance). An epoch with no such trial has NaN statistics.
+// lack one) for the MSE, its standard error and the RMSE; of those, the ones
+// whose CRLB(k) is finite for the mean CRLB trace and the efficiency, so that
+// the ratio compares like with like. The CRLB is NaN where the FIM at the
+// truth is singular (degenerate geometry), which must not hide the estimates
+// that exist. `trials_with_estimate` and `trials_with_crlb` say how many
+// there were, which shows when failures thin them out (at the first epochs of
+// a phase, for instance). A statistic with no trial to count is NaN.
 //
 // The result depends only on the per-trial data, never on the thread or rank
 // count or on the order trials finished: trials are accumulated in index order
@@ -29,10 +31,13 @@ class CampaignFile;
 struct EpochStatistics {
   std::vector<double> mse;         // [K] mean ‖p̂(k) − p‖², m²
   std::vector<double> mse_stderr;  // [K] standard error of that mean, m² (NaN for fewer than 2 trials)
-  std::vector<double> crlb_trace;  // [K] mean trace CRLB(k), m²
-  std::vector<double> efficiency;  // [K] crlb_trace / mse: 1 for an efficient estimator, < 1 above the bound
-  std::vector<double> rmse;        // [K] sqrt(mse), m
-  std::vector<std::int64_t> trials_with_estimate;  // [K] trials that count at epoch k
+  std::vector<double> crlb_trace;  // [K] mean trace CRLB(k) over the trials_with_crlb, m²
+  // [K] crlb_trace / (MSE over the trials_with_crlb): 1 for an efficient
+  // estimator, < 1 above the bound; crlb_trace / mse when every estimate has a CRLB.
+  std::vector<double> efficiency;
+  std::vector<double> rmse;                        // [K] sqrt(mse), m
+  std::vector<std::int64_t> trials_with_estimate;  // [K] trials with a finite p̂(k)
+  std::vector<std::int64_t> trials_with_crlb;      // [K] of those, trials with a finite CRLB(k) too
 
   int num_epochs() const { return static_cast<int>(mse.size()); }
 };
@@ -49,11 +54,18 @@ class EpochStatisticsAccumulator {
   EpochStatistics result() const;
 
  private:
+  // Welford's running mean and sum of squared deviations of ‖p̂(k) − p‖².
+  struct ErrorMoments {
+    std::int64_t count = 0;
+    double mean = 0.0;
+    double sum_squared_deviation = 0.0;
+    void add(double error);
+  };
+
   std::vector<Vec2> truth_;
-  std::vector<std::int64_t> count_;
-  std::vector<double> mean_error_;
-  std::vector<double> sum_squared_deviation_;
-  std::vector<double> crlb_trace_sum_;
+  std::vector<ErrorMoments> error_;            // [K] over the trials with an estimate
+  std::vector<ErrorMoments> error_with_crlb_;  // [K] over those with a finite CRLB too
+  std::vector<double> crlb_trace_sum_;         // [K] over the latter
 };
 
 // The statistics of every completed trial in `file`, read in blocks of trials.
