@@ -47,3 +47,6 @@ uavgeo_add_test(test_hardening_fuzz_regressions SOURCES hardening/test_fuzz_regr
 target_include_directories(test_hardening_fuzz_regressions PRIVATE ${PROJECT_SOURCE_DIR}/fuzz)
 target_compile_definitions(test_hardening_fuzz_regressions PRIVATE
   UAVGEO_FUZZ_DIR="${PROJECT_SOURCE_DIR}/fuzz" UAVGEO_HARDENING_DIR="${CMAKE_CURRENT_SOURCE_DIR}/hardening")
+# Issue #11: campaign files with a damaged index, shape or table.
+uavgeo_add_test(test_hardening_corrupt_files SOURCES hardening/test_corrupt_files.cpp LIBS uavgeo::montecarlo HDF5::HDF5)
+add_dependencies(test_hardening_corrupt_files uavgeo)  # runs summary and compare

@@ -5,6 +5,17 @@
 #include <limits>
 
 namespace uavgeo {
+namespace {
+
+// The metrics index a trial read from a file with the schedule of its stored
+// config: checked, so that a record of other sizes is an exception, not a
+// read past its positions.
+const Vec2& position(const TrialRecord& record, int epoch, int uav) {
+  return record.uav_positions.at(static_cast<std::size_t>(epoch) * static_cast<std::size_t>(record.num_uavs) +
+                                 static_cast<std::size_t>(uav));
+}
+
+}  // namespace
 
 MissionGeometry MissionGeometry::from_config(const MissionConfig& config) {
   MissionGeometry geometry;
@@ -28,7 +39,7 @@ int MissionGeometry::phase_waypoints(int phase) const {
 std::vector<double> angular_gaps_deg(const TrialRecord& record, int epoch, const Vec2& emitter) {
   std::vector<double> angles;
   for (int i = 0; i < record.num_uavs; ++i) {
-    const Vec2 offset = record.position(epoch, i) - emitter;
+    const Vec2 offset = position(record, epoch, i) - emitter;
     angles.push_back(std::atan2(offset.y(), offset.x()));
   }
   std::sort(angles.begin(), angles.end());
@@ -43,17 +54,17 @@ std::vector<double> angular_gaps_deg(const TrialRecord& record, int epoch, const
 
 std::vector<double> final_angular_gaps_deg(const MissionGeometry& geometry, const TrialRecord& record, int phase) {
   const int end = geometry.phase_first_epoch(phase) + geometry.phase_waypoints(phase);
-  return angular_gaps_deg(record, end, geometry.emitters[static_cast<std::size_t>(phase)]);
+  return angular_gaps_deg(record, end, geometry.emitters.at(static_cast<std::size_t>(phase)));
 }
 
 std::optional<int> waypoints_to_min_range(const MissionGeometry& geometry, const TrialRecord& record, int phase) {
-  const Vec2& emitter = geometry.emitters[static_cast<std::size_t>(phase)];
+  const Vec2& emitter = geometry.emitters.at(static_cast<std::size_t>(phase));
   const double reach = geometry.min_range + geometry.step_length;
   const int first = geometry.phase_first_epoch(phase);
   for (int w = 0; w <= geometry.phase_waypoints(phase); ++w) {
     bool all_close = true;
     for (int i = 0; i < record.num_uavs && all_close; ++i)
-      all_close = (record.position(first + w, i) - emitter).norm() <= reach;
+      all_close = (position(record, first + w, i) - emitter).norm() <= reach;
     if (all_close) return w;
   }
   return std::nullopt;
@@ -66,7 +77,7 @@ double min_threat_clearance(const MissionGeometry& geometry, const TrialRecord& 
   double clearance = std::numeric_limits<double>::infinity();
   for (int k = first; k <= end; ++k)
     for (int i = 0; i < record.num_uavs; ++i)
-      clearance = std::min(clearance, (record.position(k, i) - threat.position).norm());
+      clearance = std::min(clearance, (position(record, k, i) - threat.position).norm());
   return clearance;
 }
 

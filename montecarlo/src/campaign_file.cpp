@@ -1,7 +1,9 @@
 #include "uavgeo/montecarlo/campaign_file.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <ctime>
 #include <functional>
 #include <limits>
@@ -180,6 +182,194 @@ h5::Handle create_trial_dataset(const h5::Handle& group, const TrialDatasetSpec&
   throw std::logic_error("unknown element type");
 }
 
+// What open() and read_trial() check. Every value of a file that indexes a
+// table (a phase, a status code, a flag) or sizes one (a shape, a count) is
+// checked against what it indexes before anything is looked up with it: a
+// flipped bit must give a refusal naming the file and the dataset, never a
+// read past an array. The refusals are std::runtime_error, which the commands
+// turn into status 2.
+[[noreturn]] void refuse(const std::filesystem::path& path, const std::string& what) {
+  throw std::runtime_error(path.string() + ": " + what);
+}
+
+std::string number_text(double value) {
+  std::array<char, 32> text{};
+  std::snprintf(text.data(), text.size(), "%.10g", value);
+  return text.data();
+}
+
+// Appended piece by piece: gcc 12 misreports `"..." + std::string` (-Wrestrict).
+template <typename T, typename Text>
+std::string joined(std::span<const T> values, Text text) {
+  std::string out;
+  for (const T& value : values) {
+    if (!out.empty()) out += ", ";
+    out += text(value);
+  }
+  return out;
+}
+
+std::string point_text(std::initializer_list<double> coordinates) {
+  std::string text = "(";
+  text += joined(std::span(coordinates.begin(), coordinates.size()), number_text);
+  text += ")";
+  return text;
+}
+
+std::string list_text(std::span<const hsize_t> values) {
+  return joined(values, [](hsize_t value) { return std::to_string(value); });
+}
+std::string shape_text(std::span<const hsize_t> dims) {
+  std::string text = "[";
+  text += list_text(dims);
+  text += "]";
+  return text;
+}
+
+std::string count_text(std::size_t count, const char* noun) {
+  return std::to_string(count) + " " + noun + (count == 1 ? "" : "s");
+}
+
+// The phases of SPEC §7 as EpochSchedule::from_config lays them out: emitter
+// 0's waypoints, then emitter 1's, ..., each emitter one contiguous run of at
+// least one epoch, counted from waypoint 0; time goes forward; β >= 0.
+void check_schedule(const std::filesystem::path& path, const EpochSchedule& epochs, std::size_t emitters) {
+  const std::size_t k_end = epochs.phase.size();
+  for (std::size_t k = 0; k < k_end; ++k) {
+    const std::int32_t phase = epochs.phase[k];
+    const std::string at = "/epochs/phase[" + std::to_string(k) + "] = " + std::to_string(phase);
+    if (phase < 0 || static_cast<std::size_t>(phase) >= emitters) {
+      refuse(path, at + ", but /truth/emitters has " + count_text(emitters, "emitter"));
+    }
+    if (k == 0 && phase != 0) refuse(path, at + ", but the first epoch is of phase 0");
+    if (k > 0 && phase != epochs.phase[k - 1] && phase != epochs.phase[k - 1] + 1) {
+      refuse(path, at + " after /epochs/phase[" + std::to_string(k - 1) + "] = " + std::to_string(epochs.phase[k - 1]) +
+                       ": the phases run in order, each emitter's epochs one after the other");
+    }
+  }
+  if (static_cast<std::size_t>(epochs.phase.back()) + 1 != emitters) {
+    refuse(path, "/epochs/phase ends in phase " + std::to_string(epochs.phase.back()) + ", but /truth/emitters has " +
+                     count_text(emitters, "emitter") + ", each with a phase");
+  }
+  std::int32_t waypoint = 0;
+  for (std::size_t k = 0; k < k_end; ++k) {
+    waypoint = k > 0 && epochs.phase[k] == epochs.phase[k - 1] ? waypoint + 1 : 0;
+    if (epochs.waypoint_in_phase[k] != waypoint) {
+      refuse(path, "/epochs/waypoint_in_phase[" + std::to_string(k) + "] = " +
+                       std::to_string(epochs.waypoint_in_phase[k]) + ", but epoch " + std::to_string(k) +
+                       " is waypoint " + std::to_string(waypoint) + " of phase " + std::to_string(epochs.phase[k]));
+    }
+  }
+  for (std::size_t k = 0; k < k_end; ++k) {
+    const std::string at = "/epochs/time[" + std::to_string(k) + "] = " + number_text(epochs.time[k]);
+    if (!std::isfinite(epochs.time[k]) || epochs.time[k] < 0.0) {
+      refuse(path, at + ", but times are finite seconds since the mission start");
+    }
+    if (k > 0 && !(epochs.time[k] > epochs.time[k - 1])) {
+      refuse(path,
+             at + " is not after /epochs/time[" + std::to_string(k - 1) + "] = " + number_text(epochs.time[k - 1]));
+    }
+    if (!std::isfinite(epochs.beta[k]) || epochs.beta[k] < 0.0) {
+      refuse(path, "/epochs/beta[" + std::to_string(k) + "] = " + number_text(epochs.beta[k]) +
+                       ", but beta is finite and >= 0");
+    }
+  }
+}
+
+void check_truth(const std::filesystem::path& path, const CampaignHeader& header) {
+  for (std::size_t e = 0; e < header.emitters.size(); ++e) {
+    if (!header.emitters[e].allFinite()) {
+      refuse(path, "/truth/emitters[" + std::to_string(e) + "] = " +
+                       point_text({header.emitters[e].x(), header.emitters[e].y()}) + " is not a position");
+    }
+  }
+  for (std::size_t t = 0; t < header.threats.size(); ++t) {
+    const ThreatConfig& threat = header.threats[t];
+    if (!threat.position.allFinite() || !std::isfinite(threat.kappa) || !(threat.kappa > 0.0)) {
+      refuse(path, "/truth/threats[" + std::to_string(t) + "] = " +
+                       point_text({threat.position.x(), threat.position.y(), threat.kappa}) +
+                       ", but a threat is a finite position with kappa > 0");
+    }
+  }
+}
+
+// The resolved /config says again what the header and the datasets say;
+// `compare` takes the mission's geometry from it, so the two must agree.
+void check_config(const std::filesystem::path& path, const CampaignHeader& header) {
+  const ConfigLoadResult loaded = parse_mission_config(header.config_yaml, path.string() + ":/config");
+  if (!loaded.ok()) refuse(path, "/config does not parse: " + loaded.errors.front().format());
+  const MissionConfig& config = *loaded.config;
+  if (config.name != header.mission_name) {
+    refuse(path, "the attribute name of / = \"" + header.mission_name + "\", but /config names the mission \"" +
+                     config.name + "\"");
+  }
+  if (config.uavs.size() != static_cast<std::size_t>(header.num_uavs)) {
+    refuse(path, "the attribute uavs of /trials = " + std::to_string(header.num_uavs) + ", but /config has " +
+                     count_text(config.uavs.size(), "UAV"));
+  }
+  if (config.measurements_per_waypoint != header.repeats) {
+    refuse(path, "the attribute measurements_per_waypoint of /trials = " + std::to_string(header.repeats) +
+                     ", but /config has " + std::to_string(config.measurements_per_waypoint));
+  }
+  if (config.emitters.size() != header.emitters.size()) {
+    refuse(path, "/truth/emitters has " + count_text(header.emitters.size(), "emitter") + ", but /config has " +
+                     std::to_string(config.emitters.size()));
+  }
+  for (std::size_t e = 0; e < config.emitters.size(); ++e) {
+    const Vec2& stored = header.emitters[e];
+    const Vec2& configured = config.emitters[e].position;
+    if (stored != configured) {
+      refuse(path, "/truth/emitters[" + std::to_string(e) + "] = " + point_text({stored.x(), stored.y()}) +
+                       ", but /config puts emitter " + std::to_string(e) + " at " +
+                       point_text({configured.x(), configured.y()}));
+    }
+    const auto epochs =
+        std::count(header.epochs.phase.begin(), header.epochs.phase.end(), static_cast<std::int32_t>(e));
+    if (epochs != config.emitters[e].waypoints) {
+      refuse(path, "/config gives emitter " + std::to_string(e) + " " + std::to_string(config.emitters[e].waypoints) +
+                       " waypoints, but /epochs/phase has " + std::to_string(epochs) + " epochs of phase " +
+                       std::to_string(e));
+    }
+  }
+  if (config.threats.size() != header.threats.size()) {
+    refuse(path, "/truth/threats has " + count_text(header.threats.size(), "threat") + ", but /config has " +
+                     std::to_string(config.threats.size()));
+  }
+  for (std::size_t t = 0; t < config.threats.size(); ++t) {
+    const ThreatConfig& stored = header.threats[t];
+    const ThreatConfig& configured = config.threats[t];
+    if (!(stored == configured)) {
+      refuse(path, "/truth/threats[" + std::to_string(t) + "] = " +
+                       point_text({stored.position.x(), stored.position.y(), stored.kappa}) + ", but /config has " +
+                       point_text({configured.position.x(), configured.position.y(), configured.kappa}));
+    }
+  }
+}
+
+// Refuses the first value of trial `trial`'s row of `spec` (shaped `row_dims`)
+// that is not `valid`, naming its index in the dataset.
+template <typename T, typename Valid>
+void check_row(const std::filesystem::path& path, const TrialDatasetSpec& spec, const std::vector<hsize_t>& row_dims,
+               std::int64_t trial, std::span<const T> row, Valid valid, std::string_view rule) {
+  const auto bad = std::find_if_not(row.begin(), row.end(), valid);
+  if (bad == row.end()) return;
+  std::vector<hsize_t> index(row_dims.size() + 1);
+  index[0] = to_hsize(trial);
+  auto offset = static_cast<hsize_t>(bad - row.begin());
+  for (std::size_t d = row_dims.size(); d-- > 0;) {
+    index[d + 1] = offset % row_dims[d];
+    offset /= row_dims[d];
+  }
+  refuse(path, std::string("/trials/") + spec.name + "[" + list_text(index) + "] = " +
+                   std::to_string(static_cast<long long>(*bad)) + ", but " + std::string(rule));
+}
+
+bool is_status_code(std::int8_t code) {
+  return code == -1 || std::ranges::any_of(kEstimatorStatuses, [code](EstimatorStatus status) {
+           return static_cast<std::int8_t>(status) == code;
+         });
+}
+
 }  // namespace
 
 std::string_view to_string(StoreMode mode) { return mode == StoreMode::full ? "full" : "summary"; }
@@ -279,7 +469,9 @@ struct CampaignFile::Impl {
   void write_header();
   void create_trial_datasets();
   void read_header();
+  void check_header() const;
   void open_trial_datasets();
+  std::optional<EpochStatistics> read_statistics() const;
 };
 
 void CampaignFile::Impl::write_header() {
@@ -347,6 +539,10 @@ void CampaignFile::Impl::read_header() {
     throw std::runtime_error(path.string() + " is not a uavgeo campaign file");
   }
   const auto version = h5::read_scalar_attribute<std::int32_t>(file, "format_version");
+  if (version < 1) {
+    throw std::runtime_error(path.string() + " has campaign format version " + std::to_string(version) +
+                             ", which no uavgeo writes (the first is 1)");
+  }
   if (version > kCampaignFormatVersion) {
     throw std::runtime_error(path.string() + " has campaign format version " + std::to_string(version) +
                              "; this program reads up to version " + std::to_string(kCampaignFormatVersion));
@@ -356,23 +552,47 @@ void CampaignFile::Impl::read_header() {
   header.created = h5::read_string_attribute(file, "created");
   header.seed = h5::read_scalar_attribute<std::uint64_t>(file, "seed");
   header.trials = h5::read_scalar_attribute<std::int64_t>(file, "trials");
+  if (header.trials < 1) {
+    refuse(path,
+           "the attribute trials of / = " + std::to_string(header.trials) + ", but a campaign has a trial at least");
+  }
   const std::optional<StoreMode> store = store_mode_from_string(h5::read_string_attribute(file, "store"));
   if (!store) throw std::runtime_error(path.string() + " has an unknown store mode");
   header.store = *store;
   header.mission_name = h5::read_string_attribute(file, "name");
   header.config_yaml = h5::read_string_dataset(file, "config");
 
+  // K is the length of /epochs/phase; the other epoch datasets must match it.
   h5::Handle epochs_group = h5::open_group(file, "epochs");
-  header.epochs.phase = h5::read_dataset<std::int32_t>(epochs_group, "phase");
-  header.epochs.time = h5::read_dataset<double>(epochs_group, "time");
-  header.epochs.beta = h5::read_dataset<double>(epochs_group, "beta");
-  header.epochs.waypoint_in_phase = h5::read_dataset<std::int32_t>(epochs_group, "waypoint_in_phase");
+  std::vector<hsize_t> phase_dims, dims;
+  header.epochs.phase = h5::read_dataset<std::int32_t>(epochs_group, "phase", &phase_dims);
+  if (phase_dims.size() != 1 || phase_dims[0] == 0) {
+    refuse(path, "/epochs/phase has shape " + shape_text(phase_dims) + ", but it should be [K], K >= 1 epochs");
+  }
+  const auto require_epochs = [&](const char* name) {
+    if (dims != phase_dims) {
+      refuse(path, std::string("/epochs/") + name + " has shape " + shape_text(dims) +
+                       ", but /epochs/phase has shape " + shape_text(phase_dims));
+    }
+  };
+  header.epochs.time = h5::read_dataset<double>(epochs_group, "time", &dims);
+  require_epochs("time");
+  header.epochs.beta = h5::read_dataset<double>(epochs_group, "beta", &dims);
+  require_epochs("beta");
+  header.epochs.waypoint_in_phase = h5::read_dataset<std::int32_t>(epochs_group, "waypoint_in_phase", &dims);
+  require_epochs("waypoint_in_phase");
 
   h5::Handle truth = h5::open_group(file, "truth");
-  const std::vector<double> emitters = h5::read_dataset<double>(truth, "emitters");
+  const std::vector<double> emitters = h5::read_dataset<double>(truth, "emitters", &dims);
+  if (dims.size() != 2 || dims[0] == 0 || dims[1] != 2) {
+    refuse(path, "/truth/emitters has shape " + shape_text(dims) + ", but it should be [E, 2], E >= 1 emitters");
+  }
   header.emitters.clear();
   for (std::size_t i = 0; i + 1 < emitters.size(); i += 2) header.emitters.emplace_back(emitters[i], emitters[i + 1]);
-  const std::vector<double> threats = h5::read_dataset<double>(truth, "threats");
+  const std::vector<double> threats = h5::read_dataset<double>(truth, "threats", &dims);
+  if (dims.size() != 2 || dims[1] != 3) {
+    refuse(path, "/truth/threats has shape " + shape_text(dims) + ", but it should be [T, 3]");
+  }
   header.threats.clear();
   for (std::size_t i = 0; i + 2 < threats.size(); i += 3) {
     header.threats.push_back(ThreatConfig{.position = Vec2(threats[i], threats[i + 1]), .kappa = threats[i + 2]});
@@ -380,15 +600,34 @@ void CampaignFile::Impl::read_header() {
 
   trials_group = h5::open_group(file, "trials");
   header.num_uavs = h5::read_scalar_attribute<std::int32_t>(trials_group, "uavs");
+  if (header.num_uavs < 1) {
+    refuse(path,
+           "the attribute uavs of /trials = " + std::to_string(header.num_uavs) + ", but a mission has a UAV at least");
+  }
   header.repeats = h5::read_scalar_attribute<std::int32_t>(trials_group, "measurements_per_waypoint");
+  if (header.repeats < 1) {
+    refuse(path, "the attribute measurements_per_waypoint of /trials = " + std::to_string(header.repeats) +
+                     ", but a waypoint has a measurement at least");
+  }
+}
+
+void CampaignFile::Impl::check_header() const {
+  check_truth(path, header);
+  check_schedule(path, header.epochs, header.emitters.size());
+  check_config(path, header);
 }
 
 void CampaignFile::Impl::open_trial_datasets() {
   for (std::size_t d = 0; d < kTrialDatasetCount; ++d) {
     if (!is_stored(kTrialDatasets[d], header.store)) continue;
     datasets[d] = h5::open_dataset(trials_group, kTrialDatasets[d].name);
-    if (h5::dataset_dims(datasets[d]) != trial_dims(kTrialDatasets[d], header)) {
-      throw std::runtime_error(path.string() + ": /trials/" + kTrialDatasets[d].name + " does not match the header");
+    const std::vector<hsize_t> dims = h5::dataset_dims(datasets[d]);
+    const std::vector<hsize_t> expected = trial_dims(kTrialDatasets[d], header);
+    if (dims != expected) {
+      refuse(path, std::string("/trials/") + kTrialDatasets[d].name + " has shape " + shape_text(dims) +
+                       ", but N = " + std::to_string(header.trials) + ", K = " + std::to_string(epochs()) +
+                       ", U = " + std::to_string(header.num_uavs) + ", M = " + std::to_string(header.repeats) +
+                       " make it " + shape_text(expected));
     }
     // A process killed in mid-flush (or a full disk) can leave an index that
     // points past the end of the file; better refused now than failing halfway
@@ -396,10 +635,65 @@ void CampaignFile::Impl::open_trial_datasets() {
     h5::written_chunks(datasets[d]);
   }
   completed = h5::open_dataset(trials_group, "completed");
-  if (h5::dataset_dims(completed) != std::vector<hsize_t>{to_hsize(header.trials)}) {
-    throw std::runtime_error(path.string() + ": /trials/completed does not match the header");
+  const std::vector<hsize_t> dims = h5::dataset_dims(completed);
+  if (dims != std::vector<hsize_t>{to_hsize(header.trials)}) {
+    refuse(path, "/trials/completed has shape " + shape_text(dims) + ", but N = " + std::to_string(header.trials) +
+                     " makes it [" + std::to_string(header.trials) + "]");
   }
   h5::require_written_whole(completed, to_hsize(header.trials));
+  std::vector<std::uint8_t> flags(static_cast<std::size_t>(header.trials));
+  h5::read_all<std::uint8_t>(completed, flags);
+  const auto bad = std::find_if(flags.begin(), flags.end(), [](std::uint8_t flag) { return flag > 1; });
+  if (bad != flags.end()) {
+    refuse(path, "/trials/completed[" + std::to_string(bad - flags.begin()) + "] = " + std::to_string(*bad) +
+                     ", but a completion flag is 0 or 1");
+  }
+}
+
+std::optional<EpochStatistics> CampaignFile::Impl::read_statistics() const {
+  if (!h5::exists(file, "summary")) return std::nullopt;
+  const h5::Handle group = h5::open_group(file, "summary");
+  const std::vector<hsize_t> epoch_dims{to_hsize(epochs())};
+  const auto read = [&]<typename T>(const char* name, std::vector<T>& values) {
+    std::vector<hsize_t> dims;
+    values = h5::read_dataset<T>(group, name, &dims);
+    if (dims != epoch_dims) {
+      refuse(path, std::string("/summary/") + name + " has shape " + shape_text(dims) + ", but K = " +
+                       std::to_string(epochs()) + " makes it " + shape_text(epoch_dims));
+    }
+  };
+  const auto read_counts = [&](const char* name, std::vector<std::int64_t>& counts) {
+    read(name, counts);
+    for (std::size_t k = 0; k < counts.size(); ++k) {
+      if (counts[k] < 0 || counts[k] > header.trials) {
+        refuse(path, std::string("/summary/") + name + "[" + std::to_string(k) + "] = " + std::to_string(counts[k]) +
+                         ", but the file has " + count_text(static_cast<std::size_t>(header.trials), "trial"));
+      }
+    }
+  };
+  EpochStatistics statistics;
+  read("mse", statistics.mse);
+  read("mse_stderr", statistics.mse_stderr);
+  read("crlb_trace", statistics.crlb_trace);
+  read("efficiency", statistics.efficiency);
+  read("rmse", statistics.rmse);
+  read_counts("trials_with_estimate", statistics.trials_with_estimate);
+  if (h5::exists(group, "trials_with_crlb")) {
+    read_counts("trials_with_crlb", statistics.trials_with_crlb);
+  } else {
+    // Written before trials_with_crlb: trials_with_estimate counted only the
+    // trials with both an estimate and a finite CRLB, and every statistic
+    // was over those, so the one count serves for both.
+    statistics.trials_with_crlb = statistics.trials_with_estimate;
+  }
+  for (std::size_t k = 0; k < statistics.trials_with_crlb.size(); ++k) {
+    if (statistics.trials_with_crlb[k] > statistics.trials_with_estimate[k]) {
+      refuse(path, "/summary/trials_with_crlb[" + std::to_string(k) + "] = " +
+                       std::to_string(statistics.trials_with_crlb[k]) + ", more than /summary/trials_with_estimate[" +
+                       std::to_string(k) + "] = " + std::to_string(statistics.trials_with_estimate[k]));
+    }
+  }
+  return statistics;
 }
 
 CampaignFile::CampaignFile(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -427,7 +721,9 @@ CampaignFile CampaignFile::open(const std::filesystem::path& path, bool writable
   impl->file = h5::open_file(path, writable);
   try {
     impl->read_header();
+    impl->check_header();
     impl->open_trial_datasets();
+    impl->read_statistics();
   } catch (const h5::H5Error& error) {
     throw std::runtime_error(path.string() + " is not a readable campaign file (" + error.what() + ")");
   }
@@ -502,7 +798,8 @@ void CampaignFile::write_statistics(const EpochStatistics& statistics) {
     h5::Handle dataset = h5::write_dataset<std::int64_t>(group, name, dims, as_span(counts));
     h5::write_attribute(dataset, "description", meaning);
   };
-  write_count("trials_with_estimate", statistics.trials_with_estimate, "completed trials with a finite estimate at epoch k");
+  write_count("trials_with_estimate", statistics.trials_with_estimate,
+              "completed trials with a finite estimate at epoch k");
   write_count("trials_with_crlb", statistics.trials_with_crlb,
               "of those, trials with a finite CRLB(k): the FIM at the truth is singular for the others");
 }
@@ -559,6 +856,19 @@ void CampaignFile::read_trial(std::int64_t trial, TrialRecord& record) const {
   h5::read_rows<std::int8_t>(f.datasets[kEstimatorStatus], row, 1, std::span<std::int8_t>(record.estimator_status));
   h5::read_rows<std::int32_t>(f.datasets[kEstimatorIterations], row, 1,
                               std::span<std::int32_t>(record.estimator_iterations));
+  // Per-trial data, so checked here rather than over every trial at open.
+  const auto check = [&](TrialDatasetId d, const auto& values, auto valid, std::string_view rule) {
+    const std::vector<hsize_t> dims = trial_dims(kTrialDatasets[d], f.header);
+    check_row(f.path, kTrialDatasets[d], std::vector<hsize_t>(dims.begin() + 1, dims.end()), trial,
+              std::span(values), valid, rule);
+  };
+  static const std::string status_rule =
+      "an estimator status is -1 (trial not run) or one of the codes its attributes document, 0 to " +
+      std::to_string(static_cast<int>(kEstimatorStatuses.back()));
+  check(kEstimatorStatus, record.estimator_status, is_status_code, status_rule);
+  check(kEstimatorIterations, record.estimator_iterations, [](std::int32_t n) { return n >= 0; },
+        "an iteration count is >= 0");
+  if (f.full()) check(kProjected, record.projected, [](std::uint8_t flag) { return flag <= 1; }, "a flag is 0 or 1");
 }
 
 void CampaignFile::read_estimates(std::int64_t first, std::int64_t count, std::vector<Vec2>& estimates) const {
@@ -572,24 +882,6 @@ void CampaignFile::read_crlbs(std::int64_t first, std::int64_t count, std::vecto
   crlbs_from_row_major(values, crlbs);
 }
 
-std::optional<EpochStatistics> CampaignFile::statistics() const {
-  if (!h5::exists(impl_->file, "summary")) return std::nullopt;
-  h5::Handle group = h5::open_group(impl_->file, "summary");
-  EpochStatistics statistics;
-  statistics.mse = h5::read_dataset<double>(group, "mse");
-  statistics.mse_stderr = h5::read_dataset<double>(group, "mse_stderr");
-  statistics.crlb_trace = h5::read_dataset<double>(group, "crlb_trace");
-  statistics.efficiency = h5::read_dataset<double>(group, "efficiency");
-  statistics.rmse = h5::read_dataset<double>(group, "rmse");
-  statistics.trials_with_estimate = h5::read_dataset<std::int64_t>(group, "trials_with_estimate");
-  // Files of format version 1 written before /summary/trials_with_crlb
-  // counted only the trials with both an estimate and a finite CRLB, in
-  // trials_with_estimate, and took every statistic over those: the same count
-  // then serves for both.
-  statistics.trials_with_crlb = h5::exists(group, "trials_with_crlb")
-                                    ? h5::read_dataset<std::int64_t>(group, "trials_with_crlb")
-                                    : statistics.trials_with_estimate;
-  return statistics;
-}
+std::optional<EpochStatistics> CampaignFile::statistics() const { return impl_->read_statistics(); }
 
 }  // namespace uavgeo

@@ -27,7 +27,8 @@ std::string counted(const PhaseSummary& phase) {
 std::string time_to_accuracy(const std::optional<int>& waypoint, const CampaignHeader& header, int first_epoch) {
   if (!waypoint) return "not reached";
   const auto k = static_cast<std::size_t>(first_epoch + *waypoint - 1);
-  const double minutes = (header.epochs.time[k] - header.epochs.time[static_cast<std::size_t>(first_epoch)]) / 60.0;
+  const double start = header.epochs.time.at(static_cast<std::size_t>(first_epoch));
+  const double minutes = (header.epochs.time.at(k) - start) / 60.0;
   return "from waypoint " + std::to_string(*waypoint) + " (" + format("%.1f", minutes) + " min into the phase)";
 }
 
@@ -37,7 +38,7 @@ std::optional<int> waypoints_until_below(const std::vector<double>& rmse, int fi
   std::optional<int> from;
   for (int w = count; w >= 1; --w) {
     // NaN (no trial counted) is not below any threshold.
-    if (!(rmse[static_cast<std::size_t>(first + w - 1)] < threshold)) break;
+    if (!(rmse.at(static_cast<std::size_t>(first + w - 1)) < threshold)) break;
     from = w;
   }
   return from;
@@ -48,19 +49,19 @@ std::vector<PhaseSummary> summarize_phases(const CampaignHeader& header, const E
   const int epochs = header.num_epochs();
   for (int k = 0; k < epochs;) {
     PhaseSummary phase;
-    phase.phase = header.epochs.phase[static_cast<std::size_t>(k)];
-    phase.emitter = header.emitters[static_cast<std::size_t>(phase.phase)];
+    phase.phase = header.epochs.phase.at(static_cast<std::size_t>(k));
+    phase.emitter = header.emitters.at(static_cast<std::size_t>(phase.phase));
     phase.first_epoch = k;
-    while (k < epochs && header.epochs.phase[static_cast<std::size_t>(k)] == phase.phase) ++k;
+    while (k < epochs && header.epochs.phase.at(static_cast<std::size_t>(k)) == phase.phase) ++k;
     phase.waypoints = k - phase.first_epoch;
     const auto last = static_cast<std::size_t>(k - 1);
-    phase.mse = statistics.mse[last];
-    phase.mse_stderr = statistics.mse_stderr[last];
-    phase.rmse = statistics.rmse[last];
-    phase.crlb_trace = statistics.crlb_trace[last];
-    phase.efficiency = statistics.efficiency[last];
-    phase.trials_with_estimate = statistics.trials_with_estimate[last];
-    phase.trials_with_crlb = statistics.trials_with_crlb[last];
+    phase.mse = statistics.mse.at(last);
+    phase.mse_stderr = statistics.mse_stderr.at(last);
+    phase.rmse = statistics.rmse.at(last);
+    phase.crlb_trace = statistics.crlb_trace.at(last);
+    phase.efficiency = statistics.efficiency.at(last);
+    phase.trials_with_estimate = statistics.trials_with_estimate.at(last);
+    phase.trials_with_crlb = statistics.trials_with_crlb.at(last);
     phase.waypoints_to_1km = waypoints_until_below(statistics.rmse, phase.first_epoch, phase.waypoints, 1000.0);
     phase.waypoints_to_100m = waypoints_until_below(statistics.rmse, phase.first_epoch, phase.waypoints, 100.0);
     phases.push_back(phase);

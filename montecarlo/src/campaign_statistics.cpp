@@ -75,7 +75,7 @@ EpochStatistics compute_epoch_statistics(const CampaignFile& file) {
   const auto epochs = static_cast<std::size_t>(header.num_epochs());
   std::vector<Vec2> truth(epochs);
   for (std::size_t k = 0; k < epochs; ++k) {
-    truth[k] = header.emitters[static_cast<std::size_t>(header.epochs.phase[k])];
+    truth[k] = header.emitters.at(static_cast<std::size_t>(header.epochs.phase.at(k)));
   }
   EpochStatisticsAccumulator accumulator(std::move(truth));
 

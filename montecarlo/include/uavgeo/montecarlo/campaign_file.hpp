@@ -105,7 +105,11 @@ class CampaignFile {
   // Creates `path` (failing if it exists unless `overwrite`) and writes the header.
   static CampaignFile create(const std::filesystem::path& path, const CampaignHeader& header, bool overwrite);
   // Opens an existing campaign file; throws std::runtime_error with a message
-  // when it is not one this version can read.
+  // naming the file and the dataset when it is not one this version can read:
+  // besides HDF5's own structure, every shape against N, K, U, M, E, T and the
+  // others, every index against what it indexes (/epochs/phase against the
+  // emitters, in the order of SPEC §7), the epoch schedule, the truth, the
+  // completion flags, /summary, and /config against all of them.
   static CampaignFile open(const std::filesystem::path& path, bool writable);
 
   CampaignFile(CampaignFile&&) noexcept;
@@ -135,7 +139,9 @@ class CampaignFile {
 
   std::vector<std::uint8_t> completed() const;  // [N]
   // Reads trial `trial`'s row of every stored dataset into `record`; datasets
-  // the store mode dropped read as NaN (positions, measurements) or 0.
+  // the store mode dropped read as NaN (positions, measurements) or 0. Throws
+  // std::runtime_error, naming the dataset and element, on a status code that
+  // is none, a flag that is not 0 or 1, or a negative iteration count.
   void read_trial(std::int64_t trial, TrialRecord& record) const;
   // Rows [first, first + count) of /trials/estimate ([count·K]) and
   // /trials/crlb ([count·K], each row-major 2×2 read into a Mat2).

@@ -1,0 +1,361 @@
+// Corrupt campaign files (issue 11): a valid file with one dataset that
+// indexes or is indexed damaged in place, as a flipped bit or a foreign tool
+// would, must be refused with a message naming the file and that dataset —
+// by CampaignFile::open for what describes the campaign, by read_trial for a
+// trial's own rows — and `uavgeo summary` and `uavgeo compare` must then exit
+// 2 with that message instead of reading past a table.
+//
+// UAVGEO_WRITE_FUZZ_SEEDS=DIR also keeps each damaged file as
+// DIR/refused-<case>.h5, seeds for fuzz/corpus/campaign (which holds a
+// selection: one or two for each kind of check).
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <functional>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+#include <hdf5.h>
+
+#include "montecarlo/synthetic_trials.hpp"
+#include "support/run_process.hpp"
+#include "uavgeo/core/config_yaml.hpp"
+#include "uavgeo/montecarlo/campaign_file.hpp"
+#include "uavgeo/montecarlo/campaign_statistics.hpp"
+
+namespace uavgeo {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr std::int64_t kTrials = 3;
+// The trial whose rows the per-trial cases damage: not the first, so that a
+// check of trial 0 alone would not do.
+constexpr hsize_t kDamagedTrial = 2;
+
+template <typename T>
+hid_t memory_type();
+template <> hid_t memory_type<double>() { return H5T_NATIVE_DOUBLE; }
+template <> hid_t memory_type<std::int8_t>() { return H5T_NATIVE_INT8; }
+template <> hid_t memory_type<std::uint8_t>() { return H5T_NATIVE_UINT8; }
+template <> hid_t memory_type<std::int32_t>() { return H5T_NATIVE_INT32; }
+template <> hid_t memory_type<std::int64_t>() { return H5T_NATIVE_INT64; }
+
+// The file opened for writing with the plain C API, as a tool other than
+// uavgeo would; every failure fails the test at once.
+class RawFile {
+ public:
+  explicit RawFile(const fs::path& path) : id_(H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT)) {
+    if (id_ < 0) throw std::runtime_error("cannot open " + path.string());
+  }
+  RawFile(const RawFile&) = delete;
+  RawFile& operator=(const RawFile&) = delete;
+  ~RawFile() { H5Fclose(id_); }
+  hid_t id() const { return id_; }
+
+ private:
+  hid_t id_;
+};
+
+void require(herr_t status, const std::string& what) {
+  if (status < 0) {
+    H5Eprint2(H5E_DEFAULT, stderr);
+    throw std::runtime_error("HDF5 failed to " + what);
+  }
+}
+
+// Overwrites the element at `coordinates` of `dataset`, in the stored type.
+template <typename T>
+void set_element(const fs::path& path, const char* dataset, std::vector<hsize_t> coordinates, T value) {
+  const RawFile file(path);
+  const hid_t set = H5Dopen2(file.id(), dataset, H5P_DEFAULT);
+  const hid_t space = H5Dget_space(set);
+  require(H5Sselect_elements(space, H5S_SELECT_SET, 1, coordinates.data()), "select an element");
+  const hsize_t one = 1;
+  const hid_t memory = H5Screate_simple(1, &one, nullptr);
+  require(H5Dwrite(set, memory_type<T>(), memory, space, H5P_DEFAULT, &value), std::string("write ") + dataset);
+  H5Sclose(memory);
+  H5Sclose(space);
+  H5Dclose(set);
+}
+
+// Overwrites every element of `dataset` (of the same shape).
+template <typename T>
+void set_all(const fs::path& path, const char* dataset, const std::vector<T>& values) {
+  const RawFile file(path);
+  const hid_t set = H5Dopen2(file.id(), dataset, H5P_DEFAULT);
+  require(H5Dwrite(set, memory_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()),
+          std::string("write ") + dataset);
+  H5Dclose(set);
+}
+
+// Puts a contiguous dataset of another shape in the place of `dataset`.
+template <typename T>
+void replace_dataset(const fs::path& path, const char* dataset, const std::vector<hsize_t>& dims, T value) {
+  const RawFile file(path);
+  require(H5Ldelete(file.id(), dataset, H5P_DEFAULT), std::string("delete ") + dataset);
+  const hid_t space = H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr);
+  const hid_t set = H5Dcreate2(file.id(), dataset, memory_type<T>(), space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  hsize_t elements = 1;
+  for (const hsize_t d : dims) elements *= d;
+  const std::vector<T> values(elements, value);
+  require(H5Dwrite(set, memory_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()),
+          std::string("write ") + dataset);
+  H5Dclose(set);
+  H5Sclose(space);
+}
+
+template <typename T>
+void set_attribute(const fs::path& path, const char* object, const char* name, T value) {
+  const RawFile file(path);
+  // Through its object: HDF5 1.10.8 cannot write an attribute of /trials that
+  // H5Aopen_by_name opened ("can't locate open attribute").
+  const hid_t owner = H5Oopen(file.id(), object, H5P_DEFAULT);
+  const hid_t attribute = H5Aopen(owner, name, H5P_DEFAULT);
+  require(H5Awrite(attribute, memory_type<T>(), &value), std::string("write attribute ") + name);
+  H5Aclose(attribute);
+  H5Oclose(owner);
+}
+
+void replace_config(const fs::path& path, const std::string& yaml) {
+  const RawFile file(path);
+  require(H5Ldelete(file.id(), "config", H5P_DEFAULT), "delete /config");
+  const hid_t type = H5Tcopy(H5T_C_S1);
+  H5Tset_size(type, yaml.size());
+  H5Tset_cset(type, H5T_CSET_UTF8);
+  const hid_t space = H5Screate(H5S_SCALAR);
+  const hid_t set = H5Dcreate2(file.id(), "config", type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  require(H5Dwrite(set, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, yaml.data()), "write /config");
+  H5Dclose(set);
+  H5Sclose(space);
+  H5Tclose(type);
+}
+
+// The resolved YAML of the test mission after `change`.
+std::string changed_config(const std::function<void(MissionConfig&)>& change) {
+  MissionConfig config = testing::small_mission_config();
+  change(config);
+  return to_yaml(config);
+}
+
+// Where the damage is found: what describes the campaign is checked when the
+// file is opened; a trial's own rows when they are read.
+enum class Found { at_open, reading_the_trial };
+
+struct Corruption {
+  const char* name;
+  std::function<void(const fs::path&)> apply;
+  std::string message;  // the refusal holds this, which names the dataset
+  Found found = Found::at_open;
+};
+
+void PrintTo(const Corruption& corruption, std::ostream* out) { *out << corruption.name; }
+
+// The test mission: phases {0, 0, 0, 0, 1, 1, 1} over K = 7 epochs, U = 3
+// UAVs, M = 2 measurements per waypoint, E = 2 emitters, T = 2 threats.
+const std::vector<Corruption>& corruptions() {
+  static const std::vector<Corruption> cases{
+      {"PhaseBeyondTheEmitters", [](auto& p) { set_element<std::int32_t>(p, "/epochs/phase", {5}, 7); },
+       "/epochs/phase[5] = 7, but /truth/emitters has 2 emitters"},
+      {"PhaseNegative", [](auto& p) { set_element<std::int32_t>(p, "/epochs/phase", {2}, -1); },
+       "/epochs/phase[2] = -1"},
+      {"PhaseWithAFlippedHighBit", [](auto& p) { set_element<std::int32_t>(p, "/epochs/phase", {6}, 1 | (1 << 30)); },
+       "/epochs/phase[6] = 1073741825"},
+      {"PhaseOutOfOrder", [](auto& p) { set_element<std::int32_t>(p, "/epochs/phase", {2}, 1); },
+       "/epochs/phase[3] = 0 after /epochs/phase[2] = 1"},
+      {"PhaseNotStartingAtZero",
+       [](auto& p) { set_all<std::int32_t>(p, "/epochs/phase", {1, 1, 1, 1, 1, 1, 1}); }, "/epochs/phase[0] = 1"},
+      {"PhaseMissingAnEmitter",
+       [](auto& p) { set_all<std::int32_t>(p, "/epochs/phase", {0, 0, 0, 0, 0, 0, 0}); },
+       "/epochs/phase ends in phase 0, but /truth/emitters has 2 emitters"},
+      {"PhaseOfAnotherLength", [](auto& p) { replace_dataset<std::int32_t>(p, "/epochs/phase", {6}, 0); },
+       "/epochs/time has shape [7], but /epochs/phase has shape [6]"},
+      {"PhaseOfAnotherRank", [](auto& p) { replace_dataset<std::int32_t>(p, "/epochs/phase", {7, 1}, 0); },
+       "/epochs/phase has shape [7, 1]"},
+      {"WaypointInPhaseNotCounting",
+       [](auto& p) { set_element<std::int32_t>(p, "/epochs/waypoint_in_phase", {5}, 3); },
+       "/epochs/waypoint_in_phase[5] = 3, but epoch 5 is waypoint 1 of phase 1"},
+      {"WaypointInPhaseNotRestarting",
+       [](auto& p) { set_element<std::int32_t>(p, "/epochs/waypoint_in_phase", {4}, 4); },
+       "/epochs/waypoint_in_phase[4] = 4, but epoch 4 is waypoint 0 of phase 1"},
+      {"WaypointInPhaseShort",
+       [](auto& p) { replace_dataset<std::int32_t>(p, "/epochs/waypoint_in_phase", {3}, 0); },
+       "/epochs/waypoint_in_phase has shape [3], but /epochs/phase has shape [7]"},
+      {"TimeNaN", [](auto& p) { set_element<double>(p, "/epochs/time", {3}, kNaN); }, "/epochs/time[3] = nan"},
+      {"TimeGoingBack", [](auto& p) { set_element<double>(p, "/epochs/time", {4}, 10.0); },
+       "/epochs/time[4] = 10 is not after /epochs/time[3] = 90"},
+      {"TimeBeforeTheStart", [](auto& p) { set_element<double>(p, "/epochs/time", {0}, -30.0); },
+       "/epochs/time[0] = -30"},
+      {"BetaNegative", [](auto& p) { set_element<double>(p, "/epochs/beta", {1}, -0.5); }, "/epochs/beta[1] = -0.5"},
+      {"BetaInfinite",
+       [](auto& p) { set_element<double>(p, "/epochs/beta", {6}, std::numeric_limits<double>::infinity()); },
+       "/epochs/beta[6] = inf"},
+      {"EmittersFewer", [](auto& p) { replace_dataset<double>(p, "/truth/emitters", {1, 2}, 0.0); },
+       "/epochs/phase[4] = 1, but /truth/emitters has 1 emitter"},
+      {"EmittersMore", [](auto& p) { replace_dataset<double>(p, "/truth/emitters", {3, 2}, 0.0); },
+       "/epochs/phase ends in phase 1, but /truth/emitters has 3 emitters"},
+      {"EmittersOfThreeColumns", [](auto& p) { replace_dataset<double>(p, "/truth/emitters", {2, 3}, 0.0); },
+       "/truth/emitters has shape [2, 3]"},
+      {"EmitterNaN", [](auto& p) { set_element<double>(p, "/truth/emitters", {1, 0}, kNaN); },
+       "/truth/emitters[1] = (nan, 50000)"},
+      {"EmitterMoved", [](auto& p) { set_element<double>(p, "/truth/emitters", {0, 1}, 5.0); },
+       "/truth/emitters[0] = (0, 5), but /config puts emitter 0 at (0, 0)"},
+      {"ThreatsOfTwoColumns", [](auto& p) { replace_dataset<double>(p, "/truth/threats", {2, 2}, 0.0); },
+       "/truth/threats has shape [2, 2]"},
+      {"ThreatKappaNegative", [](auto& p) { set_element<double>(p, "/truth/threats", {1, 2}, -1.0); },
+       "/truth/threats[1] = (-25000, 2000, -1)"},
+      {"ThreatsFewerThanConfigured", [](auto& p) { replace_dataset<double>(p, "/truth/threats", {1, 3}, 1.0); },
+       "/truth/threats has 1 threat, but /config has 2"},
+      {"TrialsAttributeZero", [](auto& p) { set_attribute<std::int64_t>(p, "/", "trials", 0); },
+       "the attribute trials of / = 0"},
+      {"TrialsAttributeLarger", [](auto& p) { set_attribute<std::int64_t>(p, "/", "trials", kTrials + 1); },
+       "/trials/uav_positions has shape [3, 8, 3, 2], but N = 4"},
+      {"UavsAttributeZero", [](auto& p) { set_attribute<std::int32_t>(p, "/trials", "uavs", 0); },
+       "the attribute uavs of /trials = 0"},
+      {"UavsAttributeLarger", [](auto& p) { set_attribute<std::int32_t>(p, "/trials", "uavs", 4); },
+       "the attribute uavs of /trials = 4, but /config has 3 UAVs"},
+      {"MeasurementsAttributeZero",
+       [](auto& p) { set_attribute<std::int32_t>(p, "/trials", "measurements_per_waypoint", 0); },
+       "the attribute measurements_per_waypoint of /trials = 0"},
+      {"FormatVersionZero", [](auto& p) { set_attribute<std::int32_t>(p, "/", "format_version", 0); },
+       "format version 0"},
+      {"EstimateOfAnotherShape", [](auto& p) { replace_dataset<double>(p, "/trials/estimate", {3, 7, 3}, 0.0); },
+       "/trials/estimate has shape [3, 7, 3]"},
+      {"CompletedLonger", [](auto& p) { replace_dataset<std::uint8_t>(p, "/trials/completed", {4}, 1); },
+       "/trials/completed has shape [4]"},
+      {"CompletedTwo", [](auto& p) { set_element<std::uint8_t>(p, "/trials/completed", {1}, 2); },
+       "/trials/completed[1] = 2"},
+      {"SummaryShort", [](auto& p) { replace_dataset<double>(p, "/summary/mse", {6}, 1.0); },
+       "/summary/mse has shape [6]"},
+      {"SummaryCountAboveTheTrials",
+       [](auto& p) { set_element<std::int64_t>(p, "/summary/trials_with_estimate", {2}, 9); },
+       "/summary/trials_with_estimate[2] = 9"},
+      {"SummaryCountNegative", [](auto& p) { set_element<std::int64_t>(p, "/summary/trials_with_crlb", {0}, -1); },
+       "/summary/trials_with_crlb[0] = -1"},
+      {"ConfigUnparsable", [](auto& p) { replace_config(p, "uavs: [oops\n"); }, "/config does not parse"},
+      {"ConfigWithOtherWaypoints",
+       [](auto& p) { replace_config(p, changed_config([](MissionConfig& c) { c.emitters[0].waypoints = 5; })); },
+       "/config gives emitter 0 5 waypoints, but /epochs/phase has 4 epochs of phase 0"},
+      {"ConfigWithFewerUavs",
+       [](auto& p) { replace_config(p, changed_config([](MissionConfig& c) { c.uavs.pop_back(); })); },
+       "the attribute uavs of /trials = 3, but /config has 2 UAVs"},
+      {"ConfigWithOtherRepeats",
+       [](auto& p) { replace_config(p, changed_config([](MissionConfig& c) { c.measurements_per_waypoint = 1; })); },
+       "the attribute measurements_per_waypoint of /trials = 2, but /config has 1"},
+      {"ConfigOfAnotherMission",
+       [](auto& p) { replace_config(p, changed_config([](MissionConfig& c) { c.name = "other"; })); },
+       "the attribute name of / = \"synthetic\", but /config names the mission \"other\""},
+      {"StatusNoCode",
+       [](auto& p) { set_element<std::int8_t>(p, "/trials/estimator_status", {kDamagedTrial, 3}, 9); },
+       "/trials/estimator_status[2, 3] = 9", Found::reading_the_trial},
+      {"StatusNegative",
+       [](auto& p) { set_element<std::int8_t>(p, "/trials/estimator_status", {kDamagedTrial, 0}, -7); },
+       "/trials/estimator_status[2, 0] = -7", Found::reading_the_trial},
+      {"ProjectedTwo",
+       [](auto& p) { set_element<std::uint8_t>(p, "/trials/projected", {kDamagedTrial, 1, 2}, 2); },
+       "/trials/projected[2, 1, 2] = 2", Found::reading_the_trial},
+      {"IterationsNegative",
+       [](auto& p) { set_element<std::int32_t>(p, "/trials/estimator_iterations", {kDamagedTrial, 6}, -3); },
+       "/trials/estimator_iterations[2, 6] = -3", Found::reading_the_trial},
+  };
+  return cases;
+}
+
+// A finished campaign of three trials, stored in full, with its /summary.
+class CampaignFixture : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    std::string name = std::string(info->name()) + "_" + std::to_string(getpid());
+    std::replace(name.begin(), name.end(), '/', '_');
+    directory_ = fs::temp_directory_path() / ("uavgeo_corrupt_" + name);
+    fs::remove_all(directory_);
+    fs::create_directories(directory_);
+    path_ = directory_ / "campaign.h5";
+    const MissionConfig config = testing::small_mission_config();
+    CampaignFile out =
+        CampaignFile::create(path_, CampaignHeader::from_config(config, 5, kTrials, StoreMode::full), false);
+    for (std::int64_t n = 0; n < kTrials; ++n) {
+      RandomStream rng = RandomStream::for_trial(5, static_cast<std::uint64_t>(n));
+      TrialRecord record;
+      testing::fill_synthetic_trial(config, rng, record);
+      out.write_trial(n, record);
+    }
+    out.write_statistics(compute_epoch_statistics(out));
+    out.close();
+  }
+  void TearDown() override { fs::remove_all(directory_); }
+
+  // The refusal of the damaged file, empty if it reads.
+  std::string refusal() const {
+    try {
+      const CampaignFile file = CampaignFile::open(path_, false);
+      TrialRecord record;
+      file.read_trial(static_cast<std::int64_t>(kDamagedTrial), record);
+    } catch (const std::runtime_error& e) {
+      return e.what();
+    }
+    return {};
+  }
+
+  testing::ProcessResult run(const std::string& command) const {
+    return testing::run_process({UAVGEO_EXECUTABLE, command, path_.string()}, directory_);
+  }
+
+  fs::path directory_;
+  fs::path path_;
+};
+
+class CorruptFile : public CampaignFixture, public ::testing::WithParamInterface<Corruption> {};
+
+TEST_F(CampaignFixture, UndamagedFileIsReadAndSummarized) {
+  EXPECT_EQ(refusal(), "");
+  for (const char* command : {"summary", "compare"}) {
+    const testing::ProcessResult result = run(command);
+    EXPECT_EQ(result.exit_code, 0) << command << ": " << result.err;
+  }
+}
+
+TEST_P(CorruptFile, IsRefusedNamingTheDataset) {
+  const Corruption& corruption = GetParam();
+  corruption.apply(path_);
+  if (const char* seeds = std::getenv("UAVGEO_WRITE_FUZZ_SEEDS")) {
+    fs::copy_file(path_, fs::path(seeds) / ("refused-" + std::string(corruption.name) + ".h5"),
+                  fs::copy_options::overwrite_existing);
+  }
+  const std::string message = refusal();
+  EXPECT_NE(message.find(path_.string()), std::string::npos) << message;
+  EXPECT_NE(message.find(corruption.message), std::string::npos) << message;
+  if (corruption.found == Found::at_open) {
+    EXPECT_THROW(CampaignFile::open(path_, true), std::runtime_error);
+  } else {
+    EXPECT_NO_THROW(CampaignFile::open(path_, false));
+  }
+}
+
+TEST_P(CorruptFile, SummaryAndCompareExitTwoNamingTheDataset) {
+  const Corruption& corruption = GetParam();
+  corruption.apply(path_);
+  // `summary` reads no trial's own rows: the statistics are in /summary.
+  const std::vector<std::string> commands =
+      corruption.found == Found::at_open ? std::vector<std::string>{"summary", "compare"}
+                                         : std::vector<std::string>{"compare"};
+  for (const std::string& command : commands) {
+    SCOPED_TRACE(command);
+    const testing::ProcessResult result = run(command);
+    EXPECT_EQ(result.exit_code, 2) << result.out << result.err;
+    EXPECT_NE(result.err.find(corruption.message), std::string::npos) << result.err;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Datasets, CorruptFile, ::testing::ValuesIn(corruptions()),
+                         [](const ::testing::TestParamInfo<Corruption>& info) { return std::string(info.param.name); });
+
+}  // namespace
+}  // namespace uavgeo
