@@ -10,5 +10,5 @@ function(uavgeo_add_fuzzer name)
   target_link_options(${name} PRIVATE -fsanitize=fuzzer)
 endfunction()
 
-uavgeo_add_fuzzer(fuzz_config SOURCES fuzz_config.cpp LIBS uavgeo::montecarlo)  # fuzz_targets.hpp names both
-uavgeo_add_fuzzer(fuzz_campaign SOURCES fuzz_campaign.cpp LIBS uavgeo::montecarlo)
+uavgeo_add_fuzzer(fuzz_config SOURCES fuzz_config.cpp LIBS uavgeo::analysis)  # fuzz_targets.hpp names both
+uavgeo_add_fuzzer(fuzz_campaign SOURCES fuzz_campaign.cpp LIBS uavgeo::analysis)

@@ -8,13 +8,17 @@
 #include <cstdint>
 #include <cstdlib>
 #include <filesystem>
+#include <span>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "uavgeo/analysis/comparison.hpp"
 #include "uavgeo/core/config_yaml.hpp"
 #include "uavgeo/montecarlo/campaign_file.hpp"
+#include "uavgeo/montecarlo/campaign_report.hpp"
 
 namespace uavgeo::fuzz {
 
@@ -61,7 +65,8 @@ inline ConfigLoadResult check_config_input(std::string_view data) {
 
 // Any file is refused with a std::runtime_error (the reader's contract for
 // a file it cannot read) or reads consistently: as many completion flags as
-// trials, rows of the header's sizes. Returns the refusal, empty when read.
+// trials, rows of the header's sizes, and what `summary` and `compare` make
+// of it. Returns the refusal, empty when read.
 inline std::string check_campaign_file(const std::filesystem::path& path) {
   try {
     const CampaignFile file = CampaignFile::open(path, false);
@@ -74,6 +79,15 @@ inline std::string check_campaign_file(const std::filesystem::path& path) {
     for (const std::int64_t trial : {std::int64_t{0}, header.trials - 1}) {
       file.read_trial(trial, record);
       if (record.num_epochs != header.num_epochs() || record.num_uavs != header.num_uavs) std::abort();
+    }
+    // The report and the comparison read every trial: only for files of
+    // the size of the seeds, for the same reason.
+    constexpr std::int64_t kReadWhole = 1 << 14;  // trials × epochs
+    if (header.trials * header.num_epochs() <= kReadWhole) {
+      std::ostringstream report;
+      print_campaign_report(file, report);
+      const CampaignComparison comparison = compare_campaign(file);
+      print_comparison(std::span(&comparison, 1), report);
     }
   } catch (const std::runtime_error& refusal) {
     return refusal.what();

@@ -4,6 +4,7 @@
 // the fixes without clang. A broken contract aborts the test.
 #include <algorithm>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -92,12 +93,23 @@ TEST(FuzzRegressions, AliasBombIsRefusedQuickly) {
   EXPECT_TRUE(has_bound_error(result)) << first_error(result);
 }
 
+// Seeds named refused-* are valid files with one dataset damaged
+// (tests/hardening/test_corrupt_files.cpp made them), for the fuzzer to
+// start next to the reader's checks.
+bool must_be_refused(const fs::path& seed) { return seed.filename().string().starts_with("refused-"); }
+
 TEST(FuzzRegressions, CampaignSeedsReadAndCrashesAreRefused) {
   const std::vector<fs::path> seeds = files_in(kCorpus / "campaign");
-  ASSERT_GE(seeds.size(), 3U);
+  ASSERT_GE(std::ranges::count_if(seeds, std::not_fn(must_be_refused)), 3);
+  ASSERT_GE(std::ranges::count_if(seeds, must_be_refused), 10);
   for (const fs::path& seed : seeds) {
     SCOPED_TRACE(seed.filename().string());
-    EXPECT_EQ(fuzz::check_campaign_file(seed), "");
+    const std::string refusal = fuzz::check_campaign_file(seed);
+    if (must_be_refused(seed)) {
+      EXPECT_NE(refusal.find(": /"), std::string::npos) << "refused without naming a dataset: " << refusal;
+    } else {
+      EXPECT_EQ(refusal, "");
+    }
   }
   for (const fs::path& input : files_in(kRegressions / "campaign")) {
     SCOPED_TRACE(input.filename().string());
