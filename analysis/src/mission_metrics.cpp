@@ -42,6 +42,11 @@ std::vector<double> angular_gaps_deg(const TrialRecord& record, int epoch, const
     const Vec2 offset = position(record, epoch, i) - emitter;
     angles.push_back(std::atan2(offset.y(), offset.x()));
   }
+  // Positions a file holds as NaN have no gaps, and std::sort, which needs an
+  // order that NaN does not give, must not see them.
+  if (!std::ranges::all_of(angles, [](double angle) { return std::isfinite(angle); })) {
+    return std::vector<double>(angles.size(), std::numeric_limits<double>::quiet_NaN());
+  }
   std::sort(angles.begin(), angles.end());
   std::vector<double> gaps;
   for (std::size_t i = 0; i < angles.size(); ++i) {

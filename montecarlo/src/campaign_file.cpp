@@ -618,6 +618,7 @@ void CampaignFile::Impl::check_header() const {
 }
 
 void CampaignFile::Impl::open_trial_datasets() {
+  std::array<hsize_t, kTrialDatasetCount> chunks{};
   for (std::size_t d = 0; d < kTrialDatasetCount; ++d) {
     if (!is_stored(kTrialDatasets[d], header.store)) continue;
     datasets[d] = h5::open_dataset(trials_group, kTrialDatasets[d].name);
@@ -632,7 +633,7 @@ void CampaignFile::Impl::open_trial_datasets() {
     // A process killed in mid-flush (or a full disk) can leave an index that
     // points past the end of the file; better refused now than failing halfway
     // through a resume or a summary.
-    h5::written_chunks(datasets[d]);
+    chunks[d] = h5::written_chunks(datasets[d]);
   }
   completed = h5::open_dataset(trials_group, "completed");
   const std::vector<hsize_t> dims = h5::dataset_dims(completed);
@@ -647,6 +648,15 @@ void CampaignFile::Impl::open_trial_datasets() {
   if (bad != flags.end()) {
     refuse(path, "/trials/completed[" + std::to_string(bad - flags.begin()) + "] = " + std::to_string(*bad) +
                      ", but a completion flag is 0 or 1");
+  }
+  // A trial is marked only once its rows are on disk (flush()), so every
+  // dataset holds a row, one chunk, for each mark at least.
+  const auto marked = static_cast<hsize_t>(std::count(flags.begin(), flags.end(), std::uint8_t{1}));
+  for (std::size_t d = 0; d < kTrialDatasetCount; ++d) {
+    if (datasets[d] && chunks[d] < marked) {
+      refuse(path, "/trials/completed marks " + count_text(marked, "trial") + " completed, but /trials/" +
+                       kTrialDatasets[d].name + " holds rows of " + std::to_string(chunks[d]));
+    }
   }
 }
 
@@ -838,14 +848,31 @@ std::vector<std::uint8_t> CampaignFile::completed() const {
   return flags;
 }
 
+namespace {
+
+// HDF5's failures while reading rows (a chunk that does not inflate, say)
+// name the dataset; this names the file too.
+template <typename Read>
+void read_rows_of(const std::filesystem::path& path, Read read) {
+  try {
+    read();
+  } catch (const h5::H5Error& error) {
+    refuse(path, error.what());
+  }
+}
+
+}  // namespace
+
 void CampaignFile::read_trial(std::int64_t trial, TrialRecord& record) const {
   const Impl& f = *impl_;
   const hsize_t row = to_hsize(trial);
   record.resize(f.header.num_epochs(), f.header.num_uavs, f.header.repeats);
   if (f.full()) {
-    h5::read_rows<double>(f.datasets[kUavPositions], row, 1, as_doubles(record.uav_positions));
-    h5::read_rows<double>(f.datasets[kMeasurements], row, 1, std::span<double>(record.measurements));
-    h5::read_rows<std::uint8_t>(f.datasets[kProjected], row, 1, std::span<std::uint8_t>(record.projected));
+    read_rows_of(f.path, [&] {
+      h5::read_rows<double>(f.datasets[kUavPositions], row, 1, as_doubles(record.uav_positions));
+      h5::read_rows<double>(f.datasets[kMeasurements], row, 1, std::span<double>(record.measurements));
+      h5::read_rows<std::uint8_t>(f.datasets[kProjected], row, 1, std::span<std::uint8_t>(record.projected));
+    });
   } else {
     std::fill(record.uav_positions.begin(), record.uav_positions.end(), Vec2::Constant(kNaN));
     std::fill(record.measurements.begin(), record.measurements.end(), kNaN);
@@ -853,9 +880,12 @@ void CampaignFile::read_trial(std::int64_t trial, TrialRecord& record) const {
   }
   read_estimates(trial, 1, record.estimates);
   read_crlbs(trial, 1, record.crlb);
-  h5::read_rows<std::int8_t>(f.datasets[kEstimatorStatus], row, 1, std::span<std::int8_t>(record.estimator_status));
-  h5::read_rows<std::int32_t>(f.datasets[kEstimatorIterations], row, 1,
-                              std::span<std::int32_t>(record.estimator_iterations));
+  read_rows_of(f.path, [&] {
+    h5::read_rows<std::int8_t>(f.datasets[kEstimatorStatus], row, 1,
+                               std::span<std::int8_t>(record.estimator_status));
+    h5::read_rows<std::int32_t>(f.datasets[kEstimatorIterations], row, 1,
+                                std::span<std::int32_t>(record.estimator_iterations));
+  });
   // Per-trial data, so checked here rather than over every trial at open.
   const auto check = [&](TrialDatasetId d, const auto& values, auto valid, std::string_view rule) {
     const std::vector<hsize_t> dims = trial_dims(kTrialDatasets[d], f.header);
@@ -873,12 +903,16 @@ void CampaignFile::read_trial(std::int64_t trial, TrialRecord& record) const {
 
 void CampaignFile::read_estimates(std::int64_t first, std::int64_t count, std::vector<Vec2>& estimates) const {
   estimates.resize(static_cast<std::size_t>(count * impl_->epochs()));
-  h5::read_rows<double>(impl_->datasets[kEstimate], to_hsize(first), to_hsize(count), as_doubles(estimates));
+  read_rows_of(impl_->path, [&] {
+    h5::read_rows<double>(impl_->datasets[kEstimate], to_hsize(first), to_hsize(count), as_doubles(estimates));
+  });
 }
 
 void CampaignFile::read_crlbs(std::int64_t first, std::int64_t count, std::vector<Mat2>& crlbs) const {
   std::vector<double> values(static_cast<std::size_t>(4 * count * impl_->epochs()));
-  h5::read_rows<double>(impl_->datasets[kCrlb], to_hsize(first), to_hsize(count), std::span<double>(values));
+  read_rows_of(impl_->path, [&] {
+    h5::read_rows<double>(impl_->datasets[kCrlb], to_hsize(first), to_hsize(count), std::span<double>(values));
+  });
   crlbs_from_row_major(values, crlbs);
 }
 

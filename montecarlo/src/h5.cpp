@@ -316,7 +316,9 @@ void read_all(const Handle& dataset, std::span<T> data) {
   require_size(data.size(), std::accumulate(dims.begin(), dims.end(), hsize_t{1}, std::multiplies<>()));
   if (data.empty()) return;
   require_dataset_type(dataset, native_type<T>());
-  check(H5Dread(dataset.get(), native_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()), "read a dataset");
+  if (H5Dread(dataset.get(), native_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()) < 0) {
+    throw H5Error(describe("read dataset " + object_name(dataset.get())));
+  }
 }
 
 template <typename T>
@@ -336,8 +338,11 @@ void read_rows(const Handle& dataset, hsize_t first, hsize_t count, std::span<T>
   require_size(data.size(), elements);
   Handle memory_space = simple_space(std::span<const hsize_t>(&elements, 1));
   require_dataset_type(dataset, native_type<T>());
-  check(H5Dread(dataset.get(), native_type<T>(), memory_space.get(), file_space.get(), H5P_DEFAULT, data.data()),
-        "read dataset rows");
+  // A chunk that does not inflate (a flipped bit) fails here: say where.
+  if (H5Dread(dataset.get(), native_type<T>(), memory_space.get(), file_space.get(), H5P_DEFAULT, data.data()) < 0) {
+    throw H5Error(describe("read rows " + std::to_string(first) + " to " + std::to_string(first + count - 1) +
+                           " of dataset " + object_name(dataset.get())));
+  }
 }
 
 void write_chunk(const Handle& dataset, hsize_t row, std::span<const std::byte> filtered) {

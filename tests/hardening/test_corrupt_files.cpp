@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <limits>
 #include <string>
@@ -123,6 +124,60 @@ void set_attribute(const fs::path& path, const char* object, const char* name, T
   H5Oclose(owner);
 }
 
+// Rewrites a per-trial dataset as it was, chunks, filters and all, but
+// without row `row`, which then reads as the fill value.
+template <typename T>
+void drop_row(const fs::path& path, const char* dataset, hsize_t row) {
+  const RawFile file(path);
+  const hid_t old_set = H5Dopen2(file.id(), dataset, H5P_DEFAULT);
+  const hid_t space = H5Dget_space(old_set);
+  const hid_t properties = H5Dget_create_plist(old_set);
+  std::vector<hsize_t> dims(static_cast<std::size_t>(H5Sget_simple_extent_ndims(space)));
+  H5Sget_simple_extent_dims(space, dims.data(), nullptr);
+  hsize_t row_elements = 1;
+  for (std::size_t d = 1; d < dims.size(); ++d) row_elements *= dims[d];
+  std::vector<T> values(dims[0] * row_elements);
+  require(H5Dread(old_set, memory_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()), "read a dataset");
+  H5Dclose(old_set);
+  require(H5Ldelete(file.id(), dataset, H5P_DEFAULT), std::string("delete ") + dataset);
+  const hid_t set = H5Dcreate2(file.id(), dataset, memory_type<T>(), space, H5P_DEFAULT, properties, H5P_DEFAULT);
+  const hid_t memory = H5Screate_simple(1, &row_elements, nullptr);
+  std::vector<hsize_t> start(dims.size(), 0), count = dims;
+  count[0] = 1;
+  for (hsize_t r = 0; r < dims[0]; ++r) {
+    if (r == row) continue;
+    start[0] = r;
+    require(H5Sselect_hyperslab(space, H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr), "select a row");
+    require(H5Dwrite(set, memory_type<T>(), memory, space, H5P_DEFAULT, &values[r * row_elements]), "write a row");
+  }
+  H5Sclose(memory);
+  H5Dclose(set);
+  H5Pclose(properties);
+  H5Sclose(space);
+}
+
+// Overwrites bytes in the middle of row `row`'s compressed chunk, as a bad
+// sector would: the chunk no longer inflates.
+void garble_chunk(const fs::path& path, const char* dataset, hsize_t row) {
+  haddr_t address = 0;
+  hsize_t bytes = 0;
+  {
+    const RawFile file(path);
+    const hid_t set = H5Dopen2(file.id(), dataset, H5P_DEFAULT);
+    const hid_t space = H5Dget_space(set);
+    std::vector<hsize_t> offset(static_cast<std::size_t>(H5Sget_simple_extent_ndims(space)), 0);
+    offset[0] = row;
+    unsigned filter_mask = 0;
+    require(H5Dget_chunk_info_by_coord(set, offset.data(), &filter_mask, &address, &bytes), "find a chunk");
+    H5Sclose(space);
+    H5Dclose(set);
+  }
+  std::fstream file(path, std::ios::in | std::ios::out | std::ios::binary);
+  file.seekp(static_cast<std::streamoff>(address + bytes / 4));
+  const std::string garbage(static_cast<std::size_t>(bytes / 2), '\xA5');
+  file.write(garbage.data(), static_cast<std::streamsize>(garbage.size()));
+}
+
 void replace_config(const fs::path& path, const std::string& yaml) {
   const RawFile file(path);
   require(H5Ldelete(file.id(), "config", H5P_DEFAULT), "delete /config");
@@ -231,6 +286,8 @@ const std::vector<Corruption>& corruptions() {
        "/trials/completed has shape [4]"},
       {"CompletedTwo", [](auto& p) { set_element<std::uint8_t>(p, "/trials/completed", {1}, 2); },
        "/trials/completed[1] = 2"},
+      {"CompletedWithoutItsRows", [](auto& p) { drop_row<double>(p, "/trials/crlb", kDamagedTrial); },
+       "/trials/completed marks 3 trials completed, but /trials/crlb holds rows of 2"},
       {"SummaryShort", [](auto& p) { replace_dataset<double>(p, "/summary/mse", {6}, 1.0); },
        "/summary/mse has shape [6]"},
       {"SummaryCountAboveTheTrials",
@@ -260,6 +317,8 @@ const std::vector<Corruption>& corruptions() {
       {"ProjectedTwo",
        [](auto& p) { set_element<std::uint8_t>(p, "/trials/projected", {kDamagedTrial, 1, 2}, 2); },
        "/trials/projected[2, 1, 2] = 2", Found::reading_the_trial},
+      {"ChunkThatDoesNotInflate", [](auto& p) { garble_chunk(p, "/trials/estimate", kDamagedTrial); },
+       "HDF5: cannot read rows 2 to 2 of dataset /trials/estimate", Found::reading_the_trial},
       {"IterationsNegative",
        [](auto& p) { set_element<std::int32_t>(p, "/trials/estimator_iterations", {kDamagedTrial, 6}, -3); },
        "/trials/estimator_iterations[2, 6] = -3", Found::reading_the_trial},

@@ -26,7 +26,8 @@ struct MissionGeometry {
 };
 
 // Gaps between angularly neighbouring UAVs about `emitter` at s(epoch), in
-// degrees, sorted ascending; they sum to 360.
+// degrees, sorted ascending; they sum to 360. All NaN when a position is not
+// finite (a trial a file holds without its positions).
 std::vector<double> angular_gaps_deg(const TrialRecord& record, int epoch, const Vec2& emitter);
 
 // The gaps at the end of `phase`, i.e. at s(last epoch + 1).
