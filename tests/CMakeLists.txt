@@ -42,11 +42,11 @@ add_dependencies(test_analysis uavgeo)
 uavgeo_add_test(test_hardening_faults SOURCES hardening/test_fault_injection.cpp LIBS uavgeo::montecarlo HDF5::HDF5)
 add_dependencies(test_hardening_faults uavgeo)  # runs the executable
 uavgeo_add_test(test_hardening_numerics SOURCES hardening/test_numerical_faults.cpp LIBS uavgeo::core uavgeo::estimators)
+# Issue #11: campaign files with a damaged index, shape or table.
+uavgeo_add_test(test_hardening_corrupt_files SOURCES hardening/test_corrupt_files.cpp LIBS uavgeo::montecarlo HDF5::HDF5)
+add_dependencies(test_hardening_corrupt_files uavgeo)  # runs summary and compare
 uavgeo_add_test(test_hardening_fuzz_regressions SOURCES hardening/test_fuzz_regressions.cpp
   ${PROJECT_SOURCE_DIR}/fuzz/sanitizer_defaults.cpp LIBS uavgeo::analysis)
 target_include_directories(test_hardening_fuzz_regressions PRIVATE ${PROJECT_SOURCE_DIR}/fuzz)
 target_compile_definitions(test_hardening_fuzz_regressions PRIVATE
   UAVGEO_FUZZ_DIR="${PROJECT_SOURCE_DIR}/fuzz" UAVGEO_HARDENING_DIR="${CMAKE_CURRENT_SOURCE_DIR}/hardening")
-# Issue #11: campaign files with a damaged index, shape or table.
-uavgeo_add_test(test_hardening_corrupt_files SOURCES hardening/test_corrupt_files.cpp LIBS uavgeo::montecarlo HDF5::HDF5)
-add_dependencies(test_hardening_corrupt_files uavgeo)  # runs summary and compare
