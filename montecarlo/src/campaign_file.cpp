@@ -454,6 +454,7 @@ void TrialEncoder::encode(const TrialRecord& record, EncodedTrial& out) {
 struct CampaignFile::Impl {
   std::filesystem::path path;
   CampaignHeader header;
+  int format_version = kCampaignFormatVersion;  // of the file as read: older ones lack datasets
   bool writable = false;
   h5::Handle file;
   h5::Handle trials_group;
@@ -548,6 +549,7 @@ void CampaignFile::Impl::read_header() {
     throw std::runtime_error(path.string() + " has campaign format version " + std::to_string(version) +
                              "; this program reads up to version " + std::to_string(kCampaignFormatVersion));
   }
+  format_version = version;
   header.version = h5::read_string_attribute(file, "version");
   header.git_revision = h5::read_string_attribute(file, "git_revision");
   header.created = h5::read_string_attribute(file, "created");
@@ -689,12 +691,12 @@ std::optional<EpochStatistics> CampaignFile::Impl::read_statistics() const {
   read("efficiency", statistics.efficiency);
   read("rmse", statistics.rmse);
   read_counts("trials_with_estimate", statistics.trials_with_estimate);
-  if (h5::exists(group, "trials_with_crlb")) {
+  if (format_version >= 2) {
     read_counts("trials_with_crlb", statistics.trials_with_crlb);
   } else {
-    // Written before trials_with_crlb: trials_with_estimate counted only the
-    // trials with both an estimate and a finite CRLB, and every statistic
-    // was over those, so the one count serves for both.
+    // Version 1 has no trials_with_crlb: trials_with_estimate counted only
+    // the trials with both an estimate and a finite CRLB, and every
+    // statistic was over those, so the one count serves for both.
     statistics.trials_with_crlb = statistics.trials_with_estimate;
   }
   for (std::size_t k = 0; k < statistics.trials_with_crlb.size(); ++k) {

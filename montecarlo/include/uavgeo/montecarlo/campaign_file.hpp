@@ -4,7 +4,7 @@
 //
 // Layout (N trials, K epochs, U UAVs, M measurements per waypoint, E emitters,
 // T threats); "full" marks datasets that only --store full keeps:
-//   /                      attributes format="uavgeo-campaign", format_version=1, version,
+//   /                      attributes format="uavgeo-campaign", format_version=2, version,
 //                          git_revision, created (ISO 8601 UTC), seed (uint64), trials (int64), store
 //   /config                string, the resolved YAML of the mission
 //   /epochs/phase          [K] int32          /epochs/waypoint_in_phase [K] int32
@@ -39,7 +39,10 @@
 namespace uavgeo {
 
 inline constexpr std::string_view kCampaignFormat = "uavgeo-campaign";
-inline constexpr int kCampaignFormatVersion = 1;
+// 1: Part I (SPEC §11). 2: /summary/trials_with_crlb, and
+// /summary/trials_with_estimate counts every trial with an estimate (in 1 it
+// counted those that also had a finite CRLB). Every version is still read.
+inline constexpr int kCampaignFormatVersion = 2;
 
 // --store: `full` keeps everything; `summary` drops the bulky trajectories,
 // measurements and projections but keeps what the statistics and a resume
