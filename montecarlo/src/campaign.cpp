@@ -4,6 +4,7 @@
 #include <array>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <exception>
@@ -552,7 +553,9 @@ std::string CampaignOptions::validate() const {
     return "--threads must be from 1 to " + std::to_string(kMaxThreads) + " (got " + std::to_string(threads) + ")";
   }
   if (output.empty()) return "--out needs a file name";
-  if (!(flush_interval_s > 0.0)) return "--flush-interval must be positive (seconds)";
+  if (!(flush_interval_s > 0.0) || !std::isfinite(flush_interval_s)) {
+    return "--flush-interval must be a positive, finite number of seconds";
+  }
   return {};
 }
 

@@ -156,8 +156,11 @@ std::variant<CampaignLock, std::string> CampaignLock::acquire(const std::filesys
 }
 
 std::string campaign_in_use(const std::filesystem::path& file) {
+  // A campaign writes only its partial file; OUT is replaced by a rename at
+  // the end, so a reader of OUT keeps reading the file it opened.
+  if (file.extension() != ".partial") return {};
   std::filesystem::path output = file;
-  if (output.extension() == ".partial") output.replace_extension();
+  output.replace_extension();
   const std::filesystem::path path = lock_path(output);
   const int descriptor = open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NOFOLLOW | O_NONBLOCK);
   if (descriptor < 0) return {};  // no lock file: nobody is writing it

@@ -41,7 +41,13 @@ InterruptScope::InterruptScope() {
   sigemptyset(&action.sa_mask);
   for (const int signal_number : kStopSignals) sigaddset(&action.sa_mask, signal_number);
   action.sa_flags = SA_RESTART;  // let interrupted writes finish rather than fail with EINTR
-  for (std::size_t i = 0; i < kStopSignals.size(); ++i) sigaction(kStopSignals[i], &action, &g_previous_stop[i]);
+  for (std::size_t i = 0; i < kStopSignals.size(); ++i) {
+    // A signal ignored by whoever started us stays ignored: `nohup` ignores
+    // SIGHUP so that the campaign outlives the terminal, and a shell running
+    // a job in the background ignores SIGINT for it.
+    sigaction(kStopSignals[i], nullptr, &g_previous_stop[i]);
+    if (g_previous_stop[i].sa_handler != SIG_IGN) sigaction(kStopSignals[i], &action, nullptr);
+  }
   struct sigaction ignore {};
   ignore.sa_handler = SIG_IGN;
   sigemptyset(&ignore.sa_mask);

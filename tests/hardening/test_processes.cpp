@@ -86,7 +86,8 @@ class ProcessTest : public ::testing::Test {
 // without --force or --resume, and a reader are told who has it.
 TEST_F(ProcessTest, ASecondCampaignOnARunningOutputIsRefusedAndTheFirstKeepsItsFile) {
   const fs::path out = root_ / "c.h5";
-  ChildProcess first(campaign_command(out, kManyTrials), root_, "first");
+  ASSERT_EQ(run(campaign_command(out, 3)).exit_code, 0);  // a finished OUT, which the first replaces
+  ChildProcess first(campaign_command(out, kManyTrials, {"--force"}), root_, "first");
   ASSERT_TRUE(first.wait_for_stderr("running ")) << first.err_so_far();
   const std::string in_use = "in use by process " + std::to_string(first.pid()) + " on " + host_name();
   for (const std::vector<std::string>& flags : {std::vector<std::string>{}, {"--force"}, {"--resume"},
@@ -99,6 +100,10 @@ TEST_F(ProcessTest, ASecondCampaignOnARunningOutputIsRefusedAndTheFirstKeepsItsF
   const ProcessResult summary = run({UAVGEO_EXECUTABLE, "summary", partial_path(out).string()});
   EXPECT_EQ(summary.exit_code, 2) << summary.err;
   EXPECT_NE(summary.err.find(in_use), std::string::npos) << summary.err;
+  // The finished file is not being written (the rename at the end replaces it): it stays readable.
+  const ProcessResult finished = run({UAVGEO_EXECUTABLE, "summary", out.string()});
+  EXPECT_EQ(finished.exit_code, 0) << finished.err;
+  EXPECT_NE(finished.out.find("3 of 3 trials"), std::string::npos) << finished.out;
   ASSERT_TRUE(first.wait_for_stderr("progress: ")) << first.err_so_far();
   first.signal(SIGINT);
   const ProcessResult stopped = first.wait();
@@ -163,6 +168,20 @@ TEST_F(ProcessTest, SighupKeepsTheCompletedTrialsForAResume) {
   EXPECT_NE(hung_up.err.find("interrupted by SIGHUP"), std::string::npos) << hung_up.err;
   ASSERT_TRUE(fs::exists(partial_path(out)));
   expect_resume_gives(out, reference);
+}
+
+// Under `nohup` SIGHUP is ignored before the campaign starts, and must stay so.
+TEST_F(ProcessTest, SighupIgnoredByNohupStaysIgnored) {
+  const fs::path reference = make_reference();
+  const fs::path out = root_ / "c.h5";
+  ChildOptions nohup;
+  nohup.ignored_signals = {SIGHUP};
+  ChildProcess campaign(campaign_command(out), root_, "nohup", nohup);
+  ASSERT_TRUE(campaign.wait_for_stderr("running ")) << campaign.err_so_far();
+  campaign.signal(SIGHUP);
+  const ProcessResult finished = campaign.wait();
+  EXPECT_EQ(finished.exit_code, 0) << finished.err;
+  EXPECT_EQ(compare_h5_files(reference.string(), out.string()), "");
 }
 
 // Family 2: progress piped into a reader that goes away (`2>&1 | head -1`):

@@ -189,7 +189,10 @@ TEST_F(CampaignCliTest, BadInputIsRefusedWithStatus2AndNothingWritten) {
                               "18446744073709551616", "--out", out.string()}, "--seed: expected a whole number"},
       {"unwritable output", campaign_command(directory_ / "no_dir" / "x.h5", 2, 1), "cannot create"},
       {"unknown store", campaign_command(out, 2, 1, {"--store", "some"}), "--store"},
-      {"no flush interval", campaign_command(out, 2, 1, {"--flush-interval", "0"}), "--flush-interval must be positive"},
+      {"no flush interval", campaign_command(out, 2, 1, {"--flush-interval", "0"}),
+       "--flush-interval must be a positive, finite number of seconds"},
+      {"infinite flush interval", campaign_command(out, 2, 1, {"--flush-interval", "inf"}),
+       "--flush-interval must be a positive, finite number of seconds"},
       {"unreadable flush interval", campaign_command(out, 2, 1, {"--flush-interval", "soon"}), "--flush-interval"},
       {"missing --seed", {UAVGEO_EXECUTABLE, "campaign", kConfig, "--trials", "2", "--out", out.string()}, "--seed"},
   };

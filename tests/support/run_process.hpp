@@ -49,6 +49,8 @@ struct ChildOptions {
   bool stderr_to_pipe = false;
   // RLIMIT_FSIZE in bytes (ulimit -f), when set.
   std::optional<rlim_t> file_size_limit;
+  // Signals the child starts with ignored, as `nohup` leaves SIGHUP.
+  std::vector<int> ignored_signals;
 };
 
 class ChildProcess {
@@ -70,6 +72,7 @@ class ChildProcess {
       if (options.stderr_to_pipe) close(pipe_ends[0]);
       const int null = open("/dev/null", O_RDONLY);
       dup2(null, STDIN_FILENO);
+      for (const int ignored : options.ignored_signals) std::signal(ignored, SIG_IGN);
       if (options.file_size_limit) {
         const rlimit limit{*options.file_size_limit, *options.file_size_limit};
         setrlimit(RLIMIT_FSIZE, &limit);

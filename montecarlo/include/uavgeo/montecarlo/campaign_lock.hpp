@@ -1,8 +1,8 @@
 // One writer per campaign output. A running campaign holds an exclusive lock
 // on OUT.lock beside its OUT.partial, so that a second campaign on the same
 // --out (even with --force) is refused instead of truncating the running
-// one's file, and a reader of OUT or OUT.partial is told who is writing it
-// rather than getting HDF5's "unable to lock file".
+// one's file, and a reader of OUT.partial is told who is writing it rather
+// than getting HDF5's "unable to lock file".
 //
 // The lock is a Linux open-file-description lock (fcntl F_OFD_SETLK) on a
 // file of its own: the kernel drops it when the holder dies, however it dies,
@@ -40,10 +40,11 @@ class CampaignLock {
   std::filesystem::path path_;
 };
 
-// Empty when no other process is writing the campaign that `file` belongs to
-// (`file` is OUT or OUT.partial), else "FILE is in use by process PID on
-// HOST (a campaign is writing it)". Locks held by this process do not count:
-// a resume reads the partial file it has locked.
+// Empty unless `file` is an OUT.partial that another process is writing,
+// else "FILE is in use by process PID on HOST (a campaign is writing it)".
+// A finished OUT is never in use: a campaign replacing it (--force) does so
+// by a rename at its end, which leaves its readers their file. Locks held by
+// this process do not count: a resume reads the partial file it has locked.
 std::string campaign_in_use(const std::filesystem::path& file);
 
 }  // namespace uavgeo

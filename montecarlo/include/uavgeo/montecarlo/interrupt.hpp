@@ -3,7 +3,8 @@
 //   the scope's token: the campaign stops within one epoch of each running
 //   trial, keeps every completed trial and closes its file properly. A
 //   repeated signal says that the stop is under way rather than going
-//   unanswered.
+//   unanswered. A signal that was already ignored when the scope began
+//   (SIGHUP under `nohup`) stays ignored.
 // - SIGPIPE is ignored, so a progress stream piped into `head -1` fails
 //   with EPIPE (and progress stops) instead of killing the process.
 // - SIGXFSZ is ignored, so a write past the file-size limit (ulimit -f)
