@@ -223,7 +223,12 @@ class Diagnostics {
  private:
   static void add(std::vector<ConfigDiagnostic>& to, Severity severity, const Location& at, std::string key,
                   std::string message) {
-    if (!at.override_text.empty()) message += " (from --set " + at.override_text + ")";
+    // An override as long as a 70 000-character name would bury the message.
+    constexpr std::size_t kQuotedOverride = 80;
+    if (!at.override_text.empty()) {
+      const bool cut = at.override_text.size() > kQuotedOverride;
+      message += " (from --set " + at.override_text.substr(0, kQuotedOverride) + (cut ? "..." : "") + ")";
+    }
     to.push_back({at.source, at.line, at.column, std::move(key), std::move(message), severity});
   }
 

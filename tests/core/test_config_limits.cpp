@@ -319,6 +319,12 @@ TEST(ConfigLimits, NameLengthIsCapped) {
   EXPECT_EQ(parse_ok(kMinimal + "name: " + std::string(max, 'n') + "\n").name.size(), max);
   EXPECT_TRUE(has_single_error(parse(kMinimal + "name: " + std::string(70000, 'n') + "\n"), "test.yaml", 6, 7, "name",
                                "is 70000 bytes long, more than the 256 bytes allowed"));
+  // From the command line the message quotes the override, but not all 70 000 bytes of it.
+  const ConfigLoadResult overridden =
+      parse_mission_config(kMinimal, "test.yaml", {"name=" + std::string(70000, 'n')});
+  ASSERT_EQ(overridden.errors.size(), 1u);
+  EXPECT_LT(overridden.errors[0].format().size(), 400u) << overridden.errors[0].format();
+  EXPECT_NE(overridden.errors[0].format().find("(from --set name=nnn"), std::string::npos);
 }
 
 // ---------------------------------------------------------------------------
