@@ -381,31 +381,26 @@ TEST_F(CampaignFileTest, ReportSaysHowManyEstimatesHaveACrlb) {
 
 TEST_F(CampaignFileTest, FormatVersion1FilesWithoutTheCrlbCountAreRead) {
   const CampaignHeader header = CampaignHeader::from_config(config_, 3, 4, StoreMode::summary);
-  CampaignFile out = CampaignFile::create(file("older.h5"), header, false);
-  for (std::int64_t n = 0; n < 4; ++n) out.write_trial(n, synthetic_trial(n));
-  out.write_statistics(compute_epoch_statistics(out));
-  out.close();
-  // As version 1 wrote it, before /summary/trials_with_crlb: its one count covered both.
-  const hid_t h5file = H5Fopen(file("older.h5").c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
-  ASSERT_GE(H5Ldelete(h5file, "/summary/trials_with_crlb", H5P_DEFAULT), 0);
-  const hid_t version = H5Aopen(h5file, "format_version", H5P_DEFAULT);
-  const std::int32_t one = 1;
-  ASSERT_GE(H5Awrite(version, H5T_NATIVE_INT32, &one), 0);
-  H5Aclose(version);
-  H5Fclose(h5file);
-  const std::optional<EpochStatistics> stored = CampaignFile::open(file("older.h5"), false).statistics();
+  // A finished file without /summary/trials_with_crlb, claiming `version`.
+  const auto without_crlb_count = [&](const std::string& name, std::int32_t version) {
+    CampaignFile out = CampaignFile::create(file(name), header, false);
+    for (std::int64_t n = 0; n < 4; ++n) out.write_trial(n, synthetic_trial(n));
+    out.write_statistics(compute_epoch_statistics(out));
+    out.close();
+    const hid_t h5file = H5Fopen(file(name).c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    EXPECT_GE(H5Ldelete(h5file, "/summary/trials_with_crlb", H5P_DEFAULT), 0);
+    const hid_t attribute = H5Aopen(h5file, "format_version", H5P_DEFAULT);
+    EXPECT_GE(H5Awrite(attribute, H5T_NATIVE_INT32, &version), 0);
+    H5Aclose(attribute);
+    H5Fclose(h5file);
+    return file(name);
+  };
+  // As version 1 wrote it, before the dataset: its one count covered both.
+  const std::optional<EpochStatistics> stored = CampaignFile::open(without_crlb_count("older.h5", 1), false).statistics();
   ASSERT_TRUE(stored.has_value());
   EXPECT_EQ(stored->trials_with_crlb, stored->trials_with_estimate);
-
   // In version 2 the dataset is part of the format: a file without it is damaged.
-  CampaignFile current = CampaignFile::create(file("current.h5"), header, false);
-  for (std::int64_t n = 0; n < 4; ++n) current.write_trial(n, synthetic_trial(n));
-  current.write_statistics(compute_epoch_statistics(current));
-  current.close();
-  const hid_t current_file = H5Fopen(file("current.h5").c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
-  ASSERT_GE(H5Ldelete(current_file, "/summary/trials_with_crlb", H5P_DEFAULT), 0);
-  H5Fclose(current_file);
-  EXPECT_THROW(CampaignFile::open(file("current.h5"), false).statistics(), std::runtime_error);
+  EXPECT_THROW(CampaignFile::open(without_crlb_count("current.h5", 2), false).statistics(), std::runtime_error);
 }
 
 TEST_F(CampaignFileTest, StatisticsDoNotDependOnWriteOrder) {
