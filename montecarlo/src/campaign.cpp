@@ -10,6 +10,7 @@
 #include <exception>
 #include <functional>
 #include <limits>
+#include <numeric>
 #include <optional>
 #include <span>
 #include <system_error>
@@ -187,20 +188,29 @@ std::string exceeds_memory(const CampaignHeader& header, int requested_threads) 
          ": run fewer trials per file or fewer threads";
 }
 
-// What rank 0 found at the output: an error (bad input), a finished campaign,
-// or an open partial file and the trials it still lacks, under the lock.
-struct PreparedOutput {
+// Rank 0's decision about the output (an error, a finished campaign, or the
+// trials still to run), sent to every rank as it is.
+struct Plan {
   std::string error;
-  bool already_complete = false;
+  std::uint8_t already_complete = 0;
+  std::vector<std::int64_t> missing;
+  template <typename Self>
+  static auto fields(Self& m) {
+    return std::tie(m.error, m.already_complete, m.missing);
+  }
+};
+
+// The plan and what stays on rank 0: the lock and the open partial file.
+struct PreparedOutput {
+  Plan plan;
   std::string note;  // said on the progress stream before starting
   std::optional<CampaignLock> lock;
   std::optional<CampaignFile> file;
-  std::vector<std::int64_t> missing;
 };
 
 PreparedOutput refused(std::string error) {
   PreparedOutput out;
-  out.error = std::move(error);
+  out.plan.error = std::move(error);
   return out;
 }
 
@@ -218,7 +228,7 @@ std::optional<PreparedOutput> judge_final(const CampaignHeader& header, const Ou
     const std::string mismatch = resume_mismatch(existing.header(), header);
     if (mismatch.empty() && existing.statistics() && missing_trials(existing.completed()).empty()) {
       PreparedOutput done;
-      done.already_complete = true;
+      done.plan.already_complete = 1;
       return done;
     }
     why = mismatch.empty() ? std::string("it is unfinished") : mismatch;
@@ -235,13 +245,13 @@ void resume_partial(const CampaignHeader& header, const std::filesystem::path& p
     // Read-only until it is replaced: a refused resume leaves the file untouched.
     const CampaignFile stopped = CampaignFile::open(partial, false);
     if (const std::string mismatch = resume_mismatch(stopped.header(), header); !mismatch.empty()) {
-      out.error = "cannot resume from " + partial.string() + ": " + mismatch + start_over;
+      out.plan.error = "cannot resume from " + partial.string() + ": " + mismatch + start_over;
       return;
     }
     out.file = carry_over(stopped, partial);
-    out.missing = missing_trials(out.file->completed());
+    out.plan.missing = missing_trials(out.file->completed());
   } catch (const std::exception& e) {
-    out.error = "cannot resume from " + partial.string() + ": " + e.what() + start_over;
+    out.plan.error = "cannot resume from " + partial.string() + ": " + e.what() + start_over;
   }
 }
 
@@ -256,12 +266,12 @@ void start_new(const CampaignHeader& header, const std::filesystem::path& partia
     out.file.reset();
     std::error_code ec;
     std::filesystem::remove(partial, ec);  // H5Fcreate may leave an empty file behind
-    out.error = "cannot create the output " + partial.string() + " (" + e.what() +
+    out.plan.error = "cannot create the output " + partial.string() + " (" + e.what() +
                 "); check that its directory exists and is writable";
     return;
   }
-  out.missing.resize(static_cast<std::size_t>(header.trials));
-  for (std::size_t n = 0; n < out.missing.size(); ++n) out.missing[n] = static_cast<std::int64_t>(n);
+  out.plan.missing.resize(static_cast<std::size_t>(header.trials));
+  std::iota(out.plan.missing.begin(), out.plan.missing.end(), std::int64_t{0});
 }
 
 PreparedOutput prepare_output(const CampaignHeader& header, const CampaignOptions& options) {
@@ -299,17 +309,6 @@ PreparedOutput prepare_output(const CampaignHeader& header, const CampaignOption
 
 // ---------------------------------------------------------------------------
 // The MPI messages. Each lists its fields once (trial_codec.hpp).
-
-// Rank 0's decision about the output, to every rank.
-struct Plan {
-  std::string error;
-  std::uint8_t already_complete = 0;
-  std::vector<std::int64_t> missing;
-  template <typename Self>
-  static auto fields(Self& m) {
-    return std::tie(m.error, m.already_complete, m.missing);
-  }
-};
 
 // A rank's end of a round, to rank 0: why it stopped, if it did, and its
 // encoded trials (a ByteWriter stream of (trial, EncodedTrial)).
@@ -589,9 +588,7 @@ CampaignResult run_campaign(const MissionConfig& config, const CampaignOptions& 
 
   PreparedOutput prepared;
   if (mpi.is_root()) prepared = prepare_output(header, options);
-  Plan own_plan;
-  if (mpi.is_root()) own_plan = {prepared.error, prepared.already_complete ? std::uint8_t{1} : std::uint8_t{0}, prepared.missing};
-  const Plan plan = broadcast_message(mpi, own_plan);
+  const Plan plan = broadcast_message(mpi, prepared.plan);
   if (!plan.error.empty()) return bad_input(plan.error);
   if (plan.already_complete != 0) {
     CampaignResult result;
