@@ -11,8 +11,11 @@
 //     from the emitter: the estimate stays poorly conditioned for its first
 //     10–25 epochs, whose updates seed from the global search (`global` = 1).
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
+#include <string>
+#include <string_view>
 #include <vector>
 
 #include <benchmark/benchmark.h>
@@ -29,39 +32,59 @@ enum class Geometry { circle, paper_start };
 struct Scenario {
   EstimatorSetup setup;
   std::vector<std::vector<Vec2>> positions;       // [epoch][uav]
+  std::vector<std::vector<Vec2>> velocities;      // [epoch][uav]
   std::vector<std::vector<double>> measurements;  // [epoch]
 };
 
+// The sensor mixes benchmarked, by the `mix` argument.
+constexpr std::array<std::string_view, 5> kMixNames{"aoa", "scan", "hybrid", "tdoa", "all-four"};
+
+SensorSet mix_sensors(int mix) {
+  switch (mix) {
+    case 0:
+      return {SensorKind::aoa};
+    case 1:
+      return {SensorKind::scan};
+    case 2:
+      return {SensorKind::aoa, SensorKind::scan};
+    case 3:
+      return {SensorKind::tdoa};
+    default:
+      return {SensorKind::aoa, SensorKind::scan, SensorKind::tdoa, SensorKind::fdoa};
+  }
+}
+
 Scenario make_scenario(int mix, Geometry geometry, int epochs) {
-  const SensorSet sensors{.aoa = mix != 1, .scan = mix != 0};
   Scenario scenario;
-  scenario.setup.layout.assign(3, sensors);
-  scenario.setup.noise = SensorNoise{.aoa = {.sigma_ref = deg_to_rad(2.5)}, .scan = {.sigma_ref = 0.010}};
-  scenario.setup.repeats = 1;
+  const std::vector<SensorSet> layout(3, mix_sensors(mix));
   const Vec2 emitter = geometry == Geometry::circle ? Vec2(3000.0, -2000.0) : Vec2(0.0, 0.0);
   const std::vector<Vec2> paper_start{{-45e3, 25e3}, {-42e3, 30e3}, {-44e3, 33e3}};
   const std::vector<Vec2> paper_heading{Vec2(0.9, -0.4).normalized(), Vec2(1.0, 0.0), Vec2(0.6, 0.8).normalized()};
   for (int k = 0; k < epochs; ++k) {
-    std::vector<Vec2> positions(3);
+    std::vector<Vec2> positions(3), velocities(3);
     for (std::size_t i = 0; i < 3; ++i) {
       if (geometry == Geometry::circle) {
         const double angle = kTwoPi * static_cast<double>(i) / 3.0 + 0.036 * k;
         positions[i] = emitter + 25e3 * Vec2(std::cos(angle), std::sin(angle));
+        velocities[i] = 30.0 * Vec2(-std::sin(angle), std::cos(angle));
       } else {
         positions[i] = paper_start[i] + 900.0 * k * paper_heading[i];
+        velocities[i] = 30.0 * paper_heading[i];
       }
     }
     scenario.positions.push_back(positions);
+    scenario.velocities.push_back(velocities);
   }
   Vec2 centroid = Vec2::Zero();
   for (const Vec2& uav : scenario.positions.front()) centroid += uav / 3.0;
   scenario.setup.search_region = {centroid.x() - 200e3, centroid.x() + 200e3, centroid.y() - 200e3,
                                   centroid.y() + 200e3};
-  const MeasurementSimulator simulator(scenario.setup.layout, scenario.setup.noise, 1);
+  scenario.setup.sensors = SensorSuite(layout, SensorParameters{}, 1);
+  const MeasurementSimulator simulator(scenario.setup.sensors);
   RandomStream rng = RandomStream::for_trial(2024, static_cast<std::uint64_t>(mix));
-  for (const auto& positions : scenario.positions) {
+  for (std::size_t k = 0; k < scenario.positions.size(); ++k) {
     scenario.measurements.emplace_back(simulator.epoch_size());
-    simulator.draw(emitter, positions, rng, scenario.measurements.back());
+    simulator.draw(emitter, scenario.positions[k], scenario.velocities[k], rng, scenario.measurements.back());
   }
   return scenario;
 }
@@ -72,17 +95,21 @@ void time_update(benchmark::State& state, Geometry geometry) {
   const Scenario scenario = make_scenario(mix, geometry, held + 1);
   const MleOptions options{.reserve_epochs = 512};
   MleEstimator snapshot(scenario.setup, options);
-  for (int k = 0; k < held; ++k)
-    snapshot.add_epoch(scenario.positions[static_cast<std::size_t>(k)],
-                       EpochMeasurementsView(scenario.measurements[static_cast<std::size_t>(k)], 3));
+  const int slots = scenario.setup.sensors.num_slots();
+  for (int k = 0; k < held; ++k) {
+    const auto epoch = static_cast<std::size_t>(k);
+    snapshot.add_epoch(scenario.positions[epoch], scenario.velocities[epoch],
+                       EpochMeasurementsView(scenario.measurements[epoch], 3, slots));
+  }
   MleEstimator work(scenario.setup, options);
   const auto& positions = scenario.positions.back();
-  const EpochMeasurementsView measured(scenario.measurements.back(), 3);
+  const auto& velocities = scenario.velocities.back();
+  const EpochMeasurementsView measured(scenario.measurements.back(), 3, slots);
   EstimateResult result;
   for (auto _ : state) {
     work = snapshot;
     const auto start = std::chrono::steady_clock::now();
-    result = work.add_epoch(positions, measured);
+    result = work.add_epoch(positions, velocities, measured);
     const auto stop = std::chrono::steady_clock::now();
     benchmark::DoNotOptimize(result);
     state.SetIterationTime(std::chrono::duration<double>(stop - start).count());
@@ -94,7 +121,7 @@ void time_update(benchmark::State& state, Geometry geometry) {
   state.counters["evaluations"] = info.cost_evaluations;
   state.counters["iterations"] = result.iterations;
   state.counters["converged"] = result.status == EstimatorStatus::converged;
-  state.SetLabel(mix == 0 ? "aoa" : mix == 1 ? "scan" : "hybrid");
+  state.SetLabel(std::string(kMixNames[static_cast<std::size_t>(mix)]));
 }
 
 void BM_WarmUpdate(benchmark::State& state) { time_update(state, Geometry::circle); }
@@ -106,13 +133,13 @@ double minimum(const std::vector<double>& values) { return *std::min_element(val
 
 BENCHMARK(BM_WarmUpdate)
     ->ArgNames({"mix", "epochs"})
-    ->ArgsProduct({{0, 1, 2}, {1, 2, 5, 10, 20, 50, 100, 150, 200, 300}})
+    ->ArgsProduct({{0, 1, 2, 3, 4}, {1, 2, 5, 10, 20, 50, 100, 150, 200, 300}})
     ->UseManualTime()
     ->ComputeStatistics("min", minimum)
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ColdUpdate)
     ->ArgNames({"mix", "epochs"})
-    ->ArgsProduct({{0, 1, 2}, {1, 2, 5, 10, 20}})
+    ->ArgsProduct({{0, 1, 2, 3, 4}, {1, 2, 5, 10, 20}})
     ->UseManualTime()
     ->ComputeStatistics("min", minimum)
     ->Unit(benchmark::kMicrosecond);

@@ -20,6 +20,10 @@ function(uavgeo_add_test name)
 endfunction()
 
 uavgeo_add_test(test_core_models SOURCES core/test_angles.cpp core/test_measurement.cpp core/test_fim.cpp LIBS uavgeo::core Ceres::ceres)
+# Issue #12: every sensor model of the list, and the new kinds against
+# independent reference values.
+uavgeo_add_test(test_core_sensors SOURCES core/test_sensor_models.cpp core/test_sensor_reference.cpp
+  LIBS uavgeo::core Ceres::ceres)
 uavgeo_add_test(test_core_config SOURCES core/test_config.cpp core/test_config_limits.cpp LIBS uavgeo::core)
 add_dependencies(test_core_config uavgeo)  # its end-to-end tests run the executable
 uavgeo_add_test(test_core_planner SOURCES core/test_planner.cpp LIBS uavgeo::core)

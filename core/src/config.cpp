@@ -28,6 +28,26 @@ SearchRegion MissionConfig::resolved_search_region() const {
                       .ymax = centroid.y() + kHalfWidth};
 }
 
+std::array<RangeNoiseConfig, kNumSensorKinds> MissionConfig::default_sensor_noise() {
+  std::array<RangeNoiseConfig, kNumSensorKinds> noise;
+  for (const SensorKindInfo& kind : kSensorKindInfo) noise[index_of(kind.kind)] = kind.default_noise;
+  return noise;
+}
+
+std::vector<SensorKind> MissionConfig::sensor_kinds_present() const {
+  std::vector<SensorKind> kinds;
+  for (const SensorKind kind : kSensorKinds) {
+    if (std::ranges::any_of(uavs, [&](const UavConfig& uav) { return uav.sensors.has(kind); })) kinds.push_back(kind);
+  }
+  return kinds;
+}
+
+std::optional<SensorKind> sensor_kind_from_string(std::string_view name) {
+  const auto it = std::ranges::find(kSensorKindInfo, name, &SensorKindInfo::name);
+  if (it == kSensorKindInfo.end()) return std::nullopt;
+  return it->kind;
+}
+
 std::vector<SensorSet> MissionConfig::sensor_layout() const {
   std::vector<SensorSet> layout;
   layout.reserve(uavs.size());
@@ -43,8 +63,9 @@ std::uint64_t MissionConfig::trial_record_bytes() const {
                       [](double sum, const EmitterConfig& emitter) { return sum + emitter.waypoints; });
   const auto count = [](auto n) { return static_cast<double>(n); };
   const double u = count(uavs.size());
+  const double slots = count(sensor_kinds_present().size());
   const double per_epoch_uav =
-      sizeof(Vec2) + count(measurements_per_waypoint) * 2 * sizeof(double) + sizeof(std::uint8_t);
+      sizeof(Vec2) + count(measurements_per_waypoint) * slots * sizeof(double) + sizeof(std::uint8_t);
   const double per_epoch = sizeof(Vec2) + sizeof(Mat2) + sizeof(std::int8_t) + sizeof(std::int32_t);
   const double bytes = u * sizeof(Vec2) + epochs * (per_epoch + u * per_epoch_uav);
   constexpr auto kMax = std::numeric_limits<std::uint64_t>::max();

@@ -1,5 +1,7 @@
 #include "uavgeo/core/config_yaml.hpp"
 
+#include "uavgeo/core/sensor_models.hpp"
+
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -12,6 +14,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <deque>
 #include <functional>
 #include <initializer_list>
 #include <limits>
@@ -49,11 +52,14 @@ constexpr std::string_view kRangeExponentWhy =
 
 using Kind = ConfigLimit::Kind;
 
-constexpr std::array kLimits{
+// Every key but the sensors' noise, whose rows come from kSensorKindInfo.
+constexpr std::array kFixedLimits{
     ConfigLimit{"name", Kind::text, "bytes", 0, 256, "a label for files and plots"},
     ConfigLimit{"uavs", Kind::items, "UAVs", 1, 1000, "any swarm; every planning step and FIM grows with each UAV"},
     ConfigLimit{"uavs[].position[]", Kind::real, "m", -kEarthScale, kEarthScale, kCoordinateWhy},
-    ConfigLimit{"uavs[].sensors", Kind::items, "sensors", 1, 2, "aoa and scan, each at most once"},
+    ConfigLimit{"uavs[].sensors", Kind::items, "sensors", 1, kNumSensorKinds, "each kind at most once"},
+    ConfigLimit{"uavs[].heading_deg", Kind::real, "deg", -360, 360,
+                "the direction of the first velocity, counter-clockwise from +x"},
     ConfigLimit{"emitters", Kind::items, "emitters", 1, 1000, "localized one after another, a phase each"},
     ConfigLimit{"emitters[].position[]", Kind::real, "m", -kEarthScale, kEarthScale, kCoordinateWhy},
     // 1000 phases of 10^6 waypoints keep K = Σ waypoints within an int.
@@ -61,14 +67,8 @@ constexpr std::array kLimits{
                 "10^6 waypoints of the shortest interval already span 17 minutes, of the paper's 30 s a year"},
     ConfigLimit{"emitter_scan.period_s", Kind::real, "s", 1e-3, 1e6,
                 "from 1000 turns a second to one in 11 days: beyond either no beam scans"},
-    ConfigLimit{"sensors.aoa.sigma_deg", Kind::real, "deg", 1e-6, 180,
-                "no direction finder resolves a microdegree, and beyond 180 deg a bearing says nothing"},
-    ConfigLimit{"sensors.aoa.reference_range", Kind::real, "m", 1, 1e8, kReferenceRangeWhy},
-    ConfigLimit{"sensors.aoa.range_exponent", Kind::real, "", 0, 4, kRangeExponentWhy},
-    ConfigLimit{"sensors.scan.sigma_s", Kind::real, "s", 1e-12, 1e6,
-                "a picosecond is beyond any intercept receiver's clock, and no noise exceeds the longest period"},
-    ConfigLimit{"sensors.scan.reference_range", Kind::real, "m", 1, 1e8, kReferenceRangeWhy},
-    ConfigLimit{"sensors.scan.range_exponent", Kind::real, "", 0, 4, kRangeExponentWhy},
+    ConfigLimit{"emitter_carrier_hz", Kind::real, "Hz", 1e3, 1e12,
+                "from VLF to beyond millimetre waves; the FDOA shift scales with it"},
     ConfigLimit{"measurements_per_waypoint", Kind::whole, "", 1, 1000,
                 "repeats from one place add no direction; 1000 already makes the noise negligible"},
     ConfigLimit{"platform.speed", Kind::real, "m/s", 1e-3, 1e4,
@@ -98,7 +98,34 @@ std::string shortest(double value) {
 
 std::string ConfigLimit::range_text() const { return "[" + shortest(min) + ", " + shortest(max) + "]"; }
 
-std::span<const ConfigLimit> config_limits() { return kLimits; }
+namespace {
+
+// kFixedLimits, then three rows per sensor kind. The keys of the generated
+// rows live in `keys`, which never moves them (a deque).
+struct LimitTable {
+  std::deque<std::string> keys;
+  std::vector<ConfigLimit> rows;
+
+  LimitTable() : rows(kFixedLimits.begin(), kFixedLimits.end()) {
+    for (const SensorKindInfo& kind : kSensorKindInfo) {
+      const std::string section = "sensors." + std::string(kind.name) + ".";
+      const auto key = [&](std::string_view name) -> std::string_view { return keys.emplace_back(section + std::string(name)); };
+      rows.push_back(ConfigLimit{key(kind.sigma_key), Kind::real, kind.sigma_unit, kind.sigma_min, kind.sigma_max,
+                                 kind.sigma_why});
+      rows.push_back(ConfigLimit{key("reference_range"), Kind::real, "m", 1, 1e8, kReferenceRangeWhy});
+      rows.push_back(ConfigLimit{key("range_exponent"), Kind::real, "", 0, 4, kRangeExponentWhy});
+    }
+  }
+};
+
+const LimitTable& limit_table() {
+  static const LimitTable table;
+  return table;
+}
+
+}  // namespace
+
+std::span<const ConfigLimit> config_limits() { return limit_table().rows; }
 
 std::string key_pattern(std::string_view key_path) {
   std::string out;
@@ -111,8 +138,9 @@ std::string key_pattern(std::string_view key_path) {
 
 const ConfigLimit& config_limit(std::string_view key_path) {
   const std::string pattern = key_pattern(key_path);
-  const auto it = std::ranges::find(kLimits, pattern, &ConfigLimit::key);
-  if (it == kLimits.end()) throw std::logic_error("config key " + pattern + " has no admissible range");
+  const std::span<const ConfigLimit> limits = config_limits();
+  const auto it = std::ranges::find(limits, pattern, &ConfigLimit::key);
+  if (it == limits.end()) throw std::logic_error("config key " + pattern + " has no admissible range");
   return *it;
 }
 
@@ -600,8 +628,7 @@ std::array<Choice<Enum>, N> enum_choices(const std::array<Enum, N>& values) {
 const auto kDirectionChoices = enum_choices(std::array{BeamDirection::ccw, BeamDirection::cw});
 const auto kFimChoices = enum_choices(std::array{PlannerFim::instantaneous, PlannerFim::cumulative});
 const auto kGradientChoices = enum_choices(std::array{GradientMethod::analytic, GradientMethod::finite_difference});
-constexpr std::array<Choice<bool SensorSet::*>, 2> kSensorChoices{
-    {{"aoa", &SensorSet::aoa}, {"scan", &SensorSet::scan}}};
+const auto kSensorChoices = enum_choices(kSensorKinds);
 
 class Reader {
  public:
@@ -750,7 +777,7 @@ class Reader {
 // a node that is not a mapping is reported once and reads as empty.
 class Section {
  public:
-  Section(Reader& reader, const Node* node, std::string path, std::initializer_list<std::string_view> keys)
+  Section(Reader& reader, const Node* node, std::string path, const std::vector<std::string_view>& keys)
       : reader_(reader), path_(std::move(path)) {
     if (node == nullptr) return;
     if (node->kind != Node::Kind::mapping) {
@@ -775,7 +802,7 @@ class Section {
     return value;
   }
 
-  Section section(std::string_view key, std::initializer_list<std::string_view> keys) const {
+  Section section(std::string_view key, const std::vector<std::string_view>& keys) const {
     return Section(reader_, find(key), key_path(key), keys);
   }
 
@@ -836,14 +863,14 @@ bool read_sensors(Reader& reader, const Section& uav, SensorSet& sensors) {
   for (std::size_t j = 0; j < list->items.size(); ++j) {
     const Node& item = list->items[j];
     const std::string key = item_key(uav.key_path("sensors"), j);
-    const auto member = reader.choice(item, key, kSensorChoices);
-    if (!member) {
+    const auto kind = reader.choice(item, key, kSensorChoices);
+    if (!kind) {
       ok = false;
-    } else if (sensors.*(*member)) {
+    } else if (sensors.has(*kind)) {
       reader.error(item.where, key, "duplicate sensor " + item.text);
       ok = false;
     } else {
-      sensors.*(*member) = true;
+      sensors.add(*kind);
     }
   }
   return ok;
@@ -854,9 +881,10 @@ bool read_uavs(Reader& reader, const Section& top, std::vector<UavConfig>& uavs)
   if (list == nullptr) return false;
   bool sensors_ok = true;
   for (std::size_t i = 0; i < list->items.size(); ++i) {
-    const Section item(reader, &list->items[i], item_key("uavs", i), {"position", "sensors"});
+    const Section item(reader, &list->items[i], item_key("uavs", i), {"position", "sensors", "heading_deg"});
     UavConfig& uav = uavs.emplace_back();
     item.position("position", uav.position, Need::required);
+    item.number("heading_deg", uav.heading_deg);
     sensors_ok = read_sensors(reader, item, uav.sensors) && sensors_ok;
   }
   return sensors_ok;
@@ -884,14 +912,13 @@ void read_threats(Reader& reader, const Section& top, std::vector<ThreatConfig>&
   }
 }
 
-// `sigma_key` carries the sensor's unit (sigma_deg, sigma_s); `to_internal`
-// converts it to the unit of RangeNoiseConfig::sigma_ref.
-void read_noise(const Section& sensors, std::string_view sensor, std::string_view sigma_key, double to_internal,
-                RangeNoiseConfig& noise) {
-  const Section section = sensors.section(sensor, {sigma_key, "reference_range", "range_exponent"});
+// The kind's sigma key carries its config unit (sigma_deg, sigma_s,
+// sigma_hz), converted to the unit of RangeNoiseConfig::sigma_ref.
+void read_noise(const Section& sensors, const SensorKindInfo& kind, RangeNoiseConfig& noise) {
+  const Section section = sensors.section(kind.name, {kind.sigma_key, "reference_range", "range_exponent"});
   std::optional<double> sigma;
-  section.number(sigma_key, sigma);
-  if (sigma) noise.sigma_ref = *sigma * to_internal;
+  section.number(kind.sigma_key, sigma);
+  if (sigma) noise.sigma_ref = *sigma * kind.sigma_to_internal;
   section.number("reference_range", noise.reference_range);
   section.number("range_exponent", noise.range_exponent);
 }
@@ -918,29 +945,29 @@ void read_search_region(Reader& reader, const Section& top, EstimatorConfig& est
   if (x_ok && y_ok) estimator.search_region = SearchRegion{.xmin = v[0], .xmax = v[1], .ymin = v[2], .ymax = v[3]};
 }
 
-// The rules that span keys (SPEC §3.3, §6), applied once every sensor list read.
+// The rules that span keys (SPEC §3.3, §6, §13), applied once every sensor list read.
 void check_sensor_counts(Reader& reader, const Section& top, const Section& planner, const MissionConfig& config,
                          bool fim_ok) {
-  const auto count = [&](bool SensorSet::*sensor) {
-    return static_cast<int>(
-        std::ranges::count_if(config.uavs, [&](const UavConfig& uav) { return uav.sensors.*sensor; }));
-  };
-  const int aoa_uavs = count(&SensorSet::aoa);
-  const int scan_uavs = count(&SensorSet::scan);
   const Location& uavs_where = top.find("uavs")->where;
-  if (scan_uavs == 1) {
-    reader.error(uavs_where, "uavs",
-                 "only one UAV has a scan sensor, and a scan measurement is the difference of two UAVs' "
-                 "intercept times: give a scan sensor to at least two UAVs, or to none");
+  for (const SensorKindInfo& kind : kSensorKindInfo) {
+    if (!kind.difference) continue;
+    const auto carriers =
+        std::ranges::count_if(config.uavs, [&](const UavConfig& uav) { return uav.sensors.has(kind.kind); });
+    if (carriers == 1) {
+      reader.error(uavs_where, "uavs",
+                   "only one UAV has a " + std::string(kind.name) + " sensor, and a " + std::string(kind.name) +
+                       " measurement is the difference of two UAVs' values (" + std::string(kind.measures) +
+                       "): give a " + std::string(kind.name) + " sensor to at least two UAVs, or to none");
+    }
   }
   // Repeating a measurement from the same place adds no direction, so
   // measurements_per_waypoint does not count here.
-  const int independent = aoa_uavs + std::max(scan_uavs - 1, 0);
+  const int independent = SensorSuite::from_config(config).independent_measurements();
   if (fim_ok && config.planner.fim == PlannerFim::instantaneous && independent < 2) {
     const Node* fim = planner.find("fim");
     reader.error(fim != nullptr ? fim->where : uavs_where, fim != nullptr ? "planner.fim" : "uavs",
                  "the instantaneous FIM (planner.fim: instantaneous) needs at least two independent measurements "
-                 "per epoch (AOA UAVs + scan UAVs - 1 >= 2), and these UAVs give " +
+                 "per epoch (AOA UAVs + for each of scan, tdoa and fdoa its UAVs - 1 >= 2), and these UAVs give " +
                      std::to_string(independent) + ": add sensors or set planner.fim: cumulative");
   }
 }
@@ -1015,7 +1042,7 @@ void warn_suspicious(Reader& reader, const Section& top, const MissionConfig& co
   const auto warn = [&](const std::string& key, const std::string& message) {
     if (const Node* node = reader.given(key)) reader.warning(node->where, key, message);
   };
-  const double sigma_deg = rad_to_deg(config.aoa_noise.sigma_ref);
+  const double sigma_deg = rad_to_deg(config.noise(SensorKind::aoa).sigma_ref);
   if (sigma_deg < 0.1) {
     warn("sensors.aoa.sigma_deg", brief(sigma_deg) +
                                       " deg is finer than direction finders resolve; sigma_deg is in degrees, and " +
@@ -1031,7 +1058,7 @@ void warn_suspicious(Reader& reader, const Section& top, const MissionConfig& co
   }
   // ω = 2π / period (SPEC §3.3): beyond σ·ω = π the scan angle's noise wraps
   // around the turn, and an intercept time no longer tells a direction.
-  const double scan_angle_sigma = config.scan_noise.sigma_ref * 2.0 * kPi / config.emitter_scan.period_s;
+  const double scan_angle_sigma = config.noise(SensorKind::scan).sigma_ref * 2.0 * kPi / config.emitter_scan.period_s;
   if (scan_angle_sigma > kPi) {
     const std::string key =
         reader.given("sensors.scan.sigma_s") != nullptr ? "sensors.scan.sigma_s" : "emitter_scan.period_s";
@@ -1067,8 +1094,8 @@ std::optional<MissionConfig> read_mission(const Node& root, Diagnostics& diagnos
   Reader reader(diagnostics);
   MissionConfig config;
   const Section top(reader, &root, "",
-                    {"name", "uavs", "emitters", "emitter_scan", "sensors", "measurements_per_waypoint", "platform",
-                     "planner", "threats", "estimator"});
+                    {"name", "uavs", "emitters", "emitter_scan", "emitter_carrier_hz", "sensors",
+                     "measurements_per_waypoint", "platform", "planner", "threats", "estimator"});
   top.text("name", config.name);
   const bool sensors_ok = read_uavs(reader, top, config.uavs);
   read_emitters(reader, top, config.emitters);
@@ -1077,9 +1104,12 @@ std::optional<MissionConfig> read_mission(const Node& root, Diagnostics& diagnos
   scan.number("period_s", config.emitter_scan.period_s);
   scan.choice("direction", config.emitter_scan.direction, kDirectionChoices);
 
-  const Section sensors = top.section("sensors", {"aoa", "scan"});
-  read_noise(sensors, "aoa", "sigma_deg", deg_to_rad(1.0), config.aoa_noise);
-  read_noise(sensors, "scan", "sigma_s", 1.0, config.scan_noise);
+  top.number("emitter_carrier_hz", config.emitter_carrier_hz);
+
+  std::vector<std::string_view> kind_names;
+  for (const SensorKindInfo& kind : kSensorKindInfo) kind_names.push_back(kind.name);
+  const Section sensors = top.section("sensors", kind_names);
+  for (const SensorKindInfo& kind : kSensorKindInfo) read_noise(sensors, kind, config.noise(kind.kind));
 
   top.whole_number("measurements_per_waypoint", config.measurements_per_waypoint);
 
@@ -1127,17 +1157,19 @@ std::string format_number(double value) {
   return text;
 }
 
-// sigma_deg for a sigma_ref in radians. rad_to_deg then deg_to_rad need not
-// return the same double, so search the few doubles next to rad_to_deg for
-// one that deg_to_rad maps back exactly, preferring the shortest text.
-std::string format_degrees(double radians) {
-  const double nearest = rad_to_deg(radians);
+// A config value whose reader multiplies it by `to_internal` (sigma_deg to
+// radians, say), from the internal value. Dividing then multiplying need not
+// return the same double, so search the few doubles next to the quotient for
+// one that the reader maps back exactly, preferring the shortest text.
+std::string format_converted(double internal, double to_internal) {
+  if (to_internal == 1.0) return format_number(internal);
+  const double nearest = internal / to_internal;
   constexpr int kUlps = 4;
   double candidate = nearest;
   for (int i = 0; i < kUlps; ++i) candidate = std::nextafter(candidate, -std::numeric_limits<double>::infinity());
   std::optional<std::string> best;
   for (int i = 0; i <= 2 * kUlps; ++i) {
-    if (deg_to_rad(candidate) == radians) {
+    if (candidate * to_internal == internal) {
       std::string text = format_number(candidate);
       if (!best || text.size() < best->size()) best = std::move(text);
     }
@@ -1267,10 +1299,11 @@ std::string to_yaml(const MissionConfig& config) {
   out << "uavs:\n";
   for (const UavConfig& uav : config.uavs) {
     std::vector<std::string_view> sensors;
-    for (const auto& [name, member] : kSensorChoices) {
-      if (uav.sensors.*member) sensors.push_back(name);
+    for (const SensorKind kind : kSensorKinds) {
+      if (uav.sensors.has(kind)) sensors.push_back(to_string(kind));
     }
-    out << "  - {position: " << format_position(uav.position) << ", sensors: [" << join(sensors) << "]}\n";
+    out << "  - {position: " << format_position(uav.position) << ", sensors: [" << join(sensors)
+        << "], heading_deg: " << format_number(uav.heading_deg) << "}\n";
   }
   out << "emitters:\n";
   for (const EmitterConfig& emitter : config.emitters) {
@@ -1279,9 +1312,13 @@ std::string to_yaml(const MissionConfig& config) {
   }
   out << "emitter_scan: {period_s: " << format_number(config.emitter_scan.period_s)
       << ", direction: " << to_string(config.emitter_scan.direction) << "}\n";
+  out << "emitter_carrier_hz: " << format_number(config.emitter_carrier_hz) << "\n";
   out << "sensors:\n";
-  out << "  aoa: " << format_noise("sigma_deg", format_degrees(config.aoa_noise.sigma_ref), config.aoa_noise) << "\n";
-  out << "  scan: " << format_noise("sigma_s", format_number(config.scan_noise.sigma_ref), config.scan_noise) << "\n";
+  for (const SensorKindInfo& kind : kSensorKindInfo) {
+    const RangeNoiseConfig& noise = config.noise(kind.kind);
+    out << "  " << kind.name << ": "
+        << format_noise(kind.sigma_key, format_converted(noise.sigma_ref, kind.sigma_to_internal), noise) << "\n";
+  }
   out << "measurements_per_waypoint: " << std::to_string(config.measurements_per_waypoint) << "\n";
   out << "platform: {speed: " << format_number(config.platform.speed)
       << ", update_interval: " << format_number(config.platform.update_interval) << "}\n";

@@ -5,9 +5,7 @@
 namespace uavgeo {
 
 EstimatorSetup EstimatorSetup::from_config(const MissionConfig& config) {
-  return EstimatorSetup{.layout = config.sensor_layout(),
-                        .noise = SensorNoise::from_config(config),
-                        .repeats = config.measurements_per_waypoint,
+  return EstimatorSetup{.sensors = SensorSuite::from_config(config),
                         .search_region = config.resolved_search_region()};
 }
 

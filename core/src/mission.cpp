@@ -25,16 +25,17 @@ EpochSchedule EpochSchedule::from_config(const MissionConfig& config) {
   return schedule;
 }
 
-void TrialRecord::resize(int epochs, int uavs, int measurements_per_waypoint) {
+void TrialRecord::resize(int epochs, int uavs, int measurements_per_waypoint, int measurement_slots) {
   num_epochs = epochs;
   num_uavs = uavs;
   repeats = measurements_per_waypoint;
+  slots = measurement_slots;
   const auto k = static_cast<std::size_t>(epochs);
   const auto u = static_cast<std::size_t>(uavs);
   uav_positions.resize((k + 1) * u);
   estimates.resize(k);
   crlb.resize(k);
-  measurements.resize(k * epoch_measurement_size(uavs, measurements_per_waypoint));
+  measurements.resize(k * epoch_measurement_size(uavs, measurements_per_waypoint, measurement_slots));
   estimator_status.resize(k);
   estimator_iterations.resize(k);
   projected.resize(k * u);
@@ -44,10 +45,8 @@ MissionRunner::MissionRunner(const MissionConfig& config, EmitterEstimator& esti
     : config_(config),
       estimator_(estimator),
       schedule_(EpochSchedule::from_config(config)),
-      layout_(config.sensor_layout()),
-      noise_(SensorNoise::from_config(config)),
-      simulator_(layout_, noise_, config.measurements_per_waypoint),
-      planner_(layout_, noise_, config.measurements_per_waypoint, PlannerOptions::from_config(config)) {}
+      simulator_(SensorSuite::from_config(config)),
+      planner_(simulator_.suite(), PlannerOptions::from_config(config)) {}
 
 Mat2 MissionRunner::cumulative_fim_at(const Vec2& point, const TrialRecord& record, int phase_first_epoch,
                                       int epoch) const {
@@ -55,7 +54,8 @@ Mat2 MissionRunner::cumulative_fim_at(const Vec2& point, const TrialRecord& reco
   const auto uavs = static_cast<std::size_t>(record.num_uavs);
   for (int j = phase_first_epoch; j <= epoch; ++j) {
     const std::span<const Vec2> positions(&record.position(j, 0), uavs);
-    fim += epoch_fim(point, positions, layout_, noise_, record.repeats);
+    const std::span<const Vec2> velocities(velocity_history_.data() + static_cast<std::size_t>(j) * uavs, uavs);
+    fim += epoch_fim(point, positions, velocities, simulator_.suite());
   }
   return fim;
 }
@@ -63,11 +63,18 @@ Mat2 MissionRunner::cumulative_fim_at(const Vec2& point, const TrialRecord& reco
 bool MissionRunner::run(RandomStream& rng, TrialRecord& record, StopToken stop) {
   const int uavs = static_cast<int>(config_.uavs.size());
   const int epochs = schedule_.num_epochs();
-  record.resize(epochs, uavs, config_.measurements_per_waypoint);
+  const SensorSuite& sensors = simulator_.suite();
+  record.resize(epochs, uavs, config_.measurements_per_waypoint, sensors.num_slots());
   positions_.resize(config_.uavs.size());
   std::transform(config_.uavs.begin(), config_.uavs.end(), positions_.begin(),
                  [](const UavConfig& uav) { return uav.position; });
   headings_.assign(config_.uavs.size(), Vec2::Zero());
+  const double speed = config_.platform.speed;
+  const double step_length = planner_.options().step_length;
+  velocities_.resize(config_.uavs.size());
+  std::transform(config_.uavs.begin(), config_.uavs.end(), velocities_.begin(),
+                 [&](const UavConfig& uav) { return initial_velocity(uav, speed); });
+  velocity_history_.resize(static_cast<std::size_t>(epochs) * config_.uavs.size());
 
   const std::size_t epoch_size = simulator_.epoch_size();
   const Vec2 no_estimate = Vec2::Constant(std::numeric_limits<double>::quiet_NaN());
@@ -85,14 +92,16 @@ bool MissionRunner::run(RandomStream& rng, TrialRecord& record, StopToken stop) 
       phase_first_epoch = k;
     }
     std::copy(positions_.begin(), positions_.end(), record.uav_positions.begin() + static_cast<std::ptrdiff_t>(k) * uavs);
+    std::copy(velocities_.begin(), velocities_.end(), velocity_history_.begin() + static_cast<std::ptrdiff_t>(k) * uavs);
 
     const Vec2& truth = config_.emitters[static_cast<std::size_t>(phase)].position;
     const std::span<double> measured(record.measurements.data() + k * epoch_size, epoch_size);
-    simulator_.draw(truth, positions_, rng, measured);
-    truth_fim.add_epoch(epoch_fim(truth, positions_, layout_, noise_, config_.measurements_per_waypoint));
+    simulator_.draw(truth, positions_, velocities_, rng, measured);
+    truth_fim.add_epoch(epoch_fim(truth, positions_, velocities_, sensors));
     record.crlb[static_cast<std::size_t>(k)] = truth_fim.crlb();
 
-    const EstimateResult result = estimator_.add_epoch(positions_, EpochMeasurementsView(measured, uavs));
+    const EstimateResult result =
+        estimator_.add_epoch(positions_, velocities_, EpochMeasurementsView(measured, uavs, sensors.num_slots()));
     record.estimator_status[static_cast<std::size_t>(k)] = static_cast<std::int8_t>(result.status);
     record.estimator_iterations[static_cast<std::size_t>(k)] = result.iterations;
     // A failed epoch keeps the previous estimate (SPEC §5); the status records it.
@@ -106,9 +115,14 @@ bool MissionRunner::run(RandomStream& rng, TrialRecord& record, StopToken stop) 
       const Mat2 prior = config_.planner.fim == PlannerFim::cumulative
                              ? cumulative_fim_at(estimate, record, phase_first_epoch, k)
                              : Mat2::Zero();
-      planner_.step(positions_, headings_, estimate, schedule_.beta[static_cast<std::size_t>(k)], prior, projected);
+      planner_.step(positions_, headings_, velocities_, estimate, schedule_.beta[static_cast<std::size_t>(k)], prior,
+                    projected);
     } else {
       planner_.coast(positions_, headings_);
+    }
+    for (std::size_t i = 0; i < positions_.size(); ++i) {
+      velocities_[i] = next_velocity(velocities_[i], record.position(k, static_cast<int>(i)), positions_[i], speed,
+                                     step_length);
     }
   }
   std::copy(positions_.begin(), positions_.end(),

@@ -61,19 +61,19 @@ double beta_at(const PlannerConfig& planner, int waypoint_in_phase, int phase_wa
   return planner.beta_max * static_cast<double>(waypoint_in_phase) / static_cast<double>(ramp - 1);
 }
 
-Planner::Planner(std::vector<SensorSet> layout, const SensorNoise& noise, int repeats, PlannerOptions options)
-    : layout_(std::move(layout)), noise_(noise), repeats_(repeats), options_(std::move(options)) {
-  assert(!layout_.empty() && repeats_ >= 1);
+Planner::Planner(SensorSuite sensors, PlannerOptions options)
+    : sensors_(std::move(sensors)), options_(std::move(options)) {
+  assert(sensors_.num_uavs() >= 1 && sensors_.repeats() >= 1);
   assert(options_.step_length > 0.0 && options_.min_range >= 0.0 && options_.finite_difference_step > 0.0);
 }
 
 template <typename T>
-T Planner::log_det_term(std::span<const Vec2T<T>> uav_positions, const Vec2& emitter_estimate,
-                        const Mat2& prior_fim) const {
+T Planner::log_det_term(std::span<const Vec2T<T>> uav_positions, std::span<const Vec2> uav_velocities,
+                        const Vec2& emitter_estimate, const Mat2& prior_fim) const {
   // Each UAV's noise weight is evaluated at its candidate range inside
   // epoch_fim, so the dual carries its derivative too.
   const Mat2T<T> fim = prior_fim.cast<T>() +
-                       epoch_fim<T>(emitter_estimate.cast<T>(), uav_positions, layout_, noise_, repeats_);
+                       epoch_fim<T>(emitter_estimate.cast<T>(), uav_positions, uav_velocities, sensors_);
   return log_positive(T(fim(0, 0) * fim(1, 1) - fim(0, 1) * fim(1, 0)));
 }
 
@@ -114,58 +114,62 @@ double Planner::range_and_threat_terms(std::span<const Vec2> uav_positions, cons
   return value;
 }
 
-double Planner::log_objective(std::span<const Vec2> uav_positions, const Vec2& emitter_estimate, double beta,
-                              const Mat2& prior_fim) const {
-  assert(uav_positions.size() == layout_.size());
-  return log_det_term<double>(uav_positions, emitter_estimate, prior_fim) +
+double Planner::log_objective(std::span<const Vec2> uav_positions, std::span<const Vec2> uav_velocities,
+                              const Vec2& emitter_estimate, double beta, const Mat2& prior_fim) const {
+  assert(static_cast<int>(uav_positions.size()) == sensors_.num_uavs());
+  return log_det_term<double>(uav_positions, uav_velocities, emitter_estimate, prior_fim) +
          range_and_threat_terms(uav_positions, emitter_estimate, beta, {});
 }
 
-void Planner::gradient(std::span<const Vec2> uav_positions, const Vec2& emitter_estimate, double beta,
-                       const Mat2& prior_fim, std::span<Vec2> gradient_out) const {
-  assert(uav_positions.size() == layout_.size() && gradient_out.size() == layout_.size());
+void Planner::gradient(std::span<const Vec2> uav_positions, std::span<const Vec2> uav_velocities,
+                       const Vec2& emitter_estimate, double beta, const Mat2& prior_fim,
+                       std::span<Vec2> gradient_out) const {
+  assert(static_cast<int>(uav_positions.size()) == sensors_.num_uavs() && gradient_out.size() == uav_positions.size());
   if (options_.gradient == GradientMethod::analytic) {
-    analytic_gradient(uav_positions, emitter_estimate, beta, prior_fim, gradient_out);
+    analytic_gradient(uav_positions, uav_velocities, emitter_estimate, beta, prior_fim, gradient_out);
   } else {
-    finite_difference_gradient(uav_positions, emitter_estimate, beta, prior_fim, gradient_out);
+    finite_difference_gradient(uav_positions, uav_velocities, emitter_estimate, beta, prior_fim, gradient_out);
   }
 }
 
-void Planner::analytic_gradient(std::span<const Vec2> uav_positions, const Vec2& emitter_estimate, double beta,
-                                const Mat2& prior_fim, std::span<Vec2> gradient_out) const {
+void Planner::analytic_gradient(std::span<const Vec2> uav_positions, std::span<const Vec2> uav_velocities,
+                                const Vec2& emitter_estimate, double beta, const Mat2& prior_fim,
+                                std::span<Vec2> gradient_out) const {
   std::vector<Vec2T<Dual>> dual_positions(uav_positions.size());
   for (std::size_t j = 0; j < uav_positions.size(); ++j) dual_positions[j] = uav_positions[j].cast<Dual>();
   for (std::size_t i = 0; i < uav_positions.size(); ++i) {
     const Vec2& uav = uav_positions[i];
     dual_positions[i] = Vec2T<Dual>(Dual(uav.x(), 2, 0), Dual(uav.y(), 2, 1));
-    gradient_out[i] = log_det_term<Dual>(dual_positions, emitter_estimate, prior_fim).derivatives();
+    gradient_out[i] =
+        log_det_term<Dual>(dual_positions, uav_velocities, emitter_estimate, prior_fim).derivatives();
     dual_positions[i] = uav.cast<Dual>();
   }
   range_and_threat_terms(uav_positions, emitter_estimate, beta, gradient_out);
 }
 
 // The paper's first-order (forward) differences [7], one coordinate at a time.
-void Planner::finite_difference_gradient(std::span<const Vec2> uav_positions, const Vec2& emitter_estimate,
-                                         double beta, const Mat2& prior_fim, std::span<Vec2> gradient_out) const {
+void Planner::finite_difference_gradient(std::span<const Vec2> uav_positions, std::span<const Vec2> uav_velocities,
+                                         const Vec2& emitter_estimate, double beta, const Mat2& prior_fim,
+                                         std::span<Vec2> gradient_out) const {
   const double h = options_.finite_difference_step;
-  const double base = log_objective(uav_positions, emitter_estimate, beta, prior_fim);
+  const double base = log_objective(uav_positions, uav_velocities, emitter_estimate, beta, prior_fim);
   std::vector<Vec2> shifted(uav_positions.begin(), uav_positions.end());
   for (std::size_t i = 0; i < shifted.size(); ++i) {
     for (int axis = 0; axis < 2; ++axis) {
       const double original = shifted[i][axis];
       shifted[i][axis] = original + h;
-      gradient_out[i][axis] = (log_objective(shifted, emitter_estimate, beta, prior_fim) - base) / h;
+      gradient_out[i][axis] = (log_objective(shifted, uav_velocities, emitter_estimate, beta, prior_fim) - base) / h;
       shifted[i][axis] = original;
     }
   }
 }
 
-PlannerStepResult Planner::step(std::span<Vec2> uav_positions, std::span<Vec2> headings, const Vec2& emitter_estimate,
-                                double beta, const Mat2& prior_fim, std::span<std::uint8_t> projected) const {
-  assert(uav_positions.size() == layout_.size() && headings.size() == layout_.size() &&
-         projected.size() == layout_.size());
+PlannerStepResult Planner::step(std::span<Vec2> uav_positions, std::span<Vec2> headings,
+                                std::span<const Vec2> uav_velocities, const Vec2& emitter_estimate, double beta,
+                                const Mat2& prior_fim, std::span<std::uint8_t> projected) const {
+  assert(headings.size() == uav_positions.size() && projected.size() == uav_positions.size());
   std::vector<Vec2> gradient_blocks(uav_positions.size(), Vec2::Zero());
-  gradient(uav_positions, emitter_estimate, beta, prior_fim, gradient_blocks);
+  gradient(uav_positions, uav_velocities, emitter_estimate, beta, prior_fim, gradient_blocks);
 
   PlannerStepResult result;
   for (std::size_t i = 0; i < uav_positions.size(); ++i) {

@@ -53,30 +53,48 @@ double RangeVariance::operator()(double range_squared) const {
   return variance;
 }
 
-EmitterCost::EmitterCost(std::vector<SensorSet> layout, const SensorNoise& noise, int repeats)
-    : num_uavs_(static_cast<int>(layout.size())),
-      repeats_(repeats),
-      noise_(noise),
-      aoa_variance_(noise.aoa),
-      scan_variance_(noise.scan) {
-  for (int i = 0; i < num_uavs_; ++i) {
-    if (layout[static_cast<std::size_t>(i)].aoa) aoa_uavs_.push_back(i);
-    if (layout[static_cast<std::size_t>(i)].scan) scan_uavs_.push_back(i);
-  }
-  // One scan UAV alone measures nothing: its TOI only fixes the unknown beam phase.
-  if (scan_uavs_.size() < 2) scan_uavs_.clear();
-  gradient_scratch_.assign(2 * layout.size(), 0.0);
-  const int scan_differences = scan_uavs_.empty() ? 0 : static_cast<int>(scan_uavs_.size()) - 1;
-  residuals_per_epoch_ = repeats_ * (static_cast<int>(aoa_uavs_.size()) + scan_differences);
+EmitterCost::EmitterCost(const SensorSuite& sensors)
+    : parameters_(sensors.parameters()),
+      needs_bearings_(sensors.measures(SensorKind::aoa) || sensors.measures(SensorKind::scan)),
+      num_uavs_(sensors.num_uavs()),
+      repeats_(sensors.repeats()),
+      aoa_variance_(sensors.parameters().of(SensorKind::aoa)) {
+  const std::span<const int> aoa = sensors.uavs_with(SensorKind::aoa);
+  aoa_uavs_.assign(aoa.begin(), aoa.end());
+  int differences = 0;
+  for_each_model([&](auto model) {
+    using Model = decltype(model);
+    if constexpr (info(Model::kKind).difference) {
+      const std::span<const int> uavs = sensors.uavs_with(Model::kKind);
+      if (uavs.empty()) return;  // fewer than two UAVs measure nothing
+      const double scale = Model::noise_scale(parameters_);
+      groups_.push_back(DifferenceGroup{.kind = Model::kKind,
+                                        .angle = Model::kAngle,
+                                        .slot = sensors.slot_of(Model::kKind),
+                                        .uavs = {uavs.begin(), uavs.end()},
+                                        .variance = RangeVariance(parameters_.of(Model::kKind)),
+                                        .scale_squared = scale * scale,
+                                        .measured = {},
+                                        .whitening = {}});
+      differences += static_cast<int>(uavs.size()) - 1;
+    }
+  });
+  const auto uavs = static_cast<std::size_t>(num_uavs_);
+  gradient_scratch_.assign(2 * uavs * (1 + groups_.size()), 0.0);
+  value_scratch_.assign(uavs * groups_.size(), 0.0);
+  residuals_per_epoch_ = repeats_ * (static_cast<int>(aoa_uavs_.size()) + differences);
 }
 
 void EmitterCost::clear() {
   epochs_ = 0;
   positions_.clear();
+  velocities_.clear();
   aoa_measured_.clear();
-  scan_measured_.clear();
   aoa_weight_.clear();
-  scan_whitening_.clear();
+  for (DifferenceGroup& group : groups_) {
+    group.measured.clear();
+    group.whitening.clear();
+  }
   bearing_cache_.clear();
   cached_epochs_ = 0;
   cached_turns_ = 0;
@@ -86,14 +104,16 @@ void EmitterCost::clear() {
 void EmitterCost::reserve(int epochs) {
   const auto k = static_cast<std::size_t>(epochs);
   const std::size_t aoa = aoa_uavs_.size();
-  const std::size_t differences = scan_uavs_.empty() ? 0 : scan_uavs_.size() - 1;
   const auto repeats = static_cast<std::size_t>(repeats_);
   positions_.reserve(k * static_cast<std::size_t>(num_uavs_));
+  velocities_.reserve(k * static_cast<std::size_t>(num_uavs_));
   bearing_cache_.reserve(k * static_cast<std::size_t>(num_uavs_));
   aoa_measured_.reserve(k * repeats * aoa);
-  scan_measured_.reserve(k * repeats * differences);
   aoa_weight_.reserve(k * aoa);
-  scan_whitening_.reserve(k * 3 * differences);
+  for (DifferenceGroup& group : groups_) {
+    group.measured.reserve(k * repeats * group.differences());
+    group.whitening.reserve(k * 3 * group.differences());
+  }
   common_variance_scratch_.reserve(k);
 }
 
@@ -101,20 +121,32 @@ std::span<const Vec2> EmitterCost::epoch_positions(int epoch) const {
   return {positions_.data() + static_cast<std::size_t>(epoch) * num_uavs_, static_cast<std::size_t>(num_uavs_)};
 }
 
-void EmitterCost::add_epoch(std::span<const Vec2> uav_positions, const EpochMeasurementsView& measurements) {
+void EmitterCost::add_epoch(std::span<const Vec2> uav_positions, std::span<const Vec2> uav_velocities,
+                            const EpochMeasurementsView& measurements) {
   assert(static_cast<int>(uav_positions.size()) == num_uavs_ && measurements.repeats() == repeats_);
   positions_.insert(positions_.end(), uav_positions.begin(), uav_positions.end());
+  if (uav_velocities.empty()) {
+    velocities_.resize(positions_.size(), Vec2::Zero());
+  } else {
+    assert(uav_velocities.size() == uav_positions.size());
+    velocities_.insert(velocities_.end(), uav_velocities.begin(), uav_velocities.end());
+  }
   bearing_cache_.resize(positions_.size());
+  // AOA is the first kind of the list, so its slot is 0 whenever it is measured.
   for (int repeat = 0; repeat < repeats_; ++repeat) {
-    for (const int i : aoa_uavs_) aoa_measured_.push_back(measurements.aoa(repeat, i));
-    if (scan_uavs_.empty()) continue;
-    // α̃_0j = wrap(ψ̃_j − ψ̃_0) (SPEC §3.3): the beam's unknown start angle cancels.
-    const double reference_angle = measurements.scan(repeat, scan_uavs_.front());
-    for (std::size_t j = 1; j < scan_uavs_.size(); ++j)
-      scan_measured_.push_back(wrap_angle(measurements.scan(repeat, scan_uavs_[j]) - reference_angle));
+    for (const int i : aoa_uavs_) aoa_measured_.push_back(measurements.value(repeat, i, 0));
+    for (DifferenceGroup& group : groups_) {
+      // z̃_0j = z̃_j − z̃_0: the kind's unknown common offset (the beam's start
+      // angle, the emission time, the carrier offset) cancels; angles wrap.
+      const double reference = measurements.value(repeat, group.uavs.front(), group.slot);
+      for (std::size_t j = 1; j < group.uavs.size(); ++j) {
+        const double difference = measurements.value(repeat, group.uavs[j], group.slot) - reference;
+        group.measured.push_back(group.angle ? wrap_angle(difference) : difference);
+      }
+    }
   }
   aoa_weight_.resize(aoa_weight_.size() + aoa_uavs_.size());
-  if (!scan_uavs_.empty()) scan_whitening_.resize(scan_whitening_.size() + 3 * (scan_uavs_.size() - 1));
+  for (DifferenceGroup& group : groups_) group.whitening.resize(group.whitening.size() + 3 * group.differences());
   ++epochs_;
   common_variance_scratch_.resize(static_cast<std::size_t>(epochs_));
   weigh_epochs(epochs_ - 1, epochs_);
@@ -134,12 +166,13 @@ void EmitterCost::set_reference_range(double range) {
   weigh_epochs(0, epochs_);
 }
 
-// The scan residuals whiten u = (u_1 … u_{M−1}) by L⁻¹ with L Lᵀ = Σ_scan =
-// ω²(σ_0² 1·1ᵀ + diag(σ_1², …)) (SPEC §3.3) without forming Σ_scan: u_j =
-// z + n_j with z = −s·ω·n_0 common to all, so L⁻¹u is the sequence of
+// A difference kind's residuals whiten u = (u_1 … u_{M−1}) by L⁻¹ with
+// L Lᵀ = Σ = κ²(σ_0² 1·1ᵀ + diag(σ_1², …)), κ the model's noise scale (ω for
+// scan, SPEC §3.3; 1 for TDOA and FDOA, §13), without forming Σ: u_j = z + n_j
+// with z = −n_0 common to all, so L⁻¹u is the sequence of
 // innovations of u_j given u_1 … u_{j−1} (the lower-triangular factor is
 // unique), which for this structure is the O(M) recursion, with c_j the
-// posterior variance of z and v_i = ω²σ_i²,
+// posterior variance of z and v_i = κ²σ_i²,
 //   c_0 = v_0,  S_j = v_j + c_{j−1},  c_j = c_{j−1} v_j / S_j,
 //   r_j = (u_j − c_{j−1} s_{j−1}) / √S_j,  s_j = s_{j−1} + u_j / v_j,  s_0 = 0.
 // Stored per difference j: a_j = 1/√S_j, b_j = c_{j−1}/√S_j, q_j = 1/v_j,
@@ -172,8 +205,10 @@ void EmitterCost::weigh_epochs(int first, int end) {
   const ReferenceRanges range_squared{positions_.data(), static_cast<std::size_t>(num_uavs_), reference_is_point_,
                                       reference_.x(), reference_.y(), reference_range_ * reference_range_};
   with_law(aoa_variance_.law(), [&](auto law) { weigh_aoa<decltype(law)::value>(first, end, range_squared); });
-  if (scan_uavs_.empty()) return;
-  with_law(scan_variance_.law(), [&](auto law) { weigh_scan<decltype(law)::value>(first, end, range_squared); });
+  for (DifferenceGroup& group : groups_) {
+    with_law(group.variance.law(),
+             [&](auto law) { weigh_differences<decltype(law)::value>(group, first, end, range_squared); });
+  }
 }
 
 template <RangeVariance::Law kLaw, typename Ranges>
@@ -188,18 +223,19 @@ void EmitterCost::weigh_aoa(int first, int end, const Ranges& range_squared) {
 }
 
 template <RangeVariance::Law kLaw, typename Ranges>
-void EmitterCost::weigh_scan(int first, int end, const Ranges& range_squared) {
-  const std::size_t differences = scan_uavs_.size() - 1;
-  const double omega_squared = noise_.omega * noise_.omega;
-  double* __restrict whitening = scan_whitening_.data();
+void EmitterCost::weigh_differences(DifferenceGroup& group, int first, int end, const Ranges& range_squared) {
+  const std::size_t differences = group.differences();
+  const double scale_squared = group.scale_squared;
+  const RangeVariance& law = group.variance;
+  double* __restrict whitening = group.whitening.data();
   double* __restrict common_variance = common_variance_scratch_.data();
   const auto begin = static_cast<std::size_t>(first), stop = static_cast<std::size_t>(end);
   for (std::size_t e = begin; e < stop; ++e)
-    common_variance[e] = omega_squared * scan_variance_.evaluate<kLaw>(range_squared(e, scan_uavs_.front()));
+    common_variance[e] = scale_squared * law.evaluate<kLaw>(range_squared(e, group.uavs.front()));
   for (std::size_t j = 1; j <= differences; ++j) {
-    const int uav = scan_uavs_[j];
+    const int uav = group.uavs[j];
     for (std::size_t e = begin; e < stop; ++e) {
-      const double variance = omega_squared * scan_variance_.evaluate<kLaw>(range_squared(e, uav));
+      const double variance = scale_squared * law.evaluate<kLaw>(range_squared(e, uav));
       const double inv_sqrt_innovation = 1.0 / std::sqrt(variance + common_variance[e]);
       double* w = whitening + (e * differences + (j - 1)) * 3;
       w[0] = inv_sqrt_innovation;
@@ -226,6 +262,63 @@ double wrap_residual(double a) {
 
 }  // namespace
 
+namespace {
+
+// One repeat of one difference kind: the whitened residuals r_j = a_j u_j −
+// b_j s_{j−1} of its M−1 differences and their Jacobians, with values[i] and
+// (gradient_x, gradient_y)[i] its model's raw value and Jacobian at UAV i.
+template <bool kAngle, bool kWithJacobian, typename Sink>
+void whiten_differences(const int* uavs, std::size_t differences, const double* values, const double* gradient_x,
+                        const double* gradient_y, const double*& measured, const double* w, Sink& sink) {
+  const auto reference = static_cast<std::size_t>(uavs[0]);
+  double sum = 0.0, sum_x = 0.0, sum_y = 0.0;
+  for (std::size_t j = 1; j <= differences; ++j, w += 3) {
+    const auto i = static_cast<std::size_t>(uavs[j]);
+    // For scan φ = θ ± π, so φ_j − φ_0 ≡ θ_j − θ_0 (mod 2π) and wrap() makes them equal.
+    const double raw = *measured++ - (values[i] - values[reference]);
+    const double difference = kAngle ? wrap_residual(raw) : raw;
+    const double residual = w[0] * difference - w[1] * sum;
+    sum += w[2] * difference;
+    if constexpr (kWithJacobian) {
+      const double difference_x = gradient_x[reference] - gradient_x[i];
+      const double difference_y = gradient_y[reference] - gradient_y[i];
+      sink(residual, w[0] * difference_x - w[1] * sum_x, w[0] * difference_y - w[1] * sum_y);
+      sum_x += w[2] * difference_x;
+      sum_y += w[2] * difference_y;
+    } else {
+      sink(residual, 0.0, 0.0);
+    }
+  }
+}
+
+}  // namespace
+
+template <bool kWithJacobian>
+void EmitterCost::predict_epoch(const Vec2& p, std::size_t epoch) {
+  const std::size_t uavs = static_cast<std::size_t>(num_uavs_);
+  const Vec2* positions = positions_.data() + epoch * uavs;
+  const Vec2* velocities = velocities_.data() + epoch * uavs;
+  for (std::size_t g = 0; g < groups_.size(); ++g) {
+    const DifferenceGroup& group = groups_[g];
+    if (group.angle) continue;
+    double* values = value_scratch_.data() + g * uavs;
+    double* gradient_x = gradient_scratch_.data() + 2 * (g + 1) * uavs;
+    double* gradient_y = gradient_x + uavs;
+    visit_model(group.kind, [&](auto model) {
+      for (const int uav : group.uavs) {
+        const auto i = static_cast<std::size_t>(uav);
+        Vec2 jacobian;
+        values[i] = model.template predict<double>(p, positions[i], velocities[i], parameters_,
+                                                   kWithJacobian ? &jacobian : nullptr);
+        if constexpr (kWithJacobian) {
+          gradient_x[i] = jacobian.x();
+          gradient_y[i] = jacobian.y();
+        }
+      }
+    });
+  }
+}
+
 // One pass over every residual at `emitter`, handing each (r, ∂r/∂p) to the
 // sink. The bearings θ_i(p) come from the cache: as they are when it holds
 // this very point, turned when it holds a nearby one (at most
@@ -248,9 +341,9 @@ bool EmitterCost::accumulate(const Vec2& emitter, int first_epoch, Sink& sink) {
   const Vec2 p = emitter;
   const std::size_t uavs = static_cast<std::size_t>(num_uavs_);
   const std::size_t aoa = aoa_uavs_.size();
-  const std::size_t differences = scan_uavs_.empty() ? 0 : scan_uavs_.size() - 1;
   const int repeats = repeats_;
   const int epochs = epochs_;
+  const bool needs_bearings = needs_bearings_;
   const Source cached_source = p == cached_point_               ? Source::cached
                                : cached_turns_ < kMaxBearingTurns ? Source::turned
                                                                   : Source::computed;
@@ -263,21 +356,19 @@ bool EmitterCost::accumulate(const Vec2& emitter, int first_epoch, Sink& sink) {
   double* __restrict gradient_x = gradient_scratch_.data();
   double* __restrict gradient_y = gradient_scratch_.data() + uavs;
   const int* aoa_uavs = aoa_uavs_.data();
-  const int* scan_uavs = scan_uavs_.data();
   for (int e = first_epoch; e < epochs; ++e) {
     const auto epoch = static_cast<std::size_t>(e);
     const Vec2* __restrict positions = positions_.data() + epoch * uavs;
     double* __restrict bearings = bearing_cache_.data() + epoch * uavs;
     const double* aoa_measured = aoa_measured_.data() + epoch * static_cast<std::size_t>(repeats) * aoa;
-    const double* scan_measured = scan_measured_.data() + epoch * static_cast<std::size_t>(repeats) * differences;
     const double* aoa_weight = aoa_weight_.data() + epoch * aoa;
-    const double* whitening = scan_whitening_.data() + epoch * 3 * differences;
     const Source source = e < cached_epochs ? cached_source : Source::computed;
     for (std::size_t i = 0; i < uavs; ++i) {
       const double dx = p.x() - positions[i].x();
       const double dy = p.y() - positions[i].y();
       // Also false for a non-finite emitter: no bearing, no residual.
       if (!(dx * dx + dy * dy > 0.0)) return false;
+      if (!needs_bearings) continue;
       if (source == Source::turned) {
         const double old_x = dx - step_x, old_y = dy - step_y;
         const double cross = old_x * step_y - old_y * step_x;
@@ -300,6 +391,7 @@ bool EmitterCost::accumulate(const Vec2& emitter, int first_epoch, Sink& sink) {
         gradient_y[i] = gradient.y();
       }
     }
+    predict_epoch<kWithJacobian>(p, epoch);
     for (int repeat = 0; repeat < repeats; ++repeat) {
       for (std::size_t k = 0; k < aoa; ++k) {
         const auto i = static_cast<std::size_t>(aoa_uavs[k]);
@@ -311,24 +403,21 @@ bool EmitterCost::accumulate(const Vec2& emitter, int first_epoch, Sink& sink) {
           sink(residual, 0.0, 0.0);
         }
       }
-      if (differences == 0) continue;
-      const auto reference = static_cast<std::size_t>(scan_uavs[0]);
-      // φ = θ ± π, so φ_j − φ_0 ≡ θ_j − θ_0 (mod 2π) and wrap() makes them equal.
-      double sum = 0.0, sum_x = 0.0, sum_y = 0.0;
-      const double* w = whitening;
-      for (std::size_t j = 1; j <= differences; ++j, w += 3) {
-        const auto i = static_cast<std::size_t>(scan_uavs[j]);
-        const double difference = wrap_residual(*scan_measured++ - (bearings[i] - bearings[reference]));
-        const double residual = w[0] * difference - w[1] * sum;
-        sum += w[2] * difference;
-        if constexpr (kWithJacobian) {
-          const double difference_x = gradient_x[reference] - gradient_x[i];
-          const double difference_y = gradient_y[reference] - gradient_y[i];
-          sink(residual, w[0] * difference_x - w[1] * sum_x, w[0] * difference_y - w[1] * sum_y);
-          sum_x += w[2] * difference_x;
-          sum_y += w[2] * difference_y;
+      for (std::size_t g = 0; g < groups_.size(); ++g) {
+        const DifferenceGroup& group = groups_[g];
+        const std::size_t differences = group.differences();
+        const double* measured =
+            group.measured.data() + (epoch * static_cast<std::size_t>(repeats) + static_cast<std::size_t>(repeat)) *
+                                        differences;
+        const double* whitening = group.whitening.data() + epoch * 3 * differences;
+        if (group.angle) {
+          whiten_differences<true, kWithJacobian>(group.uavs.data(), differences, bearings, gradient_x, gradient_y,
+                                                  measured, whitening, sink);
         } else {
-          sink(residual, 0.0, 0.0);
+          const double* values = value_scratch_.data() + g * uavs;
+          const double* group_x = gradient_scratch_.data() + 2 * (g + 1) * uavs;
+          whiten_differences<false, kWithJacobian>(group.uavs.data(), differences, values, group_x, group_x + uavs,
+                                                   measured, whitening, sink);
         }
       }
     }
@@ -399,39 +488,84 @@ void EmitterCost::set_batch(std::span<const Vec2> points, int max_epochs) {
     batch_y_.back() = batch_y_[padded - 2];
   }
   const auto uavs = static_cast<std::size_t>(num_uavs_);
-  batch_bearings_.resize(batch_epochs_.size() * uavs * padded);
+  const std::size_t sampled = batch_epochs_.size();
+  batch_bearings_.resize(needs_bearings_ ? sampled * uavs * padded : 0);
+  batch_values_.resize(groups_.size() * sampled * uavs * padded);
   batch_blocked_.assign(padded, 0.0);
-  batch_scan_sum_.resize(padded);
+  batch_difference_sum_.resize(padded);
   double* bearings = batch_bearings_.data();
-  for (const int e : batch_epochs_) {
-    for (const Vec2& uav : epoch_positions(e)) {
-      batch_bearings(batch_x_.data(), batch_y_.data(), padded, uav, bearings);
-      bearings += padded;
+  for (std::size_t s = 0; s < sampled; ++s) {
+    const std::span<const Vec2> positions = epoch_positions(batch_epochs_[s]);
+    for (const Vec2& uav : positions) {
+      if (needs_bearings_) {
+        batch_bearings(batch_x_.data(), batch_y_.data(), padded, uav, bearings);
+        bearings += padded;
+      }
       for (std::size_t g = 0; g < padded; ++g)
         if (batch_x_[g] == uav.x() && batch_y_[g] == uav.y()) batch_blocked_[g] = kInfinity;
     }
+    const Vec2* velocities = velocities_.data() + static_cast<std::size_t>(batch_epochs_[s]) * uavs;
+    for (std::size_t k = 0; k < groups_.size(); ++k) {
+      const DifferenceGroup& group = groups_[k];
+      if (group.angle) continue;
+      visit_model(group.kind, [&](auto model) {
+        for (const int uav : group.uavs) {
+          const auto i = static_cast<std::size_t>(uav);
+          double* values = batch_values_.data() + ((k * sampled + s) * uavs + i) * padded;
+          // A blocked point's value is never used: it costs +∞.
+          for (std::size_t g = 0; g < padded; ++g) {
+            values[g] = model.template predict<double>(Vec2(batch_x_[g], batch_y_[g]), positions[i], velocities[i],
+                                                       parameters_, nullptr);
+          }
+        }
+      });
+    }
   }
 }
+
+namespace {
+
+// batch_costs() for one repeat of one difference kind: values[i·padded + g]
+// is its model's raw value at point g for UAV i.
+template <bool kAngle>
+void add_batch_differences(const int* uavs, std::size_t differences, const double* values, std::size_t padded,
+                           std::size_t count, const double*& measured, const double* w, double* __restrict sum,
+                           double* __restrict squared_norm) {
+  const double* __restrict reference = values + static_cast<std::size_t>(uavs[0]) * padded;
+  std::fill_n(sum, count, 0.0);
+  for (std::size_t j = 1; j <= differences; ++j, w += 3) {
+    const double* __restrict value = values + static_cast<std::size_t>(uavs[j]) * padded;
+    const double z = *measured++;
+    const double a = w[0], b = w[1], q = w[2];
+    for (std::size_t g = 0; g < count; ++g) {
+      const double raw = z - (value[g] - reference[g]);
+      const double difference = kAngle ? wrap_residual_select(raw) : raw;
+      const double residual = a * difference - b * sum[g];
+      sum[g] += q * difference;
+      squared_norm[g] += residual * residual;
+    }
+  }
+}
+
+}  // namespace
 
 void EmitterCost::batch_costs(std::span<double> costs) {
   assert(costs.size() == batch_points_);
   const std::size_t padded = batch_x_.size();
   const std::size_t uavs = static_cast<std::size_t>(num_uavs_);
   const std::size_t aoa = aoa_uavs_.size();
-  const std::size_t differences = scan_uavs_.empty() ? 0 : scan_uavs_.size() - 1;
+  const std::size_t sampled = batch_epochs_.size();
   // Summed per point in the order of accumulate(): epoch, repeat, AOA UAVs,
-  // then the scan differences.
-  double* __restrict sum = batch_scan_sum_.data();
+  // then each difference kind.
+  double* __restrict sum = batch_difference_sum_.data();
   std::fill(costs.begin(), costs.end(), 0.0);
   double* __restrict squared_norm = costs.data();
   const std::size_t count = batch_points_;
-  const double* epoch_bearings = batch_bearings_.data();
-  for (const int e : batch_epochs_) {
-    const auto epoch = static_cast<std::size_t>(e);
+  for (std::size_t s = 0; s < sampled; ++s) {
+    const auto epoch = static_cast<std::size_t>(batch_epochs_[s]);
+    const double* epoch_bearings = needs_bearings_ ? batch_bearings_.data() + s * uavs * padded : nullptr;
     const double* aoa_measured = aoa_measured_.data() + epoch * static_cast<std::size_t>(repeats_) * aoa;
-    const double* scan_measured = scan_measured_.data() + epoch * static_cast<std::size_t>(repeats_) * differences;
     const double* aoa_weight = aoa_weight_.data() + epoch * aoa;
-    const double* whitening = scan_whitening_.data() + epoch * 3 * differences;
     for (int repeat = 0; repeat < repeats_; ++repeat) {
       for (std::size_t k = 0; k < aoa; ++k) {
         const double* __restrict theta = epoch_bearings + static_cast<std::size_t>(aoa_uavs_[k]) * padded;
@@ -442,23 +576,23 @@ void EmitterCost::batch_costs(std::span<double> costs) {
           squared_norm[g] += residual * residual;
         }
       }
-      if (differences == 0) continue;
-      const double* __restrict reference = epoch_bearings + static_cast<std::size_t>(scan_uavs_[0]) * padded;
-      std::fill_n(sum, count, 0.0);
-      const double* w = whitening;
-      for (std::size_t j = 1; j <= differences; ++j, w += 3) {
-        const double* __restrict theta = epoch_bearings + static_cast<std::size_t>(scan_uavs_[j]) * padded;
-        const double measured = *scan_measured++;
-        const double a = w[0], b = w[1], q = w[2];
-        for (std::size_t g = 0; g < count; ++g) {
-          const double difference = wrap_residual_select(measured - (theta[g] - reference[g]));
-          const double residual = a * difference - b * sum[g];
-          sum[g] += q * difference;
-          squared_norm[g] += residual * residual;
+      for (std::size_t k = 0; k < groups_.size(); ++k) {
+        const DifferenceGroup& group = groups_[k];
+        const std::size_t differences = group.differences();
+        const double* measured =
+            group.measured.data() +
+            (epoch * static_cast<std::size_t>(repeats_) + static_cast<std::size_t>(repeat)) * differences;
+        const double* whitening = group.whitening.data() + epoch * 3 * differences;
+        if (group.angle) {
+          add_batch_differences<true>(group.uavs.data(), differences, epoch_bearings, padded, count, measured,
+                                      whitening, sum, squared_norm);
+        } else {
+          const double* values = batch_values_.data() + (k * sampled + s) * uavs * padded;
+          add_batch_differences<false>(group.uavs.data(), differences, values, padded, count, measured, whitening,
+                                       sum, squared_norm);
         }
       }
     }
-    epoch_bearings += uavs * padded;
   }
   const double* blocked = batch_blocked_.data();
   for (std::size_t g = 0; g < count; ++g) costs[g] = 0.5 * squared_norm[g] * batch_scale_ + blocked[g];

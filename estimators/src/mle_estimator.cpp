@@ -34,17 +34,22 @@ bool valid_noise(const RangeNoiseConfig& noise) {
 void validate_setup(const EstimatorSetup& setup, const MleOptions& options) {
   std::string error;
   if (!options.is_valid(&error)) throw std::invalid_argument("MleOptions: " + error);
-  const bool any_aoa = std::ranges::any_of(setup.layout, &SensorSet::aoa);
-  const bool any_scan = std::ranges::any_of(setup.layout, &SensorSet::scan);
+  const SensorSuite& sensors = setup.sensors;
+  const SensorParameters& parameters = sensors.parameters();
   const SearchRegion& region = setup.search_region;
-  if (setup.layout.empty()) throw std::invalid_argument("EstimatorSetup: no UAVs");
-  if (setup.repeats < 1) throw std::invalid_argument("EstimatorSetup: repeats must be >= 1");
+  if (sensors.num_uavs() == 0) throw std::invalid_argument("EstimatorSetup: no UAVs");
+  if (sensors.repeats() < 1) throw std::invalid_argument("EstimatorSetup: repeats must be >= 1");
   if (!(region.xmin < region.xmax && region.ymin < region.ymax) ||
       !Eigen::Vector4d(region.xmin, region.xmax, region.ymin, region.ymax).allFinite())
     throw std::invalid_argument("EstimatorSetup: empty or non-finite search region");
-  if (any_aoa && !valid_noise(setup.noise.aoa)) throw std::invalid_argument("EstimatorSetup: invalid AOA noise");
-  if (any_scan && (!valid_noise(setup.noise.scan) || !(setup.noise.omega > 0.0) || !std::isfinite(setup.noise.omega)))
-    throw std::invalid_argument("EstimatorSetup: invalid scan noise or beam rate");
+  for (const SensorKind kind : sensors.slots()) {
+    if (!valid_noise(parameters.of(kind)))
+      throw std::invalid_argument("EstimatorSetup: invalid " + std::string(to_string(kind)) + " noise");
+  }
+  if (sensors.slot_of(SensorKind::scan) >= 0 && !(parameters.omega > 0.0 && std::isfinite(parameters.omega)))
+    throw std::invalid_argument("EstimatorSetup: invalid beam rate");
+  if (sensors.slot_of(SensorKind::fdoa) >= 0 && !(parameters.carrier_hz > 0.0 && std::isfinite(parameters.carrier_hz)))
+    throw std::invalid_argument("EstimatorSetup: invalid carrier frequency");
 }
 
 }  // namespace
@@ -75,7 +80,7 @@ bool MleOptions::is_valid(std::string* error) const {
 MleEstimator::MleEstimator(EstimatorSetup setup, MleOptions options)
     : setup_((validate_setup(setup, options), std::move(setup))),
       options_(options),
-      cost_(setup_.layout, setup_.noise, setup_.repeats) {
+      cost_(setup_.sensors) {
   cost_.reserve(options_.reserve_epochs);
   const auto grid_size = static_cast<std::size_t>(options_.grid_bearings) * options_.grid_ranges;
   grid_points_.reserve(grid_size);
@@ -112,18 +117,29 @@ bool MleEstimator::in_reach(const Vec2& point) const {
          point.y() <= region.ymax + height;
 }
 
-bool MleEstimator::valid_input(std::span<const Vec2> uav_positions, const EpochMeasurementsView& measurements) const {
-  const int uavs = static_cast<int>(setup_.layout.size());
+bool MleEstimator::valid_input(std::span<const Vec2> uav_positions, std::span<const Vec2> uav_velocities,
+                               const EpochMeasurementsView& measurements) const {
+  const SensorSuite& sensors = setup_.sensors;
+  const int uavs = sensors.num_uavs();
   if (static_cast<int>(uav_positions.size()) != uavs || measurements.num_uavs() != uavs ||
-      measurements.raw().size() != epoch_measurement_size(uavs, setup_.repeats))
+      measurements.num_slots() != sensors.num_slots() ||
+      measurements.raw().size() != epoch_measurement_size(uavs, sensors.repeats(), sensors.num_slots()))
     return false;
   for (const Vec2& position : uav_positions)
     if (!position.allFinite()) return false;
-  for (int repeat = 0; repeat < setup_.repeats; ++repeat) {
+  if (sensors.needs_velocities()) {
+    if (static_cast<int>(uav_velocities.size()) != uavs) return false;
+    for (const Vec2& velocity : uav_velocities)
+      if (!velocity.allFinite()) return false;
+  }
+  for (int repeat = 0; repeat < sensors.repeats(); ++repeat) {
     for (int i = 0; i < uavs; ++i) {
-      const SensorSet& sensors = setup_.layout[static_cast<std::size_t>(i)];
-      if (sensors.aoa && !std::isfinite(measurements.aoa(repeat, i))) return false;
-      if (sensors.scan && !std::isfinite(measurements.scan(repeat, i))) return false;
+      for (int slot = 0; slot < sensors.num_slots(); ++slot) {
+        const SensorKind kind = sensors.slots()[static_cast<std::size_t>(slot)];
+        if (sensors.layout()[static_cast<std::size_t>(i)].has(kind) &&
+            !std::isfinite(measurements.value(repeat, i, slot)))
+          return false;
+      }
     }
   }
   return true;
@@ -284,8 +300,10 @@ MleEstimator::FixedPoint MleEstimator::global_search() {
   if (has_estimate_) {
     cost_.set_reference(estimate_);
   } else {
-    const bool any_aoa = std::ranges::any_of(setup_.layout, &SensorSet::aoa);
-    cost_.set_reference_range(any_aoa ? setup_.noise.aoa.reference_range : setup_.noise.scan.reference_range);
+    // Any kind's reference range is a range where its noise law is known to
+    // apply; the first measured kind's, so that Part I keeps its weights.
+    const SensorSuite& sensors = setup_.sensors;
+    cost_.set_reference_range(sensors.parameters().of(sensors.slots().front()).reference_range);
   }
   seeds_.clear();
   build_grid();
@@ -358,12 +376,14 @@ EstimateResult MleEstimator::finish(const FixedPoint& fixed_point) {
   return result;
 }
 
-EstimateResult MleEstimator::add_epoch(std::span<const Vec2> uav_positions, const EpochMeasurementsView& measurements) {
+EstimateResult MleEstimator::add_epoch(std::span<const Vec2> uav_positions, std::span<const Vec2> uav_velocities,
+                                       const EpochMeasurementsView& measurements) {
   info_ = MleEpochInfo{};
   info_.relative_uncertainty = kInfinity;
   iterations_ = 0;
-  if (!valid_input(uav_positions, measurements)) return EstimateResult{.status = EstimatorStatus::invalid_input};
-  cost_.add_epoch(uav_positions, measurements);
+  if (!valid_input(uav_positions, uav_velocities, measurements))
+    return EstimateResult{.status = EstimatorStatus::invalid_input};
+  cost_.add_epoch(uav_positions, setup_.sensors.needs_velocities() ? uav_velocities : std::span<const Vec2>{}, measurements);
   // Two scalar measurements are the least that can fix a 2-D position.
   if (cost_.num_residuals() < 2) return EstimateResult{.status = EstimatorStatus::insufficient_data};
 

@@ -50,7 +50,7 @@ std::size_t record_bytes(const CampaignHeader& header) {
   const auto k = static_cast<std::size_t>(header.num_epochs());
   const auto u = static_cast<std::size_t>(header.num_uavs);
   return sizeof(Vec2) * ((k + 1) * u + k) + sizeof(Mat2) * k +
-         sizeof(double) * k * epoch_measurement_size(header.num_uavs, header.repeats) +
+         sizeof(double) * k * epoch_measurement_size(header.num_uavs, header.repeats, static_cast<int>(header.slots.size())) +
          (sizeof(std::int8_t) + sizeof(std::int32_t) + u) * k;
 }
 

@@ -109,7 +109,7 @@ struct TrialDatasetSpec {
   Element element;
   double fill;      // what rows of trials not yet run read as
   bool full_only;   // dropped by --store summary
-  std::vector<hsize_t> (*row_shape)(hsize_t epochs, hsize_t uavs, hsize_t repeats);
+  std::vector<hsize_t> (*row_shape)(hsize_t epochs, hsize_t uavs, hsize_t repeats, hsize_t slots);
   std::span<const std::byte> (*row_bytes)(const TrialRecord& record, std::vector<double>& scratch);
 };
 
@@ -126,39 +126,68 @@ enum TrialDatasetId : std::size_t {
 
 const std::array<TrialDatasetSpec, kTrialDatasetCount> kTrialDatasets{{
     {"uav_positions", Element::float64, kNaN, true,
-     [](hsize_t k, hsize_t u, hsize_t) { return std::vector<hsize_t>{k + 1, u, 2}; },
+     [](hsize_t k, hsize_t u, hsize_t, hsize_t) { return std::vector<hsize_t>{k + 1, u, 2}; },
      [](const TrialRecord& r, std::vector<double>&) { return bytes_of(r.uav_positions); }},
     {"measurements", Element::float64, kNaN, true,
-     [](hsize_t k, hsize_t u, hsize_t m) { return std::vector<hsize_t>{k, m, u, 2}; },
+     [](hsize_t k, hsize_t u, hsize_t m, hsize_t s) { return std::vector<hsize_t>{k, m, u, s}; },
      [](const TrialRecord& r, std::vector<double>&) { return bytes_of(r.measurements); }},
     {"projected", Element::uint8, 0.0, true,
-     [](hsize_t k, hsize_t u, hsize_t) { return std::vector<hsize_t>{k, u}; },
+     [](hsize_t k, hsize_t u, hsize_t, hsize_t) { return std::vector<hsize_t>{k, u}; },
      [](const TrialRecord& r, std::vector<double>&) { return bytes_of(r.projected); }},
     {"estimate", Element::float64, kNaN, false,
-     [](hsize_t k, hsize_t, hsize_t) { return std::vector<hsize_t>{k, 2}; },
+     [](hsize_t k, hsize_t, hsize_t, hsize_t) { return std::vector<hsize_t>{k, 2}; },
      [](const TrialRecord& r, std::vector<double>&) { return bytes_of(r.estimates); }},
     {"crlb", Element::float64, kNaN, false,
-     [](hsize_t k, hsize_t, hsize_t) { return std::vector<hsize_t>{k, 2, 2}; },
+     [](hsize_t k, hsize_t, hsize_t, hsize_t) { return std::vector<hsize_t>{k, 2, 2}; },
      [](const TrialRecord& r, std::vector<double>& scratch) {
        crlbs_to_row_major(r.crlb, scratch);
        return bytes_of(scratch);
      }},
     // -1 marks a trial not run: no estimator status has that code.
     {"estimator_status", Element::int8, -1.0, false,
-     [](hsize_t k, hsize_t, hsize_t) { return std::vector<hsize_t>{k}; },
+     [](hsize_t k, hsize_t, hsize_t, hsize_t) { return std::vector<hsize_t>{k}; },
      [](const TrialRecord& r, std::vector<double>&) { return bytes_of(r.estimator_status); }},
     {"estimator_iterations", Element::int32, 0.0, false,
-     [](hsize_t k, hsize_t, hsize_t) { return std::vector<hsize_t>{k}; },
+     [](hsize_t k, hsize_t, hsize_t, hsize_t) { return std::vector<hsize_t>{k}; },
      [](const TrialRecord& r, std::vector<double>&) { return bytes_of(r.estimator_iterations); }},
 }};
 
 bool is_stored(const TrialDatasetSpec& spec, StoreMode store) { return store == StoreMode::full || !spec.full_only; }
 
-std::vector<hsize_t> trial_dims(const TrialDatasetSpec& spec, const CampaignHeader& header) {
+// Format 3 stores one measurement slot per kind present (SPEC §13); 1 and 2
+// stored [aoa, scan] whatever the mission carried.
+constexpr std::array kPartOneSlots{SensorKind::aoa, SensorKind::scan};
+
+// The slot names of SPEC §13, in slot order, and their units.
+std::vector<std::string> slot_names(std::span<const SensorKind> slots) {
+  std::vector<std::string> names;
+  for (const SensorKind kind : slots) names.emplace_back(info(kind).name);
+  return names;
+}
+
+std::vector<std::string> slot_units(std::span<const SensorKind> slots) {
+  std::vector<std::string> units;
+  for (const SensorKind kind : slots) units.emplace_back(info(kind).slot_unit);
+  return units;
+}
+
+std::string list_text(const std::vector<std::string>& items) {
+  std::string text = "[";
+  for (const std::string& item : items) text += (text.size() > 1 ? ", " : "") + item;
+  return text + "]";
+}
+
+// `stored_slots`: how many measurement slots the file has (the header's in
+// the current format).
+std::vector<hsize_t> trial_dims(const TrialDatasetSpec& spec, const CampaignHeader& header, std::size_t stored_slots) {
   std::vector<hsize_t> dims = spec.row_shape(to_hsize(header.num_epochs()), to_hsize(header.num_uavs),
-                                             to_hsize(header.repeats));
+                                             to_hsize(header.repeats), stored_slots);
   dims.insert(dims.begin(), to_hsize(header.trials));
   return dims;
+}
+
+std::vector<hsize_t> trial_dims(const TrialDatasetSpec& spec, const CampaignHeader& header) {
+  return trial_dims(spec, header, header.slots.size());
 }
 
 std::size_t row_byte_count(const TrialDatasetSpec& spec, const CampaignHeader& header) {
@@ -296,7 +325,8 @@ void check_truth(const std::filesystem::path& path, const CampaignHeader& header
 
 // The resolved /config says again what the header and the datasets say;
 // `compare` takes the mission's geometry from it, so the two must agree.
-void check_config(const std::filesystem::path& path, const CampaignHeader& header) {
+// Returns the measurement slots the config gives a trial record.
+std::vector<SensorKind> check_config(const std::filesystem::path& path, const CampaignHeader& header) {
   const ConfigLoadResult loaded = parse_mission_config(header.config_yaml, path.string() + ":/config");
   if (!loaded.ok()) refuse(path, "/config does not parse: " + loaded.errors.front().format());
   const MissionConfig& config = *loaded.config;
@@ -345,6 +375,7 @@ void check_config(const std::filesystem::path& path, const CampaignHeader& heade
                        point_text({configured.position.x(), configured.position.y(), configured.kappa}));
     }
   }
+  return config.sensor_kinds_present();
 }
 
 // Refuses the first value of trial `trial`'s row of `spec` (shaped `row_dims`)
@@ -391,6 +422,7 @@ CampaignHeader CampaignHeader::from_config(const MissionConfig& config, std::uin
   header.mission_name = config.name;
   header.num_uavs = static_cast<int>(config.uavs.size());
   header.repeats = config.measurements_per_waypoint;
+  header.slots = config.sensor_kinds_present();
   header.epochs = EpochSchedule::from_config(config);
   for (const EmitterConfig& emitter : config.emitters) header.emitters.push_back(emitter.position);
   header.threats = config.threats;
@@ -401,6 +433,13 @@ CampaignHeader CampaignHeader::from_config(const MissionConfig& config, std::uin
 }
 
 std::string resume_mismatch(const CampaignHeader& stored, const CampaignHeader& expected) {
+  // An older format's rows have another layout, and its config text lacks
+  // the keys added since: its trials cannot be mixed with new ones.
+  if (stored.format_version != expected.format_version) {
+    return "it is in campaign format " + std::to_string(stored.format_version) + " (written by uavgeo " +
+           stored.version + "), and this program continues only format " + std::to_string(expected.format_version) +
+           " campaigns";
+  }
   if (stored.seed != expected.seed) {
     return "it was started with --seed " + std::to_string(stored.seed) + ", not " + std::to_string(expected.seed);
   }
@@ -470,9 +509,18 @@ struct CampaignFile::Impl {
 
   void write_header();
   void create_trial_datasets();
+  // The measurement slots /trials/measurements has: the header's, or [aoa,
+  // scan] in formats 1 and 2.
+  std::vector<SensorKind> stored_slots() const {
+    if (format_version >= 3) return header.slots;
+    return {kPartOneSlots.begin(), kPartOneSlots.end()};
+  }
+
   void read_header();
-  void check_header() const;
+  void check_header();
   void open_trial_datasets();
+  void check_slot_attributes(const h5::Handle& measurements) const;
+  void read_measurements(hsize_t row, std::vector<double>& out) const;
   std::optional<EpochStatistics> read_statistics() const;
 };
 
@@ -519,6 +567,10 @@ void CampaignFile::Impl::create_trial_datasets() {
       datasets[d] = create_trial_dataset(trials_group, kTrialDatasets[d], trial_dims(kTrialDatasets[d], header));
     }
   }
+  if (full()) {
+    h5::write_string_list_attribute(datasets[kMeasurements], "slots", slot_names(header.slots));
+    h5::write_string_list_attribute(datasets[kMeasurements], "slot_units", slot_units(header.slots));
+  }
   std::string codes;
   // Every status with its meaning (SPEC §11: values documented in the file).
   for (const EstimatorStatus status : kEstimatorStatuses) {
@@ -550,6 +602,7 @@ void CampaignFile::Impl::read_header() {
                              "; this program reads up to version " + std::to_string(kCampaignFormatVersion));
   }
   format_version = version;
+  header.format_version = version;
   header.version = h5::read_string_attribute(file, "version");
   header.git_revision = h5::read_string_attribute(file, "git_revision");
   header.created = h5::read_string_attribute(file, "created");
@@ -614,10 +667,34 @@ void CampaignFile::Impl::read_header() {
   }
 }
 
-void CampaignFile::Impl::check_header() const {
+void CampaignFile::Impl::check_header() {
   check_truth(path, header);
   check_schedule(path, header.epochs, header.emitters.size());
-  check_config(path, header);
+  header.slots = check_config(path, header);
+  const std::vector<SensorKind> stored = stored_slots();
+  for (const SensorKind kind : header.slots) {
+    if (std::ranges::find(stored, kind) == stored.end()) {
+      refuse(path, "/config gives UAVs " + std::string(to_string(kind)) + " sensors, which campaign format " +
+                       std::to_string(format_version) + " cannot store (format 3 was the first to)");
+    }
+  }
+}
+
+void CampaignFile::Impl::check_slot_attributes(const h5::Handle& measurements) const {
+  const auto check = [&](const char* name, const std::vector<std::string>& expected) {
+    std::vector<std::string> stored;
+    try {
+      stored = h5::read_string_list_attribute(measurements, name, kNumSensorKinds);
+    } catch (const h5::H5Error& error) {
+      refuse(path, std::string("/trials/measurements: attribute ") + name + ": " + error.what());
+    }
+    if (stored != expected) {
+      refuse(path, std::string("the attribute ") + name + " of /trials/measurements = " + list_text(stored) +
+                       ", but the sensors of /config make it " + list_text(expected));
+    }
+  };
+  check("slots", slot_names(header.slots));
+  check("slot_units", slot_units(header.slots));
 }
 
 void CampaignFile::Impl::open_trial_datasets() {
@@ -626,13 +703,14 @@ void CampaignFile::Impl::open_trial_datasets() {
     if (!is_stored(kTrialDatasets[d], header.store)) continue;
     datasets[d] = h5::open_dataset(trials_group, kTrialDatasets[d].name);
     const std::vector<hsize_t> dims = h5::dataset_dims(datasets[d]);
-    const std::vector<hsize_t> expected = trial_dims(kTrialDatasets[d], header);
+    const std::vector<hsize_t> expected = trial_dims(kTrialDatasets[d], header, stored_slots().size());
     if (dims != expected) {
       refuse(path, std::string("/trials/") + kTrialDatasets[d].name + " has shape " + shape_text(dims) +
                        ", but N = " + std::to_string(header.trials) + ", K = " + std::to_string(epochs()) +
                        ", U = " + std::to_string(header.num_uavs) + ", M = " + std::to_string(header.repeats) +
-                       " make it " + shape_text(expected));
+                       ", S = " + std::to_string(stored_slots().size()) + " make it " + shape_text(expected));
     }
+    if (d == kMeasurements && format_version >= 3) check_slot_attributes(datasets[d]);
     // A process killed in mid-flush (or a full disk) can leave an index that
     // points past the end of the file; better refused now than failing halfway
     // through a resume or a summary.
@@ -876,14 +954,34 @@ void read_rows_of(const std::filesystem::path& path, Read read) {
 
 }  // namespace
 
+// One trial's measurements in the header's slots. An older file's [aoa,
+// scan] row is read whole and its slots picked out: check_header() made sure
+// the mission's kinds are among them.
+void CampaignFile::Impl::read_measurements(hsize_t row, std::vector<double>& out) const {
+  const std::vector<SensorKind> stored = stored_slots();
+  const std::vector<SensorKind>& wanted = header.slots;
+  if (stored == wanted) {
+    h5::read_rows<double>(datasets[kMeasurements], row, 1, std::span<double>(out));
+    return;
+  }
+  std::vector<double> raw(out.size() / std::max<std::size_t>(wanted.size(), 1) * stored.size());
+  h5::read_rows<double>(datasets[kMeasurements], row, 1, std::span<double>(raw));
+  std::vector<std::size_t> source;
+  for (const SensorKind kind : wanted)
+    source.push_back(static_cast<std::size_t>(std::ranges::find(stored, kind) - stored.begin()));
+  for (std::size_t value = 0, cell = 0; value < out.size(); ++cell) {
+    for (const std::size_t from : source) out[value++] = raw[cell * stored.size() + from];
+  }
+}
+
 void CampaignFile::read_trial(std::int64_t trial, TrialRecord& record) const {
   const Impl& f = *impl_;
   const hsize_t row = to_hsize(trial);
-  record.resize(f.header.num_epochs(), f.header.num_uavs, f.header.repeats);
+  record.resize(f.header.num_epochs(), f.header.num_uavs, f.header.repeats, static_cast<int>(f.header.slots.size()));
   if (f.full()) {
     read_rows_of(f.path, [&] {
       h5::read_rows<double>(f.datasets[kUavPositions], row, 1, as_doubles(record.uav_positions));
-      h5::read_rows<double>(f.datasets[kMeasurements], row, 1, std::span<double>(record.measurements));
+      f.read_measurements(row, record.measurements);
       h5::read_rows<std::uint8_t>(f.datasets[kProjected], row, 1, std::span<std::uint8_t>(record.projected));
     });
   } else {

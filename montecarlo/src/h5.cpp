@@ -1,6 +1,7 @@
 #include "h5.hpp"
 
 #include <algorithm>
+#include <array>
 #include <numeric>
 #include <utility>
 
@@ -234,6 +235,43 @@ void write_scalar_attribute(const Handle& object, const char* name, T value) {
   Handle attribute(H5Acreate2(object.get(), name, native_type<T>(), space.get(), H5P_DEFAULT, H5P_DEFAULT),
                    H5Aclose, std::string("create attribute ") + name);
   check(H5Awrite(attribute.get(), native_type<T>(), &value), std::string("write attribute ") + name);
+}
+
+void write_string_list_attribute(const Handle& object, const char* name, std::span<const std::string> values) {
+  std::size_t width = 1;
+  for (const std::string& value : values) width = std::max(width, value.size());
+  Handle type = string_type(width);
+  const std::array<hsize_t, 1> dims{values.size()};
+  Handle space(H5Screate_simple(1, dims.data(), nullptr), H5Sclose, "create a dataspace");
+  Handle attribute(H5Acreate2(object.get(), name, type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose,
+                   std::string("create attribute ") + name);
+  std::string packed(values.size() * width, '\0');
+  for (std::size_t i = 0; i < values.size(); ++i) values[i].copy(packed.data() + i * width, width);
+  check(H5Awrite(attribute.get(), type.get(), packed.data()), std::string("write attribute ") + name);
+}
+
+std::vector<std::string> read_string_list_attribute(const Handle& object, const char* name, std::size_t max_items) {
+  Handle attribute(H5Aopen(object.get(), name, H5P_DEFAULT), H5Aclose, std::string("open attribute ") + name);
+  Handle type(H5Aget_type(attribute.get()), H5Tclose, std::string("get the type of attribute ") + name);
+  Handle space(H5Aget_space(attribute.get()), H5Sclose, std::string("get the dataspace of attribute ") + name);
+  const hssize_t count = H5Sget_simple_extent_npoints(space.get());
+  if (H5Tget_class(type.get()) != H5T_STRING || H5Tis_variable_str(type.get()) > 0 ||
+      H5Sget_simple_extent_ndims(space.get()) != 1 || count < 0 || static_cast<std::size_t>(count) > max_items)
+    throw H5Error(std::string("HDF5: attribute ") + name + " is not a list of at most " + std::to_string(max_items) +
+                  " fixed-length strings");
+  const std::size_t width = H5Tget_size(type.get());
+  const auto items = static_cast<std::size_t>(count);
+  if (width == 0 || width > 256 || H5Aget_storage_size(attribute.get()) != items * width)
+    throw H5Error(std::string("HDF5: attribute ") + name + " has a string length that does not match what is stored");
+  std::string packed(items * width, '\0');
+  Handle memory_type = string_type(width);
+  check(H5Aread(attribute.get(), memory_type.get(), packed.data()), std::string("read attribute ") + name);
+  std::vector<std::string> values;
+  for (std::size_t i = 0; i < items; ++i) {
+    const std::string_view item(packed.data() + i * width, width);
+    values.emplace_back(item.substr(0, std::min(item.find('\0'), item.size())));
+  }
+  return values;
 }
 
 bool has_attribute(const Handle& object, const char* name) { return H5Aexists(object.get(), name) > 0; }

@@ -78,6 +78,10 @@ void write_attribute(const Handle& object, const char* name, std::string_view va
 template <typename T>
 void write_scalar_attribute(const Handle& object, const char* name, T value);
 bool has_attribute(const Handle& object, const char* name);
+// A 1-D attribute of fixed-length strings (h5py reads it as an array).
+void write_string_list_attribute(const Handle& object, const char* name, std::span<const std::string> values);
+// Throws H5Error unless it is such a list of at most max_items.
+std::vector<std::string> read_string_list_attribute(const Handle& object, const char* name, std::size_t max_items);
 std::string read_string_attribute(const Handle& object, const char* name);
 template <typename T>
 T read_scalar_attribute(const Handle& object, const char* name);

@@ -13,19 +13,16 @@
 #include <vector>
 
 #include "uavgeo/core/geometry.hpp"
+#include "uavgeo/core/sensor_kind.hpp"
 
 namespace uavgeo {
-
-// Which sensors one UAV carries; at least one is set.
-struct SensorSet {
-  bool aoa = false;
-  bool scan = false;
-  friend bool operator==(const SensorSet&, const SensorSet&) = default;
-};
 
 struct UavConfig {
   Vec2 position = Vec2::Zero();  // s_i(0), m
   SensorSet sensors;
+  // Direction of the velocity at s(0), degrees from +x counter-clockwise: the
+  // FDOA model needs a velocity before the UAV has moved (SPEC §13).
+  double heading_deg = 0.0;
   friend bool operator==(const UavConfig&, const UavConfig&) = default;
 };
 
@@ -41,14 +38,6 @@ struct ThreatConfig {
   Vec2 position = Vec2::Zero();  // c_t, m
   double kappa = 1000.0;         // κ_t of eq. (16), m, > 0
   friend bool operator==(const ThreatConfig&, const ThreatConfig&) = default;
-};
-
-// sigma(d) = sigma_ref * (max(d, 1 km) / reference_range)^range_exponent (SPEC §3.1).
-struct RangeNoiseConfig {
-  double sigma_ref = 0.0;            // rad for AOA, s for scan; > 0
-  double reference_range = 50000.0;  // m, > 0
-  double range_exponent = 1.0;       // γ, >= 0 (0: range independent)
-  friend bool operator==(const RangeNoiseConfig&, const RangeNoiseConfig&) = default;
 };
 
 enum class BeamDirection { ccw, cw };
@@ -96,20 +85,28 @@ struct MissionConfig {
   std::vector<UavConfig> uavs;          // >= 1
   std::vector<EmitterConfig> emitters;  // >= 1, localized in this order
   EmitterScanConfig emitter_scan;
-  RangeNoiseConfig aoa_noise{.sigma_ref = 2.5 * kPi / 180.0};  // sigma_ref in rad
-  RangeNoiseConfig scan_noise{.sigma_ref = 0.010};             // sigma_ref in s
+  // Per kind, indexed by index_of(SensorKind); set for every kind, used for
+  // the kinds some UAV carries.
+  std::array<RangeNoiseConfig, kNumSensorKinds> sensor_noise = default_sensor_noise();
+  double emitter_carrier_hz = 1e9;  // f₀ of the FDOA model, Hz, > 0
   int measurements_per_waypoint = 1;  // >= 1
   PlatformConfig platform;
   PlannerConfig planner;
   std::vector<ThreatConfig> threats;
   EstimatorConfig estimator;
 
+  const RangeNoiseConfig& noise(SensorKind kind) const { return sensor_noise[index_of(kind)]; }
+  RangeNoiseConfig& noise(SensorKind kind) { return sensor_noise[index_of(kind)]; }
+  static std::array<RangeNoiseConfig, kNumSensorKinds> default_sensor_noise();
+
   // Derived quantities, so that no caller re-derives them differently.
   int total_epochs() const;                   // K = Σ waypoints
   SearchRegion resolved_search_region() const;
   std::vector<SensorSet> sensor_layout() const;
+  // The kinds some UAV carries, in list order: the measurement slots.
+  std::vector<SensorKind> sensor_kinds_present() const;
   // Bytes of one trial's TrialRecord (mission.hpp) for this mission:
-  // (K+1)·U positions, K·M·U·2 measurements and K estimates, CRLBs and
+  // (K+1)·U positions, K·M·U·S measurements and K estimates, CRLBs and
   // statuses. Saturates instead of overflowing, so that it can judge a
   // config before its counts are known to be small.
   std::uint64_t trial_record_bytes() const;

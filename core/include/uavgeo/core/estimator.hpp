@@ -13,6 +13,7 @@
 #include "uavgeo/core/config.hpp"
 #include "uavgeo/core/geometry.hpp"
 #include "uavgeo/core/measurement.hpp"
+#include "uavgeo/core/sensor_models.hpp"
 
 namespace uavgeo {
 
@@ -51,9 +52,7 @@ struct EstimateResult {
 // What an estimator may know: the sensors, the noise model and the region to
 // search. Deliberately not MissionConfig, which carries the true emitters.
 struct EstimatorSetup {
-  std::vector<SensorSet> layout;
-  SensorNoise noise;
-  int repeats = 1;  // measurements per waypoint
+  SensorSuite sensors;
   SearchRegion search_region;
 
   static EstimatorSetup from_config(const MissionConfig& config);
@@ -64,9 +63,11 @@ class EmitterEstimator {
   virtual ~EmitterEstimator() = default;
   // Forget every epoch: each emitter's phase starts with no knowledge (SPEC §7).
   virtual void reset() = 0;
-  // Adds one epoch and re-estimates from every epoch since reset(). Never
+  // Adds one epoch and re-estimates from every epoch since reset(). The UAVs'
+  // own velocities (SPEC §13) may be empty when no sensor reads them. Never
   // throws for numerical reasons: failures come back as a status.
-  virtual EstimateResult add_epoch(std::span<const Vec2> uav_positions, const EpochMeasurementsView& measurements) = 0;
+  virtual EstimateResult add_epoch(std::span<const Vec2> uav_positions, std::span<const Vec2> uav_velocities,
+                                   const EpochMeasurementsView& measurements) = 0;
 };
 
 }  // namespace uavgeo

@@ -7,63 +7,69 @@
 
 #include "uavgeo/core/geometry.hpp"
 #include "uavgeo/core/measurement.hpp"
+#include "uavgeo/core/sensor_models.hpp"
 
 namespace uavgeo {
 
-// AOA part of one epoch with one repeat: Σ_i g_i g_iᵀ / σ_aoa(d_i)².
-template <typename T>
-Mat2T<T> aoa_fim(const Vec2T<T>& emitter, std::span<const Vec2T<T>> uavs, std::span<const SensorSet> layout,
-                 const SensorNoise& noise) {
-  Mat2T<T> fim = Mat2T<T>::Zero();
-  for (std::size_t i = 0; i < uavs.size(); ++i) {
-    if (!layout[i].aoa) continue;
-    const Vec2T<T> g = bearing_gradient<T>(emitter, uavs[i]);
-    const T weight = noise_inverse_variance(noise.aoa, T((emitter - uavs[i]).norm()));
-    fim.noalias() += weight * (g * g.transpose());
-  }
-  return fim;
-}
-
-// Scan part of one epoch with one repeat. The M−1 correlated angle
-// differences of SPEC §3.3 carry exactly the information of the M raw TOIs
-// t_i = t_0 + s·φ_i(p)/ω + n_i with the start time t_0 unknown; eliminating
-// t_0 by a Schur complement gives, with w_i = 1/(ω σ_i)²,
-//   Φ = Σ w_i g_i g_iᵀ − (Σ w_i g_i)(Σ w_i g_i)ᵀ / Σ w_i,
-// which is O(M), symmetric in the UAVs (no reference UAV) and free of the
-// sign s. Tests check it against Jᵀ Σ_scan⁻¹ J of the angle differences.
-template <typename T>
-Mat2T<T> scan_fim(const Vec2T<T>& emitter, std::span<const Vec2T<T>> uavs, std::span<const SensorSet> layout,
-                  const SensorNoise& noise) {
+// One kind's block of one epoch's FIM with one repeat, at UAV positions of
+// scalar T (the planner differentiates them) and fixed velocities (empty
+// when no kind reads them). With g_i = ∂h_i/∂p the model's Jacobian and
+// w_i = 1/(noise_scale·σ(d_i))²:
+//   independent kind (AOA):  Φ = Σ w_i g_i g_iᵀ;
+//   difference kind:         Φ = Σ w_i g_i g_iᵀ − (Σ w_i g_i)(Σ w_i g_i)ᵀ / Σ w_i.
+// The second is the information of the M raw values h_i + b + n_i with the
+// common offset b (beam phase, emission time, carrier offset) unknown and
+// eliminated by a Schur complement: exactly that of the M−1 differences
+// against any reference UAV with their correlated covariance (SPEC §3.3,
+// §13), but O(M) and free of the reference. Tests check it against
+// Jᵀ Σ⁻¹ J of the differences and against independent reference values.
+template <typename Model, typename T>
+Mat2T<T> kind_fim(const Vec2T<T>& emitter, std::span<const Vec2T<T>> uavs, std::span<const Vec2> velocities,
+                  const SensorSuite& suite) {
+  const SensorParameters& parameters = suite.parameters();
+  const RangeNoiseConfig& noise = parameters.of(Model::kKind);
+  const double scale = Model::noise_scale(parameters);
+  const double inv_scale_sq = 1.0 / (scale * scale);
+  const Vec2 no_velocity = Vec2::Zero();
   Mat2T<T> weighted_outer = Mat2T<T>::Zero();
   Vec2T<T> weighted_gradient = Vec2T<T>::Zero();
   T weight_sum(0.0);
-  int scan_uavs = 0;
-  const double inv_omega_sq = 1.0 / (noise.omega * noise.omega);
-  for (std::size_t i = 0; i < uavs.size(); ++i) {
-    if (!layout[i].scan) continue;
-    ++scan_uavs;
-    const Vec2T<T> g = bearing_gradient<T>(emitter, uavs[i]);
-    const T weight = inv_omega_sq * noise_inverse_variance(noise.scan, T((emitter - uavs[i]).norm()));
+  for (const int uav : suite.uavs_with(Model::kKind)) {
+    const auto i = static_cast<std::size_t>(uav);
+    const Vec2& velocity = velocities.empty() ? no_velocity : velocities[i];
+    const Vec2T<T> g = Model::template jacobian<T>(emitter, uavs[i], velocity, parameters);
+    const T weight = inv_scale_sq * noise_inverse_variance(noise, T((emitter - uavs[i]).norm()));
     weighted_outer.noalias() += weight * (g * g.transpose());
-    weighted_gradient += weight * g;
-    weight_sum += weight;
+    if constexpr (info(Model::kKind).difference) {
+      weighted_gradient += weight * g;
+      weight_sum += weight;
+    }
   }
-  if (scan_uavs < 2) return Mat2T<T>::Zero();  // one TOI says nothing without t_0
-  return weighted_outer - (weighted_gradient * weighted_gradient.transpose()) / weight_sum;
+  if constexpr (info(Model::kKind).difference) {
+    if (suite.uavs_with(Model::kKind).empty()) return weighted_outer;
+    return weighted_outer - (weighted_gradient * weighted_gradient.transpose()) / weight_sum;
+  } else {
+    return weighted_outer;
+  }
 }
 
-// The instantaneous FIM of one epoch (SPEC §4): AOA and scan noises are
-// independent (eq. 7), and the epoch's `repeats` measurements are i.i.d.
+// The instantaneous FIM of one epoch (SPEC §4): the kinds' noises are
+// independent (eq. 7, SPEC §13), so their blocks add, and the epoch's
+// `repeats` measurements are i.i.d.
 template <typename T>
-Mat2T<T> epoch_fim(const Vec2T<T>& emitter, std::span<const Vec2T<T>> uavs, std::span<const SensorSet> layout,
-                   const SensorNoise& noise, int repeats) {
-  return T(static_cast<double>(repeats)) *
-         (aoa_fim<T>(emitter, uavs, layout, noise) + scan_fim<T>(emitter, uavs, layout, noise));
+Mat2T<T> epoch_fim(const Vec2T<T>& emitter, std::span<const Vec2T<T>> uavs, std::span<const Vec2> velocities,
+                   const SensorSuite& suite) {
+  Mat2T<T> fim = Mat2T<T>::Zero();
+  for_each_model([&](auto model) {
+    using Model = decltype(model);
+    if (suite.measures(Model::kKind)) fim += kind_fim<Model, T>(emitter, uavs, velocities, suite);
+  });
+  return T(static_cast<double>(suite.repeats())) * fim;
 }
 
-inline Mat2 epoch_fim(const Vec2& emitter, std::span<const Vec2> uavs, std::span<const SensorSet> layout,
-                      const SensorNoise& noise, int repeats) {
-  return epoch_fim<double>(emitter, uavs, layout, noise, repeats);
+inline Mat2 epoch_fim(const Vec2& emitter, std::span<const Vec2> uavs, std::span<const Vec2> velocities,
+                      const SensorSuite& suite) {
+  return epoch_fim<double>(emitter, uavs, velocities, suite);
 }
 
 // A FIM this ill conditioned (det below 1e-12 of its scale squared) carries

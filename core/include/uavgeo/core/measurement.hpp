@@ -1,12 +1,11 @@
-// Measurement models of SPEC §3 (paper eqs. 1–5): the predicted measurement,
-// its Jacobian with respect to the emitter position, and the per-epoch noise.
+// What the sensor models of SPEC §3 and §13 share: the range-dependent noise
+// law, the bearing kernels, and the layout of an epoch's measurements.
 // Kernels are templated on the scalar so that the planner can differentiate
 // them automatically and the tests can run them on ceres::Jet.
 #pragma once
 
 #include <cmath>
 #include <span>
-#include <vector>
 
 #include <Eigen/Core>
 
@@ -40,16 +39,6 @@ T noise_inverse_variance(const RangeNoiseConfig& noise, const T& range) {
   return T(1.0) / (sigma * sigma);
 }
 
-// Everything the models need to know about the sensors and the emitter's beam.
-struct SensorNoise {
-  RangeNoiseConfig aoa;   // sigma_ref in rad
-  RangeNoiseConfig scan;  // sigma_ref in s
-  double omega = kPi;     // beam rate ω, rad/s
-  double beam_sign = 1.0;  // s of SPEC §3.3: +1 ccw, −1 cw
-
-  static SensorNoise from_config(const MissionConfig& config);
-};
-
 // θ_i(p) of eq. (1): bearing from the UAV to the emitter.
 template <typename T>
 T aoa_bearing(const Vec2T<T>& emitter, const Vec2T<T>& uav) {
@@ -74,60 +63,38 @@ Vec2T<T> bearing_gradient(const Vec2T<T>& emitter, const Vec2T<T>& uav) {
   return Vec2T<T>(-delta.y() * inv_range_sq, delta.x() * inv_range_sq);
 }
 
-// One epoch's raw measurements for U UAVs and M repeats, stored as in the
-// HDF5 dataset /trials/measurements[n, k]: [m][i][0] the measured AOA bearing θ̃,
-// [m][i][1] the measured scan angle ψ̃_i = wrap(φ_i(p) + s·ω·n_i); NaN where
-// the UAV lacks the sensor. Scan angles only matter through differences
-// α_0j = wrap(ψ̃_j − ψ̃_0), so the unknown beam phase drops out.
+// One epoch's raw measurements for U UAVs, M repeats and S slots, stored as
+// in the HDF5 dataset /trials/measurements[n, k]: [m][i][slot], one slot per
+// kind present in the mission in list order (SensorSuite::slots()), each the
+// value that kind's model draws (sensors/<kind>.hpp); NaN where the UAV lacks
+// the kind. Difference kinds only matter through differences against their
+// first UAV, so their unknown offsets (beam phase, emission time) drop out.
 class EpochMeasurementsView {
  public:
-  EpochMeasurementsView(std::span<const double> data, int num_uavs)
-      : data_(data), num_uavs_(num_uavs) {}
+  EpochMeasurementsView(std::span<const double> data, int num_uavs, int num_slots)
+      : data_(data), num_uavs_(num_uavs), num_slots_(num_slots) {}
   int num_uavs() const { return num_uavs_; }
-  int repeats() const { return static_cast<int>(data_.size()) / (2 * num_uavs_); }
-  double aoa(int repeat, int uav) const { return data_[index(repeat, uav)]; }
-  double scan(int repeat, int uav) const { return data_[index(repeat, uav) + 1]; }
+  int num_slots() const { return num_slots_; }
+  int repeats() const { return static_cast<int>(data_.size()) / (num_slots_ * num_uavs_); }
+  double value(int repeat, int uav, int slot) const { return data_[index(repeat, uav) + static_cast<std::size_t>(slot)]; }
   std::span<const double> raw() const { return data_; }
 
  private:
   std::size_t index(int repeat, int uav) const {
-    return 2 * (static_cast<std::size_t>(repeat) * num_uavs_ + uav);
+    return static_cast<std::size_t>(num_slots_) * (static_cast<std::size_t>(repeat) * num_uavs_ + uav);
   }
   std::span<const double> data_;
   int num_uavs_;
+  int num_slots_;
 };
 
-inline std::size_t epoch_measurement_size(int num_uavs, int repeats) {
-  return 2 * static_cast<std::size_t>(num_uavs) * repeats;
+inline std::size_t epoch_measurement_size(int num_uavs, int repeats, int num_slots) {
+  return static_cast<std::size_t>(num_slots) * static_cast<std::size_t>(num_uavs) * repeats;
 }
 
-// Σ_scan of SPEC §3.3 for the M−1 angle differences of one epoch, given the
-// TOI standard deviations (s) of the M scan UAVs in index order, the first
-// being the reference: ω²(σ_0² 1·1ᵀ + diag(σ_1², …, σ_{M−1}²)).
-Eigen::MatrixXd scan_angle_covariance(std::span<const double> toi_sigmas, double omega);
-
-class RandomStream;
-
-// Draws the measurements of SPEC §3 at the true emitter position. It is the
-// only place besides the CRLB that sees the truth, and gets it per call.
-class MeasurementSimulator {
- public:
-  MeasurementSimulator(std::vector<SensorSet> layout, const SensorNoise& noise, int repeats);
-
-  // Per repeat: one beam start angle (if any UAV scans), then per UAV in index
-  // order an AOA noise draw and a TOI noise draw for each sensor it carries.
-  // `out` has epoch_measurement_size(U, repeats) elements.
-  void draw(const Vec2& true_emitter, std::span<const Vec2> uav_positions, RandomStream& rng,
-            std::span<double> out) const;
-
-  int repeats() const { return repeats_; }
-  std::size_t epoch_size() const { return epoch_measurement_size(static_cast<int>(layout_.size()), repeats_); }
-
- private:
-  std::vector<SensorSet> layout_;
-  SensorNoise noise_;
-  int repeats_;
-  bool any_scan_;
-};
+// The covariance of the M−1 differences of a difference kind (SPEC §3.3,
+// §13), given the standard deviations of its M raw values in index order,
+// the first being the reference: σ_0² 1·1ᵀ + diag(σ_1², …, σ_{M−1}²).
+Eigen::MatrixXd difference_covariance(std::span<const double> sigmas);
 
 }  // namespace uavgeo

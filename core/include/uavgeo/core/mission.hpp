@@ -11,6 +11,7 @@
 #include "uavgeo/core/fim.hpp"
 #include "uavgeo/core/geometry.hpp"
 #include "uavgeo/core/measurement.hpp"
+#include "uavgeo/core/sensor_models.hpp"
 #include "uavgeo/core/planner.hpp"
 #include "uavgeo/core/random.hpp"
 #include "uavgeo/core/stop.hpp"
@@ -34,15 +35,16 @@ struct TrialRecord {
   int num_epochs = 0;  // K
   int num_uavs = 0;    // U
   int repeats = 0;     // M, measurements per waypoint
+  int slots = 0;       // S, measurement slots (SensorSuite::slots())
   std::vector<Vec2> uav_positions;                 // [(K+1)·U]: s(0)…s(K)
   std::vector<Vec2> estimates;                     // [K] p̂(k), NaN where none
   std::vector<Mat2> crlb;                          // [K] CRLB(k) at the truth
-  std::vector<double> measurements;                // [K·M·U·2] as EpochMeasurementsView
+  std::vector<double> measurements;                // [K·M·U·S] as EpochMeasurementsView
   std::vector<std::int8_t> estimator_status;       // [K] EstimatorStatus
   std::vector<std::int32_t> estimator_iterations;  // [K]
   std::vector<std::uint8_t> projected;             // [K·U] eq. (17) moved UAV i planning from epoch k
 
-  void resize(int epochs, int uavs, int measurements_per_waypoint);
+  void resize(int epochs, int uavs, int measurements_per_waypoint, int measurement_slots);
   const Vec2& position(int epoch, int uav) const { return uav_positions[static_cast<std::size_t>(epoch) * num_uavs + uav]; }
 };
 
@@ -65,13 +67,13 @@ class MissionRunner {
   const MissionConfig& config_;
   EmitterEstimator& estimator_;
   EpochSchedule schedule_;
-  std::vector<SensorSet> layout_;
-  SensorNoise noise_;
   MeasurementSimulator simulator_;
   Planner planner_;
   // Per-trial scratch, kept to avoid allocating per epoch.
   std::vector<Vec2> positions_;
   std::vector<Vec2> headings_;
+  std::vector<Vec2> velocities_;  // at positions_ (SPEC §13)
+  std::vector<Vec2> velocity_history_;  // [K·U] of the trial in hand, for the cumulative FIM
 };
 
 }  // namespace uavgeo

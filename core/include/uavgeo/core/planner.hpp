@@ -9,7 +9,7 @@
 
 #include "uavgeo/core/config.hpp"
 #include "uavgeo/core/geometry.hpp"
-#include "uavgeo/core/measurement.hpp"
+#include "uavgeo/core/sensor_models.hpp"
 
 namespace uavgeo {
 
@@ -38,25 +38,27 @@ struct PlannerStepResult {
 
 class Planner {
  public:
-  // `repeats` is measurements_per_waypoint: the next epoch's FIM counts it.
-  Planner(std::vector<SensorSet> layout, const SensorNoise& noise, int repeats, PlannerOptions options);
+  // The suite's repeats (measurements_per_waypoint) count in the next epoch's FIM.
+  Planner(SensorSuite sensors, PlannerOptions options);
 
   // log J_c(s) of eqs. (14)–(16) at the emitter estimate:
   //   log det(prior_fim + Φ_inst(estimate; s)) − log Σ_i ‖s_i − estimate‖^β
   //   + Σ_t Σ_i log(1 − exp(−‖s_i − c_t‖/κ_t)),
-  // each UAV's noise weight taken at its candidate range ‖s_i − estimate‖.
+  // each UAV's noise weight taken at its candidate range ‖s_i − estimate‖,
+  // and its velocity (FDOA) held at uav_velocities[i] (SPEC §13; empty when
+  // no sensor reads velocities).
   // prior_fim is zero for planner.fim = instantaneous and the cumulative FIM
   // at the estimate of the phase's past epochs for planner.fim = cumulative.
   // −∞ where the FIM is singular (det ≤ 0) or a UAV sits on a threat.
-  double log_objective(std::span<const Vec2> uav_positions, const Vec2& emitter_estimate, double beta,
-                       const Mat2& prior_fim) const;
+  double log_objective(std::span<const Vec2> uav_positions, std::span<const Vec2> uav_velocities,
+                       const Vec2& emitter_estimate, double beta, const Mat2& prior_fim) const;
 
   // ∂ log J_c / ∂ s_i for every UAV, by the configured method. Where log J_c
   // is −∞ the affected blocks are non-finite: all of them for a singular FIM;
   // only UAV i's when UAV i sits on a threat (analytic; finite differences
   // lose every block there).
-  void gradient(std::span<const Vec2> uav_positions, const Vec2& emitter_estimate, double beta,
-                const Mat2& prior_fim, std::span<Vec2> gradient_out) const;
+  void gradient(std::span<const Vec2> uav_positions, std::span<const Vec2> uav_velocities,
+                const Vec2& emitter_estimate, double beta, const Mat2& prior_fim, std::span<Vec2> gradient_out) const;
 
   // One waypoint update (eq. 13, then eq. 17) in place. UAV i moves
   // step_length along g_i/‖g_i‖; a zero or non-finite g_i moves it along
@@ -66,8 +68,9 @@ class Planner {
   // direction from UAV i's old to its new position — the direction of its
   // last move, projection included — and is left unchanged by a UAV that did
   // not move.
-  PlannerStepResult step(std::span<Vec2> uav_positions, std::span<Vec2> headings, const Vec2& emitter_estimate,
-                         double beta, const Mat2& prior_fim, std::span<std::uint8_t> projected) const;
+  PlannerStepResult step(std::span<Vec2> uav_positions, std::span<Vec2> headings,
+                         std::span<const Vec2> uav_velocities, const Vec2& emitter_estimate, double beta,
+                         const Mat2& prior_fim, std::span<std::uint8_t> projected) const;
 
   // While no estimate exists every UAV keeps its heading (SPEC §6): it moves
   // step_length along headings[i], or holds while that is zero.
@@ -79,20 +82,20 @@ class Planner {
   // Eq. (14), log det(prior_fim + Φ_inst(estimate; s)), on double for the
   // value and on a forward-mode dual number for its gradient.
   template <typename T>
-  T log_det_term(std::span<const Vec2T<T>> uav_positions, const Vec2& emitter_estimate,
-                 const Mat2& prior_fim) const;
+  T log_det_term(std::span<const Vec2T<T>> uav_positions, std::span<const Vec2> uav_velocities,
+                 const Vec2& emitter_estimate, const Mat2& prior_fim) const;
   // Eqs. (15)–(16), the terms of log J_c outside the FIM; adds their
   // gradient to gradient_out unless it is empty.
   double range_and_threat_terms(std::span<const Vec2> uav_positions, const Vec2& emitter_estimate, double beta,
                                 std::span<Vec2> gradient_out) const;
-  void analytic_gradient(std::span<const Vec2> uav_positions, const Vec2& emitter_estimate, double beta,
-                         const Mat2& prior_fim, std::span<Vec2> gradient_out) const;
-  void finite_difference_gradient(std::span<const Vec2> uav_positions, const Vec2& emitter_estimate, double beta,
-                                  const Mat2& prior_fim, std::span<Vec2> gradient_out) const;
+  void analytic_gradient(std::span<const Vec2> uav_positions, std::span<const Vec2> uav_velocities,
+                         const Vec2& emitter_estimate, double beta, const Mat2& prior_fim,
+                         std::span<Vec2> gradient_out) const;
+  void finite_difference_gradient(std::span<const Vec2> uav_positions, std::span<const Vec2> uav_velocities,
+                                  const Vec2& emitter_estimate, double beta, const Mat2& prior_fim,
+                                  std::span<Vec2> gradient_out) const;
 
-  std::vector<SensorSet> layout_;
-  SensorNoise noise_;
-  int repeats_;
+  SensorSuite sensors_;
   PlannerOptions options_;
 };
 

@@ -1,15 +1,21 @@
-// The weighted nonlinear least-squares cost of the hybrid MLE (paper eqs. 6–7,
-// SPEC §5) over every stored epoch, with the range-dependent noise weights
-// held fixed at a reference point:
+// The weighted nonlinear least-squares cost of the MLE (paper eqs. 6–7,
+// SPEC §5, §13) over every stored epoch, with the range-dependent noise
+// weights held fixed at a reference point:
 //
-//   C(p) = ½ Σ_epochs Σ_repeats ( Σ_aoa (wrap(θ̃_i − θ_i(p)) / σ_aoa,i)²  +  ‖L⁻¹ u(p)‖² ),
-//   u_j(p) = wrap(α̃_0j − (φ_j(p) − φ_0(p))),   L Lᵀ = Σ_scan,
+//   C(p) = ½ Σ_epochs Σ_repeats ( Σ_aoa (wrap(θ̃_i − θ_i(p)) / σ_aoa,i)²  +  Σ_kinds ‖L⁻¹ u(p)‖² ),
+//   u_j(p) = z̃_0j − (h_j(p) − h_0(p)),   L Lᵀ = Σ_kind,
 //
-// where the σ are σ(d_i(reference)) (SPEC §3.1, range clamped at 1 km) and
-// Σ_scan is that of SPEC §3.3 for the epoch's M scan UAVs. Each epoch's
+// for every difference kind (scan, TDOA, FDOA) with h_i its model's raw
+// value (sensors/<kind>.hpp; for scan the bearing, and u_j wrapped), the σ
+// σ(d_i(reference)) (SPEC §3.1, range clamped at 1 km) and Σ_kind the
+// difference covariance of the epoch's M UAVs of that kind. Each epoch's
 // measurements are appended once; one pass over them yields the cost, the
-// gradient and the Gauss–Newton matrix JᵀJ (analytic Jacobians, core
-// bearing_gradient).
+// gradient and the Gauss–Newton matrix JᵀJ from the models' Jacobians.
+//
+// Optimization layer: the angle kinds (AOA, scan) share one bearing per UAV,
+// which the pass keeps cached and turns incrementally between iterates, and
+// the seeding grid takes in batches with a vectorized atan2; the other kinds
+// evaluate their models directly.
 #pragma once
 
 #include <cmath>
@@ -21,6 +27,7 @@
 #include "uavgeo/core/config.hpp"
 #include "uavgeo/core/geometry.hpp"
 #include "uavgeo/core/measurement.hpp"
+#include "uavgeo/core/sensor_models.hpp"
 
 namespace uavgeo {
 
@@ -68,16 +75,18 @@ class RangeVariance {
 // C(p) and its derivatives over the epochs of one emitter's phase.
 class EmitterCost {
  public:
-  EmitterCost(std::vector<SensorSet> layout, const SensorNoise& noise, int repeats);
+  explicit EmitterCost(const SensorSuite& sensors);
 
   // Drops every epoch; keeps the buffers, so that the next phase allocates nothing.
   void clear();
   void reserve(int epochs);
 
   // Appends one epoch, weighted at the current reference. Preconditions (the
-  // estimator checks them): uav_positions has one finite entry per UAV, the
-  // view has `repeats` repeats and a finite angle for every sensor of the layout.
-  void add_epoch(std::span<const Vec2> uav_positions, const EpochMeasurementsView& measurements);
+  // estimator checks them): uav_positions has one finite entry per UAV,
+  // uav_velocities too when a kind reads them (else it may be empty), the
+  // view has `repeats` repeats and a finite value for every sensor of the layout.
+  void add_epoch(std::span<const Vec2> uav_positions, std::span<const Vec2> uav_velocities,
+                 const EpochMeasurementsView& measurements);
 
   // Fixes the noise weights of every epoch at σ(d_i(reference)).
   void set_reference(const Vec2& reference);
@@ -90,8 +99,8 @@ class EmitterCost {
   const Vec2& reference_point() const { return reference_; }
 
   int num_epochs() const { return epochs_; }
-  // N_aoa + (M − 1) per epoch and repeat: the scalar measurements that carry
-  // information about p.
+  // N_aoa + Σ_kinds (M_kind − 1) per epoch and repeat: the scalar
+  // measurements that carry information about p.
   int num_residuals() const { return epochs_ * residuals_per_epoch_; }
   std::span<const Vec2> epoch_positions(int epoch) const;
   // "Range" of SPEC §5: mean distance from p to the UAVs of the latest epoch.
@@ -123,7 +132,8 @@ class EmitterCost {
   bool evaluate(const Vec2& emitter, NormalEquations& out);
 
   // Every residual and, if jacobian is not null, ∂r/∂p (N × 2), in the order
-  // epoch, repeat, AOA UAVs, then scan differences; NaN at a UAV position.
+  // epoch, repeat, AOA UAVs, then each difference kind's differences in list
+  // order; NaN at a UAV position.
   // For tests and diagnostics.
   void residuals(const Vec2& emitter, Eigen::VectorXd& residuals, Eigen::Matrix<double, Eigen::Dynamic, 2>* jacobian);
 
@@ -135,34 +145,49 @@ class EmitterCost {
   bool pseudo_linear_aoa(Vec2& estimate) const;
 
  private:
-  // Weighs epochs [first, end) at the current reference, one UAV (or scan
+  // The differences of one difference kind against its first UAV (SPEC §3.3, §13).
+  struct DifferenceGroup {
+    SensorKind kind;
+    bool angle;                // scan: the values are bearings, differences are wrapped
+    int slot;                  // in the epoch's measurements
+    std::vector<int> uavs;     // the first is the reference
+    RangeVariance variance;    // σ(d)² of the raw value's noise, in the model's noise unit
+    double scale_squared;      // (noise_scale)²: the raw value's variance is this · σ(d)²
+    std::vector<double> measured;   // [epoch][repeat][j = 1…M−1] z̃_0j
+    // [epoch][j = 1…M−1] {a_j, b_j, q_j} of the whitening recursion (see .cpp).
+    std::vector<double> whitening;
+    std::size_t differences() const { return uavs.size() - 1; }
+  };
+
+  // Weighs epochs [first, end) at the current reference, one UAV (or
   // difference) at a time over the epochs, for each noise law.
   void weigh_epochs(int first, int end);
   // range_squared(epoch, uav): the squared distance the weights are taken at.
   template <RangeVariance::Law kLaw, typename Ranges>
   void weigh_aoa(int first, int end, const Ranges& range_squared);
   template <RangeVariance::Law kLaw, typename Ranges>
-  void weigh_scan(int first, int end, const Ranges& range_squared);
+  void weigh_differences(DifferenceGroup& group, int first, int end, const Ranges& range_squared);
   template <bool kWithJacobian, typename Sink>
   bool accumulate(const Vec2& emitter, int first_epoch, Sink& sink);
+  // The raw values (and Jacobians) of the non-angle kinds at p for one epoch,
+  // into the group's rows of value_scratch_ and gradient_scratch_.
+  template <bool kWithJacobian>
+  void predict_epoch(const Vec2& p, std::size_t epoch);
 
-  std::vector<int> aoa_uavs_;   // indices of the AOA UAVs, in order
-  std::vector<int> scan_uavs_;  // indices of the scan UAVs, the first is the reference
+  std::vector<int> aoa_uavs_;  // indices of the AOA UAVs, in order
+  std::vector<DifferenceGroup> groups_;  // the difference kinds measured, in list order
+  SensorParameters parameters_;
+  bool needs_bearings_;  // some angle kind is measured
   int num_uavs_;
   int repeats_;
   int residuals_per_epoch_;
-  SensorNoise noise_;
   RangeVariance aoa_variance_;
-  RangeVariance scan_variance_;
 
   int epochs_ = 0;
   std::vector<Vec2> positions_;        // [epoch][uav]
+  std::vector<Vec2> velocities_;       // [epoch][uav], zero when no kind reads them
   std::vector<double> aoa_measured_;   // [epoch][repeat][aoa uav] θ̃
-  std::vector<double> scan_measured_;  // [epoch][repeat][j = 1…M−1] α̃_0j
-  // Weights at the reference: [epoch][aoa uav] 1/σ_aoa, rad⁻¹, and
-  // [epoch][j = 1…M−1] {a_j, b_j, q_j} of the whitening recursion (see .cpp).
-  std::vector<double> aoa_weight_;
-  std::vector<double> scan_whitening_;
+  std::vector<double> aoa_weight_;     // [epoch][aoa uav] 1/σ_aoa at the reference, rad⁻¹
   std::vector<double> common_variance_scratch_;  // [epoch] c_j of the whitening recursion
   bool reference_is_point_ = false;
   Vec2 reference_ = Vec2::Zero();
@@ -176,7 +201,10 @@ class EmitterCost {
   Vec2 cached_point_ = Vec2::Zero();
   int cached_epochs_ = 0;
   int cached_turns_ = 0;
-  std::vector<double> gradient_scratch_;  // ∂θ_i/∂p of the epoch in hand: [uav] x, then [uav] y
+  // ∂h_i/∂p of the epoch in hand, per value row: row 0 the bearings, then
+  // one row per group; each row [uav] x, then [uav] y.
+  std::vector<double> gradient_scratch_;
+  std::vector<double> value_scratch_;  // [group][uav] h_i(p) of the non-angle groups
   // The sums of the last evaluate() over its first resumable_epochs_ epochs,
   // at cached_point_ with the current weights (0: none).
   NormalEquations resumable_;
@@ -184,16 +212,18 @@ class EmitterCost {
 
   // The batch of set_batch(): its points' coordinates (padded to an even
   // count for the two-lane atan2), the epochs sampled, their bearings
-  // [sampled epoch][uav][point], the cost scale, and +∞ at points that sit on
-  // a sampled UAV position (0 elsewhere).
+  // [sampled epoch][uav][point] and the non-angle groups' raw values
+  // [group][sampled epoch][uav][point], the cost scale, and +∞ at points that
+  // sit on a sampled UAV position (0 elsewhere).
   std::vector<double> batch_x_;
   std::vector<double> batch_y_;
   std::size_t batch_points_ = 0;
   std::vector<int> batch_epochs_;
   std::vector<double> batch_bearings_;
+  std::vector<double> batch_values_;
   double batch_scale_ = 1.0;
   std::vector<double> batch_blocked_;
-  std::vector<double> batch_scan_sum_;  // scratch: the whitening sum s_{j−1} per point
+  std::vector<double> batch_difference_sum_;  // scratch: the whitening sum s_{j−1} per point
 };
 
 }  // namespace uavgeo

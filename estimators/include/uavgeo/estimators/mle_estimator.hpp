@@ -87,7 +87,8 @@ class MleEstimator final : public EmitterEstimator {
   explicit MleEstimator(EstimatorSetup setup, MleOptions options = {});
 
   void reset() override;
-  EstimateResult add_epoch(std::span<const Vec2> uav_positions, const EpochMeasurementsView& measurements) override;
+  EstimateResult add_epoch(std::span<const Vec2> uav_positions, std::span<const Vec2> uav_velocities,
+                           const EpochMeasurementsView& measurements) override;
 
   const MleEpochInfo& last_epoch_info() const { return info_; }
   // The cost with the weights of the last solve (those of the estimate's
@@ -107,7 +108,8 @@ class MleEstimator final : public EmitterEstimator {
     bool converged = false;
   };
 
-  bool valid_input(std::span<const Vec2> uav_positions, const EpochMeasurementsView& measurements) const;
+  bool valid_input(std::span<const Vec2> uav_positions, std::span<const Vec2> uav_velocities,
+                   const EpochMeasurementsView& measurements) const;
   bool in_region(const Vec2& point) const;
   // Within the region widened by its own size on every side.
   bool in_reach(const Vec2& point) const;

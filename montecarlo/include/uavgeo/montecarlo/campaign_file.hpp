@@ -2,9 +2,9 @@
 // schedule, the truth, one row per trial of every per-trial dataset, and the
 // per-epoch statistics. The HDF5 handles stay inside (pimpl).
 //
-// Layout (N trials, K epochs, U UAVs, M measurements per waypoint, E emitters,
+// Layout (N trials, K epochs, U UAVs, M measurements per waypoint, S sensor kinds, E emitters,
 // T threats); "full" marks datasets that only --store full keeps:
-//   /                      attributes format="uavgeo-campaign", format_version=2, version,
+//   /                      attributes format="uavgeo-campaign", format_version=3, version,
 //                          git_revision, created (ISO 8601 UTC), seed (uint64), trials (int64), store
 //   /config                string, the resolved YAML of the mission
 //   /epochs/phase          [K] int32          /epochs/waypoint_in_phase [K] int32
@@ -13,7 +13,8 @@
 //   /trials/uav_positions  [N,K+1,U,2] float64 m (full)
 //   /trials/estimate       [N,K,2] float64 m, NaN where no estimate
 //   /trials/crlb           [N,K,2,2] float64 m²
-//   /trials/measurements   [N,K,M,U,2] float64 rad (full)
+//   /trials/measurements   [N,K,M,U,S] float64, one slot per sensor kind present, attributes
+//                          slots and slot_units (e.g. [aoa, tdoa], [rad, s]) (full)
 //   /trials/projected      [N,K,U] uint8, eq. (17) moved UAV i when planning from epoch k (full)
 //   /trials/estimator_status [N,K] int8, codes in its attributes
 //   /trials/estimator_iterations [N,K] int32
@@ -41,8 +42,11 @@ namespace uavgeo {
 inline constexpr std::string_view kCampaignFormat = "uavgeo-campaign";
 // 1: Part I (SPEC §11). 2: /summary/trials_with_crlb, and
 // /summary/trials_with_estimate counts every trial with an estimate (in 1 it
-// counted those that also had a finite CRLB). Every version is still read.
-inline constexpr int kCampaignFormatVersion = 2;
+// counted those that also had a finite CRLB). 3: the sensor kinds as one
+// list (SPEC §13): /trials/measurements is [N,K,M,U,S] with one slot per kind
+// the mission carries, named by its attributes slots and slot_units (1 and
+// 2 stored [aoa, scan] always). Every version is still read.
+inline constexpr int kCampaignFormatVersion = 3;
 
 // --store: `full` keeps everything; `summary` drops the bulky trajectories,
 // measurements and projections but keeps what the statistics and a resume
@@ -53,6 +57,7 @@ std::optional<StoreMode> store_mode_from_string(std::string_view);
 
 // Everything in a campaign file except the per-trial rows.
 struct CampaignHeader {
+  int format_version = kCampaignFormatVersion;  // of the file read; a new one is in the current format
   std::uint64_t seed = 0;
   std::int64_t trials = 0;  // N >= 1
   StoreMode store = StoreMode::full;
@@ -60,6 +65,10 @@ struct CampaignHeader {
   std::string mission_name;
   int num_uavs = 0;  // U
   int repeats = 1;   // M
+  // S measurement slots of a trial record and of /trials/measurements: the
+  // kinds some UAV carries, in list order (formats 1 and 2 stored [aoa, scan]
+  // whatever the mission carried, and are read into these).
+  std::vector<SensorKind> slots;
   EpochSchedule epochs;
   std::vector<Vec2> emitters;  // true emitter positions, m: for analysis only
   std::vector<ThreatConfig> threats;
@@ -100,7 +109,7 @@ class TrialEncoder {
 };
 
 // Why an existing file cannot continue `expected`; empty when it can. Compares
-// the format, seed, trial count, store mode and resolved config.
+// the format version, seed, trial count, store mode and resolved config.
 std::string resume_mismatch(const CampaignHeader& stored, const CampaignHeader& expected);
 
 class CampaignFile {
