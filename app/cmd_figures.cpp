@@ -1,6 +1,7 @@
-// uavgeo figures --out DIR [--trials N] [--seed S] [--threads T] [--formats png,pdf]
+// uavgeo figures --out DIR [--panels paper|mixes|all|LIST] [--trials N] [--seed S] [--threads T] [--formats png,pdf]
 // Wires the command line to analysis/figures.hpp.
 #include <cstdint>
+#include <iostream>
 #include <limits>
 #include <memory>
 #include <sstream>
@@ -22,6 +23,7 @@ struct FiguresArguments {
   std::string configs_dir = UAVGEO_DEFAULT_CONFIGS_DIR;
   std::string plotter = UAVGEO_DEFAULT_PLOTTER;
   std::string formats = "png";
+  std::string panels = "paper";
 };
 
 int run_figures_command(FiguresArguments& arguments) {
@@ -32,6 +34,12 @@ int run_figures_command(FiguresArguments& arguments) {
                                                         std::numeric_limits<std::uint64_t>::max());
   const auto threads = parse_integer_option<int>("figures", "--threads", arguments.threads, 1, kMaxThreads);
   if (!trials || !seed || !threads) return kExitBadInput;
+  std::string panels_error;
+  options.panels = panels_from_text(arguments.panels, panels_error);
+  if (!panels_error.empty()) {
+    std::cerr << "uavgeo figures: error: " << panels_error << '\n';
+    return kExitBadInput;
+  }
   options.trials = *trials;
   options.seed = *seed;
   options.threads = *threads;
@@ -68,6 +76,10 @@ void register_figures(CLI::App& app) {
       ->type_name("INT")
       ->capture_default_str();
   figures->add_option("--formats", arguments->formats, "Comma-separated figure formats: png, pdf")
+      ->capture_default_str();
+  figures->add_option("--panels", arguments->panels,
+                      "paper (figures 4-7), mixes (the TDOA/FDOA sensor mixes), all, or a comma-separated list of "
+                      "config names in --configs")
       ->capture_default_str();
   figures->add_option("--configs", arguments->configs_dir, "Folder with the panel configs fig4a.yaml ... fig7b.yaml")
       ->capture_default_str();

@@ -29,6 +29,10 @@ TITLES = {
     "fig6b": "AOA only, $\\beta_{max}=10$, $\\kappa=5$ km",
     "fig7a": "AOA + scan, $\\beta_{max}=10$, $\\kappa=1$ km",
     "fig7b": "AOA + scan, $\\beta_{max}=10$, $\\kappa=5$ km",
+    "mix-tdoa": "TDOA, $\\beta_{max}=10$, $\\kappa=1$ km",
+    "mix-aoa-tdoa": "AOA + TDOA, $\\beta_{max}=10$, $\\kappa=1$ km",
+    "mix-aoa-fdoa": "AOA + FDOA, $\\beta_{max}=10$, $\\kappa=1$ km",
+    "mix-all-four": "AOA + scan + TDOA + FDOA, $\\beta_{max}=10$, $\\kappa=1$ km",
 }
 UAV_COLOURS = ["tab:blue", "tab:orange", "tab:green", "tab:purple", "tab:brown", "tab:pink"]
 # Faint paths of other trials: enough to show the spread, few enough to stay legible.

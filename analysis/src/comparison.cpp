@@ -75,6 +75,38 @@ std::string joined(const std::vector<double>& values, const char* separator) {
 
 std::string waypoint_text(const std::optional<int>& waypoint) { return waypoint ? std::to_string(*waypoint) : "never"; }
 
+// Decimetres where they matter, and three digits below a metre, where the
+// TDOA mixes end (centimetres).
+std::string length_text(double metres) { return formatted(std::abs(metres) >= 1.0 ? "%.1f" : "%.2g", metres); }
+
+// The UAVs grouped by the sensors they carry, in order of first appearance:
+// "3 x aoa+scan", or "2 x scan, 1 x aoa+scan".
+std::string sensors_text(const MissionConfig& config) {
+  std::vector<std::pair<SensorSet, int>> groups;
+  for (const UavConfig& uav : config.uavs) {
+    const auto it = std::ranges::find(groups, uav.sensors, &std::pair<SensorSet, int>::first);
+    if (it == groups.end()) {
+      groups.emplace_back(uav.sensors, 1);
+    } else {
+      ++it->second;
+    }
+  }
+  std::string text;
+  for (const auto& [sensors, count] : groups) {
+    if (!text.empty()) text += ", ";
+    text += std::to_string(count);
+    text += " x ";
+    const char* separator = "";
+    for (const SensorKind kind : kSensorKinds) {
+      if (!sensors.has(kind)) continue;
+      text += separator;
+      text += to_string(kind);
+      separator = "+";
+    }
+  }
+  return text;
+}
+
 }  // namespace
 
 CampaignComparison compare_campaign(const CampaignFile& file) {
@@ -86,6 +118,7 @@ CampaignComparison compare_campaign(const CampaignFile& file) {
   CampaignComparison comparison;
   comparison.label = file.path().filename().string();
   comparison.mission_name = header.mission_name;
+  comparison.sensors = sensors_text(config);
   comparison.trials_completed = std::count(completed.begin(), completed.end(), std::uint8_t{1});
   comparison.has_trajectories = header.store == StoreMode::full;
   const std::optional<EpochStatistics> stored = file.statistics();
@@ -111,8 +144,8 @@ void print_comparison(std::span<const CampaignComparison> campaigns, std::ostrea
     };
   };
   const std::vector<Row> rows{
-      {"final RMSE (m)", [](auto&, auto& p) { return formatted("%.1f", p.summary.rmse); }},
-      {"final sqrt(CRLB) (m)", [](auto&, auto& p) { return formatted("%.1f", std::sqrt(p.summary.crlb_trace)); }},
+      {"final RMSE (m)", [](auto&, auto& p) { return length_text(p.summary.rmse); }},
+      {"final sqrt(CRLB) (m)", [](auto&, auto& p) { return length_text(std::sqrt(p.summary.crlb_trace)); }},
       {"efficiency CRLB/MSE", [](auto&, auto& p) { return formatted("%.3f", p.summary.efficiency); }},
       {"waypoints to RMSE < 1 km", [](auto&, auto& p) { return waypoint_text(p.summary.waypoints_to_1km); }},
       {"waypoints to RMSE < 100 m", [](auto&, auto& p) { return waypoint_text(p.summary.waypoints_to_100m); }},
@@ -138,7 +171,8 @@ void print_comparison(std::span<const CampaignComparison> campaigns, std::ostrea
   std::size_t name_width = 0;
   for (const Row& row : rows) name_width = std::max(name_width, std::string(row.name).size());
   std::vector<std::size_t> widths;
-  for (const CampaignComparison& c : campaigns) widths.push_back(std::max(c.label.size(), std::size_t{12}));
+  for (const CampaignComparison& c : campaigns)
+    widths.push_back(std::max({c.label.size(), c.sensors.size(), std::size_t{12}}));
   std::size_t phases = 0;
   for (const CampaignComparison& c : campaigns) phases = std::max(phases, c.phases.size());
   // Every cell first, so that the columns can be as wide as their widest cell.
@@ -159,6 +193,8 @@ void print_comparison(std::span<const CampaignComparison> campaigns, std::ostrea
   out << "\n" << pad("trials", name_width + 2);
   for (std::size_t c = 0; c < campaigns.size(); ++c)
     out << "  " << pad(std::to_string(campaigns[c].trials_completed), widths[c]);
+  out << "\n" << pad("sensors", name_width + 2);
+  for (std::size_t c = 0; c < campaigns.size(); ++c) out << "  " << pad(campaigns[c].sensors, widths[c]);
   out << "\n";
   for (std::size_t p = 0; p < phases; ++p) {
     out << "phase " << p << "\n";

@@ -44,7 +44,29 @@ void write_summary(const FiguresOptions& options, const std::vector<std::filesys
 
 }  // namespace
 
+std::vector<std::string> panels_from_text(const std::string& text, std::string& error) {
+  if (text == "paper") return kPaperPanels;
+  if (text == "mixes") return kSensorMixPanels;
+  if (text == "all") {
+    std::vector<std::string> all = kPaperPanels;
+    all.insert(all.end(), kSensorMixPanels.begin(), kSensorMixPanels.end());
+    return all;
+  }
+  std::vector<std::string> panels;
+  std::stringstream list(text);
+  for (std::string panel; std::getline(list, panel, ',');)
+    if (!panel.empty()) panels.push_back(panel);
+  if (panels.empty()) error = "--panels needs paper, mixes, all or a list of config names";
+  return panels;
+}
+
 std::string FiguresOptions::validate() const {
+  if (panels.empty()) return "no panels to draw";
+  for (const std::string& panel : panels) {
+    // A panel names a file in configs_dir and in out_dir/campaigns.
+    if (panel.find('/') != std::string::npos || panel == "." || panel == "..")
+      return "a panel is a config name without a folder, got '" + panel + "'";
+  }
   if (trials < 1) return "--trials must be at least 1";
   if (threads < 1) return "--threads must be at least 1";
   if (formats.empty()) return "at least one figure format is needed";
@@ -71,12 +93,13 @@ FiguresResult make_figures(const FiguresOptions& options, const MpiSession& mpi)
   }
   // Every config is checked before the first campaign starts (SPEC §9).
   std::vector<MissionConfig> configs;
-  for (const std::string& panel : kPaperPanels) {
+  const std::vector<std::string>& panels = options.panels;
+  for (const std::string& panel : panels) {
     ConfigLoadResult loaded = load_mission_config((options.configs_dir / (panel + ".yaml")).string());
     for (const ConfigDiagnostic& error : loaded.errors) result.message += error.format() + "\n";
     if (loaded.config) configs.push_back(std::move(*loaded.config));
   }
-  if (configs.size() != kPaperPanels.size()) return result;
+  if (configs.size() != panels.size()) return result;
 
   std::error_code ec;
   std::filesystem::create_directories(options.out_dir / "campaigns", ec);
@@ -84,11 +107,11 @@ FiguresResult make_figures(const FiguresOptions& options, const MpiSession& mpi)
     result.message = "cannot create " + (options.out_dir / "campaigns").string() + ": " + ec.message();
     return result;
   }
-  for (std::size_t p = 0; p < kPaperPanels.size(); ++p) {
-    const std::filesystem::path output = campaign_path(options, kPaperPanels[p]);
+  for (std::size_t p = 0; p < panels.size(); ++p) {
+    const std::filesystem::path output = campaign_path(options, panels[p]);
     if (mpi.is_root()) {
       discard_stale_partial(output, CampaignHeader::from_config(configs[p], options.seed, options.trials, StoreMode::full));
-      if (options.progress) std::fprintf(options.progress, "uavgeo figures: %s\n", kPaperPanels[p].c_str());
+      if (options.progress) std::fprintf(options.progress, "uavgeo figures: %s\n", panels[p].c_str());
     }
     CampaignOptions campaign;
     campaign.seed = options.seed;
@@ -103,12 +126,12 @@ FiguresResult make_figures(const FiguresOptions& options, const MpiSession& mpi)
     campaign.force = true;
     campaign.progress = options.progress;
     campaign.stop = options.stop;
-    campaign.inputs = {options.configs_dir / (kPaperPanels[p] + ".yaml")};
+    campaign.inputs = {options.configs_dir / (panels[p] + ".yaml")};
     const CampaignResult run = run_campaign(configs[p], campaign, mission_trial_workers(configs[p]), mpi);
     if (run.status != CampaignStatus::completed) {
       result.status = run.status;
       result.signal = run.signal;
-      result.message = kPaperPanels[p] + ": " + run.message;
+      result.message = panels[p] + ": " + run.message;
       return result;
     }
     result.campaign_files.push_back(output);
@@ -124,10 +147,14 @@ FiguresResult make_figures(const FiguresOptions& options, const MpiSession& mpi)
     result.message = e.what();
     return result;
   }
-  std::string formats;
-  for (const std::string& format : options.formats) formats += (formats.empty() ? "" : ",") + format;
+  const auto joined = [](const std::vector<std::string>& items) {
+    std::string text;
+    for (const std::string& item : items) text += (text.empty() ? "" : ",") + item;
+    return text;
+  };
   const int status = options.plotter.run({"--campaigns", (options.out_dir / "campaigns").string(), "--out",
-                                          options.out_dir.string(), "--formats", formats});
+                                          options.out_dir.string(), "--formats", joined(options.formats),
+                                          "--panels", joined(panels)});
   if (status != 0) {
     result.status = CampaignStatus::runtime_failure;
     result.message = status < 0 ? "cannot start " + options.plotter.python.string()

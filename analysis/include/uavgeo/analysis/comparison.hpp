@@ -27,6 +27,7 @@ struct PhaseComparison {
 struct CampaignComparison {
   std::string label;  // the file name
   std::string mission_name;
+  std::string sensors;  // e.g. "3 x aoa+tdoa", from the stored config
   std::int64_t trials_completed = 0;
   bool has_trajectories = false;
   std::vector<PhaseComparison> phases;

@@ -19,10 +19,17 @@ namespace uavgeo {
 // The panels of SPEC §12, each configs/<panel>.yaml.
 inline const std::vector<std::string> kPaperPanels{"fig4a", "fig4b", "fig5a", "fig5b",
                                                    "fig6a", "fig6b", "fig7a", "fig7b"};
+// The paper scenario with the sensor mixes of SPEC §13, drawn like the panels.
+inline const std::vector<std::string> kSensorMixPanels{"mix-tdoa", "mix-aoa-tdoa", "mix-aoa-fdoa", "mix-all-four"};
+
+// `--panels`: "paper", "mixes", "all", or a comma-separated list of config
+// names (configs/<name>.yaml). Empty with `error` set for an empty list.
+std::vector<std::string> panels_from_text(const std::string& text, std::string& error);
 
 struct FiguresOptions {
   std::filesystem::path configs_dir;  // holds <panel>.yaml
   std::filesystem::path out_dir;      // figures; campaign files go to out_dir/campaigns
+  std::vector<std::string> panels = kPaperPanels;  // each configs_dir/<panel>.yaml
   std::int64_t trials = 100;          // per panel, >= 1
   std::uint64_t seed = 1;
   int threads = 1;  // >= 1
