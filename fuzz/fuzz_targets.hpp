@@ -78,7 +78,9 @@ inline std::string check_campaign_file(const std::filesystem::path& path) {
     TrialRecord record;
     for (const std::int64_t trial : {std::int64_t{0}, header.trials - 1}) {
       file.read_trial(trial, record);
-      if (record.num_epochs != header.num_epochs() || record.num_uavs != header.num_uavs) std::abort();
+      if (record.num_epochs != header.num_epochs() || record.num_uavs != header.num_uavs ||
+          record.slots != static_cast<int>(header.slots.size()))
+        std::abort();
     }
     // The report and the comparison read every trial: only for files of
     // the size of the seeds, for the same reason.

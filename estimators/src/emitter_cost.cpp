@@ -20,45 +20,12 @@ namespace {
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 }  // namespace
 
-RangeVariance::RangeVariance(const RangeNoiseConfig& noise)
-    : noise_(noise),
-      law_(noise.range_exponent == 0.0   ? Law::constant
-           : noise.range_exponent == 1.0 ? Law::linear
-           : noise.range_exponent == 2.0 ? Law::quadratic
-                                         : Law::power) {}
-
-namespace {
-
-// Calls f with law as a compile-time constant.
-template <typename F>
-void with_law(RangeVariance::Law law, F&& f) {
-  using Law = RangeVariance::Law;
-  switch (law) {
-    case Law::constant:
-      return f(std::integral_constant<Law, Law::constant>{});
-    case Law::linear:
-      return f(std::integral_constant<Law, Law::linear>{});
-    case Law::quadratic:
-      return f(std::integral_constant<Law, Law::quadratic>{});
-    case Law::power:
-      return f(std::integral_constant<Law, Law::power>{});
-  }
-}
-
-}  // namespace
-
-double RangeVariance::operator()(double range_squared) const {
-  double variance = 0.0;
-  with_law(law_, [&](auto law) { variance = evaluate<decltype(law)::value>(range_squared); });
-  return variance;
-}
-
 EmitterCost::EmitterCost(const SensorSuite& sensors)
     : parameters_(sensors.parameters()),
       needs_bearings_(sensors.measures(SensorKind::aoa) || sensors.measures(SensorKind::scan)),
       num_uavs_(sensors.num_uavs()),
       repeats_(sensors.repeats()),
-      aoa_variance_(sensors.parameters().of(SensorKind::aoa)) {
+      aoa_noise_(sensors.parameters().of(SensorKind::aoa)) {
   const std::span<const int> aoa = sensors.uavs_with(SensorKind::aoa);
   aoa_uavs_.assign(aoa.begin(), aoa.end());
   int differences = 0;
@@ -72,7 +39,7 @@ EmitterCost::EmitterCost(const SensorSuite& sensors)
                                         .angle = Model::kAngle,
                                         .slot = sensors.slot_of(Model::kKind),
                                         .uavs = {uavs.begin(), uavs.end()},
-                                        .variance = RangeVariance(parameters_.of(Model::kKind)),
+                                        .noise = RangeNoise(parameters_.of(Model::kKind)),
                                         .scale_squared = scale * scale,
                                         .measured = {},
                                         .whitening = {}});
@@ -204,38 +171,38 @@ struct ReferenceRanges {
 void EmitterCost::weigh_epochs(int first, int end) {
   const ReferenceRanges range_squared{positions_.data(), static_cast<std::size_t>(num_uavs_), reference_is_point_,
                                       reference_.x(), reference_.y(), reference_range_ * reference_range_};
-  with_law(aoa_variance_.law(), [&](auto law) { weigh_aoa<decltype(law)::value>(first, end, range_squared); });
+  with_law(aoa_noise_.law(), [&](auto law) { weigh_aoa<decltype(law)::value>(first, end, range_squared); });
   for (DifferenceGroup& group : groups_) {
-    with_law(group.variance.law(),
+    with_law(group.noise.law(),
              [&](auto law) { weigh_differences<decltype(law)::value>(group, first, end, range_squared); });
   }
 }
 
-template <RangeVariance::Law kLaw, typename Ranges>
+template <RangeNoise::Law kLaw, typename Ranges>
 void EmitterCost::weigh_aoa(int first, int end, const Ranges& range_squared) {
   const std::size_t aoa = aoa_uavs_.size();
   double* __restrict weight = aoa_weight_.data();
   for (std::size_t k = 0; k < aoa; ++k) {
     const int uav = aoa_uavs_[k];
     for (auto e = static_cast<std::size_t>(first); e < static_cast<std::size_t>(end); ++e)
-      weight[e * aoa + k] = 1.0 / std::sqrt(aoa_variance_.evaluate<kLaw>(range_squared(e, uav)));
+      weight[e * aoa + k] = 1.0 / std::sqrt(aoa_noise_.variance_at_squared_range<kLaw>(range_squared(e, uav)));
   }
 }
 
-template <RangeVariance::Law kLaw, typename Ranges>
+template <RangeNoise::Law kLaw, typename Ranges>
 void EmitterCost::weigh_differences(DifferenceGroup& group, int first, int end, const Ranges& range_squared) {
   const std::size_t differences = group.differences();
   const double scale_squared = group.scale_squared;
-  const RangeVariance& law = group.variance;
+  const RangeNoise& law = group.noise;
   double* __restrict whitening = group.whitening.data();
   double* __restrict common_variance = common_variance_scratch_.data();
   const auto begin = static_cast<std::size_t>(first), stop = static_cast<std::size_t>(end);
   for (std::size_t e = begin; e < stop; ++e)
-    common_variance[e] = scale_squared * law.evaluate<kLaw>(range_squared(e, group.uavs.front()));
+    common_variance[e] = scale_squared * law.variance_at_squared_range<kLaw>(range_squared(e, group.uavs.front()));
   for (std::size_t j = 1; j <= differences; ++j) {
     const int uav = group.uavs[j];
     for (std::size_t e = begin; e < stop; ++e) {
-      const double variance = scale_squared * law.evaluate<kLaw>(range_squared(e, uav));
+      const double variance = scale_squared * law.variance_at_squared_range<kLaw>(range_squared(e, uav));
       const double inv_sqrt_innovation = 1.0 / std::sqrt(variance + common_variance[e]);
       double* w = whitening + (e * differences + (j - 1)) * 3;
       w[0] = inv_sqrt_innovation;

@@ -126,7 +126,7 @@ TEST_F(ComparisonTest, TableHasAColumnPerCampaignAndEveryRow) {
 
 TEST(MissionMetrics, PositionsThatAreNotFiniteHaveNoGaps) {
   TrialRecord record;
-  record.resize(1, 4, 1);
+  record.resize(1, 4, 1, 1);
   for (std::size_t i = 0; i < record.uav_positions.size(); ++i)
     record.uav_positions[i] = Vec2(std::cos(0.3 * static_cast<double>(i)), std::sin(0.3 * static_cast<double>(i)));
   record.uav_positions[2] = Vec2::Constant(std::numeric_limits<double>::quiet_NaN());

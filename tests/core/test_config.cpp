@@ -3,6 +3,7 @@
 // `uavgeo validate` command end to end (SPEC §10).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <ostream>
 #include <set>
@@ -19,19 +20,24 @@ namespace uavgeo {
 namespace {
 
 // ---------------------------------------------------------------------------
-// The paper panels (SPEC §12).
+// The paper panels (SPEC §12) and the sensor mixes (SPEC §13).
+
+constexpr SensorSet kAoa{SensorKind::aoa};
+constexpr SensorSet kScan{SensorKind::scan};
+constexpr SensorSet kHybrid{SensorKind::aoa, SensorKind::scan};
 
 // SPEC §7: the paper scenario with every value the panels share.
-MissionConfig paper_scenario(bool aoa, bool scan) {
+MissionConfig paper_scenario(SensorSet sensors) {
   MissionConfig config;
   for (const Vec2& start : {Vec2(-45000, 25000), Vec2(-42000, 30000), Vec2(-44000, 33000)}) {
-    config.uavs.push_back(UavConfig{.position = start, .sensors = {.aoa = aoa, .scan = scan}});
+    config.uavs.push_back(UavConfig{.position = start, .sensors = sensors});
   }
   config.emitters = {EmitterConfig{.position = Vec2(0, 0), .waypoints = 250},
                      EmitterConfig{.position = Vec2(-10000, 50000), .waypoints = 250}};
   config.emitter_scan = EmitterScanConfig{.period_s = 2.0, .direction = BeamDirection::ccw};
-  config.aoa_noise = RangeNoiseConfig{.sigma_ref = deg_to_rad(2.5), .reference_range = 50000, .range_exponent = 1};
-  config.scan_noise = RangeNoiseConfig{.sigma_ref = 0.010, .reference_range = 50000, .range_exponent = 1};
+  config.noise(SensorKind::aoa) =
+      RangeNoiseConfig{.sigma_ref = deg_to_rad(2.5), .reference_range = 50000, .range_exponent = 1};
+  config.noise(SensorKind::scan) = RangeNoiseConfig{.sigma_ref = 0.010, .reference_range = 50000, .range_exponent = 1};
   config.platform = PlatformConfig{.speed = 30, .update_interval = 30};
   config.planner.beta_ramp_waypoints = 150;
   config.planner.min_range = 5000;
@@ -41,24 +47,35 @@ MissionConfig paper_scenario(bool aoa, bool scan) {
 struct Panel {
   std::string file;
   std::string name;
-  bool aoa;
-  bool scan;
+  SensorSet sensors;
   double beta_max;
   double kappa;  // 0: no threats
 };
 
 const std::vector<Panel>& panels() {
   static const std::vector<Panel> kPanels{
-      {"fig4a", "fig4a-scan-beta0", false, true, 0, 0},       {"fig4b", "fig4b-scan-beta20", false, true, 20, 0},
-      {"fig5a", "fig5a-scan-kappa1", false, true, 10, 1000},  {"fig5b", "fig5b-scan-kappa5", false, true, 10, 5000},
-      {"fig6a", "fig6a-aoa-kappa1", true, false, 10, 1000},   {"fig6b", "fig6b-aoa-kappa5", true, false, 10, 5000},
-      {"fig7a", "fig7a-hybrid-kappa1", true, true, 10, 1000}, {"fig7b", "fig7b-hybrid-kappa5", true, true, 10, 5000},
+      {"fig4a", "fig4a-scan-beta0", kScan, 0, 0},          {"fig4b", "fig4b-scan-beta20", kScan, 20, 0},
+      {"fig5a", "fig5a-scan-kappa1", kScan, 10, 1000},     {"fig5b", "fig5b-scan-kappa5", kScan, 10, 5000},
+      {"fig6a", "fig6a-aoa-kappa1", kAoa, 10, 1000},       {"fig6b", "fig6b-aoa-kappa5", kAoa, 10, 5000},
+      {"fig7a", "fig7a-hybrid-kappa1", kHybrid, 10, 1000}, {"fig7b", "fig7b-hybrid-kappa5", kHybrid, 10, 5000},
   };
   return kPanels;
 }
 
+// The paper's panel (a) of figures 5-7 with the other sensors on every UAV.
+const std::vector<Panel>& mixes() {
+  static const std::vector<Panel> kMixes{
+      {"mix-tdoa", "mix-tdoa", {SensorKind::tdoa}, 10, 1000},
+      {"mix-aoa-tdoa", "mix-aoa-tdoa", {SensorKind::aoa, SensorKind::tdoa}, 10, 1000},
+      {"mix-aoa-fdoa", "mix-aoa-fdoa", {SensorKind::aoa, SensorKind::fdoa}, 10, 1000},
+      {"mix-all-four", "mix-all-four", {SensorKind::aoa, SensorKind::scan, SensorKind::tdoa, SensorKind::fdoa}, 10,
+       1000},
+  };
+  return kMixes;
+}
+
 MissionConfig expected_panel(const Panel& panel) {
-  MissionConfig config = paper_scenario(panel.aoa, panel.scan);
+  MissionConfig config = paper_scenario(panel.sensors);
   config.name = panel.name;
   config.planner.beta_max = panel.beta_max;
   if (panel.kappa > 0) {
@@ -70,7 +87,7 @@ MissionConfig expected_panel(const Panel& panel) {
 
 fs::path panel_path(const Panel& panel) { return fs::path(UAVGEO_CONFIGS_DIR) / (panel.file + ".yaml"); }
 
-TEST(ConfigFiles, ConfigsDirectoryHoldsExactlyTheEightPanelsAndAllLoad) {
+TEST(ConfigFiles, ConfigsDirectoryHoldsExactlyTheEightPanelsAndTheMixesAndAllLoad) {
   std::set<std::string> found;
   for (const fs::directory_entry& entry : fs::directory_iterator(UAVGEO_CONFIGS_DIR)) {
     if (entry.path().extension() != ".yaml") continue;
@@ -81,6 +98,7 @@ TEST(ConfigFiles, ConfigsDirectoryHoldsExactlyTheEightPanelsAndAllLoad) {
   }
   std::set<std::string> expected;
   for (const Panel& panel : panels()) expected.insert(panel.file);
+  for (const Panel& mix : mixes()) expected.insert(mix.file);
   EXPECT_EQ(found, expected);
 }
 
@@ -106,8 +124,15 @@ TEST_P(PanelConfig, RoundTripsThroughToYaml) {
   EXPECT_EQ(to_yaml(*again.config), yaml);
 }
 
-INSTANTIATE_TEST_SUITE_P(Paper, PanelConfig, ::testing::ValuesIn(panels()),
-                         [](const ::testing::TestParamInfo<Panel>& info) { return info.param.file; });
+// The file's stem, '-' made '_' for gtest.
+std::string panel_test_name(const ::testing::TestParamInfo<Panel>& info) {
+  std::string name = info.param.file;
+  std::ranges::replace(name, '-', '_');
+  return name;
+}
+
+INSTANTIATE_TEST_SUITE_P(Paper, PanelConfig, ::testing::ValuesIn(panels()), panel_test_name);
+INSTANTIATE_TEST_SUITE_P(Mixes, PanelConfig, ::testing::ValuesIn(mixes()), panel_test_name);
 
 // ---------------------------------------------------------------------------
 // Defaults, derived values, enums.
@@ -115,13 +140,13 @@ INSTANTIATE_TEST_SUITE_P(Paper, PanelConfig, ::testing::ValuesIn(panels()),
 TEST(ConfigDefaults, MinimalConfigGetsThePaperDefaults) {
   const MissionConfig config = parse_ok(kMinimal);
   MissionConfig expected;
-  expected.uavs = {UavConfig{.position = Vec2(0, 0), .sensors = {.aoa = true}},
-                   UavConfig{.position = Vec2(1000, 0), .sensors = {.aoa = true}}};
+  expected.uavs = {UavConfig{.position = Vec2(0, 0), .sensors = {SensorKind::aoa}},
+                   UavConfig{.position = Vec2(1000, 0), .sensors = {SensorKind::aoa}}};
   expected.emitters = {EmitterConfig{.position = Vec2(5000, 5000)}};
   EXPECT_TRUE(config == expected) << to_yaml(config);
   EXPECT_EQ(config.emitters[0].waypoints, 250);
-  EXPECT_DOUBLE_EQ(config.aoa_noise.sigma_ref, deg_to_rad(2.5));
-  EXPECT_DOUBLE_EQ(config.scan_noise.sigma_ref, 0.010);
+  EXPECT_DOUBLE_EQ(config.noise(SensorKind::aoa).sigma_ref, deg_to_rad(2.5));
+  EXPECT_DOUBLE_EQ(config.noise(SensorKind::scan).sigma_ref, 0.010);
   EXPECT_EQ(config.planner.beta_max, 0.0);
   EXPECT_EQ(config.planner.fim, PlannerFim::instantaneous);
   EXPECT_EQ(config.planner.gradient, GradientMethod::analytic);
@@ -132,7 +157,7 @@ TEST(ConfigDefaults, MinimalConfigGetsThePaperDefaults) {
 
 TEST(ConfigDefaults, SigmaDegIsStoredInRadians) {
   const MissionConfig config = parse_ok(kMinimal + "sensors: {aoa: {sigma_deg: 90}}\n");
-  EXPECT_DOUBLE_EQ(config.aoa_noise.sigma_ref, kPi / 2);
+  EXPECT_DOUBLE_EQ(config.noise(SensorKind::aoa).sigma_ref, kPi / 2);
 }
 
 TEST(ConfigDerived, TotalEpochsSumsThePhases) {
@@ -163,8 +188,8 @@ TEST(ConfigDerived, SensorLayoutFollowsUavOrder) {
       "emitters: [{position: [5000, 5000]}]\n");
   const std::vector<SensorSet> layout = config.sensor_layout();
   ASSERT_EQ(layout.size(), 2u);
-  EXPECT_TRUE(layout[0] == (SensorSet{.aoa = false, .scan = true}));
-  EXPECT_TRUE(layout[1] == (SensorSet{.aoa = true, .scan = true}));
+  EXPECT_TRUE(layout[0] == (SensorSet{SensorKind::scan}));
+  EXPECT_TRUE(layout[1] == (SensorSet{SensorKind::aoa, SensorKind::scan}));
 }
 
 TEST(ConfigEnums, NamesRoundTripAndUnknownNamesAreRejected) {
@@ -191,9 +216,9 @@ TEST(ConfigNumbers, AcceptsEveryYaml12NumberForm) {
                                         "sensors: {scan: {sigma_s: 1e-7}, aoa: {sigma_deg: .5, range_exponent: 0}}\n"
                                         "planner: {beta_max: +3, min_range: 0x10, beta_ramp_waypoints: 1e2}\n"
                                         "threats: [{position: [-3, 0o17], kappa: 5.}]\n");
-  EXPECT_EQ(config.scan_noise.sigma_ref, 1e-7);
-  EXPECT_EQ(config.aoa_noise.sigma_ref, deg_to_rad(0.5));
-  EXPECT_EQ(config.aoa_noise.range_exponent, 0.0);
+  EXPECT_EQ(config.noise(SensorKind::scan).sigma_ref, 1e-7);
+  EXPECT_EQ(config.noise(SensorKind::aoa).sigma_ref, deg_to_rad(0.5));
+  EXPECT_EQ(config.noise(SensorKind::aoa).range_exponent, 0.0);
   EXPECT_EQ(config.planner.beta_max, 3.0);
   EXPECT_EQ(config.planner.min_range, 16.0);
   EXPECT_EQ(config.planner.beta_ramp_waypoints, 100);
@@ -330,7 +355,7 @@ const std::vector<ErrorCase>& error_cases() {
        "duplicate sensor aoa"},
       // Unknown names.
       {"UnknownSensorName", with_first_uav("  - {position: [0, 0], sensors: [aoa, radar]}"), 2, 39,
-       "uavs[0].sensors[1]", "expected one of aoa, scan, got \"radar\""},
+       "uavs[0].sensors[1]", "expected one of aoa, scan, tdoa, fdoa, got \"radar\""},
       {"UnknownFim", kMinimal + "planner: {fim: instant}\n", 6, 16, "planner.fim",
        "expected one of instantaneous, cumulative"},
       {"UnknownGradient", kMinimal + "planner: {gradient: numeric}\n", 6, 21, "planner.gradient",
@@ -449,16 +474,26 @@ TEST_F(ConfigLoad, EmptyFileIsRejectedAtItsStart) {
 // to_yaml.
 
 TEST(ConfigToYaml, RoundTripsEveryFieldBitForBit) {
-  MissionConfig config = paper_scenario(true, true);
+  MissionConfig config = paper_scenario(kHybrid);
   config.name = "quotes \" back\\slash: colon # hash\nnewline \xc3\xa9";
-  config.uavs[1].sensors = SensorSet{.aoa = false, .scan = true};
+  config.uavs[1].sensors = SensorSet{SensorKind::scan};
+  for (const std::size_t i : {0u, 2u}) {
+    config.uavs[i].sensors.add(SensorKind::tdoa);
+    config.uavs[i].sensors.add(SensorKind::fdoa);
+  }
+  config.uavs[0].heading_deg = -100.0 / 3.0;
+  config.uavs[2].heading_deg = 359.99999999999994;
   config.emitters[0].position = Vec2(0.1 + 0.2, -1.0 / 3.0);
   config.emitters[1].waypoints = 7;
   config.emitter_scan = EmitterScanConfig{.period_s = 1.0 / 7.0, .direction = BeamDirection::cw};
-  config.aoa_noise = RangeNoiseConfig{
+  config.noise(SensorKind::aoa) = RangeNoiseConfig{
       .sigma_ref = deg_to_rad(1.2345678901234567), .reference_range = 1.0000000000000002, .range_exponent = 0.0};
-  config.scan_noise =
+  config.noise(SensorKind::scan) =
       RangeNoiseConfig{.sigma_ref = 3e-9, .reference_range = 1.2345678901234567e+7, .range_exponent = 2.5};
+  config.noise(SensorKind::tdoa) =
+      RangeNoiseConfig{.sigma_ref = 1.2345678901234567e-9, .reference_range = 7777.7, .range_exponent = 0.5};
+  config.noise(SensorKind::fdoa) = RangeNoiseConfig{.sigma_ref = 0.1 + 0.2, .reference_range = 1e8, .range_exponent = 4};
+  config.emitter_carrier_hz = 2.4e9 / 7.0;
   config.measurements_per_waypoint = 3;
   config.platform = PlatformConfig{.speed = 33.3, .update_interval = 12.5};
   config.planner = PlannerConfig{.beta_max = 17.25,
@@ -489,10 +524,12 @@ TEST(ConfigToYaml, WritesEveryKeyWithReadableNumbers) {
   ASSERT_TRUE(loaded.ok());
   const std::string yaml = to_yaml(*loaded.config);
   for (const std::string_view expected :
-       {"name: \"fig7a-hybrid-kappa1\"", "  - {position: [-45000, 25000], sensors: [aoa, scan]}",
+       {"name: \"fig7a-hybrid-kappa1\"", "  - {position: [-45000, 25000], sensors: [aoa, scan], heading_deg: 0}",
         "  - {position: [-10000, 50000], waypoints: 250}", "emitter_scan: {period_s: 2, direction: ccw}",
-        "  aoa: {sigma_deg: 2.5, reference_range: 50000, range_exponent: 1}",
-        "  scan: {sigma_s: 0.01, reference_range: 50000, range_exponent: 1}", "measurements_per_waypoint: 1",
+        "emitter_carrier_hz: 1000000000", "  aoa: {sigma_deg: 2.5, reference_range: 50000, range_exponent: 1}",
+        "  scan: {sigma_s: 0.01, reference_range: 50000, range_exponent: 1}",
+        "  tdoa: {sigma_s: 2.0e-08, reference_range: 50000, range_exponent: 1}",
+        "  fdoa: {sigma_hz: 1, reference_range: 50000, range_exponent: 1}", "measurements_per_waypoint: 1",
         "platform: {speed: 30, update_interval: 30}", "  beta_max: 10", "  beta_ramp_waypoints: 150",
         "  min_range: 5000", "  fim: instantaneous", "  gradient: analytic",
         "  - {position: [-19000, 18000], kappa: 1000}", "estimator: {}"}) {
@@ -502,7 +539,7 @@ TEST(ConfigToYaml, WritesEveryKeyWithReadableNumbers) {
 
 TEST(ConfigToYaml, ExponentFormsCarryADecimalPointForYaml11Readers) {
   MissionConfig config = parse_ok(kMinimal);
-  config.scan_noise.sigma_ref = 1e-7;
+  config.noise(SensorKind::scan).sigma_ref = 1e-7;
   EXPECT_NE(to_yaml(config).find("sigma_s: 1.0e-07"), std::string::npos) << to_yaml(config);
 }
 
@@ -512,9 +549,9 @@ TEST(ConfigToYaml, SigmaDegRoundTripsForManyValues) {
   MissionConfig config = parse_ok(kMinimal);
   int mismatches = 0;
   for (int i = 1; i <= 2000; ++i) {
-    config.aoa_noise.sigma_ref = deg_to_rad(0.0137 * i + 1e-9 * i * i);
+    config.noise(SensorKind::aoa).sigma_ref = deg_to_rad(0.0137 * i + 1e-9 * i * i);
     const MissionConfig again = parse_ok(to_yaml(config));
-    if (again.aoa_noise.sigma_ref != config.aoa_noise.sigma_ref) ++mismatches;
+    if (again.noise(SensorKind::aoa).sigma_ref != config.noise(SensorKind::aoa).sigma_ref) ++mismatches;
   }
   EXPECT_EQ(mismatches, 0);
 }
@@ -534,7 +571,7 @@ TEST(ConfigOverrides, ChangeTheAddressedValuesOnly) {
   expected.emitters[1].waypoints = 300;
   expected.threats[0].kappa = 5000;
   expected.uavs[0].position = Vec2(1, 2);
-  expected.uavs[2].sensors = SensorSet{.aoa = false, .scan = true};
+  expected.uavs[2].sensors = SensorSet{SensorKind::scan};
   EXPECT_TRUE(config == expected) << to_yaml(config);
 }
 

@@ -39,16 +39,22 @@ namespace {
 // that is reported under the same key.
 constexpr std::string_view kEveryNumber =
     "uavs:\n"
-    "  - {position: [<uavs[0].position[0]>, <uavs[0].position[1]>], sensors: [aoa, scan]}\n"
-    "  - {position: [-3000, 2000], sensors: [aoa, scan]}\n"
+    "  - {position: [<uavs[0].position[0]>, <uavs[0].position[1]>], sensors: [aoa, scan, tdoa, fdoa],\n"
+    "     heading_deg: <uavs[0].heading_deg>}\n"
+    "  - {position: [-3000, 2000], sensors: [aoa, scan, tdoa, fdoa]}\n"
     "emitters:\n"
     "  - {position: [<emitters[0].position[0]>, <emitters[0].position[1]>], waypoints: <emitters[0].waypoints>}\n"
     "emitter_scan: {period_s: <emitter_scan.period_s>}\n"
+    "emitter_carrier_hz: <emitter_carrier_hz>\n"
     "sensors:\n"
     "  aoa: {sigma_deg: <sensors.aoa.sigma_deg>, reference_range: <sensors.aoa.reference_range>,\n"
     "        range_exponent: <sensors.aoa.range_exponent>}\n"
     "  scan: {sigma_s: <sensors.scan.sigma_s>, reference_range: <sensors.scan.reference_range>,\n"
     "         range_exponent: <sensors.scan.range_exponent>}\n"
+    "  tdoa: {sigma_s: <sensors.tdoa.sigma_s>, reference_range: <sensors.tdoa.reference_range>,\n"
+    "         range_exponent: <sensors.tdoa.range_exponent>}\n"
+    "  fdoa: {sigma_hz: <sensors.fdoa.sigma_hz>, reference_range: <sensors.fdoa.reference_range>,\n"
+    "         range_exponent: <sensors.fdoa.range_exponent>}\n"
     "measurements_per_waypoint: <measurements_per_waypoint>\n"
     "platform: {speed: <platform.speed>, update_interval: <platform.update_interval>}\n"
     "planner: {beta_max: <planner.beta_max>, beta_ramp_waypoints: <planner.beta_ramp_waypoints>,\n"
@@ -63,16 +69,24 @@ const std::map<std::string, std::string>& base_values() {
   static const std::map<std::string, std::string> kValues{
       {"uavs[0].position[0]", "2000"},
       {"uavs[0].position[1]", "3000"},
+      {"uavs[0].heading_deg", "30"},
       {"emitters[0].position[0]", "40000"},
       {"emitters[0].position[1]", "-30000"},
       {"emitters[0].waypoints", "5"},
       {"emitter_scan.period_s", "2"},
+      {"emitter_carrier_hz", "1000000000"},
       {"sensors.aoa.sigma_deg", "2"},
       {"sensors.aoa.reference_range", "50000"},
       {"sensors.aoa.range_exponent", "1"},
       {"sensors.scan.sigma_s", "0.01"},
       {"sensors.scan.reference_range", "50000"},
       {"sensors.scan.range_exponent", "1"},
+      {"sensors.tdoa.sigma_s", "2e-8"},
+      {"sensors.tdoa.reference_range", "50000"},
+      {"sensors.tdoa.range_exponent", "1"},
+      {"sensors.fdoa.sigma_hz", "1"},
+      {"sensors.fdoa.reference_range", "50000"},
+      {"sensors.fdoa.range_exponent", "1"},
       {"measurements_per_waypoint", "1"},
       {"platform.speed", "30"},
       {"platform.update_interval", "30"},
@@ -342,7 +356,8 @@ TEST(ConfigTrialRecord, BytesAreThoseOfTheTrialRecord) {
   MissionConfig config = parse_ok(kMinimal + "measurements_per_waypoint: 3\n");
   config.emitters.push_back(EmitterConfig{.position = Vec2(1, 2), .waypoints = 7});
   TrialRecord record;
-  record.resize(config.total_epochs(), static_cast<int>(config.uavs.size()), config.measurements_per_waypoint);
+  record.resize(config.total_epochs(), static_cast<int>(config.uavs.size()), config.measurements_per_waypoint,
+                static_cast<int>(config.sensor_kinds_present().size()));
   const auto bytes = [](const auto& v) { return v.size() * sizeof(v[0]); };
   const std::uint64_t expected = bytes(record.uav_positions) + bytes(record.estimates) + bytes(record.crlb) +
                                  bytes(record.measurements) + bytes(record.estimator_status) +
@@ -359,7 +374,7 @@ TEST(ConfigTrialRecord, SaturatesInsteadOfOverflowing) {
 }
 
 TEST(ConfigTrialRecord, ARecordBeyondTheCapIsRefused) {
-  // 10^6 epochs x 2 UAVs x 1000 repeats x 16 bytes: 32 GB for one trial.
+  // 10^6 epochs x 2 UAVs x 1000 repeats x 8 bytes (one AOA slot): 16 GB for one trial.
   const std::string emitters = "emitters:\n  - {position: [5000, 5000], waypoints: 1000000}\n";
   EXPECT_TRUE(has_single_error(parse(std::string(kUavs) + emitters + "measurements_per_waypoint: 1000\n"), "test.yaml",
                                5, 3, "emitters", "more than the 1073741824 (1 GiB) one trial may hold"));

@@ -9,6 +9,7 @@
 #include "support/reference_cases.hpp"
 #include "uavgeo/core/measurement.hpp"
 #include "uavgeo/core/random.hpp"
+#include "uavgeo/core/sensor_models.hpp"
 
 namespace uavgeo {
 namespace {
@@ -102,48 +103,62 @@ TEST(NoiseSigma, ClampsRangeAtOneKilometre) {
   EXPECT_GT(noise_sigma(linear, 1001.0), noise_sigma(linear, kMinNoiseRange));
 }
 
-TEST(ScanAngleCovariance, IsOmegaSquaredTimesReferencePlusDiagonal) {
+TEST(DifferenceCovariance, IsReferenceVariancePlusDiagonal) {
   const std::vector<double> sigmas{0.01, 0.02, 0.03};
-  const Eigen::MatrixXd covariance = scan_angle_covariance(sigmas, kPi);
+  const Eigen::MatrixXd covariance = difference_covariance(sigmas);
   Eigen::Matrix2d expected;
   expected << 0.01 * 0.01 + 0.02 * 0.02, 0.01 * 0.01, 0.01 * 0.01, 0.01 * 0.01 + 0.03 * 0.03;
-  EXPECT_TRUE(testing::matrices_near(covariance, kPi * kPi * expected, 1e-15));
+  EXPECT_TRUE(testing::matrices_near(covariance, expected, 1e-15));
 }
 
+// The paper's noise, the beam turning clockwise (s = −1 of SPEC §3.3).
+SensorParameters clockwise_paper_parameters() {
+  SensorParameters parameters{.omega = kPi, .beam_sign = -1.0};
+  parameters.of(SensorKind::aoa) = {.sigma_ref = deg_to_rad(2.5), .reference_range = 50e3, .range_exponent = 1.0};
+  parameters.of(SensorKind::scan) = {.sigma_ref = 0.010, .reference_range = 50e3, .range_exponent = 1.0};
+  return parameters;
+}
+
+// AOA and scan on UAVs 0 and 2, scan only on UAV 1: AOA is slot 0, scan slot 1.
 struct SimulatorFixture {
-  std::vector<SensorSet> layout{{.aoa = true, .scan = true}, {.aoa = false, .scan = true}, {.aoa = true, .scan = true}};
+  std::vector<SensorSet> layout{
+      {SensorKind::aoa, SensorKind::scan}, {SensorKind::scan}, {SensorKind::aoa, SensorKind::scan}};
   std::vector<Vec2> uavs{Vec2(-30e3, 5e3), Vec2(20e3, 40e3), Vec2(10e3, -60e3)};
   Vec2 emitter{1e3, 2e3};
-  SensorNoise noise{.aoa = {.sigma_ref = deg_to_rad(2.5), .reference_range = 50e3, .range_exponent = 1.0},
-                    .scan = {.sigma_ref = 0.010, .reference_range = 50e3, .range_exponent = 1.0},
-                    .omega = kPi,
-                    .beam_sign = -1.0};
+  SensorParameters parameters = clockwise_paper_parameters();
+
+  SensorSuite suite(int repeats) const { return SensorSuite(layout, parameters, repeats); }
 };
+
+constexpr int kAoaSlot = 0;
+constexpr int kScanSlot = 1;
 
 TEST(MeasurementSimulator, MarksMissingSensorsWithNan) {
   SimulatorFixture f;
-  MeasurementSimulator simulator(f.layout, f.noise, 2);
+  MeasurementSimulator simulator(f.suite(2));
+  ASSERT_EQ(simulator.suite().slot_of(SensorKind::aoa), kAoaSlot);
+  ASSERT_EQ(simulator.suite().slot_of(SensorKind::scan), kScanSlot);
   std::vector<double> out(simulator.epoch_size());
   RandomStream rng = RandomStream::for_trial(1, 0);
-  simulator.draw(f.emitter, f.uavs, rng, out);
-  const EpochMeasurementsView view(out, 3);
+  simulator.draw(f.emitter, f.uavs, {}, rng, out);
+  const EpochMeasurementsView view(out, 3, 2);
   ASSERT_EQ(view.repeats(), 2);
   for (int m = 0; m < 2; ++m) {
-    EXPECT_TRUE(std::isfinite(view.aoa(m, 0)));
-    EXPECT_TRUE(std::isnan(view.aoa(m, 1)));
-    for (int i = 0; i < 3; ++i) EXPECT_TRUE(std::isfinite(view.scan(m, i)));
+    EXPECT_TRUE(std::isfinite(view.value(m, 0, kAoaSlot)));
+    EXPECT_TRUE(std::isnan(view.value(m, 1, kAoaSlot)));
+    for (int i = 0; i < 3; ++i) EXPECT_TRUE(std::isfinite(view.value(m, i, kScanSlot)));
   }
 }
 
 TEST(MeasurementSimulator, IsDeterministicForAStream) {
   SimulatorFixture f;
-  MeasurementSimulator simulator(f.layout, f.noise, 1);
+  MeasurementSimulator simulator(f.suite(1));
   std::vector<double> a(simulator.epoch_size()), b(simulator.epoch_size()), c(simulator.epoch_size());
   RandomStream first = RandomStream::for_trial(42, 3), second = RandomStream::for_trial(42, 3),
                other = RandomStream::for_trial(42, 4);
-  simulator.draw(f.emitter, f.uavs, first, a);
-  simulator.draw(f.emitter, f.uavs, second, b);
-  simulator.draw(f.emitter, f.uavs, other, c);
+  simulator.draw(f.emitter, f.uavs, {}, first, a);
+  simulator.draw(f.emitter, f.uavs, {}, second, b);
+  simulator.draw(f.emitter, f.uavs, {}, other, c);
   // Bitwise, so that the NaN of a missing sensor compares too.
   EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(double)), 0);
   EXPECT_NE(std::memcmp(a.data(), c.data(), a.size() * sizeof(double)), 0);
@@ -153,28 +168,30 @@ TEST(MeasurementSimulator, IsDeterministicForAStream) {
 // covariance, within 4 standard errors over a fixed-seed sample.
 TEST(MeasurementSimulator, DrawsTheModelsNoiseStatistics) {
   SimulatorFixture f;
-  MeasurementSimulator simulator(f.layout, f.noise, 1);
+  MeasurementSimulator simulator(f.suite(1));
   std::vector<double> out(simulator.epoch_size());
   RandomStream rng = RandomStream::for_trial(2024, 0);
   constexpr int kDraws = 20000;
   std::vector<double> toi_sigmas;
-  for (const Vec2& uav : f.uavs) toi_sigmas.push_back(noise_sigma(f.noise.scan, (f.emitter - uav).norm()));
-  const Eigen::MatrixXd model_covariance = scan_angle_covariance(toi_sigmas, f.noise.omega);
+  for (const Vec2& uav : f.uavs)
+    toi_sigmas.push_back(noise_sigma(f.parameters.of(SensorKind::scan), (f.emitter - uav).norm()));
+  const Eigen::MatrixXd model_covariance = f.parameters.omega * f.parameters.omega * difference_covariance(toi_sigmas);
   const Vec2 predicted_alpha(wrap_angle(beam_bearing<double>(f.emitter, f.uavs[1]) - beam_bearing<double>(f.emitter, f.uavs[0])),
                              wrap_angle(beam_bearing<double>(f.emitter, f.uavs[2]) - beam_bearing<double>(f.emitter, f.uavs[0])));
-  const double aoa_sigma = noise_sigma(f.noise.aoa, (f.emitter - f.uavs[0]).norm());
+  const double aoa_sigma = noise_sigma(f.parameters.of(SensorKind::aoa), (f.emitter - f.uavs[0]).norm());
 
   Eigen::Vector2d alpha_mean = Eigen::Vector2d::Zero();
   Eigen::Matrix2d alpha_second = Eigen::Matrix2d::Zero();
   double aoa_sum = 0.0, aoa_sum_sq = 0.0;
   for (int n = 0; n < kDraws; ++n) {
-    simulator.draw(f.emitter, f.uavs, rng, out);
-    const EpochMeasurementsView view(out, 3);
-    const Eigen::Vector2d alpha_error(wrap_angle(wrap_angle(view.scan(0, 1) - view.scan(0, 0)) - predicted_alpha[0]),
-                                      wrap_angle(wrap_angle(view.scan(0, 2) - view.scan(0, 0)) - predicted_alpha[1]));
+    simulator.draw(f.emitter, f.uavs, {}, rng, out);
+    const EpochMeasurementsView view(out, 3, 2);
+    const auto scan = [&](int uav) { return view.value(0, uav, kScanSlot); };
+    const Eigen::Vector2d alpha_error(wrap_angle(wrap_angle(scan(1) - scan(0)) - predicted_alpha[0]),
+                                      wrap_angle(wrap_angle(scan(2) - scan(0)) - predicted_alpha[1]));
     alpha_mean += alpha_error;
     alpha_second += alpha_error * alpha_error.transpose();
-    const double aoa_error = wrap_angle(view.aoa(0, 0) - aoa_bearing<double>(f.emitter, f.uavs[0]));
+    const double aoa_error = wrap_angle(view.value(0, 0, kAoaSlot) - aoa_bearing<double>(f.emitter, f.uavs[0]));
     aoa_sum += aoa_error;
     aoa_sum_sq += aoa_error * aoa_error;
   }

@@ -16,15 +16,17 @@
 namespace uavgeo {
 namespace {
 
-constexpr SensorSet kAoa{.aoa = true};
-constexpr SensorSet kScan{.scan = true};
-constexpr SensorSet kHybrid{.aoa = true, .scan = true};
+constexpr SensorSet kAoa{SensorKind::aoa};
+constexpr SensorSet kScan{SensorKind::scan};
+constexpr SensorSet kHybrid{SensorKind::aoa, SensorKind::scan};
 
-SensorNoise paper_noise(double range_exponent = 1.0) {
-  return SensorNoise{.aoa = {.sigma_ref = deg_to_rad(2.5), .reference_range = 50e3, .range_exponent = range_exponent},
-                     .scan = {.sigma_ref = 0.010, .reference_range = 50e3, .range_exponent = range_exponent},
-                     .omega = kPi,
-                     .beam_sign = 1.0};
+// The paper's sensors on `layout`, both noise laws with range exponent γ.
+SensorSuite paper_suite(std::vector<SensorSet> layout, int repeats = 1, double range_exponent = 1.0) {
+  SensorParameters parameters{.omega = kPi, .beam_sign = 1.0};
+  parameters.of(SensorKind::aoa) = {
+      .sigma_ref = deg_to_rad(2.5), .reference_range = 50e3, .range_exponent = range_exponent};
+  parameters.of(SensorKind::scan) = {.sigma_ref = 0.010, .reference_range = 50e3, .range_exponent = range_exponent};
+  return SensorSuite(std::move(layout), parameters, repeats);
 }
 
 struct SensorMix {
@@ -62,14 +64,14 @@ std::vector<Vec2> random_uavs(std::mt19937_64& engine, const Vec2& estimate, std
   return uavs;
 }
 
-// The cumulative FIM of a few past epochs at the estimate, as the mission
-// passes it for planner.fim = cumulative.
-Mat2 past_epochs_fim(std::mt19937_64& engine, const Vec2& estimate, const std::vector<SensorSet>& layout,
-                     const SensorNoise& noise, int epochs) {
+// The cumulative FIM of a few past epochs of one repeat each at the
+// estimate, as the mission passes it for planner.fim = cumulative.
+Mat2 past_epochs_fim(std::mt19937_64& engine, const Vec2& estimate, const SensorSuite& sensors, int epochs) {
+  const SensorSuite once(sensors.layout(), sensors.parameters(), 1);
   Mat2 prior = Mat2::Zero();
   for (int k = 0; k < epochs; ++k) {
-    const std::vector<Vec2> past = random_uavs(engine, estimate, layout.size(), 5e3, 80e3);
-    prior += epoch_fim(estimate, past, layout, noise, 1);
+    const std::vector<Vec2> past = random_uavs(engine, estimate, sensors.layout().size(), 5e3, 80e3);
+    prior += epoch_fim(estimate, past, {}, once);
   }
   return prior;
 }
@@ -126,9 +128,9 @@ std::vector<Vec2> central_difference_gradient(const Planner& planner, const std:
   for (std::size_t i = 0; i < uavs.size(); ++i) {
     for (int axis = 0; axis < 2; ++axis) {
       shifted[i][axis] = uavs[i][axis] + steps[i];
-      const double forward = planner.log_objective(shifted, estimate, beta, prior);
+      const double forward = planner.log_objective(shifted, {}, estimate, beta, prior);
       shifted[i][axis] = uavs[i][axis] - steps[i];
-      const double backward = planner.log_objective(shifted, estimate, beta, prior);
+      const double backward = planner.log_objective(shifted, {}, estimate, beta, prior);
       shifted[i][axis] = uavs[i][axis];
       gradient[i][axis] = (forward - backward) / (2.0 * steps[i]);
     }
@@ -139,7 +141,7 @@ std::vector<Vec2> central_difference_gradient(const Planner& planner, const std:
 std::vector<Vec2> planner_gradient(const Planner& planner, const std::vector<Vec2>& uavs, const Vec2& estimate,
                                    double beta, const Mat2& prior) {
   std::vector<Vec2> gradient(uavs.size(), Vec2::Zero());
-  planner.gradient(uavs, estimate, beta, prior, gradient);
+  planner.gradient(uavs, {}, estimate, beta, prior, gradient);
   return gradient;
 }
 
@@ -163,7 +165,6 @@ TEST(PlannerGradient, AnalyticMatchesCentralDifferences) {
   std::uniform_real_distribution<double> coordinate(-20e3, 20e3);
   int checked = 0;
   for (const double range_exponent : {0.0, 1.0, 2.0}) {
-    const SensorNoise noise = paper_noise(range_exponent);
     for (const SensorMix& mix : sensor_mixes()) {
       for (const double beta : {0.0, 1.0, 5.0, 10.0, 20.0}) {
         for (const bool with_threats : {false, true}) {
@@ -175,19 +176,20 @@ TEST(PlannerGradient, AnalyticMatchesCentralDifferences) {
               threats.push_back({.position = estimate + polar(25e3, -1.0), .kappa = 5000.0});
             }
             const int repeats = 1 + checked % 2;
-            const Planner planner(mix.layout, noise, repeats, options_with(threats));
-            const Mat2 prior = with_prior ? past_epochs_fim(engine, estimate, mix.layout, noise, 5) : Mat2::Zero();
+            const SensorSuite sensors = paper_suite(mix.layout, repeats, range_exponent);
+            const Planner planner(sensors, options_with(threats));
+            const Mat2 prior = with_prior ? past_epochs_fim(engine, estimate, sensors, 5) : Mat2::Zero();
             // Nearly singular teams, where double differences cannot resolve
             // the gradient, are the collinear test's business.
             std::vector<Vec2> uavs;
             Mat2 fim;
             do {
               uavs = random_uavs(engine, estimate, mix.layout.size(), 2e3, 100e3);
-              fim = prior + epoch_fim(estimate, uavs, mix.layout, noise, repeats);
+              fim = prior + epoch_fim(estimate, uavs, {}, sensors);
             } while (isotropy(fim) < 1e-2);
             SCOPED_TRACE(mix.name + " gamma " + std::to_string(range_exponent) + " beta " + std::to_string(beta) +
                          (with_threats ? " threats" : "") + (with_prior ? " prior" : ""));
-            const double value = planner.log_objective(uavs, estimate, beta, prior);
+            const double value = planner.log_objective(uavs, {}, estimate, beta, prior);
             ASSERT_TRUE(std::isfinite(value));
             const std::vector<double> steps = central_steps(planner, uavs, estimate, beta, fim);
             EXPECT_TRUE(blocks_near(planner_gradient(planner, uavs, estimate, beta, prior),
@@ -205,18 +207,17 @@ TEST(PlannerGradient, AnalyticMatchesCentralDifferences) {
 // A UAV from 1 m to 2 km from a threat, where eq. (16)'s factor runs from
 // ≈ x to ≈ 1 and its log from about −7 to nearly 0.
 TEST(PlannerGradient, AnalyticMatchesCentralDifferencesNearThreats) {
-  const SensorNoise noise = paper_noise();
   const Vec2 estimate(1000.0, -2000.0);
   const Vec2 threat(-19e3, 18e3);
   for (const double kappa : {1000.0, 5000.0}) {
-    const std::vector<SensorSet> layout{kHybrid, kScan, kAoa};
-    const Planner planner(layout, noise, 2, options_with({{.position = threat, .kappa = kappa}}));
+    const SensorSuite sensors = paper_suite({kHybrid, kScan, kAoa}, 2);
+    const Planner planner(sensors, options_with({{.position = threat, .kappa = kappa}}));
     for (const double distance : {1.0, 10.0, 100.0, 1000.0, 2000.0}) {
       for (const double angle : {0.3, 2.5, -1.7}) {
         const std::vector<Vec2> uavs{threat + polar(distance, angle), Vec2(-42e3, 30e3), Vec2(-44e3, 33e3)};
-        const Mat2 fim = epoch_fim(estimate, uavs, layout, noise, 2);
+        const Mat2 fim = epoch_fim(estimate, uavs, {}, sensors);
         SCOPED_TRACE("kappa " + std::to_string(kappa) + " distance " + std::to_string(distance));
-        ASSERT_TRUE(std::isfinite(planner.log_objective(uavs, estimate, 10.0, Mat2::Zero())));
+        ASSERT_TRUE(std::isfinite(planner.log_objective(uavs, {}, estimate, 10.0, Mat2::Zero())));
         EXPECT_TRUE(blocks_near(planner_gradient(planner, uavs, estimate, 10.0, Mat2::Zero()),
                                 central_difference_gradient(planner, uavs, estimate, 10.0, Mat2::Zero(),
                                                             central_steps(planner, uavs, estimate, 10.0, fim)),
@@ -231,12 +232,11 @@ TEST(PlannerGradient, AnalyticMatchesCentralDifferencesNearThreats) {
 // central second differences over 1e-2 of the UAV's length scale.
 TEST(PlannerGradient, FiniteDifferenceOptionAgreesWithAnalytic) {
   std::mt19937_64 engine(77);
-  const SensorNoise noise = paper_noise();
   const std::vector<ThreatConfig> threats{{.position = Vec2(-19e3, 18e3), .kappa = 1000.0},
                                           {.position = Vec2(-25e3, 2e3), .kappa = 5000.0}};
   for (const SensorMix& mix : sensor_mixes()) {
-    const Planner analytic(mix.layout, noise, 1, options_with(threats));
-    const Planner forward(mix.layout, noise, 1, options_with(threats, GradientMethod::finite_difference));
+    const Planner analytic(paper_suite(mix.layout), options_with(threats));
+    const Planner forward(paper_suite(mix.layout), options_with(threats, GradientMethod::finite_difference));
     const double h = forward.options().finite_difference_step;
     ASSERT_EQ(h, 1.0);
     for (const double beta : {0.0, 10.0, 20.0}) {
@@ -244,16 +244,16 @@ TEST(PlannerGradient, FiniteDifferenceOptionAgreesWithAnalytic) {
       std::vector<Vec2> uavs = random_uavs(engine, estimate, mix.layout.size(), 5e3, 60e3);
       const std::vector<Vec2> exact = planner_gradient(analytic, uavs, estimate, beta, Mat2::Zero());
       const std::vector<Vec2> approximate = planner_gradient(forward, uavs, estimate, beta, Mat2::Zero());
-      const double center = analytic.log_objective(uavs, estimate, beta, Mat2::Zero());
+      const double center = analytic.log_objective(uavs, {}, estimate, beta, Mat2::Zero());
       for (std::size_t i = 0; i < uavs.size(); ++i) {
         const double step = 1e-2 * length_scale(uavs[i], estimate, threats);
         for (int axis = 0; axis < 2; ++axis) {
           SCOPED_TRACE(mix.name + " beta " + std::to_string(beta) + " UAV " + std::to_string(i));
           const double original = uavs[i][axis];
           uavs[i][axis] = original + step;
-          const double ahead = analytic.log_objective(uavs, estimate, beta, Mat2::Zero());
+          const double ahead = analytic.log_objective(uavs, {}, estimate, beta, Mat2::Zero());
           uavs[i][axis] = original - step;
-          const double behind = analytic.log_objective(uavs, estimate, beta, Mat2::Zero());
+          const double behind = analytic.log_objective(uavs, {}, estimate, beta, Mat2::Zero());
           uavs[i][axis] = original;
           const double curvature = (ahead - 2.0 * center + behind) / (step * step);
           const double error = approximate[i][axis] - exact[i][axis];
@@ -277,11 +277,10 @@ bool none_finite(const std::vector<Vec2>& blocks) {
 // about 1e-20 m⁻⁴), a UAV 1 m and 1 mm from a threat, a UAV 1 km from the
 // estimate; with and without a prior.
 TEST(PlannerObjective, FiniteInStressGeometries) {
-  const SensorNoise noise = paper_noise();
   const Vec2 estimate(0.0, 0.0);
   const Vec2 threat(-19e3, 18e3);
   const std::vector<SensorSet> layout{kHybrid, kScan, kAoa};
-  const Planner planner(layout, noise, 1, options_with({{.position = threat, .kappa = 1000.0}}));
+  const Planner planner(paper_suite(layout), options_with({{.position = threat, .kappa = 1000.0}}));
   const std::vector<std::vector<Vec2>> geometries{
       {polar(100e3, 0.1), polar(100e3, 2.2), polar(100e3, -2.0)},
       {polar(400e3, 0.1), polar(350e3, 0.2), polar(380e3, 0.25)},
@@ -291,10 +290,10 @@ TEST(PlannerObjective, FiniteInStressGeometries) {
   };
   for (const std::vector<Vec2>& uavs : geometries) {
     for (const double beta : {0.0, 20.0}) {
-      for (const Mat2& prior : {Mat2(Mat2::Zero()), Mat2(epoch_fim(estimate, uavs, layout, noise, 3))}) {
+      for (const Mat2& prior : {Mat2(Mat2::Zero()), Mat2(epoch_fim(estimate, uavs, {}, paper_suite(layout, 3)))}) {
         SCOPED_TRACE("UAV 0 at " + std::to_string(uavs[0].x()) + ", " + std::to_string(uavs[0].y()) + " beta " +
                      std::to_string(beta));
-        EXPECT_TRUE(std::isfinite(planner.log_objective(uavs, estimate, beta, prior)));
+        EXPECT_TRUE(std::isfinite(planner.log_objective(uavs, {}, estimate, beta, prior)));
         EXPECT_TRUE(all_finite(planner_gradient(planner, uavs, estimate, beta, prior)));
       }
     }
@@ -305,25 +304,24 @@ TEST(PlannerObjective, FiniteInStressGeometries) {
 // Σ d^β = 3·(1e5)^100 overflows a double, and a UAV 1 mm from a threat leaves
 // 1 − e^{−x} with x = 1e-6.
 TEST(PlannerObjective, RangeAndThreatTermsMatchClosedForms) {
-  const SensorNoise noise = paper_noise();
-  const std::vector<SensorSet> layout{kHybrid, kHybrid, kHybrid};
+  const SensorSuite sensors = paper_suite({kHybrid, kHybrid, kHybrid});
   const Vec2 estimate(2000.0, 1000.0);
   const double range = 100e3;
   const std::vector<Vec2> uavs{estimate + polar(range, 0.0), estimate + polar(range, 2.1),
                                estimate + polar(range, -2.0)};
-  const Planner bare(layout, noise, 1, PlannerOptions{});
-  const Mat2 fim = epoch_fim(estimate, uavs, layout, noise, 1);
+  const Planner bare(sensors, PlannerOptions{});
+  const Mat2 fim = epoch_fim(estimate, uavs, {}, sensors);
   const double log_det = std::log(fim(0, 0) * fim(1, 1) - fim(0, 1) * fim(1, 0));
-  EXPECT_NEAR(bare.log_objective(uavs, estimate, 0.0, Mat2::Zero()), log_det - std::log(3.0), 1e-12);
+  EXPECT_NEAR(bare.log_objective(uavs, {}, estimate, 0.0, Mat2::Zero()), log_det - std::log(3.0), 1e-12);
   const double beta = 100.0;
-  EXPECT_NEAR(bare.log_objective(uavs, estimate, beta, Mat2::Zero()), log_det - std::log(3.0) - beta * std::log(range),
-              1e-12 * beta * std::log(range));
+  EXPECT_NEAR(bare.log_objective(uavs, {}, estimate, beta, Mat2::Zero()),
+              log_det - std::log(3.0) - beta * std::log(range), 1e-12 * beta * std::log(range));
   EXPECT_TRUE(all_finite(planner_gradient(bare, uavs, estimate, beta, Mat2::Zero())));
 
   const double kappa = 1000.0;
   const std::vector<ThreatConfig> threats{{.position = uavs[0] + Vec2(0.0, 1e-3), .kappa = kappa},
                                           {.position = uavs[1] + Vec2(700.0, 0.0), .kappa = kappa}};
-  const Planner guarded(layout, noise, 1, options_with(threats));
+  const Planner guarded(sensors, options_with(threats));
   long double expected = 0.0L;
   for (const ThreatConfig& threat : threats) {
     for (const Vec2& uav : uavs) {
@@ -331,8 +329,8 @@ TEST(PlannerObjective, RangeAndThreatTermsMatchClosedForms) {
       expected += std::log(1.0L - std::exp(-x));
     }
   }
-  EXPECT_NEAR(guarded.log_objective(uavs, estimate, 0.0, Mat2::Zero()) -
-                  bare.log_objective(uavs, estimate, 0.0, Mat2::Zero()),
+  EXPECT_NEAR(guarded.log_objective(uavs, {}, estimate, 0.0, Mat2::Zero()) -
+                  bare.log_objective(uavs, {}, estimate, 0.0, Mat2::Zero()),
               static_cast<double>(expected), 1e-12 * std::abs(static_cast<double>(expected)));
 }
 
@@ -341,7 +339,7 @@ TEST(PlannerObjective, RangeAndThreatTermsMatchClosedForms) {
 // objective is finite, the gradient finite, and it says the right thing: the
 // off-line UAV leaves the line and the step raises the objective.
 TEST(PlannerObjective, CollinearIsMinusInfinityOnlyOnTheLine) {
-  const Planner planner({kAoa, kAoa, kAoa}, paper_noise(), 1, PlannerOptions{});
+  const Planner planner(paper_suite({kAoa, kAoa, kAoa}), PlannerOptions{});
   const Vec2 estimate(3000.0, -4000.0);
   const Vec2 along = Vec2(0.6, 0.8);
   const Vec2 across = Vec2(-0.8, 0.6);
@@ -350,22 +348,22 @@ TEST(PlannerObjective, CollinearIsMinusInfinityOnlyOnTheLine) {
                              estimate + 35e3 * along};
   };
   const std::vector<Vec2> on_line{Vec2(10e3, 0.0), Vec2(20e3, 0.0), Vec2(35e3, 0.0)};
-  EXPECT_EQ(planner.log_objective(on_line, Vec2::Zero(), 0.0, Mat2::Zero()),
+  EXPECT_EQ(planner.log_objective(on_line, {}, Vec2::Zero(), 0.0, Mat2::Zero()),
             -std::numeric_limits<double>::infinity());
   EXPECT_TRUE(none_finite(planner_gradient(planner, on_line, Vec2::Zero(), 0.0, Mat2::Zero())));
 
   for (const double offset : {1e-3, 1.0, 10.0, 100.0}) {
     SCOPED_TRACE("offset " + std::to_string(offset));
     std::vector<Vec2> uavs = team(offset);
-    const double before = planner.log_objective(uavs, estimate, 0.0, Mat2::Zero());
+    const double before = planner.log_objective(uavs, {}, estimate, 0.0, Mat2::Zero());
     ASSERT_TRUE(std::isfinite(before));
     const std::vector<Vec2> gradient = planner_gradient(planner, uavs, estimate, 0.0, Mat2::Zero());
     ASSERT_TRUE(all_finite(gradient));
     EXPECT_GT(gradient[1].dot(across), 0.0);
     std::vector<Vec2> headings(3, Vec2::Zero());
     std::vector<std::uint8_t> projected(3);
-    planner.step(uavs, headings, estimate, 0.0, Mat2::Zero(), projected);
-    EXPECT_GT(planner.log_objective(uavs, estimate, 0.0, Mat2::Zero()), before);
+    planner.step(uavs, headings, {}, estimate, 0.0, Mat2::Zero(), projected);
+    EXPECT_GT(planner.log_objective(uavs, {}, estimate, 0.0, Mat2::Zero()), before);
   }
   // The team spans an angle δ = offset / 20 km about the estimate, which UAV i
   // at range r_i covers in δ·r_i: central steps of 1e-3 of that (truncation
@@ -396,13 +394,12 @@ TEST(PlannerStep, MatchesReferenceSteps) {
     options.min_range = reference.at("min_range").get<double>();
     for (const auto& threat : reference.at("threats"))
       options.threats.push_back({.position = testing::to_vec2(threat), .kappa = threat.at(2).get<double>()});
-    const Planner planner(testing::to_layout(reference.at("sensors")), testing::to_noise(reference.at("noise")), 1,
-                          options);
+    const Planner planner(testing::to_suite(reference), options);
     std::vector<Vec2> uavs = testing::to_positions(reference.at("uav_positions"));
     std::vector<Vec2> headings(uavs.size(), Vec2::Zero());
     std::vector<std::uint8_t> projected(uavs.size(), 7);
     const PlannerStepResult result =
-        planner.step(uavs, headings, testing::to_vec2(reference.at("emitter_estimate")),
+        planner.step(uavs, headings, {}, testing::to_vec2(reference.at("emitter_estimate")),
                      reference.at("beta").get<double>(), Mat2::Zero(), projected);
     const std::vector<Vec2> expected = testing::to_positions(reference.at("next_uav_positions"));
     int projected_here = 0;
@@ -423,15 +420,14 @@ TEST(PlannerStep, MatchesReferenceSteps) {
 // circle; its heading is the unit direction of that move.
 TEST(PlannerStep, EveryUavMovesStepLengthUnlessProjected) {
   std::mt19937_64 engine(5);
-  const SensorNoise noise = paper_noise();
-  const Planner planner_template({kAoa}, noise, 1, PlannerOptions{});
+  const Planner planner_template(paper_suite({kAoa}), PlannerOptions{});
   const double step_length = planner_template.options().step_length;
   const double min_range = planner_template.options().min_range;
   ASSERT_EQ(step_length, 900.0);
   int projected_moves = 0;
   int free_moves = 0;
   for (const SensorMix& mix : sensor_mixes()) {
-    const Planner planner(mix.layout, noise, 1, options_with({{.position = Vec2(-19e3, 18e3), .kappa = 1000.0}}));
+    const Planner planner(paper_suite(mix.layout), options_with({{.position = Vec2(-19e3, 18e3), .kappa = 1000.0}}));
     for (const double beta : {0.0, 10.0, 20.0}) {
       const Vec2 estimate(-2e3, 1e3);
       std::vector<Vec2> uavs = random_uavs(engine, estimate, mix.layout.size(), 3e3, 15e3);
@@ -439,7 +435,7 @@ TEST(PlannerStep, EveryUavMovesStepLengthUnlessProjected) {
       std::vector<std::uint8_t> projected(uavs.size());
       for (int k = 0; k < 12; ++k) {
         const std::vector<Vec2> before = uavs;
-        planner.step(uavs, headings, estimate, beta, Mat2::Zero(), projected);
+        planner.step(uavs, headings, {}, estimate, beta, Mat2::Zero(), projected);
         for (std::size_t i = 0; i < uavs.size(); ++i) {
           SCOPED_TRACE(mix.name + " beta " + std::to_string(beta) + " step " + std::to_string(k) + " UAV " +
                        std::to_string(i));
@@ -466,20 +462,19 @@ TEST(PlannerStep, EveryUavMovesStepLengthUnlessProjected) {
 // next epoch is most useful. The cumulative step is first-order optimal for
 // log det(prior + Φ), so it gains more of it than the instantaneous step does.
 TEST(PlannerStep, CumulativePriorChangesTheStep) {
-  const SensorNoise noise = paper_noise();
-  const std::vector<SensorSet> layout{kScan, kScan, kHybrid};
-  const Planner planner(layout, noise, 1, PlannerOptions{});
+  const SensorSuite sensors = paper_suite({kScan, kScan, kHybrid});
+  const Planner planner(sensors, PlannerOptions{});
   const Vec2 estimate(0.0, 0.0);
   const std::vector<Vec2> start{Vec2(-45e3, 25e3), Vec2(-42e3, 30e3), Vec2(-44e3, 33e3)};
   // Thirty past epochs from a team due south of the estimate.
   const std::vector<Vec2> south{Vec2(-3e3, -20e3), Vec2(0.0, -22e3), Vec2(3e3, -20e3)};
-  const Mat2 prior = 30.0 * epoch_fim(estimate, south, layout, noise, 1);
+  const Mat2 prior = 30.0 * epoch_fim(estimate, south, {}, sensors);
 
   const auto step_from_start = [&](const Mat2& p) {
     std::vector<Vec2> uavs = start;
     std::vector<Vec2> headings(3, Vec2::Zero());
     std::vector<std::uint8_t> projected(3);
-    planner.step(uavs, headings, estimate, 0.0, p, projected);
+    planner.step(uavs, headings, {}, estimate, 0.0, p, projected);
     return uavs;
   };
   const std::vector<Vec2> instantaneous = step_from_start(Mat2::Zero());
@@ -487,15 +482,15 @@ TEST(PlannerStep, CumulativePriorChangesTheStep) {
   double largest_difference = 0.0;
   for (std::size_t i = 0; i < 3; ++i) largest_difference = std::max(largest_difference, (cumulative[i] - instantaneous[i]).norm());
   EXPECT_GT(largest_difference, 100.0);
-  EXPECT_GT(planner.log_objective(cumulative, estimate, 0.0, prior),
-            planner.log_objective(instantaneous, estimate, 0.0, prior));
+  EXPECT_GT(planner.log_objective(cumulative, {}, estimate, 0.0, prior),
+            planner.log_objective(instantaneous, {}, estimate, 0.0, prior));
 }
 
 // A UAV sitting exactly on a threat has log J_c = −∞ through its own factor of
 // eq. (16) only: its block is non-finite, the others stay usable.
 TEST(PlannerStep, NonFiniteBlockKeepsHeading) {
   const Vec2 threat(-19e3, 18e3);
-  const Planner planner({kHybrid, kHybrid, kHybrid}, paper_noise(), 1,
+  const Planner planner(paper_suite({kHybrid, kHybrid, kHybrid}),
                         options_with({{.position = threat, .kappa = 1000.0}}));
   const Vec2 estimate(0.0, 0.0);
   const std::vector<Vec2> start{threat, Vec2(-42e3, 30e3), Vec2(-44e3, 33e3)};
@@ -507,7 +502,7 @@ TEST(PlannerStep, NonFiniteBlockKeepsHeading) {
     std::vector<Vec2> uavs = start;
     std::vector<Vec2> headings{previous_heading, Vec2::Zero(), Vec2::Zero()};
     std::vector<std::uint8_t> projected(3);
-    planner.step(uavs, headings, estimate, 5.0, Mat2::Zero(), projected);
+    planner.step(uavs, headings, {}, estimate, 5.0, Mat2::Zero(), projected);
     EXPECT_TRUE(testing::matrices_near(uavs[0], threat + 900.0 * previous_heading, 1e-15));
     EXPECT_EQ(headings[0], previous_heading);
     for (std::size_t i = 1; i < 3; ++i) {
@@ -521,7 +516,7 @@ TEST(PlannerStep, NonFiniteBlockKeepsHeading) {
 // start time, SPEC §3.3), so with β = 0 and no threats its UAV's block is
 // exactly zero: it keeps its heading, or holds before its first move.
 TEST(PlannerStep, ZeroBlockKeepsHeading) {
-  const Planner planner({kAoa, kAoa, kScan}, paper_noise(), 1, PlannerOptions{});
+  const Planner planner(paper_suite({kAoa, kAoa, kScan}), PlannerOptions{});
   const Vec2 estimate(0.0, 0.0);
   const std::vector<Vec2> start{Vec2(-45e3, 25e3), Vec2(-42e3, 30e3), Vec2(-44e3, 33e3)};
   const std::vector<Vec2> gradient = planner_gradient(planner, start, estimate, 0.0, Mat2::Zero());
@@ -532,7 +527,7 @@ TEST(PlannerStep, ZeroBlockKeepsHeading) {
     std::vector<Vec2> uavs = start;
     std::vector<Vec2> headings{Vec2(0.0, 1.0), Vec2::Zero(), previous_heading};
     std::vector<std::uint8_t> projected(3);
-    planner.step(uavs, headings, estimate, 0.0, Mat2::Zero(), projected);
+    planner.step(uavs, headings, {}, estimate, 0.0, Mat2::Zero(), projected);
     EXPECT_EQ(uavs[2], start[2] + 900.0 * previous_heading);
     EXPECT_EQ(headings[2], previous_heading);
     // A usable block overrides the previous heading.
@@ -542,13 +537,13 @@ TEST(PlannerStep, ZeroBlockKeepsHeading) {
 
 // A singular FIM leaves no UAV a direction: each keeps its heading or holds.
 TEST(PlannerStep, SingularFimKeepsEveryHeading) {
-  const Planner planner({kAoa, kAoa, kAoa}, paper_noise(), 1, PlannerOptions{});
+  const Planner planner(paper_suite({kAoa, kAoa, kAoa}), PlannerOptions{});
   std::vector<Vec2> uavs{Vec2(10e3, 0.0), Vec2(20e3, 0.0), Vec2(35e3, 0.0)};
   const std::vector<Vec2> start = uavs;
   std::vector<Vec2> headings{Vec2(0.0, 1.0), Vec2::Zero(), Vec2(-0.6, 0.8)};
   const std::vector<Vec2> start_headings = headings;
   std::vector<std::uint8_t> projected(3);
-  planner.step(uavs, headings, Vec2::Zero(), 10.0, Mat2::Zero(), projected);
+  planner.step(uavs, headings, {}, Vec2::Zero(), 10.0, Mat2::Zero(), projected);
   for (std::size_t i = 0; i < 3; ++i) {
     EXPECT_EQ(uavs[i], start[i] + 900.0 * start_headings[i]);
     EXPECT_EQ(headings[i], start_headings[i]);
@@ -558,14 +553,14 @@ TEST(PlannerStep, SingularFimKeepsEveryHeading) {
 // The heading is the direction of the move actually made: a UAV projected by
 // eq. (17) heads along the chord it flew, not along its gradient.
 TEST(PlannerStep, ProjectedHeadingIsTheDirectionMoved) {
-  const Planner planner({kScan, kScan, kScan}, paper_noise(), 1, PlannerOptions{});
+  const Planner planner(paper_suite({kScan, kScan, kScan}), PlannerOptions{});
   const Vec2 estimate(1000.0, 2000.0);
   std::vector<Vec2> uavs{estimate + polar(5200.0, 0.0), estimate + polar(30e3, 2.1), estimate + polar(30e3, -1.5)};
   const std::vector<Vec2> start = uavs;
   const std::vector<Vec2> gradient = planner_gradient(planner, uavs, estimate, 20.0, Mat2::Zero());
   std::vector<Vec2> headings(3, Vec2::Zero());
   std::vector<std::uint8_t> projected(3);
-  const PlannerStepResult result = planner.step(uavs, headings, estimate, 20.0, Mat2::Zero(), projected);
+  const PlannerStepResult result = planner.step(uavs, headings, {}, estimate, 20.0, Mat2::Zero(), projected);
   ASSERT_EQ(projected[0], 1);
   EXPECT_EQ(result.uavs_projected, 1);
   const Vec2 moved = uavs[0] - start[0];
@@ -575,7 +570,7 @@ TEST(PlannerStep, ProjectedHeadingIsTheDirectionMoved) {
 }
 
 TEST(PlannerCoast, MovesAlongHeadingsOrHolds) {
-  const Planner planner({kAoa, kAoa, kAoa}, paper_noise(), 1, PlannerOptions{});
+  const Planner planner(paper_suite({kAoa, kAoa, kAoa}), PlannerOptions{});
   std::vector<Vec2> uavs{Vec2(1.0, 2.0), Vec2(-3.0, 4.0), Vec2(5.0, -6.0)};
   const std::vector<Vec2> headings{Vec2(0.6, 0.8), Vec2::Zero(), Vec2(-1.0, 0.0)};
   planner.coast(uavs, headings);

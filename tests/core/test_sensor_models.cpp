@@ -247,6 +247,24 @@ TYPED_TEST(SensorModelTest, SimulatorDrawsTheModelsMeanAndCovariance) {
   }
 }
 
+// The estimator's σ² from d² and the models' σ(d) are one law (SPEC §3.1).
+TEST(RangeNoise, VarianceFromTheSquaredRangeIsSigmaSquared) {
+  for (const double exponent : {0.0, 0.5, 1.0, 2.0, 3.0}) {
+    const RangeNoiseConfig config{.sigma_ref = 0.01, .reference_range = 50e3, .range_exponent = exponent};
+    const RangeNoise noise(config);
+    for (const double range : {0.0, 10.0, 999.0, 1000.0, 4321.0, 50e3, 2e5}) {
+      const double sigma = noise.sigma(range);
+      EXPECT_NEAR(noise.variance_at_squared_range(range * range), sigma * sigma, 1e-14 * sigma * sigma)
+          << "exponent " << exponent << " range " << range;
+      EXPECT_EQ(noise_sigma(config, range), sigma);
+      // Within 1 km the range is clamped (SPEC §2).
+      if (exponent > 0.0 && range < kMinNoiseRange) {
+        EXPECT_EQ(sigma, noise.sigma(kMinNoiseRange));
+      }
+    }
+  }
+}
+
 TEST(SensorModels, FollowTheKindList) {
   std::vector<SensorKind> kinds;
   for_each_model([&](auto model) { kinds.push_back(decltype(model)::kKind); });

@@ -12,6 +12,7 @@
 #include <new>
 #include <numeric>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <ceres/ceres.h>
@@ -61,23 +62,34 @@ std::string name_of(Mix mix) {
   return "";
 }
 
+// One UAV's sensors, AOA and/or scan.
+SensorSet sensors(bool aoa, bool scan) {
+  SensorSet set;
+  if (aoa) set.add(SensorKind::aoa);
+  if (scan) set.add(SensorKind::scan);
+  return set;
+}
+
 std::vector<SensorSet> layout_of(Mix mix, int uavs = 3) {
-  return std::vector<SensorSet>(static_cast<std::size_t>(uavs),
-                                SensorSet{.aoa = mix != Mix::scan, .scan = mix != Mix::aoa});
+  return std::vector<SensorSet>(static_cast<std::size_t>(uavs), sensors(mix != Mix::scan, mix != Mix::aoa));
 }
 
 // The paper's sensors (section 8): AOA 2.5° and TOI 10 ms at 50 km, ω = π.
-SensorNoise paper_noise() {
-  return SensorNoise{
-      .aoa = {.sigma_ref = deg_to_rad(2.5)}, .scan = {.sigma_ref = 0.010}, .omega = kPi, .beam_sign = 1.0};
+SensorParameters paper_noise() {
+  SensorParameters parameters;
+  parameters.of(SensorKind::aoa) = {.sigma_ref = deg_to_rad(2.5)};
+  parameters.of(SensorKind::scan) = {.sigma_ref = 0.010};
+  parameters.omega = kPi;
+  parameters.beam_sign = 1.0;
+  return parameters;
 }
 
 // Exact measurements: the simulator with zero noise.
-SensorNoise noiseless() {
-  SensorNoise noise = paper_noise();
-  noise.aoa.sigma_ref = 0.0;
-  noise.scan.sigma_ref = 0.0;
-  return noise;
+SensorSuite noiseless(std::vector<SensorSet> layout) {
+  SensorParameters parameters = paper_noise();
+  parameters.of(SensorKind::aoa).sigma_ref = 0.0;
+  parameters.of(SensorKind::scan).sigma_ref = 0.0;
+  return SensorSuite(std::move(layout), parameters, 1);
 }
 
 SearchRegion box_around(const Vec2& centre, double half_width) {
@@ -87,24 +99,26 @@ SearchRegion box_around(const Vec2& centre, double half_width) {
           .ymax = centre.y() + half_width};
 }
 
-// UAV positions of every epoch and what they measured.
+// UAV positions of every epoch and what they measured, in `slots` slots.
 struct Trial {
   Vec2 emitter = Vec2::Zero();
   std::vector<std::vector<Vec2>> positions;
   std::vector<std::vector<double>> measurements;
+  int slots = 0;
   int epochs() const { return static_cast<int>(positions.size()); }
   EpochMeasurementsView view(int epoch) const {
-    return {measurements[static_cast<std::size_t>(epoch)], static_cast<int>(positions.front().size())};
+    return {measurements[static_cast<std::size_t>(epoch)], static_cast<int>(positions.front().size()), slots};
   }
 };
 
-void measure(Trial& trial, const std::vector<SensorSet>& layout, const SensorNoise& noise, int repeats,
-             RandomStream& rng) {
-  const MeasurementSimulator simulator(layout, noise, repeats);
+// No sensor here reads the UAVs' velocities: they are left empty.
+void measure(Trial& trial, const SensorSuite& suite, RandomStream& rng) {
+  const MeasurementSimulator simulator(suite);
+  trial.slots = suite.num_slots();
   trial.measurements.clear();
   for (const auto& positions : trial.positions) {
     trial.measurements.emplace_back(simulator.epoch_size());
-    simulator.draw(trial.emitter, positions, rng, trial.measurements.back());
+    simulator.draw(trial.emitter, positions, {}, rng, trial.measurements.back());
   }
 }
 
@@ -153,33 +167,37 @@ void expect_well_formed(const EstimateResult& result) {
 
 // The cost of SPEC §5 written out from the models, independently of
 // EmitterCost: every σ from core noise_sigma at `weight_point`, the scan
-// angles whitened by the Cholesky factor of core scan_angle_covariance.
+// angles whitened by the Cholesky factor of ω² times core
+// difference_covariance.
 // Templated for ceres::TinySolverAutoDiffFunction.
 class ReferenceCost {
  public:
   ReferenceCost(const EstimatorSetup& setup, const Trial& trial, int epochs, const Vec2& weight_point) : setup_(setup) {
-    const std::size_t uavs = setup.layout.size();
+    const std::vector<SensorSet>& layout = setup.sensors.layout();
+    const SensorParameters& parameters = setup.sensors.parameters();
+    const std::size_t uavs = layout.size();
     for (int e = 0; e < epochs; ++e) {
       Epoch epoch;
       epoch.uavs = trial.positions[static_cast<std::size_t>(e)];
       std::vector<double> toi_sigmas;
       for (std::size_t i = 0; i < uavs; ++i) {
         const double range = (weight_point - epoch.uavs[i]).norm();
-        epoch.aoa_sigma.push_back(noise_sigma(setup.noise.aoa, range));
-        if (setup.layout[i].scan) {
+        epoch.aoa_sigma.push_back(noise_sigma(parameters.of(SensorKind::aoa), range));
+        if (layout[i].has(SensorKind::scan)) {
           epoch.scan_uavs.push_back(i);
-          toi_sigmas.push_back(noise_sigma(setup.noise.scan, range));
+          toi_sigmas.push_back(noise_sigma(parameters.of(SensorKind::scan), range));
         }
       }
       if (epoch.scan_uavs.size() >= 2) {
-        const Eigen::MatrixXd covariance = scan_angle_covariance(toi_sigmas, setup.noise.omega);
+        const Eigen::MatrixXd covariance = parameters.omega * parameters.omega * difference_covariance(toi_sigmas);
         epoch.whitening =
             covariance.llt().matrixL().solve(Eigen::MatrixXd::Identity(covariance.rows(), covariance.cols()));
       }
       epoch.measured = trial.measurements[static_cast<std::size_t>(e)];
-      residuals_ += setup.repeats * (static_cast<int>(std::count_if(setup.layout.begin(), setup.layout.end(),
-                                                                    [](const SensorSet& s) { return s.aoa; })) +
-                                     static_cast<int>(epoch.whitening.rows()));
+      residuals_ += setup.sensors.repeats() *
+                    (static_cast<int>(std::count_if(layout.begin(), layout.end(),
+                                                    [](const SensorSet& s) { return s.has(SensorKind::aoa); })) +
+                     static_cast<int>(epoch.whitening.rows()));
       epochs_.push_back(std::move(epoch));
     }
   }
@@ -189,22 +207,25 @@ class ReferenceCost {
   template <typename T>
   bool operator()(const T* parameters, T* residuals) const {
     const Vec2T<T> p(parameters[0], parameters[1]);
+    const SensorSuite& suite = setup_.sensors;
+    const int aoa = suite.slot_of(SensorKind::aoa), scan = suite.slot_of(SensorKind::scan);
     int row = 0;
     for (const Epoch& epoch : epochs_) {
-      const EpochMeasurementsView view(epoch.measured, static_cast<int>(epoch.uavs.size()));
-      for (int repeat = 0; repeat < setup_.repeats; ++repeat) {
+      const EpochMeasurementsView view(epoch.measured, static_cast<int>(epoch.uavs.size()), suite.num_slots());
+      for (int repeat = 0; repeat < suite.repeats(); ++repeat) {
         for (std::size_t i = 0; i < epoch.uavs.size(); ++i) {
-          if (!setup_.layout[i].aoa) continue;
+          if (!suite.layout()[i].has(SensorKind::aoa)) continue;
           const T predicted = aoa_bearing<T>(p, epoch.uavs[i].cast<T>());
-          residuals[row++] = wrap_angle<T>(T(view.aoa(repeat, static_cast<int>(i))) - predicted) / epoch.aoa_sigma[i];
+          residuals[row++] =
+              wrap_angle<T>(T(view.value(repeat, static_cast<int>(i), aoa)) - predicted) / epoch.aoa_sigma[i];
         }
         const auto differences = static_cast<std::size_t>(epoch.whitening.rows());
         std::array<T, 8> u;
         const std::size_t first = epoch.scan_uavs.empty() ? 0 : epoch.scan_uavs.front();
         for (std::size_t j = 0; j < differences; ++j) {
           const std::size_t i = epoch.scan_uavs[j + 1];
-          const double measured =
-              wrap_angle(view.scan(repeat, static_cast<int>(i)) - view.scan(repeat, static_cast<int>(first)));
+          const double measured = wrap_angle(view.value(repeat, static_cast<int>(i), scan) -
+                                             view.value(repeat, static_cast<int>(first), scan));
           const T predicted = wrap_angle<T>(beam_bearing<T>(p, epoch.uavs[i].cast<T>()) -
                                             beam_bearing<T>(p, epoch.uavs[first].cast<T>()));
           u[j] = wrap_angle<T>(T(measured) - predicted);
@@ -254,24 +275,12 @@ class ReferenceCost {
 };
 
 EstimatorSetup setup_for(Mix mix, const Vec2& centre = Vec2::Zero(), int repeats = 1) {
-  return EstimatorSetup{
-      .layout = layout_of(mix), .noise = paper_noise(), .repeats = repeats, .search_region = box_around(centre, 200e3)};
+  return EstimatorSetup{.sensors = SensorSuite(layout_of(mix), paper_noise(), repeats),
+                        .search_region = box_around(centre, 200e3)};
 }
 
 // ---------------------------------------------------------------------------
 // The cost function.
-
-TEST(RangeVariance, IsCoreNoiseSigmaSquared) {
-  for (const double exponent : {0.0, 0.5, 1.0, 2.0, 3.0}) {
-    const RangeNoiseConfig noise{.sigma_ref = 0.01, .reference_range = 50e3, .range_exponent = exponent};
-    const RangeVariance variance(noise);
-    for (const double range : {0.0, 10.0, 999.0, 1000.0, 4321.0, 50e3, 2e5}) {
-      const double sigma = noise_sigma(noise, range);
-      EXPECT_NEAR(variance(range * range), sigma * sigma, 1e-14 * sigma * sigma)
-          << "exponent " << exponent << " range " << range;
-    }
-  }
-}
 
 // A hybrid setup with four scan UAVs at different ranges, two repeats and a
 // clockwise beam: every branch of the residuals.
@@ -281,14 +290,11 @@ struct CostFixture {
   Vec2 weight_point{3000.0, -2000.0};
 
   CostFixture() {
-    setup.layout = {{.aoa = true, .scan = true},
-                    {.aoa = false, .scan = true},
-                    {.aoa = true, .scan = false},
-                    {.aoa = true, .scan = true},
-                    {.aoa = false, .scan = true}};
-    setup.noise = paper_noise();
-    setup.noise.beam_sign = -1.0;
-    setup.repeats = 2;
+    SensorParameters clockwise = paper_noise();
+    clockwise.beam_sign = -1.0;
+    setup.sensors = SensorSuite({sensors(true, true), sensors(false, true), sensors(true, false), sensors(true, true),
+                                 sensors(false, true)},
+                                clockwise, 2);
     setup.search_region = box_around(Vec2::Zero(), 200e3);
     trial.emitter = Vec2(4000.0, 1500.0);
     RandomStream rng = RandomStream::for_trial(7, 0);
@@ -296,13 +302,13 @@ struct CostFixture {
       trial.positions.push_back({Vec2(-30e3, 20e3 + 900.0 * k), Vec2(25e3, 10e3), Vec2(5e3 + 500.0 * k, -40e3),
                                  Vec2(-12e3, -9e3), Vec2(60e3, 45e3)});
     }
-    measure(trial, setup.layout, setup.noise, setup.repeats, rng);
+    measure(trial, setup.sensors, rng);
   }
 
   EmitterCost make_cost() const {
-    EmitterCost cost(setup.layout, setup.noise, setup.repeats);
+    EmitterCost cost(setup.sensors);
     for (int e = 0; e < trial.epochs(); ++e)
-      cost.add_epoch(trial.positions[static_cast<std::size_t>(e)], trial.view(e));
+      cost.add_epoch(trial.positions[static_cast<std::size_t>(e)], {}, trial.view(e));
     cost.set_reference(weight_point);
     return cost;
   }
@@ -371,8 +377,7 @@ TEST(EmitterCost, GaussNewtonMatrixAtTheTruthIsTheFim) {
   ASSERT_TRUE(cost.evaluate(fixture.trial.emitter, normal));
   Mat2 fim = Mat2::Zero();
   for (const auto& positions : fixture.trial.positions)
-    fim +=
-        epoch_fim(fixture.trial.emitter, positions, fixture.setup.layout, fixture.setup.noise, fixture.setup.repeats);
+    fim += epoch_fim(fixture.trial.emitter, positions, {}, fixture.setup.sensors);
   EXPECT_LT((normal.jtj - fim).norm(), 1e-10 * fim.norm()) << normal.jtj << "\nvs\n" << fim;
 }
 
@@ -402,14 +407,15 @@ TEST(EmitterCost, CachedBearingsGiveTheExactCost) {
 TEST(EmitterCost, EvaluationAfterANewEpochEqualsAWholePassExactly) {
   const CostFixture fixture;
   const Vec2 p(-8000.0, 12000.0);
-  EmitterCost grown(fixture.setup.layout, fixture.setup.noise, fixture.setup.repeats);
+  EmitterCost grown(fixture.setup.sensors);
   NormalEquations normal, whole;
   for (int e = 0; e < fixture.trial.epochs(); ++e) {
-    grown.add_epoch(fixture.trial.positions[static_cast<std::size_t>(e)], fixture.trial.view(e));
+    grown.add_epoch(fixture.trial.positions[static_cast<std::size_t>(e)], {}, fixture.trial.view(e));
     if (e == 0) grown.set_reference(fixture.weight_point);
     ASSERT_TRUE(grown.evaluate(p, normal));
-    EmitterCost fresh(fixture.setup.layout, fixture.setup.noise, fixture.setup.repeats);
-    for (int f = 0; f <= e; ++f) fresh.add_epoch(fixture.trial.positions[static_cast<std::size_t>(f)], fixture.trial.view(f));
+    EmitterCost fresh(fixture.setup.sensors);
+    for (int f = 0; f <= e; ++f)
+      fresh.add_epoch(fixture.trial.positions[static_cast<std::size_t>(f)], {}, fixture.trial.view(f));
     fresh.set_reference(fixture.weight_point);
     ASSERT_TRUE(fresh.evaluate(p, whole));
     EXPECT_EQ(normal.squared_norm, whole.squared_norm) << "epochs " << e + 1;
@@ -445,7 +451,7 @@ TEST(EmitterCost, BatchCostsAreTheScaledCostsOfTheSampledEpochs) {
   for (int k = 0; k < 11; ++k)
     for (Vec2& uav : fixture.trial.positions[static_cast<std::size_t>(k)]) uav += Vec2(700.0 * k, -300.0 * k);
   RandomStream rng = RandomStream::for_trial(7, 1);
-  measure(fixture.trial, fixture.setup.layout, fixture.setup.noise, fixture.setup.repeats, rng);
+  measure(fixture.trial, fixture.setup.sensors, rng);
   EmitterCost cost = fixture.make_cost();
   Trial sampled = fixture.trial;
   sampled.positions.clear();
@@ -485,14 +491,14 @@ TEST(EmitterCost, PseudoLinearAoaIsExactOnExactBearings) {
   trial.emitter = Vec2(30e3, 41e3);
   trial.positions = {{Vec2(0, 0), Vec2(3000, 500), Vec2(-1000, 2500)}};
   RandomStream rng = RandomStream::for_trial(1, 1);
-  measure(trial, layout_of(Mix::aoa), noiseless(), 1, rng);
-  EmitterCost cost(layout_of(Mix::aoa), paper_noise(), 1);
-  cost.add_epoch(trial.positions[0], trial.view(0));
+  measure(trial, noiseless(layout_of(Mix::aoa)), rng);
+  EmitterCost cost(SensorSuite(layout_of(Mix::aoa), paper_noise(), 1));
+  cost.add_epoch(trial.positions[0], {}, trial.view(0));
   Vec2 estimate;
   ASSERT_TRUE(cost.pseudo_linear_aoa(estimate));
   EXPECT_LT((estimate - trial.emitter).norm(), 1e-6);
-  EmitterCost scan_only(layout_of(Mix::scan), paper_noise(), 1);
-  scan_only.add_epoch(trial.positions[0], trial.view(0));
+  EmitterCost scan_only(SensorSuite(layout_of(Mix::scan), paper_noise(), 1));
+  scan_only.add_epoch(trial.positions[0], {}, trial.view(0));
   EXPECT_FALSE(scan_only.pseudo_linear_aoa(estimate));
 }
 
@@ -546,14 +552,14 @@ TEST(SquareRootProblem, HasTheNormalEquationsOfAllResiduals) {
 
 // One bearing: JᵀJ has rank one, and its null direction must get a zero row.
 TEST(SquareRootProblem, HandlesRankDeficientInformation) {
-  const std::vector<SensorSet> layout{{.aoa = true, .scan = false}};
+  const SensorSuite suite({sensors(true, false)}, paper_noise(), 1);
   Trial trial;
   trial.emitter = Vec2(30e3, 20e3);
   trial.positions = {{Vec2(0, 0)}};
   RandomStream rng = RandomStream::for_trial(3, 0);
-  measure(trial, layout, paper_noise(), 1, rng);
-  EmitterCost cost(layout, paper_noise(), 1);
-  cost.add_epoch(trial.positions[0], trial.view(0));
+  measure(trial, suite, rng);
+  EmitterCost cost(suite);
+  cost.add_epoch(trial.positions[0], {}, trial.view(0));
   cost.set_reference(trial.emitter);
   expect_same_normal_equations(cost, Vec2(25e3, 25e3), 35e3);
 }
@@ -597,10 +603,11 @@ TEST_P(EveryMix, NoiselessMeasurementsGiveTheTruth) {
   MleEstimator estimator(setup_for(GetParam()));
   for (int geometry = 0; geometry < 40; ++geometry) {
     Trial trial = random_geometry(rng, 5e3, 100e3, 1e3, 20e3, 3);
-    measure(trial, layout_of(GetParam()), noiseless(), 1, rng);
+    measure(trial, noiseless(layout_of(GetParam())), rng);
     estimator.reset();
     for (int k = 0; k < trial.epochs(); ++k) {
-      const EstimateResult result = estimator.add_epoch(trial.positions[static_cast<std::size_t>(k)], trial.view(k));
+      const EstimateResult result =
+          estimator.add_epoch(trial.positions[static_cast<std::size_t>(k)], {}, trial.view(k));
       expect_well_formed(result);
       ASSERT_EQ(result.status, EstimatorStatus::converged) << "geometry " << geometry << " epoch " << k;
       const double range = mean_range(result.estimate, trial.positions[static_cast<std::size_t>(k)]);
@@ -664,13 +671,13 @@ TEST_P(EveryMix, EstimateIsTheGlobalMinimum) {
       const int epochs = 1 + geometry % family.max_epochs;
       Trial trial =
           random_geometry(rng, family.min_range, family.max_range, family.min_baseline, family.max_baseline, epochs);
-      measure(trial, setup.layout, setup.noise, 1, rng);
+      measure(trial, setup.sensors, rng);
       const std::string where = "family " + std::to_string(f) + ", geometry " + std::to_string(geometry) + ", " +
                                 std::to_string(epochs) + " epochs";
       MleEstimator estimator(setup);
       EstimateResult result;
       for (int k = 0; k < epochs; ++k)
-        result = estimator.add_epoch(trial.positions[static_cast<std::size_t>(k)], trial.view(k));
+        result = estimator.add_epoch(trial.positions[static_cast<std::size_t>(k)], {}, trial.view(k));
       expect_well_formed(result);
       if (has_estimate(result.status)) {
         const ReferenceCost reference(setup, trial, epochs, result.estimate);
@@ -726,8 +733,8 @@ TEST_P(EveryMix, MseMatchesCrlbOnAFixedCircle) {
   for (const double degrees : {10.0, 140.0, 250.0})
     circle.push_back(emitter + 20e3 * Vec2(std::cos(deg_to_rad(degrees)), std::sin(deg_to_rad(degrees))));
   const EstimatorSetup setup = setup_for(GetParam(), (circle[0] + circle[1] + circle[2]) / 3.0);
-  const Mat2 crlb = crlb_from_fim(kEpochs * epoch_fim(emitter, circle, setup.layout, setup.noise, 1));
-  const MeasurementSimulator simulator(setup.layout, setup.noise, 1);
+  const Mat2 crlb = crlb_from_fim(kEpochs * epoch_fim(emitter, circle, {}, setup.sensors));
+  const MeasurementSimulator simulator(setup.sensors);
   std::vector<double> measured(simulator.epoch_size());
   MleEstimator estimator(setup);
   std::vector<double> squared_errors;
@@ -736,8 +743,8 @@ TEST_P(EveryMix, MseMatchesCrlbOnAFixedCircle) {
     estimator.reset();
     EstimateResult result;
     for (int k = 0; k < kEpochs; ++k) {
-      simulator.draw(emitter, circle, rng, measured);
-      result = estimator.add_epoch(circle, EpochMeasurementsView(measured, 3));
+      simulator.draw(emitter, circle, {}, rng, measured);
+      result = estimator.add_epoch(circle, {}, EpochMeasurementsView(measured, 3, setup.sensors.num_slots()));
     }
     ASSERT_EQ(result.status, EstimatorStatus::converged) << "trial " << n;
     squared_errors.push_back((result.estimate - emitter).squaredNorm());
@@ -755,7 +762,7 @@ TEST_P(EveryMix, MseMatchesCrlbOnAFixedCircle) {
 TEST_P(EveryMix, SteadyStateWarmStartsWithoutAllocating) {
   const Vec2 emitter(5000.0, 3000.0);
   const EstimatorSetup setup = setup_for(GetParam());
-  const MeasurementSimulator simulator(setup.layout, setup.noise, 1);
+  const MeasurementSimulator simulator(setup.sensors);
   std::vector<double> measured(simulator.epoch_size());
   std::vector<Vec2> positions(3);
   RandomStream rng = RandomStream::for_trial(14, 0);
@@ -766,9 +773,10 @@ TEST_P(EveryMix, SteadyStateWarmStartsWithoutAllocating) {
       const double angle = kTwoPi * static_cast<double>(i) / 3.0 + 0.01 * k;
       positions[i] = emitter + 25e3 * Vec2(std::cos(angle), std::sin(angle));
     }
-    simulator.draw(emitter, positions, rng, measured);
+    simulator.draw(emitter, positions, {}, rng, measured);
     const long before = g_allocations.load();
-    const EstimateResult result = estimator.add_epoch(positions, EpochMeasurementsView(measured, 3));
+    const EstimateResult result =
+        estimator.add_epoch(positions, {}, EpochMeasurementsView(measured, 3, setup.sensors.num_slots()));
     const long allocations = g_allocations.load() - before;
     ASSERT_EQ(result.status, EstimatorStatus::converged) << "epoch " << k;
     if (k >= 10) {
@@ -805,14 +813,14 @@ TEST(MleEstimator, ParameterDependentWeightsRunAwayReweightingDoesNot) {
   for (int k = 0; k < 4; ++k)
     trial.positions.push_back({Vec2(0, 300.0 * k), Vec2(1500, -800), Vec2(-700, 1400 + 200.0 * k)});
   RandomStream rng = RandomStream::for_trial(15, 0);
-  measure(trial, setup.layout, setup.noise, 1, rng);
+  measure(trial, setup.sensors, rng);
 
   MleEstimator estimator(setup);
   EstimateResult result;
   Mat2 fim = Mat2::Zero();
   for (int k = 0; k < trial.epochs(); ++k) {
-    result = estimator.add_epoch(trial.positions[static_cast<std::size_t>(k)], trial.view(k));
-    fim += epoch_fim(trial.emitter, trial.positions[static_cast<std::size_t>(k)], setup.layout, setup.noise, 1);
+    result = estimator.add_epoch(trial.positions[static_cast<std::size_t>(k)], {}, trial.view(k));
+    fim += epoch_fim(trial.emitter, trial.positions[static_cast<std::size_t>(k)], {}, setup.sensors);
   }
   ASSERT_EQ(result.status, EstimatorStatus::converged);
   EXPECT_LT((result.estimate - trial.emitter).norm(), 4.0 * std::sqrt(crlb_from_fim(fim).trace()));
@@ -823,7 +831,8 @@ TEST(MleEstimator, ParameterDependentWeightsRunAwayReweightingDoesNot) {
     for (int i = 0; i < 3; ++i) {
       problem.AddResidualBlock(new ceres::AutoDiffCostFunction<RangeWeightedBearing, 1, 2>(new RangeWeightedBearing{
                                    trial.positions[static_cast<std::size_t>(k)][static_cast<std::size_t>(i)],
-                                   trial.view(k).aoa(0, i), setup.noise.aoa}),
+                                   trial.view(k).value(0, i, setup.sensors.slot_of(SensorKind::aoa)),
+                                   setup.sensors.parameters().of(SensorKind::aoa)}),
                                nullptr, p.data());
     }
   }
@@ -863,21 +872,21 @@ TEST(MleEstimator, ParameterDependentWeightsRunAwayReweightingDoesNot) {
 // Robustness: statuses, never exceptions or non-finite estimates.
 
 TEST(MleEstimator, OneAoaUavFirstEpochIsInsufficientThenMotionLocalizes) {
-  const std::vector<SensorSet> layout{{.aoa = true, .scan = false}};
-  const EstimatorSetup setup{
-      .layout = layout, .noise = paper_noise(), .repeats = 1, .search_region = box_around(Vec2::Zero(), 200e3)};
+  const std::vector<SensorSet> layout{sensors(true, false)};
+  const EstimatorSetup setup{.sensors = SensorSuite(layout, paper_noise(), 1),
+                             .search_region = box_around(Vec2::Zero(), 200e3)};
   Trial trial;
   trial.emitter = Vec2(40e3, 30e3);
   trial.positions = {{Vec2(0, 0)}, {Vec2(0, 900)}, {Vec2(0, 1800)}};
   RandomStream rng = RandomStream::for_trial(16, 0);
-  measure(trial, layout, noiseless(), 1, rng);
+  measure(trial, noiseless(layout), rng);
   MleEstimator estimator(setup);
-  const EstimateResult first = estimator.add_epoch(trial.positions[0], trial.view(0));
+  const EstimateResult first = estimator.add_epoch(trial.positions[0], {}, trial.view(0));
   expect_well_formed(first);
   EXPECT_EQ(first.status, EstimatorStatus::insufficient_data);
   EXPECT_EQ(first.iterations, 0);
   // Two bearings from two positions cross at the emitter.
-  const EstimateResult second = estimator.add_epoch(trial.positions[1], trial.view(1));
+  const EstimateResult second = estimator.add_epoch(trial.positions[1], {}, trial.view(1));
   expect_well_formed(second);
   ASSERT_EQ(second.status, EstimatorStatus::converged);
   EXPECT_LT((second.estimate - trial.emitter).norm(), 1e-6 * trial.emitter.norm());
@@ -889,9 +898,9 @@ TEST(MleEstimator, CollinearBearingsAreSingular) {
   trial.emitter = Vec2(60e3, 0.0);
   trial.positions = {{Vec2(-2000, 0), Vec2(0, 0), Vec2(3000, 0)}};
   RandomStream rng = RandomStream::for_trial(17, 0);
-  measure(trial, setup.layout, noiseless(), 1, rng);
+  measure(trial, noiseless(setup.sensors.layout()), rng);
   MleEstimator estimator(setup);
-  const EstimateResult result = estimator.add_epoch(trial.positions[0], trial.view(0));
+  const EstimateResult result = estimator.add_epoch(trial.positions[0], {}, trial.view(0));
   expect_well_formed(result);
   EXPECT_EQ(result.status, EstimatorStatus::singular_geometry) << to_string(result.status);
 }
@@ -903,9 +912,9 @@ TEST(MleEstimator, EmitterOutsideTheRegionIsASolverFailure) {
   trial.emitter = Vec2(80e3, 30e3);
   trial.positions = {{Vec2(-2000, 0), Vec2(1000, 1500), Vec2(2000, -1000)}};
   RandomStream rng = RandomStream::for_trial(18, 0);
-  measure(trial, setup.layout, noiseless(), 1, rng);
+  measure(trial, noiseless(setup.sensors.layout()), rng);
   MleEstimator estimator(setup);
-  const EstimateResult result = estimator.add_epoch(trial.positions[0], trial.view(0));
+  const EstimateResult result = estimator.add_epoch(trial.positions[0], {}, trial.view(0));
   expect_well_formed(result);
   EXPECT_EQ(result.status, EstimatorStatus::solver_failure) << to_string(result.status);
 }
@@ -916,25 +925,25 @@ TEST(MleEstimator, MalformedEpochIsRejectedAndLaterEpochsStillWork) {
   trial.emitter = Vec2(20e3, 25e3);
   trial.positions = {{Vec2(-2000, 0), Vec2(1000, 1500), Vec2(2000, -1000)}};
   RandomStream rng = RandomStream::for_trial(19, 0);
-  measure(trial, setup.layout, noiseless(), 1, rng);
+  measure(trial, noiseless(setup.sensors.layout()), rng);
   MleEstimator estimator(setup);
 
   std::vector<double> nan_measurement = trial.measurements[0];
   nan_measurement[2] = std::numeric_limits<double>::quiet_NaN();  // UAV 1's AOA
-  EXPECT_EQ(estimator.add_epoch(trial.positions[0], EpochMeasurementsView(nan_measurement, 3)).status,
+  EXPECT_EQ(estimator.add_epoch(trial.positions[0], {}, EpochMeasurementsView(nan_measurement, 3, trial.slots)).status,
             EstimatorStatus::invalid_input);
   std::vector<Vec2> nan_position = trial.positions[0];
   nan_position[1].x() = std::numeric_limits<double>::infinity();
-  EXPECT_EQ(estimator.add_epoch(nan_position, trial.view(0)).status, EstimatorStatus::invalid_input);
+  EXPECT_EQ(estimator.add_epoch(nan_position, {}, trial.view(0)).status, EstimatorStatus::invalid_input);
   const std::vector<Vec2> too_few(trial.positions[0].begin(), trial.positions[0].begin() + 2);
-  EXPECT_EQ(estimator.add_epoch(too_few, trial.view(0)).status, EstimatorStatus::invalid_input);
+  EXPECT_EQ(estimator.add_epoch(too_few, {}, trial.view(0)).status, EstimatorStatus::invalid_input);
   const std::span<const double> short_data(trial.measurements[0].data(), 4);
-  EXPECT_EQ(estimator.add_epoch(trial.positions[0], EpochMeasurementsView(short_data, 2)).status,
+  EXPECT_EQ(estimator.add_epoch(trial.positions[0], {}, EpochMeasurementsView(short_data, 2, trial.slots)).status,
             EstimatorStatus::invalid_input);
 
   EXPECT_EQ(estimator.cost().num_epochs(), 0);
 
-  const EstimateResult result = estimator.add_epoch(trial.positions[0], trial.view(0));
+  const EstimateResult result = estimator.add_epoch(trial.positions[0], {}, trial.view(0));
   expect_well_formed(result);
   ASSERT_EQ(result.status, EstimatorStatus::converged);
   EXPECT_EQ(estimator.cost().num_epochs(), 1);
@@ -948,27 +957,27 @@ TEST(MleEstimator, CopiesAndResetsAreExact) {
   RandomStream rng = RandomStream::for_trial(20, 0);
   Trial first = random_geometry(rng, 20e3, 60e3, 3e3, 10e3, 12);
   Trial second = random_geometry(rng, 20e3, 60e3, 3e3, 10e3, 12);
-  measure(first, setup.layout, setup.noise, 1, rng);
-  measure(second, setup.layout, setup.noise, 1, rng);
+  measure(first, setup.sensors, rng);
+  measure(second, setup.sensors, rng);
   const auto same = [](const EstimateResult& a, const EstimateResult& b) {
     return a.status == b.status && a.iterations == b.iterations && a.estimate == b.estimate &&
            a.final_cost == b.final_cost;
   };
 
   MleEstimator estimator(setup);
-  for (int k = 0; k < 8; ++k) estimator.add_epoch(first.positions[static_cast<std::size_t>(k)], first.view(k));
+  for (int k = 0; k < 8; ++k) estimator.add_epoch(first.positions[static_cast<std::size_t>(k)], {}, first.view(k));
   MleEstimator copy = estimator;
   for (int k = 8; k < 12; ++k) {
-    const EstimateResult a = estimator.add_epoch(first.positions[static_cast<std::size_t>(k)], first.view(k));
-    const EstimateResult b = copy.add_epoch(first.positions[static_cast<std::size_t>(k)], first.view(k));
+    const EstimateResult a = estimator.add_epoch(first.positions[static_cast<std::size_t>(k)], {}, first.view(k));
+    const EstimateResult b = copy.add_epoch(first.positions[static_cast<std::size_t>(k)], {}, first.view(k));
     EXPECT_TRUE(same(a, b)) << "epoch " << k;
   }
 
   MleEstimator fresh(setup);
   estimator.reset();
   for (int k = 0; k < 12; ++k) {
-    const EstimateResult a = estimator.add_epoch(second.positions[static_cast<std::size_t>(k)], second.view(k));
-    const EstimateResult b = fresh.add_epoch(second.positions[static_cast<std::size_t>(k)], second.view(k));
+    const EstimateResult a = estimator.add_epoch(second.positions[static_cast<std::size_t>(k)], {}, second.view(k));
+    const EstimateResult b = fresh.add_epoch(second.positions[static_cast<std::size_t>(k)], {}, second.view(k));
     EXPECT_TRUE(same(a, b)) << "epoch " << k;
   }
 }
@@ -979,7 +988,9 @@ TEST(MleEstimator, RejectsInvalidSetupAndOptions) {
   bad_region.search_region.xmax = bad_region.search_region.xmin;
   EXPECT_THROW(MleEstimator{bad_region}, std::invalid_argument);
   EstimatorSetup bad_noise = setup_for(Mix::scan);
-  bad_noise.noise.scan.sigma_ref = 0.0;
+  SensorParameters exact_scan = paper_noise();
+  exact_scan.of(SensorKind::scan).sigma_ref = 0.0;
+  bad_noise.sensors = SensorSuite(layout_of(Mix::scan), exact_scan, 1);
   EXPECT_THROW(MleEstimator{bad_noise}, std::invalid_argument);
 
   std::string error;
@@ -998,18 +1009,20 @@ TEST(MleEstimator, RejectsInvalidSetupAndOptions) {
 
 TEST(EstimatorSetup, FromConfigTakesEverythingButTheTruth) {
   MissionConfig config;
-  config.uavs = {{.position = Vec2(-45e3, 25e3), .sensors = {.aoa = true, .scan = false}},
-                 {.position = Vec2(-42e3, 30e3), .sensors = {.aoa = true, .scan = true}}};
+  config.uavs = {{.position = Vec2(-45e3, 25e3), .sensors = sensors(true, false)},
+                 {.position = Vec2(-42e3, 30e3), .sensors = sensors(true, true)}};
   config.emitters = {{.position = Vec2(0, 0), .waypoints = 10}};
   config.emitter_scan = {.period_s = 4.0, .direction = BeamDirection::cw};
   config.measurements_per_waypoint = 3;
   const EstimatorSetup setup = EstimatorSetup::from_config(config);
-  ASSERT_EQ(setup.layout.size(), 2u);
-  EXPECT_TRUE(setup.layout[0].aoa && !setup.layout[0].scan && setup.layout[1].scan);
-  EXPECT_EQ(setup.repeats, 3);
-  EXPECT_DOUBLE_EQ(setup.noise.omega, kPi / 2.0);
-  EXPECT_EQ(setup.noise.beam_sign, -1.0);
-  EXPECT_DOUBLE_EQ(setup.noise.aoa.sigma_ref, config.aoa_noise.sigma_ref);
+  const std::vector<SensorSet>& layout = setup.sensors.layout();
+  ASSERT_EQ(layout.size(), 2u);
+  EXPECT_TRUE(layout[0].has(SensorKind::aoa) && !layout[0].has(SensorKind::scan) && layout[1].has(SensorKind::scan));
+  EXPECT_EQ(setup.sensors.repeats(), 3);
+  const SensorParameters& parameters = setup.sensors.parameters();
+  EXPECT_DOUBLE_EQ(parameters.omega, kPi / 2.0);
+  EXPECT_EQ(parameters.beam_sign, -1.0);
+  EXPECT_DOUBLE_EQ(parameters.of(SensorKind::aoa).sigma_ref, config.noise(SensorKind::aoa).sigma_ref);
   const SearchRegion expected = config.resolved_search_region();
   EXPECT_EQ(setup.search_region.xmin, expected.xmin);
   EXPECT_EQ(setup.search_region.ymax, expected.ymax);

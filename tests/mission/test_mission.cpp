@@ -66,9 +66,10 @@ TEST(Mission, AStopRequestEndsTheTrialBeforeTheNextEpoch) {
    public:
     StoppingEstimator(const MissionConfig& c, StopSource& stop) : inner_(EstimatorSetup::from_config(c)), stop_(stop) {}
     void reset() override { inner_.reset(); }
-    EstimateResult add_epoch(std::span<const Vec2> positions, const EpochMeasurementsView& measured) override {
+    EstimateResult add_epoch(std::span<const Vec2> positions, std::span<const Vec2> velocities,
+                             const EpochMeasurementsView& measured) override {
       if (++epochs == 5) stop_.request_stop(SIGINT);
-      return inner_.add_epoch(positions, measured);
+      return inner_.add_epoch(positions, velocities, measured);
     }
     int epochs = 0;
 

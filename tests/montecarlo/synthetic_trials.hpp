@@ -47,7 +47,7 @@ inline void fill_synthetic_trial(const MissionConfig& config, RandomStream& rng,
   const EpochSchedule schedule = EpochSchedule::from_config(config);
   const int epochs = schedule.num_epochs();
   const int uavs = static_cast<int>(config.uavs.size());
-  record.resize(epochs, uavs, config.measurements_per_waypoint);
+  record.resize(epochs, uavs, config.measurements_per_waypoint, static_cast<int>(config.sensor_kinds_present().size()));
   const double nan = std::numeric_limits<double>::quiet_NaN();
   for (Vec2& position : record.uav_positions) position = Vec2(1e4 * rng.normal(), 1e4 * rng.normal());
   for (double& value : record.measurements) value = rng.uniform() < 0.2 ? nan : rng.normal();

@@ -271,8 +271,12 @@ TEST_F(CampaignCliTest, EveryTrialReplaysFromItsStoredMeasurements) {
   const CampaignHeader& header = file.header();
   const ConfigLoadResult config = parse_mission_config(header.config_yaml, "/config");
   ASSERT_TRUE(config.ok());
-  MleEstimator estimator(EstimatorSetup::from_config(*config.config));
-  const std::size_t epoch_size = epoch_measurement_size(header.num_uavs, header.repeats);
+  const EstimatorSetup setup = EstimatorSetup::from_config(*config.config);
+  // fig7a carries no FDOA: the velocities, which the file does not store, are not needed.
+  ASSERT_FALSE(setup.sensors.needs_velocities());
+  MleEstimator estimator(setup);
+  const int slots = setup.sensors.num_slots();
+  const std::size_t epoch_size = epoch_measurement_size(header.num_uavs, header.repeats, slots);
   for (std::int64_t n : {0, kTrials - 1}) {
     TrialRecord record;
     file.read_trial(n, record);
@@ -284,9 +288,9 @@ TEST_F(CampaignCliTest, EveryTrialReplaysFromItsStoredMeasurements) {
         estimate = Vec2::Constant(std::nan(""));
       }
       const EstimateResult result = estimator.add_epoch(
-          std::span<const Vec2>(&record.position(k, 0), static_cast<std::size_t>(header.num_uavs)),
+          std::span<const Vec2>(&record.position(k, 0), static_cast<std::size_t>(header.num_uavs)), {},
           EpochMeasurementsView(std::span<const double>(record.measurements).subspan(e * epoch_size, epoch_size),
-                                header.num_uavs));
+                                header.num_uavs, slots));
       if (has_estimate(result.status)) estimate = result.estimate;
       EXPECT_EQ(static_cast<int>(result.status), record.estimator_status[e]) << "trial " << n << " epoch " << k;
       EXPECT_EQ(0, std::memcmp(estimate.data(), record.estimates[e].data(), sizeof(Vec2)))

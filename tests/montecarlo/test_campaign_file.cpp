@@ -66,6 +66,8 @@ TEST_F(CampaignFileTest, HeaderFromConfigDescribesTheMission) {
   EXPECT_EQ(header.num_epochs(), 7);
   EXPECT_EQ(header.num_uavs, 3);
   EXPECT_EQ(header.repeats, 2);
+  EXPECT_EQ(header.slots, (std::vector<SensorKind>{SensorKind::aoa, SensorKind::scan}));
+  EXPECT_EQ(header.format_version, kCampaignFormatVersion);
   EXPECT_EQ(header.emitters.size(), 2u);
   EXPECT_EQ(header.threats.size(), 2u);
   EXPECT_EQ(header.config_yaml, to_yaml(config_));
@@ -94,6 +96,8 @@ TEST_F(CampaignFileTest, EveryDatasetRoundTrips) {
   EXPECT_EQ(read.mission_name, header.mission_name);
   EXPECT_EQ(read.num_uavs, header.num_uavs);
   EXPECT_EQ(read.repeats, header.repeats);
+  EXPECT_EQ(read.slots, header.slots);
+  EXPECT_EQ(read.format_version, kCampaignFormatVersion);
   EXPECT_EQ(read.epochs.phase, header.epochs.phase);
   EXPECT_EQ(read.epochs.waypoint_in_phase, header.epochs.waypoint_in_phase);
   EXPECT_TRUE(same_bytes(read.epochs.time, header.epochs.time));
@@ -381,7 +385,9 @@ TEST_F(CampaignFileTest, ReportSaysHowManyEstimatesHaveACrlb) {
 
 TEST_F(CampaignFileTest, FormatVersion1FilesWithoutTheCrlbCountAreRead) {
   const CampaignHeader header = CampaignHeader::from_config(config_, 3, 4, StoreMode::summary);
-  // A finished file without /summary/trials_with_crlb, claiming `version`.
+  // A finished file without /summary/trials_with_crlb, claiming `version`. Its
+  // summary store has no /trials/measurements, the one dataset whose layout
+  // version 3 changed, so it is laid out as every version wrote it.
   const auto without_crlb_count = [&](const std::string& name, std::int32_t version) {
     CampaignFile out = CampaignFile::create(file(name), header, false);
     for (std::int64_t n = 0; n < 4; ++n) out.write_trial(n, synthetic_trial(n));
@@ -399,8 +405,10 @@ TEST_F(CampaignFileTest, FormatVersion1FilesWithoutTheCrlbCountAreRead) {
   const std::optional<EpochStatistics> stored = CampaignFile::open(without_crlb_count("older.h5", 1), false).statistics();
   ASSERT_TRUE(stored.has_value());
   EXPECT_EQ(stored->trials_with_crlb, stored->trials_with_estimate);
-  // In version 2 the dataset is part of the format: a file without it is damaged.
-  EXPECT_THROW(CampaignFile::open(without_crlb_count("current.h5", 2), false).statistics(), std::runtime_error);
+  // Since version 2 the dataset is part of the format: a file without it is damaged.
+  EXPECT_THROW(CampaignFile::open(without_crlb_count("version2.h5", 2), false).statistics(), std::runtime_error);
+  EXPECT_THROW(CampaignFile::open(without_crlb_count("current.h5", kCampaignFormatVersion), false).statistics(),
+               std::runtime_error);
 }
 
 TEST_F(CampaignFileTest, StatisticsDoNotDependOnWriteOrder) {

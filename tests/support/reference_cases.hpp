@@ -3,6 +3,7 @@
 #pragma once
 
 #include <fstream>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -13,6 +14,7 @@
 #include "uavgeo/core/config.hpp"
 #include "uavgeo/core/geometry.hpp"
 #include "uavgeo/core/measurement.hpp"
+#include "uavgeo/core/sensor_models.hpp"
 
 namespace uavgeo::testing {
 
@@ -44,29 +46,36 @@ inline std::vector<SensorSet> to_layout(const nlohmann::json& sensors) {
     SensorSet set;
     for (const auto& name : uav) {
       const auto s = name.get<std::string>();
-      if (s == "aoa") set.aoa = true;
-      else if (s == "scan") set.scan = true;
-      else throw std::runtime_error("unknown sensor " + s);
+      const std::optional<SensorKind> kind = sensor_kind_from_string(s);
+      if (!kind) throw std::runtime_error("unknown sensor " + s);
+      set.add(*kind);
     }
     layout.push_back(set);
   }
   return layout;
 }
 
-// The case's `noise` block uses the config schema's keys (SPEC §9).
-inline SensorNoise to_noise(const nlohmann::json& noise) {
-  const auto& aoa = noise.at("aoa");
-  const auto& scan = noise.at("scan");
+// The case's `noise` block uses the config schema's keys (SPEC §9); a kind
+// without its section keeps the paper's default.
+inline SensorParameters to_parameters(const nlohmann::json& noise) {
+  SensorParameters parameters;
+  for (const SensorKindInfo& kind : kSensorKindInfo) {
+    if (!noise.contains(kind.name)) continue;
+    const auto& section = noise.at(kind.name);
+    parameters.of(kind.kind) = {.sigma_ref = section.at(kind.sigma_key).get<double>() * kind.sigma_to_internal,
+                                .reference_range = section.at("reference_range").get<double>(),
+                                .range_exponent = section.at("range_exponent").get<double>()};
+  }
   const auto& beam = noise.at("emitter_scan");
-  return SensorNoise{
-      .aoa = {.sigma_ref = deg_to_rad(aoa.at("sigma_deg").get<double>()),
-              .reference_range = aoa.at("reference_range").get<double>(),
-              .range_exponent = aoa.at("range_exponent").get<double>()},
-      .scan = {.sigma_ref = scan.at("sigma_s").get<double>(),
-               .reference_range = scan.at("reference_range").get<double>(),
-               .range_exponent = scan.at("range_exponent").get<double>()},
-      .omega = kTwoPi / beam.at("period_s").get<double>(),
-      .beam_sign = beam.at("direction").get<std::string>() == "ccw" ? 1.0 : -1.0};
+  parameters.omega = kTwoPi / beam.at("period_s").get<double>();
+  parameters.beam_sign = beam.at("direction").get<std::string>() == "ccw" ? 1.0 : -1.0;
+  if (noise.contains("emitter_carrier_hz")) parameters.carrier_hz = noise.at("emitter_carrier_hz").get<double>();
+  return parameters;
+}
+
+// The sensors of a case with `sensors` and `noise`, one repeat per epoch.
+inline SensorSuite to_suite(const nlohmann::json& c) {
+  return SensorSuite(to_layout(c.at("sensors")), to_parameters(c.at("noise")), 1);
 }
 
 // Relative comparison scaled by the matrix's norm, printing both sides.

@@ -11,33 +11,9 @@
 
 #include "uavgeo/core/config.hpp"
 #include "uavgeo/core/geometry.hpp"
+#include "uavgeo/core/range_noise.hpp"
 
 namespace uavgeo {
-
-// SPEC §2: bearings are singular at the UAV itself, so noise weights never use
-// a range below this.
-inline constexpr double kMinNoiseRange = 1000.0;
-
-// sigma(d) of SPEC §3.1, in the unit of noise.sigma_ref.
-template <typename T>
-T noise_sigma(const RangeNoiseConfig& noise, const T& range) {
-  using std::pow;
-  if (noise.range_exponent == 0.0) return T(noise.sigma_ref);
-  const T clamped = range < T(kMinNoiseRange) ? T(kMinNoiseRange) : range;
-  const T ratio = clamped / noise.reference_range;
-  // The paper's γ = 1 and the common γ = 2 without pow, which dominates the
-  // planner's FIM otherwise; pow(x, 1) and pow(x, 2) round to these exactly.
-  if (noise.range_exponent == 1.0) return noise.sigma_ref * ratio;
-  if (noise.range_exponent == 2.0) return noise.sigma_ref * (ratio * ratio);
-  return noise.sigma_ref * pow(ratio, noise.range_exponent);
-}
-
-// 1 / sigma(d)^2 without a second pow.
-template <typename T>
-T noise_inverse_variance(const RangeNoiseConfig& noise, const T& range) {
-  const T sigma = noise_sigma(noise, range);
-  return T(1.0) / (sigma * sigma);
-}
 
 // θ_i(p) of eq. (1): bearing from the UAV to the emitter.
 template <typename T>

@@ -38,40 +38,6 @@ struct NormalEquations {
   double squared_norm = 0.0;  // ‖r‖² = 2 C(p)
 };
 
-// σ(d)² of SPEC §3.1 (core noise_sigma squared, range clamped at 1 km) from
-// the squared range, with the power written out for the exponents that occur
-// in practice (0, 1, 2): the reweighting evaluates it for every UAV of every
-// epoch, where a sqrt and a pow per UAV would dominate.
-class RangeVariance {
- public:
-  // How σ² grows with the range: the exponents written out, and any other.
-  enum class Law { constant, linear, quadratic, power };
-
-  explicit RangeVariance(const RangeNoiseConfig& noise);
-  Law law() const { return law_; }
-  double operator()(double range_squared) const;
-  // operator() for a law known at compile time, so that loops over many
-  // ranges have no branch left in them. kLaw must be law().
-  template <Law kLaw>
-  double evaluate(double range_squared) const {
-    const double sigma_ref_squared = noise_.sigma_ref * noise_.sigma_ref;
-    if constexpr (kLaw == Law::constant) {
-      return sigma_ref_squared;
-    } else {
-      constexpr double kMinRangeSquared = kMinNoiseRange * kMinNoiseRange;
-      const double ratio = (range_squared < kMinRangeSquared ? kMinRangeSquared : range_squared) /
-                           (noise_.reference_range * noise_.reference_range);
-      if constexpr (kLaw == Law::linear) return sigma_ref_squared * ratio;
-      if constexpr (kLaw == Law::quadratic) return sigma_ref_squared * ratio * ratio;
-      if constexpr (kLaw == Law::power) return sigma_ref_squared * std::pow(ratio, noise_.range_exponent);
-    }
-  }
-
- private:
-  RangeNoiseConfig noise_;
-  Law law_;
-};
-
 // C(p) and its derivatives over the epochs of one emitter's phase.
 class EmitterCost {
  public:
@@ -151,7 +117,7 @@ class EmitterCost {
     bool angle;                // scan: the values are bearings, differences are wrapped
     int slot;                  // in the epoch's measurements
     std::vector<int> uavs;     // the first is the reference
-    RangeVariance variance;    // σ(d)² of the raw value's noise, in the model's noise unit
+    RangeNoise noise;          // σ(d) of the raw value's noise, in the model's noise unit
     double scale_squared;      // (noise_scale)²: the raw value's variance is this · σ(d)²
     std::vector<double> measured;   // [epoch][repeat][j = 1…M−1] z̃_0j
     // [epoch][j = 1…M−1] {a_j, b_j, q_j} of the whitening recursion (see .cpp).
@@ -163,9 +129,9 @@ class EmitterCost {
   // difference) at a time over the epochs, for each noise law.
   void weigh_epochs(int first, int end);
   // range_squared(epoch, uav): the squared distance the weights are taken at.
-  template <RangeVariance::Law kLaw, typename Ranges>
+  template <RangeNoise::Law kLaw, typename Ranges>
   void weigh_aoa(int first, int end, const Ranges& range_squared);
-  template <RangeVariance::Law kLaw, typename Ranges>
+  template <RangeNoise::Law kLaw, typename Ranges>
   void weigh_differences(DifferenceGroup& group, int first, int end, const Ranges& range_squared);
   template <bool kWithJacobian, typename Sink>
   bool accumulate(const Vec2& emitter, int first_epoch, Sink& sink);
@@ -181,7 +147,7 @@ class EmitterCost {
   int num_uavs_;
   int repeats_;
   int residuals_per_epoch_;
-  RangeVariance aoa_variance_;
+  RangeNoise aoa_noise_;
 
   int epochs_ = 0;
   std::vector<Vec2> positions_;        // [epoch][uav]

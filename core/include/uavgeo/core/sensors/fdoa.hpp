@@ -7,20 +7,23 @@
 
 #include <cmath>
 
-#include "uavgeo/core/measurement.hpp"
-#include "uavgeo/core/random.hpp"
-#include "uavgeo/core/sensors/parameters.hpp"
+#include "uavgeo/core/sensors/model_base.hpp"
 
 namespace uavgeo {
 
-struct FdoaModel {
+struct FdoaModel : SensorModelBase<FdoaModel> {
   static constexpr SensorKind kKind = SensorKind::fdoa;
   static constexpr bool kAngle = false;
 
-  static double noise_scale(const SensorParameters&) { return 1.0; }
-
-  // With u = (p − r_i)/d_i, f_i = (f₀/c)·vᵀu and ∂f_i/∂p = (f₀/c)(I − u uᵀ)v/d_i.
+  // With u = (p − r_i)/d_i, f_i = (f₀/c)·vᵀu, Hz, and ∂f_i/∂p = (f₀/c)(I − u uᵀ)v/d_i.
   // The velocity is held: the planner does not differentiate it (SPEC §13).
+  template <typename T>
+  static T value(const Vec2T<T>& emitter, const Vec2T<T>& uav, const Vec2& velocity,
+                 const SensorParameters& parameters) {
+    using std::sqrt;
+    const Vec2T<T> delta = emitter - uav;
+    return T(parameters.carrier_hz / kSpeedOfLight) * velocity.cast<T>().dot(delta) / sqrt(delta.squaredNorm());
+  }
   template <typename T>
   static Vec2T<T> jacobian(const Vec2T<T>& emitter, const Vec2T<T>& uav, const Vec2& velocity,
                            const SensorParameters& parameters) {
@@ -31,22 +34,11 @@ struct FdoaModel {
     const Vec2T<T> v = velocity.cast<T>();
     return (T(parameters.carrier_hz / kSpeedOfLight) / range) * (v - unit * unit.dot(v));
   }
-  template <typename T>
-  static T predict(const Vec2T<T>& emitter, const Vec2T<T>& uav, const Vec2& velocity,
-                   const SensorParameters& parameters, Vec2T<T>* jacobian_out) {
-    using std::sqrt;
-    if (jacobian_out) *jacobian_out = jacobian<T>(emitter, uav, velocity, parameters);
-    const Vec2T<T> delta = emitter - uav;
-    return T(parameters.carrier_hz / kSpeedOfLight) * velocity.cast<T>().dot(delta) / sqrt(delta.squaredNorm());
-  }
-
-  static void begin_repeat(RepeatState&, const SensorParameters&, RandomStream&) {}
 
   // Stored: the measured shift f̃_i, Hz.
   static double draw(const Vec2& truth, const Vec2& uav, const Vec2& velocity, double sigma,
                      const SensorParameters& parameters, const RepeatState&, RandomStream& rng) {
-    const double shift = predict<double>(truth, uav, velocity, parameters, nullptr);
-    return shift + sigma * rng.normal();
+    return value<double>(truth, uav, velocity, parameters) + sigma * rng.normal();
   }
 };
 

@@ -2,36 +2,21 @@
 // rotating beam points at the UAV. The receiver turns it into the beam's
 // bearing at that time, ψ̃_i = wrap(φ_i(p) + s·ω·n_i); only differences
 // against the first scan UAV carry information, because the beam's start
-// angle is unknown.
+// angle is unknown. The value is the bearing θ_i from the UAV: φ_i = θ_i ± π,
+// so φ_j − φ_0 ≡ θ_j − θ_0 (mod 2π), and one Jacobian serves both.
 #pragma once
 
 #include <cmath>
 
-#include "uavgeo/core/measurement.hpp"
-#include "uavgeo/core/random.hpp"
-#include "uavgeo/core/sensors/parameters.hpp"
+#include "uavgeo/core/sensors/model_base.hpp"
 
 namespace uavgeo {
 
-struct ScanModel {
+struct ScanModel : BearingModelBase<ScanModel> {
   static constexpr SensorKind kKind = SensorKind::scan;
-  static constexpr bool kAngle = true;
 
   // The TOI noise σ(d), s, is ω·σ(d) of beam angle.
   static double noise_scale(const SensorParameters& parameters) { return parameters.omega; }
-
-  // The raw value is the bearing θ_i(p) from the UAV: φ_i = θ_i ± π, so
-  // φ_j − φ_0 ≡ θ_j − θ_0 (mod 2π), and one Jacobian serves both.
-  template <typename T>
-  static Vec2T<T> jacobian(const Vec2T<T>& emitter, const Vec2T<T>& uav, const Vec2&, const SensorParameters&) {
-    return bearing_gradient<T>(emitter, uav);
-  }
-  template <typename T>
-  static T predict(const Vec2T<T>& emitter, const Vec2T<T>& uav, const Vec2& velocity,
-                   const SensorParameters& parameters, Vec2T<T>* jacobian_out) {
-    if (jacobian_out) *jacobian_out = jacobian<T>(emitter, uav, velocity, parameters);
-    return aoa_bearing<T>(emitter, uav);
-  }
 
   // The receiver never learns where the beam started; it is drawn so that
   // the TOIs are those of a real rotating beam, modulo its period.

@@ -1,0 +1,49 @@
+// What every sensor model shares (sensor_models.hpp lists them). A model
+// derives from SensorModelBase<Model> and defines
+//   static constexpr SensorKind kKind;  static constexpr bool kAngle;
+//   template <typename T> static T value(emitter, uav, velocity, parameters);     h_i(p)
+//   template <typename T> static Vec2T<T> jacobian(emitter, uav, velocity, parameters);  ∂h_i/∂p
+//   static double draw(truth, uav, velocity, sigma, parameters, repeat_state, rng);
+// and, where its defaults below do not fit, noise_scale and begin_repeat.
+#pragma once
+
+#include "uavgeo/core/measurement.hpp"
+#include "uavgeo/core/random.hpp"
+#include "uavgeo/core/sensors/parameters.hpp"
+
+namespace uavgeo {
+
+template <typename Model>
+struct SensorModelBase {
+  // The value and, unless jacobian_out is null, its Jacobian: the one call
+  // the estimator makes per residual (as a factor's evaluateError does).
+  template <typename T>
+  static T predict(const Vec2T<T>& emitter, const Vec2T<T>& uav, const Vec2& velocity,
+                   const SensorParameters& parameters, Vec2T<T>* jacobian_out) {
+    if (jacobian_out) *jacobian_out = Model::template jacobian<T>(emitter, uav, velocity, parameters);
+    return Model::template value<T>(emitter, uav, velocity, parameters);
+  }
+
+  // σ of the value = noise_scale · σ(d), σ(d) the range law of the kind's noise.
+  static double noise_scale(const SensorParameters&) { return 1.0; }
+
+  // What a repeat draws before its UAVs' draws (scan: the beam's start).
+  static void begin_repeat(RepeatState&, const SensorParameters&, RandomStream&) {}
+};
+
+// Kinds whose value is the bearing θ_i(p) from the UAV to the emitter (eq. 1).
+template <typename Model>
+struct BearingModelBase : SensorModelBase<Model> {
+  static constexpr bool kAngle = true;  // residuals are wrapped
+
+  template <typename T>
+  static T value(const Vec2T<T>& emitter, const Vec2T<T>& uav, const Vec2&, const SensorParameters&) {
+    return aoa_bearing<T>(emitter, uav);
+  }
+  template <typename T>
+  static Vec2T<T> jacobian(const Vec2T<T>& emitter, const Vec2T<T>& uav, const Vec2&, const SensorParameters&) {
+    return bearing_gradient<T>(emitter, uav);
+  }
+};
+
+}  // namespace uavgeo
