@@ -38,6 +38,9 @@ add_dependencies(test_montecarlo_cli uavgeo)  # runs the executable
 if(UAVGEO_WITH_MPI)
   target_compile_definitions(test_montecarlo_cli PRIVATE UAVGEO_WITH_MPI UAVGEO_MPIEXEC="${MPIEXEC_EXECUTABLE}")
 endif()
+uavgeo_add_test(test_montecarlo_sensor_mixes SOURCES montecarlo/test_sensor_mix_cli.cpp
+  LIBS uavgeo::montecarlo uavgeo::estimators HDF5::HDF5)
+add_dependencies(test_montecarlo_sensor_mixes uavgeo)  # runs the executable
 uavgeo_add_test(test_montecarlo_statistics SOURCES montecarlo/test_campaign_statistics.cpp LIBS uavgeo::montecarlo LABELS slow)
 add_dependencies(test_montecarlo_statistics uavgeo)  # runs the executable
 uavgeo_add_test(test_analysis SOURCES analysis/test_comparison.cpp analysis/test_figures.cpp LIBS uavgeo::analysis uavgeo::estimators HDF5::HDF5)

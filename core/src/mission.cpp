@@ -41,6 +41,22 @@ void TrialRecord::resize(int epochs, int uavs, int measurements_per_waypoint, in
   projected.resize(k * u);
 }
 
+std::vector<Vec2> replay_velocities(const MissionConfig& config, const TrialRecord& record) {
+  const auto uavs = static_cast<std::size_t>(record.num_uavs);
+  const double step_length = PlannerOptions::from_config(config).step_length;
+  std::vector<Vec2> velocities(static_cast<std::size_t>(record.num_epochs) * uavs);
+  for (int k = 0; k < record.num_epochs; ++k) {
+    for (std::size_t i = 0; i < uavs; ++i) {
+      const auto at = static_cast<std::size_t>(k) * uavs + i;
+      const int uav = static_cast<int>(i);
+      velocities[at] = k == 0 ? initial_velocity(config.uavs[i], config.platform.speed)
+                              : next_velocity(velocities[at - uavs], record.position(k - 1, uav),
+                                              record.position(k, uav), config.platform.speed, step_length);
+    }
+  }
+  return velocities;
+}
+
 MissionRunner::MissionRunner(const MissionConfig& config, EmitterEstimator& estimator)
     : config_(config),
       estimator_(estimator),

@@ -48,6 +48,12 @@ struct TrialRecord {
   const Vec2& position(int epoch, int uav) const { return uav_positions[static_cast<std::size_t>(epoch) * num_uavs + uav]; }
 };
 
+// The UAVs' velocities at every epoch of a trial (SPEC §13), [K·U], from the
+// stored positions s(0)…s(K) and the config's headings and speed: what the
+// mission gave the FDOA model, bit for bit, so that a trial replays from its
+// stored measurements (SPEC §11) without a velocity dataset.
+std::vector<Vec2> replay_velocities(const MissionConfig& config, const TrialRecord& record);
+
 class MissionRunner {
  public:
   // The estimator is borrowed: one per thread, reset at every phase.
