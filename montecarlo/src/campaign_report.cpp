@@ -79,6 +79,9 @@ void print_campaign_report(const CampaignFile& file, std::ostream& out) {
   out << file.path().string() << ": mission \"" << header.mission_name << "\", " << done << " of " << header.trials
       << " trials, seed " << header.seed << ", store " << to_string(header.store) << "\n";
   out << "created " << header.created << " by uavgeo " << header.version << " (git " << header.git_revision << ")\n";
+  out << header.num_uavs << " UAVs measuring";
+  for (const SensorKind kind : header.slots) out << " " << to_string(kind);
+  out << ", " << header.repeats << " measurement" << (header.repeats == 1 ? "" : "s") << " per waypoint\n";
   if (!stored) out << "unfinished campaign: statistics over the completed trials only\n";
   out << "efficiency = mean trace CRLB / MSE (1: efficient estimator; below 1: above the bound)\n";
   for (const PhaseSummary& phase : summarize_phases(header, statistics)) {

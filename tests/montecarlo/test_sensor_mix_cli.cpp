@@ -59,7 +59,8 @@ TEST_F(SensorMixCliTest, CampaignSummaryAndCompareOfAllFourKinds) {
             (std::vector<SensorKind>{SensorKind::aoa, SensorKind::scan, SensorKind::tdoa, SensorKind::fdoa}));
   const ProcessResult summary = run({UAVGEO_EXECUTABLE, "summary", out().string()});
   ASSERT_EQ(summary.exit_code, 0) << summary.err;
-  EXPECT_NE(summary.out.find("6 of 6 trials"), std::string::npos) << summary.out;
+  for (const char* text : {"6 of 6 trials", "3 UAVs measuring aoa scan tdoa fdoa, 1 measurement per waypoint"})
+    EXPECT_NE(summary.out.find(text), std::string::npos) << text << "\n" << summary.out;
   const ProcessResult compare = run({UAVGEO_EXECUTABLE, "compare", out().string()});
   ASSERT_EQ(compare.exit_code, 0) << compare.err;
   EXPECT_NE(compare.out.find("3 x aoa+scan+tdoa+fdoa"), std::string::npos) << compare.out;
