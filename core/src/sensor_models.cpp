@@ -44,6 +44,20 @@ int SensorSuite::independent_measurements() const {
   return count;
 }
 
+bool SensorSuite::needs_velocities() const {
+  bool reads = false;
+  for_each_model([&](auto model) { reads = reads || (decltype(model)::kReadsVelocity && measures(model.kKind)); });
+  return reads;
+}
+
+bool SensorSuite::valid_parameters() const {
+  bool valid = true;
+  for (const SensorKind kind : slots_) {
+    visit_model(kind, [&](auto model) { valid = valid && model.valid_parameters(parameters_); });
+  }
+  return valid;
+}
+
 Vec2 initial_velocity(const UavConfig& uav, double speed) {
   const double heading = deg_to_rad(uav.heading_deg);
   return speed * Vec2(std::cos(heading), std::sin(heading));

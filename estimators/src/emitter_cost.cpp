@@ -22,7 +22,9 @@ constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
 EmitterCost::EmitterCost(const SensorSuite& sensors)
     : parameters_(sensors.parameters()),
-      needs_bearings_(sensors.measures(SensorKind::aoa) || sensors.measures(SensorKind::scan)),
+      needs_bearings_(std::ranges::any_of(kSensorKinds, [&](SensorKind kind) {
+        return sensors.measures(kind) && visit_model(kind, [](auto model) { return decltype(model)::kAngle; });
+      })),
       num_uavs_(sensors.num_uavs()),
       repeats_(sensors.repeats()),
       aoa_noise_(sensors.parameters().of(SensorKind::aoa)) {

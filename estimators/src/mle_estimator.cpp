@@ -46,10 +46,8 @@ void validate_setup(const EstimatorSetup& setup, const MleOptions& options) {
     if (!valid_noise(parameters.of(kind)))
       throw std::invalid_argument("EstimatorSetup: invalid " + std::string(to_string(kind)) + " noise");
   }
-  if (sensors.slot_of(SensorKind::scan) >= 0 && !(parameters.omega > 0.0 && std::isfinite(parameters.omega)))
-    throw std::invalid_argument("EstimatorSetup: invalid beam rate");
-  if (sensors.slot_of(SensorKind::fdoa) >= 0 && !(parameters.carrier_hz > 0.0 && std::isfinite(parameters.carrier_hz)))
-    throw std::invalid_argument("EstimatorSetup: invalid carrier frequency");
+  if (!sensors.valid_parameters())
+    throw std::invalid_argument("EstimatorSetup: invalid sensor parameters (beam rate, beam direction or carrier)");
 }
 
 }  // namespace

@@ -39,20 +39,23 @@ void for_each_model(F&& f) {
   std::apply([&](auto... model) { (f(model), ...); }, SensorModels{});
 }
 
+namespace detail {
+template <std::size_t I, typename F>
+decltype(auto) visit_model_from(SensorKind kind, F& f) {
+  using Model = std::tuple_element_t<I, SensorModels>;
+  if constexpr (I + 1 == std::tuple_size_v<SensorModels>) {
+    return f(Model{});  // every kind has a model (the static_assert above)
+  } else {
+    if (Model::kKind == kind) return f(Model{});
+    return visit_model_from<I + 1>(kind, f);
+  }
+}
+}  // namespace detail
+
 // f(Model{}) for the model of `kind`.
 template <typename F>
 decltype(auto) visit_model(SensorKind kind, F&& f) {
-  switch (kind) {
-    case SensorKind::aoa:
-      return f(AoaModel{});
-    case SensorKind::scan:
-      return f(ScanModel{});
-    case SensorKind::tdoa:
-      return f(TdoaModel{});
-    case SensorKind::fdoa:
-      break;
-  }
-  return f(FdoaModel{});
+  return detail::visit_model_from<0>(kind, f);
 }
 
 // The sensors of a mission: which UAV carries what, every kind's parameters
@@ -84,8 +87,10 @@ class SensorSuite {
   // Scalar measurements per epoch and repeat that carry information:
   // #aoa + Σ over difference kinds of (#UAVs of that kind − 1) (SPEC §13).
   int independent_measurements() const;
-  // Whether the velocities matter (some kind's model reads them).
-  bool needs_velocities() const { return measures(SensorKind::fdoa); }
+  // Whether the velocities matter (some measured kind's model reads them).
+  bool needs_velocities() const;
+  // Whether every measured kind's parameters are usable (finite, positive rates).
+  bool valid_parameters() const;
 
  private:
   std::vector<SensorSet> layout_;

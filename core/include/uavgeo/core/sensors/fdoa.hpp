@@ -14,6 +14,11 @@ namespace uavgeo {
 struct FdoaModel : SensorModelBase<FdoaModel> {
   static constexpr SensorKind kKind = SensorKind::fdoa;
   static constexpr bool kAngle = false;
+  static constexpr bool kReadsVelocity = true;
+
+  static bool valid_parameters(const SensorParameters& parameters) {
+    return parameters.carrier_hz > 0.0 && std::isfinite(parameters.carrier_hz);
+  }
 
   // With u = (p − r_i)/d_i, f_i = (f₀/c)·vᵀu, Hz, and ∂f_i/∂p = (f₀/c)(I − u uᵀ)v/d_i.
   // The velocity is held: the planner does not differentiate it (SPEC §13).

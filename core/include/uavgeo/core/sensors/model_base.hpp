@@ -4,7 +4,8 @@
 //   template <typename T> static T value(emitter, uav, velocity, parameters);     h_i(p)
 //   template <typename T> static Vec2T<T> jacobian(emitter, uav, velocity, parameters);  ∂h_i/∂p
 //   static double draw(truth, uav, velocity, sigma, parameters, repeat_state, rng);
-// and, where its defaults below do not fit, noise_scale and begin_repeat.
+// and, where its defaults below do not fit, kReadsVelocity, noise_scale,
+// begin_repeat and valid_parameters.
 #pragma once
 
 #include "uavgeo/core/measurement.hpp"
@@ -15,6 +16,10 @@ namespace uavgeo {
 
 template <typename Model>
 struct SensorModelBase {
+  // Whether value() depends on the UAV's velocity: the mission then tracks
+  // velocities (SPEC §13), and the estimator needs them.
+  static constexpr bool kReadsVelocity = false;
+
   // The value and, unless jacobian_out is null, its Jacobian: the one call
   // the estimator makes per residual (as a factor's evaluateError does).
   template <typename T>
@@ -29,6 +34,11 @@ struct SensorModelBase {
 
   // What a repeat draws before its UAVs' draws (scan: the beam's start).
   static void begin_repeat(RepeatState&, const SensorParameters&, RandomStream&) {}
+
+  // Beyond the noise law (checked for every kind): the parameters the model
+  // itself reads. The config loader's ranges guarantee them; the estimator
+  // checks them for a setup built by hand.
+  static bool valid_parameters(const SensorParameters&) { return true; }
 };
 
 // Kinds whose value is the bearing θ_i(p) from the UAV to the emitter (eq. 1).

@@ -15,6 +15,11 @@ namespace uavgeo {
 struct ScanModel : BearingModelBase<ScanModel> {
   static constexpr SensorKind kKind = SensorKind::scan;
 
+  static bool valid_parameters(const SensorParameters& parameters) {
+    return parameters.omega > 0.0 && std::isfinite(parameters.omega) &&
+           (parameters.beam_sign == 1.0 || parameters.beam_sign == -1.0);
+  }
+
   // The TOI noise σ(d), s, is ω·σ(d) of beam angle.
   static double noise_scale(const SensorParameters& parameters) { return parameters.omega; }
 
