@@ -21,17 +21,26 @@ namespace {
 // ---------------------------------------------------------------------------
 // The paper panels (SPEC §12).
 
+SensorSet sensors(bool aoa, bool scan) {
+  SensorSet set;
+  if (aoa) set.add(SensorKind::aoa);
+  if (scan) set.add(SensorKind::scan);
+  return set;
+}
+
 // SPEC §7: the paper scenario with every value the panels share.
 MissionConfig paper_scenario(bool aoa, bool scan) {
   MissionConfig config;
   for (const Vec2& start : {Vec2(-45000, 25000), Vec2(-42000, 30000), Vec2(-44000, 33000)}) {
-    config.uavs.push_back(UavConfig{.position = start, .sensors = {.aoa = aoa, .scan = scan}});
+    config.uavs.push_back(UavConfig{.position = start, .sensors = sensors(aoa, scan)});
   }
   config.emitters = {EmitterConfig{.position = Vec2(0, 0), .waypoints = 250},
                      EmitterConfig{.position = Vec2(-10000, 50000), .waypoints = 250}};
   config.emitter_scan = EmitterScanConfig{.period_s = 2.0, .direction = BeamDirection::ccw};
-  config.aoa_noise = RangeNoiseConfig{.sigma_ref = deg_to_rad(2.5), .reference_range = 50000, .range_exponent = 1};
-  config.scan_noise = RangeNoiseConfig{.sigma_ref = 0.010, .reference_range = 50000, .range_exponent = 1};
+  config.noise(SensorKind::aoa) =
+      RangeNoiseConfig{.sigma_ref = deg_to_rad(2.5), .reference_range = 50000, .range_exponent = 1};
+  config.noise(SensorKind::scan) =
+      RangeNoiseConfig{.sigma_ref = 0.010, .reference_range = 50000, .range_exponent = 1};
   config.platform = PlatformConfig{.speed = 30, .update_interval = 30};
   config.planner.beta_ramp_waypoints = 150;
   config.planner.min_range = 5000;
@@ -115,13 +124,13 @@ INSTANTIATE_TEST_SUITE_P(Paper, PanelConfig, ::testing::ValuesIn(panels()),
 TEST(ConfigDefaults, MinimalConfigGetsThePaperDefaults) {
   const MissionConfig config = parse_ok(kMinimal);
   MissionConfig expected;
-  expected.uavs = {UavConfig{.position = Vec2(0, 0), .sensors = {.aoa = true}},
-                   UavConfig{.position = Vec2(1000, 0), .sensors = {.aoa = true}}};
+  expected.uavs = {UavConfig{.position = Vec2(0, 0), .sensors = SensorSet{SensorKind::aoa}},
+                   UavConfig{.position = Vec2(1000, 0), .sensors = SensorSet{SensorKind::aoa}}};
   expected.emitters = {EmitterConfig{.position = Vec2(5000, 5000)}};
   EXPECT_TRUE(config == expected) << to_yaml(config);
   EXPECT_EQ(config.emitters[0].waypoints, 250);
-  EXPECT_DOUBLE_EQ(config.aoa_noise.sigma_ref, deg_to_rad(2.5));
-  EXPECT_DOUBLE_EQ(config.scan_noise.sigma_ref, 0.010);
+  EXPECT_DOUBLE_EQ(config.noise(SensorKind::aoa).sigma_ref, deg_to_rad(2.5));
+  EXPECT_DOUBLE_EQ(config.noise(SensorKind::scan).sigma_ref, 0.010);
   EXPECT_EQ(config.planner.beta_max, 0.0);
   EXPECT_EQ(config.planner.fim, PlannerFim::instantaneous);
   EXPECT_EQ(config.planner.gradient, GradientMethod::analytic);
@@ -132,7 +141,7 @@ TEST(ConfigDefaults, MinimalConfigGetsThePaperDefaults) {
 
 TEST(ConfigDefaults, SigmaDegIsStoredInRadians) {
   const MissionConfig config = parse_ok(kMinimal + "sensors: {aoa: {sigma_deg: 90}}\n");
-  EXPECT_DOUBLE_EQ(config.aoa_noise.sigma_ref, kPi / 2);
+  EXPECT_DOUBLE_EQ(config.noise(SensorKind::aoa).sigma_ref, kPi / 2);
 }
 
 TEST(ConfigDerived, TotalEpochsSumsThePhases) {
@@ -163,8 +172,8 @@ TEST(ConfigDerived, SensorLayoutFollowsUavOrder) {
       "emitters: [{position: [5000, 5000]}]\n");
   const std::vector<SensorSet> layout = config.sensor_layout();
   ASSERT_EQ(layout.size(), 2u);
-  EXPECT_TRUE(layout[0] == (SensorSet{.aoa = false, .scan = true}));
-  EXPECT_TRUE(layout[1] == (SensorSet{.aoa = true, .scan = true}));
+  EXPECT_TRUE(layout[0] == (SensorSet{SensorKind::scan}));
+  EXPECT_TRUE(layout[1] == (SensorSet{SensorKind::aoa, SensorKind::scan}));
 }
 
 TEST(ConfigEnums, NamesRoundTripAndUnknownNamesAreRejected) {
@@ -191,9 +200,9 @@ TEST(ConfigNumbers, AcceptsEveryYaml12NumberForm) {
                                         "sensors: {scan: {sigma_s: 1e-7}, aoa: {sigma_deg: .5, range_exponent: 0}}\n"
                                         "planner: {beta_max: +3, min_range: 0x10, beta_ramp_waypoints: 1e2}\n"
                                         "threats: [{position: [-3, 0o17], kappa: 5.}]\n");
-  EXPECT_EQ(config.scan_noise.sigma_ref, 1e-7);
-  EXPECT_EQ(config.aoa_noise.sigma_ref, deg_to_rad(0.5));
-  EXPECT_EQ(config.aoa_noise.range_exponent, 0.0);
+  EXPECT_EQ(config.noise(SensorKind::scan).sigma_ref, 1e-7);
+  EXPECT_EQ(config.noise(SensorKind::aoa).sigma_ref, deg_to_rad(0.5));
+  EXPECT_EQ(config.noise(SensorKind::aoa).range_exponent, 0.0);
   EXPECT_EQ(config.planner.beta_max, 3.0);
   EXPECT_EQ(config.planner.min_range, 16.0);
   EXPECT_EQ(config.planner.beta_ramp_waypoints, 100);
@@ -451,13 +460,13 @@ TEST_F(ConfigLoad, EmptyFileIsRejectedAtItsStart) {
 TEST(ConfigToYaml, RoundTripsEveryFieldBitForBit) {
   MissionConfig config = paper_scenario(true, true);
   config.name = "quotes \" back\\slash: colon # hash\nnewline \xc3\xa9";
-  config.uavs[1].sensors = SensorSet{.aoa = false, .scan = true};
+  config.uavs[1].sensors = SensorSet{SensorKind::scan};
   config.emitters[0].position = Vec2(0.1 + 0.2, -1.0 / 3.0);
   config.emitters[1].waypoints = 7;
   config.emitter_scan = EmitterScanConfig{.period_s = 1.0 / 7.0, .direction = BeamDirection::cw};
-  config.aoa_noise = RangeNoiseConfig{
+  config.noise(SensorKind::aoa) = RangeNoiseConfig{
       .sigma_ref = deg_to_rad(1.2345678901234567), .reference_range = 1.0000000000000002, .range_exponent = 0.0};
-  config.scan_noise =
+  config.noise(SensorKind::scan) =
       RangeNoiseConfig{.sigma_ref = 3e-9, .reference_range = 1.2345678901234567e+7, .range_exponent = 2.5};
   config.measurements_per_waypoint = 3;
   config.platform = PlatformConfig{.speed = 33.3, .update_interval = 12.5};
@@ -489,7 +498,7 @@ TEST(ConfigToYaml, WritesEveryKeyWithReadableNumbers) {
   ASSERT_TRUE(loaded.ok());
   const std::string yaml = to_yaml(*loaded.config);
   for (const std::string_view expected :
-       {"name: \"fig7a-hybrid-kappa1\"", "  - {position: [-45000, 25000], sensors: [aoa, scan]}",
+       {"name: \"fig7a-hybrid-kappa1\"", "  - {position: [-45000, 25000], sensors: [aoa, scan], heading_deg: 0}",
         "  - {position: [-10000, 50000], waypoints: 250}", "emitter_scan: {period_s: 2, direction: ccw}",
         "  aoa: {sigma_deg: 2.5, reference_range: 50000, range_exponent: 1}",
         "  scan: {sigma_s: 0.01, reference_range: 50000, range_exponent: 1}", "measurements_per_waypoint: 1",
@@ -502,7 +511,7 @@ TEST(ConfigToYaml, WritesEveryKeyWithReadableNumbers) {
 
 TEST(ConfigToYaml, ExponentFormsCarryADecimalPointForYaml11Readers) {
   MissionConfig config = parse_ok(kMinimal);
-  config.scan_noise.sigma_ref = 1e-7;
+  config.noise(SensorKind::scan).sigma_ref = 1e-7;
   EXPECT_NE(to_yaml(config).find("sigma_s: 1.0e-07"), std::string::npos) << to_yaml(config);
 }
 
@@ -512,9 +521,9 @@ TEST(ConfigToYaml, SigmaDegRoundTripsForManyValues) {
   MissionConfig config = parse_ok(kMinimal);
   int mismatches = 0;
   for (int i = 1; i <= 2000; ++i) {
-    config.aoa_noise.sigma_ref = deg_to_rad(0.0137 * i + 1e-9 * i * i);
+    config.noise(SensorKind::aoa).sigma_ref = deg_to_rad(0.0137 * i + 1e-9 * i * i);
     const MissionConfig again = parse_ok(to_yaml(config));
-    if (again.aoa_noise.sigma_ref != config.aoa_noise.sigma_ref) ++mismatches;
+    if (again.noise(SensorKind::aoa).sigma_ref != config.noise(SensorKind::aoa).sigma_ref) ++mismatches;
   }
   EXPECT_EQ(mismatches, 0);
 }
@@ -534,7 +543,7 @@ TEST(ConfigOverrides, ChangeTheAddressedValuesOnly) {
   expected.emitters[1].waypoints = 300;
   expected.threats[0].kappa = 5000;
   expected.uavs[0].position = Vec2(1, 2);
-  expected.uavs[2].sensors = SensorSet{.aoa = false, .scan = true};
+  expected.uavs[2].sensors = SensorSet{SensorKind::scan};
   EXPECT_TRUE(config == expected) << to_yaml(config);
 }
 

@@ -342,7 +342,8 @@ TEST(ConfigTrialRecord, BytesAreThoseOfTheTrialRecord) {
   MissionConfig config = parse_ok(kMinimal + "measurements_per_waypoint: 3\n");
   config.emitters.push_back(EmitterConfig{.position = Vec2(1, 2), .waypoints = 7});
   TrialRecord record;
-  record.resize(config.total_epochs(), static_cast<int>(config.uavs.size()), config.measurements_per_waypoint);
+  record.resize(config.total_epochs(), static_cast<int>(config.uavs.size()), config.measurements_per_waypoint,
+                static_cast<int>(config.sensor_kinds_present().size()));
   const auto bytes = [](const auto& v) { return v.size() * sizeof(v[0]); };
   const std::uint64_t expected = bytes(record.uav_positions) + bytes(record.estimates) + bytes(record.crlb) +
                                  bytes(record.measurements) + bytes(record.estimator_status) +
