@@ -609,6 +609,37 @@ std::optional<double> parse_number(const Node& node) {
   return std::nullopt;
 }
 
+// Where the first byte is that starts no Unicode character in well-formed
+// UTF-8 (Unicode §3.9: no overlong forms, surrogates or code points beyond
+// U+10FFFF), or that starts a noncharacter (U+FDD0..U+FDEF, U+xxFFFE/F).
+// yaml-cpp's reader keeps such bytes, but its emitter writes each as U+FFFD,
+// so a name holding one would not survive to_yaml.
+std::optional<std::size_t> first_non_character(std::string_view text) {
+  for (std::size_t i = 0; i < text.size();) {
+    const auto byte = [&](std::size_t at) { return static_cast<unsigned char>(text[at]); };
+    const unsigned lead = byte(i);
+    // 0x80..0xC1 (continuations, overlong leads) and 0xF5.. start nothing.
+    const std::size_t length = lead < 0x80   ? 1
+                               : lead < 0xC2 ? 0
+                               : lead < 0xE0 ? 2
+                               : lead < 0xF0 ? 3
+                               : lead < 0xF5 ? 4
+                                             : 0;
+    if (length == 0 || length > text.size() - i) return i;
+    char32_t code = length == 1 ? lead : lead & (0x7Fu >> length);
+    for (std::size_t k = 1; k < length; ++k) {
+      if ((byte(i + k) & 0xC0) != 0x80) return i;
+      code = code << 6 | (byte(i + k) & 0x3F);
+    }
+    constexpr std::array<char32_t, 5> kShortestFrom{0, 0, 0x80, 0x800, 0x10000};
+    const bool encoded_well = code >= kShortestFrom[length] && code <= 0x10FFFF && (code < 0xD800 || code > 0xDFFF);
+    const bool noncharacter = (code & 0xFFFE) == 0xFFFE || (code >= 0xFDD0 && code <= 0xFDEF);
+    if (!encoded_well || noncharacter) return i;
+    i += length;
+  }
+  return std::nullopt;
+}
+
 enum class Need { optional, required };
 
 template <typename T>
@@ -717,6 +748,12 @@ class Reader {
       error(node.where, key,
             "is " + std::to_string(node.text.size()) + " bytes long, more than the " + shortest(limit.max) +
                 with_unit(limit) + " allowed (" + std::string(limit.why) + ")");
+      return std::nullopt;
+    }
+    if (const std::optional<std::size_t> at = first_non_character(node.text)) {
+      error(node.where, key,
+            "expected UTF-8 text, but byte " + std::to_string(*at) +
+                " starts no Unicode character (an invalid or overlong sequence, a surrogate or a noncharacter)");
       return std::nullopt;
     }
     return node.text;

@@ -211,6 +211,29 @@ TEST(ConfigNumbers, AcceptsEveryYaml12NumberForm) {
   EXPECT_EQ(config.threats[0].kappa, 5.0);
 }
 
+// The writer's yaml-cpp emitter turns any other bytes into U+FFFD, so such
+// a name could not be written back (config_yaml.hpp's round-trip contract).
+TEST(ConfigText, NameMustBeUnicodeText) {
+  for (const std::string_view name : {"caf\xc3\xa9 \xf0\x9f\x9b\xb8", "\xef\xbf\xbd", "\xf4\x8f\xbf\xbd"}) {
+    EXPECT_TRUE(parse(kMinimal + "name: \"" + std::string(name) + "\"\n").ok()) << name;
+  }
+  const std::vector<std::string_view> bad = {
+      "a\xff",              // no lead byte
+      "a\xc0\xaf",          // overlong '/'
+      "a\xed\xa0\x80",      // a surrogate
+      "a\xf4\x90\x80\x80",  // beyond U+10FFFF
+      "a\xe2\x82",          // cut short
+      "a\\uFFFE",           // noncharacters, as YAML escapes
+      "a\\uFDD0",
+      "a\\U0010FFFF",
+  };
+  for (const std::string_view name : bad) {
+    EXPECT_TRUE(has_single_error(parse(kMinimal + "name: \"" + std::string(name) + "\"\n"), "test.yaml", 6, 7,
+                                 "name", "expected UTF-8 text, but byte 1 starts no Unicode character"))
+        << name;
+  }
+}
+
 class NotANumber : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(NotANumber, IsRejectedWhereANumberIsExpected) {
