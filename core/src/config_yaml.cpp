@@ -1215,34 +1215,44 @@ std::string format_converted(double internal, double to_internal) {
   return best ? *best : format_number(nearest);
 }
 
-std::string quote(std::string_view text) {
-  std::string out = "\"";
-  for (const char c : text) {
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += c;
-    } else if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) {
-      constexpr std::string_view kHex = "0123456789abcdef";
-      out += "\\x";
-      out += kHex[static_cast<unsigned char>(c) >> 4];
-      out += kHex[static_cast<unsigned char>(c) & 0xf];
-    } else {
-      out += c;
-    }
-  }
-  return out + "\"";
+YAML::Emitter& key(YAML::Emitter& out, std::string_view name) {
+  return out << YAML::Key << std::string(name) << YAML::Value;
 }
 
-// A flow list such as [x, y].
-std::string format_list(std::initializer_list<double> values) { return "[" + join(values, format_number) + "]"; }
+YAML::Emitter& word(YAML::Emitter& out, std::string_view text) { return out << std::string(text); }
 
-std::string format_position(const Vec2& p) { return format_list({p.x(), p.y()}); }
+// The emitter's own doubles carry a fixed precision, not the shortest round
+// trip, so numbers go out as format_number's text. yaml-cpp writes that text
+// as a plain scalar, which the reader resolves to a number again.
+YAML::Emitter& number(YAML::Emitter& out, double value) { return out << format_number(value); }
 
-std::string format_region(const SearchRegion& r) { return format_list({r.xmin, r.xmax, r.ymin, r.ymax}); }
+YAML::Emitter& numbers(YAML::Emitter& out, std::initializer_list<double> values) {
+  out << YAML::Flow << YAML::BeginSeq;
+  for (const double value : values) number(out, value);
+  return out << YAML::EndSeq;
+}
 
-std::string format_noise(std::string_view sigma_key, const std::string& sigma, const RangeNoiseConfig& noise) {
-  return "{" + std::string(sigma_key) + ": " + sigma + ", reference_range: " + format_number(noise.reference_range) +
-         ", range_exponent: " + format_number(noise.range_exponent) + "}";
+YAML::Emitter& position(YAML::Emitter& out, const Vec2& p) { return numbers(out, {p.x(), p.y()}); }
+
+YAML::Emitter& region(YAML::Emitter& out, const SearchRegion& r) {
+  return numbers(out, {r.xmin, r.xmax, r.ymin, r.ymax});
+}
+
+// A block list with one flow map per item, written by `write_fields`. An
+// empty list stays on its key's line ("threats: []"), where yaml-cpp would
+// put a block list's "[]" on a line of its own.
+template <typename Item, typename WriteFields>
+void flow_map_list(YAML::Emitter& out, std::string_view name, const std::vector<Item>& items,
+                   WriteFields write_fields) {
+  key(out, name);
+  if (items.empty()) out << YAML::Flow;
+  out << YAML::BeginSeq;
+  for (const Item& item : items) {
+    out << YAML::Flow << YAML::BeginMap;
+    write_fields(item);
+    out << YAML::EndMap;
+  }
+  out << YAML::EndSeq;
 }
 
 // ---------------------------------------------------------------------------
@@ -1331,58 +1341,76 @@ ConfigLoadResult load_mission_config(const std::string& path, const std::vector<
 }
 
 std::string to_yaml(const MissionConfig& config) {
-  std::ostringstream out;
-  out << "name: " << quote(config.name) << "\n";
-  out << "uavs:\n";
-  for (const UavConfig& uav : config.uavs) {
-    std::vector<std::string_view> sensors;
-    for (const SensorKind kind : kSensorKinds) {
-      if (uav.sensors.has(kind)) sensors.push_back(to_string(kind));
+  YAML::Emitter out;
+  // ASCII whatever the name holds: a raw DEL, for one, is text to yaml-cpp but
+  // not to PyYAML, which reads this back from campaign files.
+  out.SetOutputCharset(YAML::EscapeNonAscii);
+  out << YAML::BeginMap;
+  // Quoted, so that a name such as yes, null or 1e3 stays a string for any reader.
+  key(out, "name") << YAML::DoubleQuoted << config.name;
+  flow_map_list(out, "uavs", config.uavs, [&](const UavConfig& uav) {
+    position(key(out, "position"), uav.position);
+    key(out, "sensors") << YAML::Flow << YAML::BeginSeq;
+    for (const SensorKindInfo& kind : kSensorKindInfo) {
+      if (uav.sensors.has(kind.kind)) word(out, kind.name);
     }
-    out << "  - {position: " << format_position(uav.position) << ", sensors: [" << join(sensors)
-        << "], heading_deg: " << format_number(uav.heading_deg) << "}\n";
-  }
-  out << "emitters:\n";
-  for (const EmitterConfig& emitter : config.emitters) {
-    out << "  - {position: " << format_position(emitter.position)
-        << ", waypoints: " << std::to_string(emitter.waypoints) << "}\n";
-  }
-  out << "emitter_scan: {period_s: " << format_number(config.emitter_scan.period_s)
-      << ", direction: " << to_string(config.emitter_scan.direction) << "}\n";
-  out << "emitter_carrier_hz: " << format_number(config.emitter_carrier_hz) << "\n";
-  out << "sensors:\n";
+    out << YAML::EndSeq;
+    number(key(out, "heading_deg"), uav.heading_deg);
+  });
+  flow_map_list(out, "emitters", config.emitters, [&](const EmitterConfig& emitter) {
+    position(key(out, "position"), emitter.position);
+    key(out, "waypoints") << emitter.waypoints;
+  });
+  key(out, "emitter_scan") << YAML::Flow << YAML::BeginMap;
+  number(key(out, "period_s"), config.emitter_scan.period_s);
+  word(key(out, "direction"), to_string(config.emitter_scan.direction));
+  out << YAML::EndMap;
+  number(key(out, "emitter_carrier_hz"), config.emitter_carrier_hz);
+  key(out, "sensors") << YAML::BeginMap;
   for (const SensorKindInfo& kind : kSensorKindInfo) {
     const RangeNoiseConfig& noise = config.noise(kind.kind);
-    out << "  " << kind.name << ": "
-        << format_noise(kind.sigma_key, format_converted(noise.sigma_ref, kind.sigma_to_internal), noise) << "\n";
+    key(out, kind.name) << YAML::Flow << YAML::BeginMap;
+    key(out, kind.sigma_key) << format_converted(noise.sigma_ref, kind.sigma_to_internal);
+    number(key(out, "reference_range"), noise.reference_range);
+    number(key(out, "range_exponent"), noise.range_exponent);
+    out << YAML::EndMap;
   }
-  out << "measurements_per_waypoint: " << std::to_string(config.measurements_per_waypoint) << "\n";
-  out << "platform: {speed: " << format_number(config.platform.speed)
-      << ", update_interval: " << format_number(config.platform.update_interval) << "}\n";
-  out << "planner:\n";
-  out << "  beta_max: " << format_number(config.planner.beta_max) << "\n";
-  if (config.planner.beta_ramp_waypoints) {
-    out << "  beta_ramp_waypoints: " << std::to_string(*config.planner.beta_ramp_waypoints) << "\n";
-  } else {
-    out << "  # beta_ramp_waypoints unset: beta ramps over each phase's own waypoints\n";
+  out << YAML::EndMap;
+  key(out, "measurements_per_waypoint") << config.measurements_per_waypoint;
+  key(out, "platform") << YAML::Flow << YAML::BeginMap;
+  number(key(out, "speed"), config.platform.speed);
+  number(key(out, "update_interval"), config.platform.update_interval);
+  out << YAML::EndMap;
+  key(out, "planner");
+  if (!config.planner.beta_ramp_waypoints) {
+    out << YAML::Comment("beta_ramp_waypoints unset: beta ramps over each phase's own waypoints");
   }
-  out << "  min_range: " << format_number(config.planner.min_range) << "\n";
-  out << "  fim: " << to_string(config.planner.fim) << "\n";
-  out << "  gradient: " << to_string(config.planner.gradient) << "\n";
-  if (config.threats.empty())
-    out << "threats: []\n";
-  else
-    out << "threats:\n";
-  for (const ThreatConfig& threat : config.threats) {
-    out << "  - {position: " << format_position(threat.position) << ", kappa: " << format_number(threat.kappa) << "}\n";
-  }
+  out << YAML::BeginMap;
+  number(key(out, "beta_max"), config.planner.beta_max);
+  if (config.planner.beta_ramp_waypoints) key(out, "beta_ramp_waypoints") << *config.planner.beta_ramp_waypoints;
+  number(key(out, "min_range"), config.planner.min_range);
+  word(key(out, "fim"), to_string(config.planner.fim));
+  word(key(out, "gradient"), to_string(config.planner.gradient));
+  out << YAML::EndMap;
+  flow_map_list(out, "threats", config.threats, [&](const ThreatConfig& threat) {
+    position(key(out, "position"), threat.position);
+    number(key(out, "kappa"), threat.kappa);
+  });
   if (config.estimator.search_region) {
-    out << "estimator:\n  search_region: " << format_region(*config.estimator.search_region) << "\n";
+    key(out, "estimator") << YAML::BeginMap;
+    region(key(out, "search_region"), *config.estimator.search_region);
+    out << YAML::EndMap;
   } else {
-    out << "estimator: {}  # search_region unset: " << format_region(config.resolved_search_region())
-        << " about the UAVs' centroid\n";
+    YAML::Emitter resolved;
+    region(resolved, config.resolved_search_region());
+    key(out, "estimator") << YAML::Flow << YAML::BeginMap << YAML::EndMap
+                          << YAML::Comment("search_region unset: " + std::string(resolved.c_str()) +
+                                           " about the UAVs' centroid");
   }
-  return out.str();
+  out << YAML::EndMap << YAML::Newline;
+  // Only a misordered sequence of calls above fails, never a value.
+  if (!out.good()) throw std::logic_error("to_yaml: " + out.GetLastError());
+  return out.c_str();
 }
 
 }  // namespace uavgeo

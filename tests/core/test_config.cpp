@@ -3,6 +3,7 @@
 // `uavgeo validate` command end to end (SPEC §10).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <ostream>
 #include <set>
@@ -514,6 +515,26 @@ TEST(ConfigToYaml, UnsetOptionalsStayUnset) {
   EXPECT_FALSE(again.planner.beta_ramp_waypoints.has_value());
   EXPECT_FALSE(again.estimator.search_region.has_value());
   EXPECT_TRUE(again == config) << yaml;
+}
+
+// Quoted, so that no reader takes "yes" or "1e3" for anything but a string,
+// and in ASCII, escapes and all, since PyYAML reads the campaign file's copy
+// and refuses some raw characters (DEL) that yaml-cpp accepts.
+TEST(ConfigToYaml, AnyNameReadsBackAsTheSameString) {
+  MissionConfig config = parse_ok(kMinimal);
+  const std::vector<std::string> names = {
+      "", "yes", "null", "~", "1e3", "0x10", " leading", "trailing ", "- dash", "# hash", "key: value", "[flow]",
+      "{map}", "'single'", "quote \" back\\slash", "tab\tcr\rlf\n", std::string("nul\0", 4), "del\x7f", "bel\x07",
+      "caf\xc3\xa9", "nel\xc2\x85 nbsp\xc2\xa0", "bom\xef\xbb\xbf", "ls\xe2\x80\xa8", "ufo\xf0\x9f\x9b\xb8"};
+  for (const std::string& name : names) {
+    config.name = name;
+    const std::string yaml = to_yaml(config);
+    EXPECT_EQ(yaml.rfind("name: \"", 0), 0u) << yaml;
+    EXPECT_TRUE(std::ranges::all_of(yaml, [](char c) { return c == '\n' || (c >= 0x20 && c < 0x7f); })) << yaml;
+    const ConfigLoadResult again = parse(yaml);
+    ASSERT_TRUE(again.ok()) << all_errors(again) << yaml;
+    EXPECT_EQ(again.config->name, name) << yaml;
+  }
 }
 
 TEST(ConfigToYaml, WritesEveryKeyWithReadableNumbers) {

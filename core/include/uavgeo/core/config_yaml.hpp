@@ -98,7 +98,8 @@ ConfigLoadResult parse_mission_config(std::string_view yaml_text, std::string_vi
 // schema's layout. Doubles are written so that they read back bit for bit:
 // parse_mission_config(to_yaml(c), ...) gives a config equal to c. Optional
 // settings left unset (beta_ramp_waypoints, search_region) stay unset and are
-// described in a comment.
+// described in a comment. The text is ASCII, the name's other characters
+// written as escapes, and the same for equal configs: resume compares it.
 std::string to_yaml(const MissionConfig& config);
 
 }  // namespace uavgeo
