@@ -1,0 +1,226 @@
+#include "config_document.hpp"
+
+#include <yaml-cpp/eventhandler.h>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <sstream>
+#include <tuple>
+
+namespace uavgeo {
+
+std::string ConfigDiagnostic::format() const {
+  std::string out = source;
+  // Appended piece by piece: gcc 12 misreports `":" + std::string` (-Wrestrict).
+  if (line > 0) out.append(":").append(std::to_string(line)).append(":").append(std::to_string(column));
+  out += severity == Severity::warning ? ": warning: " : ": error: ";
+  if (!key.empty()) out += key + ": ";
+  return out + message;
+}
+
+}  // namespace uavgeo
+
+namespace uavgeo::config_yaml {
+
+Node* Node::value_of(std::string_view key) {
+  const auto it = std::ranges::find(entries, key, &Entry::key);
+  return it == entries.end() ? nullptr : &it->value;
+}
+
+const Node* Node::value_of(std::string_view key) const {
+  const auto it = std::ranges::find(entries, key, &Entry::key);
+  return it == entries.end() ? nullptr : &it->value;
+}
+
+std::string child_key(std::string_view parent, std::string_view key) {
+  return parent.empty() ? std::string(key) : std::string(parent) + "." + std::string(key);
+}
+
+std::string item_key(std::string_view parent, std::size_t index) {
+  return std::string(parent) + "[" + std::to_string(index) + "]";
+}
+
+std::string describe(const Node& node) {
+  switch (node.kind) {
+    case Node::Kind::null:
+      return "nothing";
+    case Node::Kind::sequence:
+      return "a list";
+    case Node::Kind::mapping:
+      return "a mapping";
+    case Node::Kind::scalar:
+      break;
+  }
+  const std::string quoted = "\"" + node.text + "\"";
+  return node.tag == "!" ? "the quoted string " + quoted : quoted;
+}
+
+ConfigLoadResult Diagnostics::take_sorted(std::optional<MissionConfig> config) && {
+  sort(errors_);
+  sort(warnings_);
+  return ConfigLoadResult{std::move(config), std::move(errors_), std::move(warnings_)};
+}
+
+void Diagnostics::add(std::vector<ConfigDiagnostic>& to, Severity severity, const Location& at, std::string key,
+                      std::string message) {
+  // An override as long as a 70 000-character name would bury the message.
+  constexpr std::size_t kQuotedOverride = 80;
+  if (!at.override_text.empty()) {
+    const bool cut = at.override_text.size() > kQuotedOverride;
+    message += " (from --set " + at.override_text.substr(0, kQuotedOverride) + (cut ? "..." : "") + ")";
+  }
+  to.push_back({at.source, at.line, at.column, std::move(key), std::move(message), severity});
+}
+
+void Diagnostics::sort(std::vector<ConfigDiagnostic>& diagnostics) {
+  const auto from_override = [](const ConfigDiagnostic& d) { return d.source == kOverrideSource; };
+  std::ranges::stable_sort(diagnostics, [&](const ConfigDiagnostic& a, const ConfigDiagnostic& b) {
+    if (from_override(a) != from_override(b)) return from_override(b);
+    if (from_override(a)) return false;
+    return std::tie(a.line, a.column) < std::tie(b.line, b.column);
+  });
+}
+
+namespace {
+
+class TreeBuilder {
+ public:
+  TreeBuilder(const TextOrigin& origin, Diagnostics& diagnostics) : origin_(origin), diagnostics_(diagnostics) {}
+
+  // yaml-cpp marks are 0-based, and -1 where it has no position.
+  Location locate(const YAML::Mark& mark, const Location& fallback) const {
+    if (mark.line < 0) return fallback;
+    const int offset = mark.line == 0 ? origin_.column_offset : 0;
+    return Location{origin_.source, mark.line + 1, mark.column + 1 + offset, origin_.override_text};
+  }
+
+  // `fallback` locates nulls: yaml-cpp marks an empty value at the token after it.
+  Node build(const YAML::Node& yaml, const std::string& path, const Location& fallback) {
+    Node node;
+    node.tag = yaml.Tag();
+    if (yaml.IsNull() || !yaml.IsDefined()) {
+      node.where = fallback;
+      return node;
+    }
+    node.where = locate(yaml.Mark(), fallback);
+    if (!within_bounds(node.where, path)) return Node{.entries = {}, .where = node.where};
+    if (yaml.IsScalar()) {
+      node.kind = Node::Kind::scalar;
+      node.text = yaml.Scalar();
+    } else if (yaml.IsSequence()) {
+      node.kind = Node::Kind::sequence;
+      ++depth_;
+      for (const YAML::Node& item : yaml)
+        node.items.push_back(build(item, item_key(path, node.items.size()), node.where));
+      --depth_;
+    } else {
+      node.kind = Node::Kind::mapping;
+      ++depth_;
+      for (const auto& pair : yaml) add_entry(node, pair.first, pair.second, path);
+      --depth_;
+    }
+    return node;
+  }
+
+ private:
+  // yaml-cpp resolves an alias to its anchor's node, so an alias inside its
+  // own anchor ("a: &x [*x]") is a cycle, and aliases of aliases multiply a
+  // short text exponentially. No config comes near these bounds; reported once.
+  static constexpr int kMaxDepth = 64;
+  static constexpr std::size_t kMaxNodes = 100000;
+  bool within_bounds(const Location& where, const std::string& path) {
+    if (depth_ < kMaxDepth && ++nodes_ <= kMaxNodes) return true;
+    if (!out_of_bounds_) {
+      diagnostics_.error(where, path,
+                         "nested more than " + std::to_string(kMaxDepth) + " levels deep or more than " +
+                             std::to_string(kMaxNodes) + " values (a recursive or repeated alias?)");
+    }
+    out_of_bounds_ = true;
+    return false;
+  }
+
+  void add_entry(Node& mapping, const YAML::Node& key, const YAML::Node& value, const std::string& path) {
+    const Location key_where = locate(key.Mark(), mapping.where);
+    if (!key.IsScalar()) {
+      diagnostics_.error(key_where, path, "a key must be a plain name, got a list or mapping as a key");
+      return;
+    }
+    const std::string key_path = child_key(path, key.Scalar());
+    if (const auto first = std::ranges::find(mapping.entries, key.Scalar(), &Entry::key);
+        first != mapping.entries.end()) {
+      diagnostics_.error(key_where, key_path,
+                         "duplicate key (first given at line " + std::to_string(first->key_where.line) + ", column " +
+                             std::to_string(first->key_where.column) + ")");
+      return;
+    }
+    mapping.entries.push_back(Entry{key.Scalar(), key_where, build(value, key_path, key_where)});
+  }
+
+  const TextOrigin& origin_;
+  Diagnostics& diagnostics_;
+  int depth_ = 0;
+  std::size_t nodes_ = 0;
+  bool out_of_bounds_ = false;
+};
+
+// Where the root node of the second YAML document in `text` is, if there is
+// one. Not YAML::LoadAll: on some malformed text (a leading ",") yaml-cpp
+// 0.7 reports empty documents forever without consuming input, and LoadAll
+// collects them until memory runs out (fixed upstream in jbeder/yaml-cpp#1319).
+// Two documents are all the check needs.
+std::optional<YAML::Mark> second_document(const std::string& text) {
+  class SecondRoot final : public YAML::EventHandler {
+   public:
+    std::optional<YAML::Mark> mark;
+    void OnDocumentStart(const YAML::Mark&) override { ++documents_; }
+    void OnDocumentEnd() override {}
+    void OnNull(const YAML::Mark& at, YAML::anchor_t) override { node(at); }
+    void OnAlias(const YAML::Mark& at, YAML::anchor_t) override { node(at); }
+    void OnScalar(const YAML::Mark& at, const std::string&, YAML::anchor_t, const std::string&) override {
+      node(at);
+    }
+    void OnSequenceStart(const YAML::Mark& at, const std::string&, YAML::anchor_t,
+                         YAML::EmitterStyle::value) override {
+      node(at);
+    }
+    void OnSequenceEnd() override {}
+    void OnMapStart(const YAML::Mark& at, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {
+      node(at);
+    }
+    void OnMapEnd() override {}
+
+   private:
+    void node(const YAML::Mark& at) {
+      if (documents_ == 2 && !mark) mark = at;
+    }
+    int documents_ = 0;
+  };
+  std::istringstream stream(text);
+  YAML::Parser parser(stream);
+  SecondRoot handler;
+  for (int document = 0; document < 2 && parser.HandleNextDocument(handler); ++document) {
+  }
+  return handler.mark;
+}
+
+}  // namespace
+
+std::optional<Node> parse_document(const std::string& text, const TextOrigin& origin, const Location& start,
+                                   Diagnostics& diagnostics) {
+  TreeBuilder builder(origin, diagnostics);
+  YAML::Node document;
+  std::optional<YAML::Mark> second;
+  try {
+    document = YAML::Load(text);  // null for an empty text
+    second = second_document(text);
+  } catch (const YAML::Exception& e) {
+    diagnostics.error(builder.locate(e.mark, start), "", "YAML syntax error: " + e.msg);
+    return std::nullopt;
+  }
+  if (second) {
+    diagnostics.error(builder.locate(*second, start), "", "a config holds one YAML document; found a second one here");
+  }
+  return builder.build(document, "", start);
+}
+
+}  // namespace uavgeo::config_yaml
