@@ -2,6 +2,7 @@
 
 #include "uavgeo/core/sensor_models.hpp"
 #include "config_document.hpp"
+#include "config_override.hpp"
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -136,12 +137,12 @@ const ConfigLimit& config_limit(std::string_view key_path) {
 
 namespace {
 
+using config_yaml::apply_override;
 using config_yaml::child_key;
 using config_yaml::describe;
 using config_yaml::Diagnostics;
 using config_yaml::Entry;
 using config_yaml::item_key;
-using config_yaml::kOverrideSource;
 using config_yaml::Location;
 using config_yaml::Node;
 using config_yaml::parse_document;
@@ -157,133 +158,6 @@ std::string join(const Range& items, NameOf name_of = {}) {
   }
   return out;
 }
-
-// ---------------------------------------------------------------------------
-// `--set key.path=value` (SPEC §9): the value replaces the addressed node of
-// the tree before validation, so it passes the same checks as the file.
-
-struct PathStep {
-  std::optional<std::size_t> index{};  // set for `[i]`, else `key` names a mapping key
-  std::string key{};
-  std::size_t offset = 0;  // in the override text
-  std::string path;        // key path up to and including this step
-};
-
-class OverrideApplier {
- public:
-  OverrideApplier(const std::string& text, Diagnostics& diagnostics) : text_(text), diagnostics_(diagnostics) {}
-
-  void apply_to(Node& root) {
-    const std::size_t equals = text_.find('=');
-    if (equals == std::string::npos) {
-      error(0, "", "expected key.path=value");
-      return;
-    }
-    const std::optional<std::vector<PathStep>> steps = parse_path(std::string_view(text_).substr(0, equals));
-    if (!steps) return;
-    const TextOrigin value_origin{std::string(kOverrideSource), text_, static_cast<int>(equals) + 1};
-    std::optional<Node> value = parse_document(text_.substr(equals + 1), value_origin, at(equals + 1), diagnostics_);
-    if (!value) return;
-    if (Node* target = find_or_create(root, *steps)) *target = std::move(*value);
-  }
-
- private:
-  Location at(std::size_t offset) const {
-    return Location{std::string(kOverrideSource), 1, static_cast<int>(offset) + 1, text_};
-  }
-
-  void error(std::size_t offset, std::string key, std::string message) {
-    diagnostics_.error(at(offset), std::move(key), std::move(message));
-  }
-
-  // Grammar: key ('[' digits ']')* ('.' key ('[' digits ']')*)*
-  std::optional<std::vector<PathStep>> parse_path(std::string_view path) {
-    std::vector<PathStep> steps;
-    std::string prefix;
-    std::size_t pos = 0;
-    while (true) {
-      const std::size_t key_end = std::min(path.find_first_of(".[]", pos), path.size());
-      if (key_end == pos) {
-        error(pos, prefix, "expected a key name in key.path=value");
-        return std::nullopt;
-      }
-      const std::string key(path.substr(pos, key_end - pos));
-      prefix = child_key(prefix, key);
-      steps.push_back(PathStep{.key = key, .offset = pos, .path = prefix});
-      pos = key_end;
-      while (pos < path.size() && path[pos] == '[') {
-        const std::size_t close = path.find(']', pos);
-        std::size_t index = 0;
-        const char* digits_end = path.data() + (close == std::string_view::npos ? path.size() : close);
-        const auto [end, ec] = std::from_chars(path.data() + pos + 1, digits_end, index);
-        if (close == std::string_view::npos || ec != std::errc() || end != digits_end) {
-          error(pos, prefix, "expected a list index such as [0]");
-          return std::nullopt;
-        }
-        prefix = item_key(prefix, index);
-        steps.push_back(PathStep{.index = index, .offset = pos, .path = prefix});
-        pos = close + 1;
-      }
-      if (pos == path.size()) return steps;
-      if (path[pos] != '.') {
-        error(pos, prefix, std::string("unexpected '") + path[pos] + "' in key path");
-        return std::nullopt;
-      }
-      ++pos;
-    }
-  }
-
-  // Walks the existing part of the path; keys beyond it are added as empty
-  // mappings, so a setting the file omits can be given. List items cannot be
-  // added: their other keys would be missing.
-  Node* find_or_create(Node& root, const std::vector<PathStep>& steps) {
-    Node* node = &root;
-    std::size_t i = 0;
-    for (; i < steps.size(); ++i) {
-      const PathStep& step = steps[i];
-      const std::string parent = i == 0 ? "" : steps[i - 1].path;
-      if (step.index) {
-        if (node->kind != Node::Kind::sequence) {
-          error(step.offset, parent,
-                "is " + describe(*node) + ", not a list, so it has no item [" + std::to_string(*step.index) + "]");
-          return nullptr;
-        }
-        if (*step.index >= node->items.size()) {
-          error(step.offset, step.path,
-                "index out of range: " + parent + " has " + std::to_string(node->items.size()) + " items");
-          return nullptr;
-        }
-        node = &node->items[*step.index];
-        continue;
-      }
-      if (node->kind != Node::Kind::mapping) {
-        error(step.offset, parent,
-              std::string(parent.empty() ? "the config is " : "is ") + describe(*node) +
-                  ", not a mapping, so it has no key '" + step.key + "'");
-        return nullptr;
-      }
-      Node* child = node->value_of(step.key);
-      if (child == nullptr) break;
-      node = child;
-    }
-    for (std::size_t j = i; j < steps.size(); ++j) {
-      if (steps[j].index) {
-        error(steps[j].offset, steps[j - 1].path, "is not in the config, so it has no item to set");
-        return nullptr;
-      }
-    }
-    for (; i < steps.size(); ++i) {
-      node->entries.push_back(
-          Entry{steps[i].key, at(steps[i].offset),
-                Node{.kind = Node::Kind::mapping, .entries = {}, .where = at(steps[i].offset)}});
-      node = &node->entries.back().value;
-    }
-    return node;
-  }
-
-  const std::string& text_;
-  Diagnostics& diagnostics_;
-};
 
 // ---------------------------------------------------------------------------
 // Typed reading. Every reader reports what is wrong and returns nullopt, and
@@ -1065,7 +939,7 @@ ConfigLoadResult parse_mission_config(std::string_view yaml_text, std::string_vi
       parse_document(std::string(yaml_text), TextOrigin{source, "", 0}, Location{source, 1, 1, ""}, diagnostics);
   std::optional<MissionConfig> config;
   if (root) {
-    for (const std::string& text : overrides) OverrideApplier(text, diagnostics).apply_to(*root);
+    for (const std::string& text : overrides) apply_override(text, *root, diagnostics);
     config = read_mission(*root, diagnostics);
   }
   return std::move(diagnostics).take_sorted(std::move(config));
