@@ -5,6 +5,7 @@ add_library(uavgeo_core
   src/config_yaml.cpp
   src/config_document.cpp
   src/config_override.cpp
+  src/config_schema.cpp
   src/config_writer.cpp
   src/measurement.cpp
   src/sensor_models.cpp
