@@ -602,11 +602,15 @@ void check_sensor_counts(Reader& reader, const Section& top, const Section& plan
   // measurements_per_waypoint does not count here.
   const int independent = SensorSuite::from_config(config).independent_measurements();
   if (fim_ok && config.planner.fim == PlannerFim::instantaneous && independent < 2) {
+    std::vector<std::string_view> direct;
+    std::vector<std::string_view> differences;
+    for (const SensorKindInfo& kind : kSensorKindInfo) (kind.difference ? differences : direct).push_back(kind.name);
     const Node* fim = planner.find("fim");
     reader.error(fim != nullptr ? fim->where : uavs_where, fim != nullptr ? "planner.fim" : "uavs",
                  "the instantaneous FIM (planner.fim: instantaneous) needs at least two independent measurements "
-                 "per epoch (AOA UAVs + for each of scan, tdoa and fdoa its UAVs - 1 >= 2), and these UAVs give " +
-                     std::to_string(independent) + ": add sensors or set planner.fim: cumulative");
+                 "per epoch (" + join(direct) + " UAVs + for each of " + join(differences) +
+                     " its UAVs - 1 >= 2), and these UAVs give " + std::to_string(independent) +
+                     ": add sensors or set planner.fim: cumulative");
   }
 }
 
