@@ -3,6 +3,10 @@
 add_library(uavgeo_core
   src/config.cpp
   src/config_yaml.cpp
+  src/config_document.cpp
+  src/config_override.cpp
+  src/config_schema.cpp
+  src/config_writer.cpp
   src/measurement.cpp
   src/sensor_models.cpp
   src/fim.cpp

@@ -227,6 +227,29 @@ TEST(ConfigNumbers, AcceptsEveryYaml12NumberForm) {
   EXPECT_EQ(config.threats[0].kappa, 5.0);
 }
 
+// The writer's yaml-cpp emitter turns any other bytes into U+FFFD, so such
+// a name could not be written back (config_yaml.hpp's round-trip contract).
+TEST(ConfigText, NameMustBeUnicodeText) {
+  for (const std::string_view name : {"caf\xc3\xa9 \xf0\x9f\x9b\xb8", "\xef\xbf\xbd", "\xf4\x8f\xbf\xbd"}) {
+    EXPECT_TRUE(parse(kMinimal + "name: \"" + std::string(name) + "\"\n").ok()) << name;
+  }
+  const std::vector<std::string_view> bad = {
+      "a\xff",              // no lead byte
+      "a\xc0\xaf",          // overlong '/'
+      "a\xed\xa0\x80",      // a surrogate
+      "a\xf4\x90\x80\x80",  // beyond U+10FFFF
+      "a\xe2\x82",          // cut short
+      "a\\uFFFE",           // noncharacters, as YAML escapes
+      "a\\uFDD0",
+      "a\\U0010FFFF",
+  };
+  for (const std::string_view name : bad) {
+    EXPECT_TRUE(has_single_error(parse(kMinimal + "name: \"" + std::string(name) + "\"\n"), "test.yaml", 6, 7,
+                                 "name", "expected UTF-8 text, but byte 1 starts no Unicode character"))
+        << name;
+  }
+}
+
 class NotANumber : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(NotANumber, IsRejectedWhereANumberIsExpected) {
@@ -517,6 +540,26 @@ TEST(ConfigToYaml, UnsetOptionalsStayUnset) {
   EXPECT_FALSE(again.planner.beta_ramp_waypoints.has_value());
   EXPECT_FALSE(again.estimator.search_region.has_value());
   EXPECT_TRUE(again == config) << yaml;
+}
+
+// Quoted, so that no reader takes "yes" or "1e3" for anything but a string,
+// and in ASCII, escapes and all, since PyYAML reads the campaign file's copy
+// and refuses some raw characters (DEL) that yaml-cpp accepts.
+TEST(ConfigToYaml, AnyNameReadsBackAsTheSameString) {
+  MissionConfig config = parse_ok(kMinimal);
+  const std::vector<std::string> names = {
+      "", "yes", "null", "~", "1e3", "0x10", " leading", "trailing ", "- dash", "# hash", "key: value", "[flow]",
+      "{map}", "'single'", "quote \" back\\slash", "tab\tcr\rlf\n", std::string("nul\0", 4), "del\x7f", "bel\x07",
+      "caf\xc3\xa9", "nel\xc2\x85 nbsp\xc2\xa0", "bom\xef\xbb\xbf", "ls\xe2\x80\xa8", "ufo\xf0\x9f\x9b\xb8"};
+  for (const std::string& name : names) {
+    config.name = name;
+    const std::string yaml = to_yaml(config);
+    EXPECT_EQ(yaml.rfind("name: \"", 0), 0u) << yaml;
+    EXPECT_TRUE(std::ranges::all_of(yaml, [](char c) { return c == '\n' || (c >= 0x20 && c < 0x7f); })) << yaml;
+    const ConfigLoadResult again = parse(yaml);
+    ASSERT_TRUE(again.ok()) << all_errors(again) << yaml;
+    EXPECT_EQ(again.config->name, name) << yaml;
+  }
 }
 
 TEST(ConfigToYaml, WritesEveryKeyWithReadableNumbers) {
