@@ -26,6 +26,12 @@ constexpr double kCostResolution = 1e-12;
 
 bool lower_cost(double cost, double than) { return cost < than - kCostRoundoff * than - kCostResolution; }
 
+// Two minima whose costs differ by less than this (a likelihood ratio below
+// e^12.5, that of one residual of 5σ) are not told apart by the data: when
+// the measurements are no more than the unknowns, every root of the
+// measurement equations fits them exactly (two TDOA hyperbolas cross twice).
+constexpr double kAmbiguousCost = 12.5;
+
 bool valid_noise(const RangeNoiseConfig& noise) {
   return noise.sigma_ref > 0.0 && std::isfinite(noise.sigma_ref) && noise.reference_range > 0.0 &&
          std::isfinite(noise.reference_range) && noise.range_exponent >= 0.0 && std::isfinite(noise.range_exponent);
@@ -292,7 +298,12 @@ void MleEstimator::grid_seeds() {
 // other candidates and p* itself are polished again: p* stands if none of them
 // beats it; otherwise the one that does is reweighted in turn. A candidate
 // whose reweighting leaves the region has no fixed point inside it and drops
-// out. If no p* survives, there is no estimate.
+// out. If no p* survives, there is no estimate — unless the last p* was
+// beaten only by polished copies of itself, no farther from it than the
+// reweighting resolves (in a long flat valley each solve stops a little
+// further along): it then stands, to that resolution, as the global
+// minimizer. p* is ambiguous when another candidate, outside p*'s own
+// standard deviation, has nearly its cost (kAmbiguousCost).
 MleEstimator::FixedPoint MleEstimator::global_search() {
   info_.global_search = true;
   if (has_estimate_) {
@@ -310,6 +321,7 @@ MleEstimator::FixedPoint MleEstimator::global_search() {
   if (has_estimate_ && in_region(estimate_)) seeds_.push_back(estimate_);
   polish(seeds_);
 
+  FixedPoint beaten_by_itself;  // invalid until one is
   for (int round = 0; round < options_.max_global_rounds; ++round) {
     Vec2 start;
     if (!candidates_.empty()) {
@@ -326,6 +338,7 @@ MleEstimator::FixedPoint MleEstimator::global_search() {
     }
     const FixedPoint fixed_point = reweight(start, false);
     if (!fixed_point.solution.valid) continue;
+    beaten_by_itself = FixedPoint{};  // only the last fixed point may stand so
     seeds_.clear();
     grid_seeds();
     for (const Solution& candidate : candidates_) seeds_.push_back(candidate.estimate);
@@ -335,13 +348,34 @@ MleEstimator::FixedPoint MleEstimator::global_search() {
       // The lowest grid point beats p* too if it is lower, even where
       // polishing from it leaves the region: the minimum inside the region is
       // then on its edge.
-      if (!lower_cost(cost_.cost(grid_lowest_), own_cost) &&
-          std::ranges::none_of(candidates_, [&](const Solution& c) { return lower_cost(c.cost, own_cost); }))
-        return fixed_point;
+      const bool grid_beats = lower_cost(cost_.cost(grid_lowest_), own_cost);
+      if (!grid_beats &&
+          std::ranges::none_of(candidates_, [&](const Solution& c) { return lower_cost(c.cost, own_cost); })) {
+        FixedPoint accepted = fixed_point;
+        accepted.ambiguous = ambiguous(accepted);
+        return accepted;
+      }
+      const Vec2& own = fixed_point.solution.estimate;
+      const double resolution = options_.reweighting_tolerance * cost_.mean_range(own);
+      if (!grid_beats && std::ranges::none_of(candidates_, [&](const Solution& c) {
+            return lower_cost(c.cost, own_cost) && (c.estimate - own).norm() >= resolution;
+          })) {
+        beaten_by_itself = fixed_point;
+        beaten_by_itself.ambiguous = ambiguous(beaten_by_itself);
+      }
       candidates_.pop_back();  // beaten under its own weights: not the global minimizer
     }
   }
-  return FixedPoint{};
+  return beaten_by_itself;
+}
+
+bool MleEstimator::ambiguous(const FixedPoint& fixed_point) const {
+  const Solution& own = fixed_point.solution;
+  if (is_singular_fim(own.normal.jtj)) return false;  // finish() reports it singular
+  const double deviation = std::sqrt(own.normal.jtj.inverse().trace());
+  return std::ranges::any_of(candidates_, [&](const Solution& c) {
+    return c.cost < own.cost + kAmbiguousCost && (c.estimate - own.estimate).norm() > deviation;
+  });
 }
 
 EstimateResult MleEstimator::finish(const FixedPoint& fixed_point) {
@@ -365,8 +399,8 @@ EstimateResult MleEstimator::finish(const FixedPoint& fixed_point) {
   // JᵀJ at p̂ with the weights at (within tolerance) p̂ is the cumulative FIM
   // at p̂ (SPEC §4), so this is the estimate's own CRLB.
   info_.relative_uncertainty = std::sqrt(solution.normal.jtj.inverse().trace()) / cost_.mean_range(estimate);
-  well_conditioned_ =
-      fixed_point.converged && info_.relative_uncertainty < options_.warm_start_max_relative_uncertainty;
+  well_conditioned_ = fixed_point.converged && !fixed_point.ambiguous &&
+                      info_.relative_uncertainty < options_.warm_start_max_relative_uncertainty;
   has_estimate_ = true;
   estimate_ = estimate;
   result.status = fixed_point.converged ? EstimatorStatus::converged : EstimatorStatus::not_converged;

@@ -48,7 +48,9 @@ void operator delete(void* memory, std::size_t) noexcept { std::free(memory); }
 namespace uavgeo {
 namespace {
 
-enum class Mix { aoa, scan, hybrid };
+// Part I's mixes (SPEC §3) and SPEC §13's: TDOA alone, AOA with FDOA, and
+// every kind on every UAV.
+enum class Mix { aoa, scan, hybrid, tdoa, aoa_fdoa, all_four };
 
 std::string name_of(Mix mix) {
   switch (mix) {
@@ -58,6 +60,12 @@ std::string name_of(Mix mix) {
       return "scan";
     case Mix::hybrid:
       return "hybrid";
+    case Mix::tdoa:
+      return "tdoa";
+    case Mix::aoa_fdoa:
+      return "aoa_fdoa";
+    case Mix::all_four:
+      return "all_four";
   }
   return "";
 }
@@ -70,11 +78,31 @@ SensorSet sensors(bool aoa, bool scan) {
   return set;
 }
 
-std::vector<SensorSet> layout_of(Mix mix, int uavs = 3) {
-  return std::vector<SensorSet>(static_cast<std::size_t>(uavs), sensors(mix != Mix::scan, mix != Mix::aoa));
+// The sensors every UAV of a mix carries.
+SensorSet kinds_of(Mix mix) {
+  switch (mix) {
+    case Mix::aoa:
+      return sensors(true, false);
+    case Mix::scan:
+      return sensors(false, true);
+    case Mix::hybrid:
+      return sensors(true, true);
+    case Mix::tdoa:
+      return SensorSet{SensorKind::tdoa};
+    case Mix::aoa_fdoa:
+      return SensorSet{SensorKind::aoa, SensorKind::fdoa};
+    case Mix::all_four:
+      break;
+  }
+  return SensorSet{SensorKind::aoa, SensorKind::scan, SensorKind::tdoa, SensorKind::fdoa};
 }
 
-// The paper's sensors (section 8): AOA 2.5° and TOI 10 ms at 50 km, ω = π.
+std::vector<SensorSet> layout_of(Mix mix, int uavs = 3) {
+  return std::vector<SensorSet>(static_cast<std::size_t>(uavs), kinds_of(mix));
+}
+
+// The paper's sensors (section 8): AOA 2.5° and TOI 10 ms at 50 km, ω = π;
+// TDOA and FDOA at SPEC §13's defaults (20 ns and 1 Hz at 50 km, f₀ = 1 GHz).
 SensorParameters paper_noise() {
   SensorParameters parameters;
   parameters.of(SensorKind::aoa) = {.sigma_ref = deg_to_rad(2.5)};
@@ -84,11 +112,10 @@ SensorParameters paper_noise() {
   return parameters;
 }
 
-// Exact measurements: the simulator with zero noise.
+// Exact measurements: the simulator with zero noise, of every kind.
 SensorSuite noiseless(std::vector<SensorSet> layout) {
   SensorParameters parameters = paper_noise();
-  parameters.of(SensorKind::aoa).sigma_ref = 0.0;
-  parameters.of(SensorKind::scan).sigma_ref = 0.0;
+  for (const SensorKind kind : kSensorKinds) parameters.of(kind).sigma_ref = 0.0;
   return SensorSuite(std::move(layout), parameters, 1);
 }
 
@@ -99,32 +126,41 @@ SearchRegion box_around(const Vec2& centre, double half_width) {
           .ymax = centre.y() + half_width};
 }
 
-// UAV positions of every epoch and what they measured, in `slots` slots.
+// UAV positions (and velocities, which FDOA reads) of every epoch and what
+// they measured, in `slots` slots.
 struct Trial {
   Vec2 emitter = Vec2::Zero();
   std::vector<std::vector<Vec2>> positions;
+  std::vector<std::vector<Vec2>> velocities;  // [epoch][uav], or empty where no sensor reads them
   std::vector<std::vector<double>> measurements;
   int slots = 0;
   int epochs() const { return static_cast<int>(positions.size()); }
+  std::span<const Vec2> velocities_at(int epoch) const {
+    if (velocities.empty()) return {};
+    return velocities[static_cast<std::size_t>(epoch)];
+  }
   EpochMeasurementsView view(int epoch) const {
     return {measurements[static_cast<std::size_t>(epoch)], static_cast<int>(positions.front().size()), slots};
   }
 };
 
-// No sensor here reads the UAVs' velocities: they are left empty.
+// Draws every epoch's measurements, with the trial's velocities (empty where
+// no sensor reads them).
 void measure(Trial& trial, const SensorSuite& suite, RandomStream& rng) {
   const MeasurementSimulator simulator(suite);
   trial.slots = suite.num_slots();
   trial.measurements.clear();
-  for (const auto& positions : trial.positions) {
+  for (int k = 0; k < trial.epochs(); ++k) {
     trial.measurements.emplace_back(simulator.epoch_size());
-    simulator.draw(trial.emitter, positions, {}, rng, trial.measurements.back());
+    simulator.draw(trial.emitter, trial.positions[static_cast<std::size_t>(k)], trial.velocities_at(k), rng,
+                   trial.measurements.back());
   }
 }
 
 // Three UAVs within `baseline` of each other about the origin, each flying
-// 900 m per epoch on its own random heading; the emitter `range` away on a
-// random bearing.
+// 900 m per epoch (30 m/s, 30 s per epoch) on its own random heading; the
+// emitter `range` away on a random bearing. The velocities take no draws, so
+// the geometries are those of the mixes without FDOA.
 Trial random_geometry(RandomStream& rng, double min_range, double max_range, double min_baseline, double max_baseline,
                       int epochs) {
   const auto between = [&](double lo, double hi) { return lo + (hi - lo) * rng.uniform(); };
@@ -137,8 +173,11 @@ Trial random_geometry(RandomStream& rng, double min_range, double max_range, dou
     headings.push_back(unit(between(-kPi, kPi)));
   }
   trial.emitter = between(min_range, max_range) * unit(between(-kPi, kPi));
+  std::vector<Vec2> velocities;
+  for (const Vec2& heading : headings) velocities.push_back(30.0 * heading);
   for (int k = 0; k < epochs; ++k) {
     trial.positions.push_back(positions);
+    trial.velocities.push_back(velocities);
     for (int i = 0; i < 3; ++i) positions[static_cast<std::size_t>(i)] += 900.0 * headings[static_cast<std::size_t>(i)];
   }
   return trial;
@@ -165,10 +204,13 @@ void expect_well_formed(const EstimateResult& result) {
   }
 }
 
-// The cost of SPEC §5 written out from the models, independently of
-// EmitterCost: every σ from core noise_sigma at `weight_point`, the scan
-// angles whitened by the Cholesky factor of ω² times core
-// difference_covariance.
+// The cost of SPEC §5 and §13 written out from the models, independently of
+// EmitterCost: every σ from core noise_sigma at `weight_point`; AOA residuals
+// wrapped and divided by σ; for each difference kind (scan, TDOA, FDOA) the
+// M−1 differences against the first UAV of that kind, predicted from the
+// models' value<T> (angle differences wrapped), whitened by the Cholesky
+// factor of κ² times core difference_covariance, κ the model's noise_scale
+// (ω for scan). The velocities are those of the trial (zero without any).
 // Templated for ceres::TinySolverAutoDiffFunction.
 class ReferenceCost {
  public:
@@ -176,65 +218,92 @@ class ReferenceCost {
     const std::vector<SensorSet>& layout = setup.sensors.layout();
     const SensorParameters& parameters = setup.sensors.parameters();
     const std::size_t uavs = layout.size();
+    const auto aoa_uavs = static_cast<int>(
+        std::count_if(layout.begin(), layout.end(), [](const SensorSet& s) { return s.has(SensorKind::aoa); }));
     for (int e = 0; e < epochs; ++e) {
       Epoch epoch;
       epoch.uavs = trial.positions[static_cast<std::size_t>(e)];
-      std::vector<double> toi_sigmas;
-      for (std::size_t i = 0; i < uavs; ++i) {
-        const double range = (weight_point - epoch.uavs[i]).norm();
-        epoch.aoa_sigma.push_back(noise_sigma(parameters.of(SensorKind::aoa), range));
-        if (layout[i].has(SensorKind::scan)) {
-          epoch.scan_uavs.push_back(i);
-          toi_sigmas.push_back(noise_sigma(parameters.of(SensorKind::scan), range));
+      const std::span<const Vec2> velocities = trial.velocities_at(e);
+      epoch.velocities.assign(uavs, Vec2::Zero());
+      std::copy(velocities.begin(), velocities.end(), epoch.velocities.begin());
+      for (std::size_t i = 0; i < uavs; ++i)
+        epoch.aoa_sigma.push_back(noise_sigma(parameters.of(SensorKind::aoa), (weight_point - epoch.uavs[i]).norm()));
+      int rows = aoa_uavs;
+      for_each_model([&](auto model) {
+        using Model = decltype(model);
+        if constexpr (info(Model::kKind).difference) {
+          Group group{.kind = Model::kKind,
+                      .angle = Model::kAngle,
+                      .slot = setup.sensors.slot_of(Model::kKind),
+                      .uavs = {},
+                      .whitening = {}};
+          std::vector<double> sigmas;
+          for (std::size_t i = 0; i < uavs; ++i) {
+            if (!layout[i].has(Model::kKind)) continue;
+            group.uavs.push_back(i);
+            sigmas.push_back(noise_sigma(parameters.of(Model::kKind), (weight_point - epoch.uavs[i]).norm()));
+          }
+          if (group.uavs.size() < 2) return;  // one UAV of a difference kind measures nothing
+          const double scale = Model::noise_scale(parameters);
+          const Eigen::MatrixXd covariance = scale * scale * difference_covariance(sigmas);
+          group.whitening =
+              covariance.llt().matrixL().solve(Eigen::MatrixXd::Identity(covariance.rows(), covariance.cols()));
+          rows += static_cast<int>(group.whitening.rows());
+          epoch.groups.push_back(std::move(group));
         }
-      }
-      if (epoch.scan_uavs.size() >= 2) {
-        const Eigen::MatrixXd covariance = parameters.omega * parameters.omega * difference_covariance(toi_sigmas);
-        epoch.whitening =
-            covariance.llt().matrixL().solve(Eigen::MatrixXd::Identity(covariance.rows(), covariance.cols()));
-      }
+      });
       epoch.measured = trial.measurements[static_cast<std::size_t>(e)];
-      residuals_ += setup.sensors.repeats() *
-                    (static_cast<int>(std::count_if(layout.begin(), layout.end(),
-                                                    [](const SensorSet& s) { return s.has(SensorKind::aoa); })) +
-                     static_cast<int>(epoch.whitening.rows()));
+      residuals_ += setup.sensors.repeats() * rows;
       epochs_.push_back(std::move(epoch));
     }
   }
 
   int NumResiduals() const { return residuals_; }
 
+  // In EmitterCost::residuals' order: epoch, repeat, AOA UAVs, then each
+  // difference kind's differences in list order.
   template <typename T>
   bool operator()(const T* parameters, T* residuals) const {
     const Vec2T<T> p(parameters[0], parameters[1]);
     const SensorSuite& suite = setup_.sensors;
-    const int aoa = suite.slot_of(SensorKind::aoa), scan = suite.slot_of(SensorKind::scan);
+    const SensorParameters& sensor_parameters = suite.parameters();
+    const int aoa = suite.slot_of(SensorKind::aoa);
     int row = 0;
     for (const Epoch& epoch : epochs_) {
       const EpochMeasurementsView view(epoch.measured, static_cast<int>(epoch.uavs.size()), suite.num_slots());
+      // h_i(p) of `kind`'s model at UAV i.
+      const auto value = [&](SensorKind kind, std::size_t i) {
+        return visit_model(kind, [&](auto model) {
+          return decltype(model)::template value<T>(p, epoch.uavs[i].cast<T>(), epoch.velocities[i],
+                                                    sensor_parameters);
+        });
+      };
       for (int repeat = 0; repeat < suite.repeats(); ++repeat) {
         for (std::size_t i = 0; i < epoch.uavs.size(); ++i) {
           if (!suite.layout()[i].has(SensorKind::aoa)) continue;
-          const T predicted = aoa_bearing<T>(p, epoch.uavs[i].cast<T>());
-          residuals[row++] =
-              wrap_angle<T>(T(view.value(repeat, static_cast<int>(i), aoa)) - predicted) / epoch.aoa_sigma[i];
+          residuals[row++] = wrap_angle<T>(T(view.value(repeat, static_cast<int>(i), aoa)) -
+                                           value(SensorKind::aoa, i)) /
+                             epoch.aoa_sigma[i];
         }
-        const auto differences = static_cast<std::size_t>(epoch.whitening.rows());
-        std::array<T, 8> u;
-        const std::size_t first = epoch.scan_uavs.empty() ? 0 : epoch.scan_uavs.front();
-        for (std::size_t j = 0; j < differences; ++j) {
-          const std::size_t i = epoch.scan_uavs[j + 1];
-          const double measured = wrap_angle(view.value(repeat, static_cast<int>(i), scan) -
-                                             view.value(repeat, static_cast<int>(first), scan));
-          const T predicted = wrap_angle<T>(beam_bearing<T>(p, epoch.uavs[i].cast<T>()) -
-                                            beam_bearing<T>(p, epoch.uavs[first].cast<T>()));
-          u[j] = wrap_angle<T>(T(measured) - predicted);
-        }
-        for (std::size_t j = 0; j < differences; ++j) {
-          T whitened(0.0);
-          for (std::size_t m = 0; m <= j; ++m)
-            whitened += epoch.whitening(static_cast<Eigen::Index>(j), static_cast<Eigen::Index>(m)) * u[m];
-          residuals[row++] = whitened;
+        for (const Group& group : epoch.groups) {
+          const auto differences = static_cast<std::size_t>(group.whitening.rows());
+          const std::size_t first = group.uavs.front();
+          const double measured_first = view.value(repeat, static_cast<int>(first), group.slot);
+          const T predicted_first = value(group.kind, first);
+          std::array<T, 16> u;
+          for (std::size_t j = 0; j < differences; ++j) {
+            const std::size_t i = group.uavs[j + 1];
+            const double measured = view.value(repeat, static_cast<int>(i), group.slot) - measured_first;
+            const T predicted = value(group.kind, i) - predicted_first;
+            u.at(j) = group.angle ? wrap_angle<T>(T(wrap_angle(measured)) - wrap_angle<T>(predicted))
+                                  : T(measured) - predicted;
+          }
+          for (std::size_t j = 0; j < differences; ++j) {
+            T whitened(0.0);
+            for (std::size_t m = 0; m <= j; ++m)
+              whitened += group.whitening(static_cast<Eigen::Index>(j), static_cast<Eigen::Index>(m)) * u[m];
+            residuals[row++] = whitened;
+          }
         }
       }
     }
@@ -262,11 +331,19 @@ class ReferenceCost {
   }
 
  private:
+  // One difference kind's UAVs in one epoch; the first is the reference.
+  struct Group {
+    SensorKind kind;
+    bool angle;
+    int slot;
+    std::vector<std::size_t> uavs;
+    Eigen::MatrixXd whitening;  // L⁻¹
+  };
   struct Epoch {
     std::vector<Vec2> uavs;
+    std::vector<Vec2> velocities;
     std::vector<double> aoa_sigma;
-    std::vector<std::size_t> scan_uavs;
-    Eigen::MatrixXd whitening;  // L⁻¹
+    std::vector<Group> groups;
     std::vector<double> measured;
   };
   EstimatorSetup setup_;
@@ -283,24 +360,34 @@ EstimatorSetup setup_for(Mix mix, const Vec2& centre = Vec2::Zero(), int repeats
 // The cost function.
 
 // A hybrid setup with four scan UAVs at different ranges, two repeats and a
-// clockwise beam: every branch of the residuals.
+// clockwise beam: every branch of the residuals. With `every_kind`, TDOA and
+// FDOA join on overlapping subsets of the UAVs (TDOA's reference UAV is not
+// scan's), which fly.
 struct CostFixture {
   EstimatorSetup setup;
   Trial trial;
   Vec2 weight_point{3000.0, -2000.0};
 
-  CostFixture() {
+  explicit CostFixture(bool every_kind = false) {
     SensorParameters clockwise = paper_noise();
     clockwise.beam_sign = -1.0;
-    setup.sensors = SensorSuite({sensors(true, true), sensors(false, true), sensors(true, false), sensors(true, true),
-                                 sensors(false, true)},
-                                clockwise, 2);
+    std::vector<SensorSet> layout{sensors(true, true), sensors(false, true), sensors(true, false), sensors(true, true),
+                                  sensors(false, true)};
+    if (every_kind) {
+      for (const std::size_t i : {1, 3, 4}) layout[i].add(SensorKind::tdoa);
+      for (const std::size_t i : {0, 2, 3, 4}) layout[i].add(SensorKind::fdoa);
+    }
+    setup.sensors = SensorSuite(std::move(layout), clockwise, 2);
     setup.search_region = box_around(Vec2::Zero(), 200e3);
     trial.emitter = Vec2(4000.0, 1500.0);
     RandomStream rng = RandomStream::for_trial(7, 0);
     for (int k = 0; k < 3; ++k) {
       trial.positions.push_back({Vec2(-30e3, 20e3 + 900.0 * k), Vec2(25e3, 10e3), Vec2(5e3 + 500.0 * k, -40e3),
                                  Vec2(-12e3, -9e3), Vec2(60e3, 45e3)});
+      if (every_kind) {
+        trial.velocities.push_back({Vec2(0.0, 30.0), Vec2(-20.0, 22.0), Vec2(16.7, 0.0), Vec2(-25.0, -10.0 * k),
+                                    Vec2(5.0, 29.0)});
+      }
     }
     measure(trial, setup.sensors, rng);
   }
@@ -308,7 +395,7 @@ struct CostFixture {
   EmitterCost make_cost() const {
     EmitterCost cost(setup.sensors);
     for (int e = 0; e < trial.epochs(); ++e)
-      cost.add_epoch(trial.positions[static_cast<std::size_t>(e)], {}, trial.view(e));
+      cost.add_epoch(trial.positions[static_cast<std::size_t>(e)], trial.velocities_at(e), trial.view(e));
     cost.set_reference(weight_point);
     return cost;
   }
@@ -326,6 +413,28 @@ TEST(EmitterCost, ResidualsMatchCholeskyWhitenedReference) {
     reference(p.data(), expected.data());
     // Both wrap; only the sign of a residual at exactly ±π could differ.
     EXPECT_LT((residuals - expected).cwiseAbs().maxCoeff(), 1e-12) << "at " << p.transpose();
+    EXPECT_NEAR(cost.cost(p), reference.cost(p), 1e-12 * reference.cost(p));
+  }
+}
+
+// The same with TDOA and FDOA: ReferenceCost's general whitening is
+// EmitterCost's for every kind.
+TEST(EmitterCost, ResidualsMatchCholeskyWhitenedReferenceForEveryKind) {
+  const CostFixture fixture(true);
+  ASSERT_EQ(fixture.setup.sensors.num_slots(), 4);
+  EmitterCost cost = fixture.make_cost();
+  const ReferenceCost reference(fixture.setup, fixture.trial, fixture.trial.epochs(), fixture.weight_point);
+  ASSERT_EQ(cost.num_residuals(), reference.NumResiduals());
+  for (const Vec2& p : {Vec2(4000.0, 1500.0), Vec2(4010.0, 1490.0), Vec2(-70e3, 80e3), Vec2(10.0, -30e3)}) {
+    Eigen::VectorXd residuals;
+    cost.residuals(p, residuals, nullptr);
+    Eigen::VectorXd expected(reference.NumResiduals());
+    reference(p.data(), expected.data());
+    // TDOA residuals at a wrong point are ~1e5; relative to their size.
+    for (Eigen::Index r = 0; r < residuals.size(); ++r) {
+      EXPECT_NEAR(residuals[r], expected[r], 1e-9 * std::max(1.0, std::abs(expected[r])))
+          << "residual " << r << " at " << p.transpose();
+    }
     EXPECT_NEAR(cost.cost(p), reference.cost(p), 1e-12 * reference.cost(p));
   }
 }
@@ -378,6 +487,19 @@ TEST(EmitterCost, GaussNewtonMatrixAtTheTruthIsTheFim) {
   Mat2 fim = Mat2::Zero();
   for (const auto& positions : fixture.trial.positions)
     fim += epoch_fim(fixture.trial.emitter, positions, {}, fixture.setup.sensors);
+  EXPECT_LT((normal.jtj - fim).norm(), 1e-10 * fim.norm()) << normal.jtj << "\nvs\n" << fim;
+}
+
+TEST(EmitterCost, GaussNewtonMatrixAtTheTruthIsTheFimForEveryKind) {
+  const CostFixture fixture(true);
+  EmitterCost cost = fixture.make_cost();
+  cost.set_reference(fixture.trial.emitter);
+  NormalEquations normal;
+  ASSERT_TRUE(cost.evaluate(fixture.trial.emitter, normal));
+  Mat2 fim = Mat2::Zero();
+  for (int e = 0; e < fixture.trial.epochs(); ++e)
+    fim += epoch_fim(fixture.trial.emitter, fixture.trial.positions[static_cast<std::size_t>(e)],
+                     fixture.trial.velocities_at(e), fixture.setup.sensors);
   EXPECT_LT((normal.jtj - fim).norm(), 1e-10 * fim.norm()) << normal.jtj << "\nvs\n" << fim;
 }
 
@@ -593,27 +715,52 @@ TEST(SquareRootProblem, TinySolverFollowsTheFullProblem) {
 // The estimator.
 
 class EveryMix : public ::testing::TestWithParam<Mix> {};
-INSTANTIATE_TEST_SUITE_P(Mixes, EveryMix, ::testing::Values(Mix::aoa, Mix::scan, Mix::hybrid),
+INSTANTIATE_TEST_SUITE_P(Mixes, EveryMix,
+                         ::testing::Values(Mix::aoa, Mix::scan, Mix::hybrid, Mix::tdoa, Mix::aoa_fdoa, Mix::all_four),
                          [](const auto& info) { return name_of(info.param); });
 
 // Exact measurements: the cost is zero at the truth and only there, so the
 // global minimizer is the truth, from the first epoch on and at any range.
+// One exception, that of three TDOA UAVs' first epoch: its two differences
+// are two hyperbolas, which cross twice, and either crossing fits exactly.
+// The estimator may take either, but must not take it for well conditioned
+// (it would warm-start from the wrong one ever after): the next epoch, which
+// tells them apart, searches globally again and finds the truth.
 TEST_P(EveryMix, NoiselessMeasurementsGiveTheTruth) {
   RandomStream rng = RandomStream::for_trial(11, static_cast<std::uint64_t>(GetParam()));
-  MleEstimator estimator(setup_for(GetParam()));
+  const EstimatorSetup setup = setup_for(GetParam());
+  MleEstimator estimator(setup);
+  int other_crossings = 0;
   for (int geometry = 0; geometry < 40; ++geometry) {
     Trial trial = random_geometry(rng, 5e3, 100e3, 1e3, 20e3, 3);
     measure(trial, noiseless(layout_of(GetParam())), rng);
     estimator.reset();
+    bool at_other_crossing = false;
     for (int k = 0; k < trial.epochs(); ++k) {
       const EstimateResult result =
-          estimator.add_epoch(trial.positions[static_cast<std::size_t>(k)], {}, trial.view(k));
+          estimator.add_epoch(trial.positions[static_cast<std::size_t>(k)], trial.velocities_at(k), trial.view(k));
       expect_well_formed(result);
       ASSERT_EQ(result.status, EstimatorStatus::converged) << "geometry " << geometry << " epoch " << k;
       const double range = mean_range(result.estimate, trial.positions[static_cast<std::size_t>(k)]);
-      EXPECT_LT((result.estimate - trial.emitter).norm(), 1e-6 * range)
-          << "geometry " << geometry << " epoch " << k << " emitter " << trial.emitter.transpose();
+      const double error = (result.estimate - trial.emitter).norm();
+      const std::string where = "geometry " + std::to_string(geometry) + " epoch " + std::to_string(k);
+      if (GetParam() == Mix::tdoa && k == 0) {
+        const ReferenceCost reference(setup, trial, 1, result.estimate);
+        EXPECT_LT(reference.cost(result.estimate), 1e-9) << where << ": not a crossing of the hyperbolas";
+        at_other_crossing = error >= 1e-6 * range;
+        other_crossings += at_other_crossing ? 1 : 0;
+        continue;
+      }
+      if (k == 1 && at_other_crossing) {
+        EXPECT_TRUE(estimator.last_epoch_info().global_search) << where << ": warm-started from the other crossing";
+      }
+      EXPECT_LT(error, 1e-6 * range) << where << " emitter " << trial.emitter.transpose() << " estimate "
+                                     << result.estimate.transpose();
     }
+  }
+  // Otherwise the geometries would not show the two crossings.
+  if (GetParam() == Mix::tdoa) {
+    EXPECT_GT(other_crossings, 0);
   }
 }
 
@@ -650,75 +797,129 @@ Minimum brute_force_minimum(const ReferenceCost& reference, const SearchRegion& 
 // seen from a short baseline (a long, nearly flat valley whose minimum often
 // lies beyond the region), and the near emitter amid widely spaced UAVs,
 // whose hybrid cost has spurious minima by the UAVs that trap a local solve.
-// When the estimator finds no such fixed point an independent search must not
-// find one either: reweighting from the brute-force minimum (weights at the
-// truth to start) either leaves the region or ends at a point that some other
-// point beats under its own weights.
-TEST_P(EveryMix, EstimateIsTheGlobalMinimum) {
-  struct Family {
-    double min_range, max_range, min_baseline, max_baseline;
-    int max_epochs;
-  };
-  constexpr std::array<Family, 2> kFamilies{{{30e3, 100e3, 1e3, 5e3, 4}, {5e3, 30e3, 5e3, 20e3, 3}}};
-  constexpr int kGeometries = 8;
-  const EstimatorSetup setup = setup_for(GetParam());
+// Each family's geometries are drawn in turn from one stream per mix, with
+// 1 … max_epochs epochs.
+struct Family {
+  double min_range, max_range, min_baseline, max_baseline;
+  int max_epochs;
+};
+constexpr std::array<Family, 2> kFamilies{{{30e3, 100e3, 1e3, 5e3, 4}, {5e3, 30e3, 5e3, 20e3, 3}}};
+
+struct FamilyGeometries {
+  FamilyGeometries(std::size_t family_index, Mix mix, const SensorSuite& suite)
+      : family(kFamilies[family_index]),
+        suite(suite),
+        rng(RandomStream::for_trial(12 + family_index, static_cast<std::uint64_t>(mix))) {}
+  // The next geometry and its measurements.
+  Trial next() {
+    const int epochs = 1 + drawn++ % family.max_epochs;
+    Trial trial =
+        random_geometry(rng, family.min_range, family.max_range, family.min_baseline, family.max_baseline, epochs);
+    measure(trial, suite, rng);
+    return trial;
+  }
+  const Family& family;
+  const SensorSuite& suite;
+  RandomStream rng;
+  int drawn = 0;
+};
+
+// The estimate after every epoch of `trial`, checked against the brute-force
+// minimum of its own cost. When the estimator finds no fixed point, an
+// independent search must not find one either: reweighting from the
+// brute-force minimum (weights at the truth to start) either leaves the
+// region or ends at a point that some other point beats under its own
+// weights. Returns whether there is an estimate; counts the local solves
+// from the UAVs that end in a higher minimum.
+bool check_global_minimum(const EstimatorSetup& setup, const Trial& trial, const std::string& where,
+                          int& trapped_local_solves) {
   const SearchRegion& region = setup.search_region;
+  const int epochs = trial.epochs();
+  MleEstimator estimator(setup);
+  EstimateResult result;
+  for (int k = 0; k < epochs; ++k)
+    result = estimator.add_epoch(trial.positions[static_cast<std::size_t>(k)], trial.velocities_at(k), trial.view(k));
+  expect_well_formed(result);
+  if (has_estimate(result.status)) {
+    const ReferenceCost reference(setup, trial, epochs, result.estimate);
+    const Minimum best = brute_force_minimum(reference, region);
+    const double estimate_cost = reference.cost(result.estimate);
+    // 1e-9 of the cost, or of its scale (half the residual count, the
+    // expected cost at the truth) where the data fit exactly; or the
+    // brute-force minimum itself, to within what the reweighting resolves
+    // (SPEC §5: 1e-6 of the range). TDOA's cost is so steep across its
+    // valley that a fraction of a millimetre there is more than 1e-9 of it.
+    const double resolution = MleOptions{}.reweighting_tolerance * mean_range(result.estimate, trial.positions.back());
+    const double distance = (result.estimate - best.point).norm();
+    EXPECT_TRUE(estimate_cost <= best.cost + 1e-9 * std::max(best.cost, 0.5 * reference.NumResiduals()) ||
+                distance <= resolution)
+        << where << ": estimate " << result.estimate.transpose() << " (cost " << estimate_cost
+        << "), brute-force minimum " << best.point.transpose() << " (cost " << best.cost << ", " << distance
+        << " m away), truth " << trial.emitter.transpose();
+    // What a local solve started by the UAVs would have given.
+    for (const Vec2& uav : trial.positions.back()) {
+      const Vec2 local = reference.polish(uav + Vec2(50.0, 50.0));
+      if (in_region(local, region) && reference.cost(local) > estimate_cost * (1.0 + 1e-6) + 1e-6)
+        ++trapped_local_solves;
+    }
+    return true;
+  }
+  EXPECT_EQ(result.status, EstimatorStatus::solver_failure) << where << ": " << to_string(result.status);
+  Vec2 point = brute_force_minimum(ReferenceCost(setup, trial, epochs, trial.emitter), region).point;
+  for (int pass = 0; pass < 20 && in_region(point, region); ++pass) {
+    const Vec2 next = ReferenceCost(setup, trial, epochs, point).polish(point);
+    const bool fixed = (next - point).norm() < 1e-6 * mean_range(next, trial.positions.back());
+    point = next;
+    if (fixed) break;
+  }
+  if (!in_region(point, region)) return false;
+  const ReferenceCost at_fixed_point(setup, trial, epochs, point);
+  const Minimum best = brute_force_minimum(at_fixed_point, region);
+  EXPECT_LT(best.cost, at_fixed_point.cost(point) * (1.0 - 1e-9))
+      << where << ": no estimate, but " << point.transpose()
+      << " is a fixed point and the global minimum of its cost; truth " << trial.emitter.transpose();
+  return false;
+}
+
+// Part I's mixes keep their 8 geometries per family; SPEC §13's take 20,
+// enough to meet TDOA's two crossings of its first epoch (geometries 10 and
+// 17 of the TDOA mix's far family ended at the wrong one, warm-started from
+// it, when the estimator took such an estimate for well conditioned).
+TEST_P(EveryMix, EstimateIsTheGlobalMinimum) {
+  const bool part_one = GetParam() == Mix::aoa || GetParam() == Mix::scan || GetParam() == Mix::hybrid;
+  const int geometries = part_one ? 8 : 20;
+  const EstimatorSetup setup = setup_for(GetParam());
   int without_estimate = 0, trapped_local_solves = 0;
   for (std::size_t f = 0; f < kFamilies.size(); ++f) {
-    const Family& family = kFamilies[f];
-    RandomStream rng = RandomStream::for_trial(12 + f, static_cast<std::uint64_t>(GetParam()));
-    for (int geometry = 0; geometry < kGeometries; ++geometry) {
-      const int epochs = 1 + geometry % family.max_epochs;
-      Trial trial =
-          random_geometry(rng, family.min_range, family.max_range, family.min_baseline, family.max_baseline, epochs);
-      measure(trial, setup.sensors, rng);
+    FamilyGeometries family(f, GetParam(), setup.sensors);
+    for (int geometry = 0; geometry < geometries; ++geometry) {
+      const Trial trial = family.next();
       const std::string where = "family " + std::to_string(f) + ", geometry " + std::to_string(geometry) + ", " +
-                                std::to_string(epochs) + " epochs";
-      MleEstimator estimator(setup);
-      EstimateResult result;
-      for (int k = 0; k < epochs; ++k)
-        result = estimator.add_epoch(trial.positions[static_cast<std::size_t>(k)], {}, trial.view(k));
-      expect_well_formed(result);
-      if (has_estimate(result.status)) {
-        const ReferenceCost reference(setup, trial, epochs, result.estimate);
-        const Minimum best = brute_force_minimum(reference, region);
-        const double estimate_cost = reference.cost(result.estimate);
-        // 1e-9 of the cost, or of its scale (half the residual count, the
-        // expected cost at the truth) where the data fit exactly.
-        EXPECT_LE(estimate_cost, best.cost + 1e-9 * std::max(best.cost, 0.5 * reference.NumResiduals()))
-            << where << ": estimate " << result.estimate.transpose() << " (cost " << estimate_cost
-            << "), brute-force minimum " << best.point.transpose() << " (cost " << best.cost << "), truth "
-            << trial.emitter.transpose();
-        // What a local solve started by the UAVs would have given.
-        for (const Vec2& uav : trial.positions.back()) {
-          const Vec2 local = reference.polish(uav + Vec2(50.0, 50.0));
-          if (in_region(local, region) && reference.cost(local) > estimate_cost * (1.0 + 1e-6) + 1e-6)
-            ++trapped_local_solves;
-        }
-        continue;
-      }
-      ++without_estimate;
-      EXPECT_EQ(result.status, EstimatorStatus::solver_failure) << to_string(result.status);
-      Vec2 point = brute_force_minimum(ReferenceCost(setup, trial, epochs, trial.emitter), region).point;
-      for (int pass = 0; pass < 20 && in_region(point, region); ++pass) {
-        const Vec2 next = ReferenceCost(setup, trial, epochs, point).polish(point);
-        const bool fixed = (next - point).norm() < 1e-6 * mean_range(next, trial.positions.back());
-        point = next;
-        if (fixed) break;
-      }
-      if (!in_region(point, region)) continue;
-      const ReferenceCost at_fixed_point(setup, trial, epochs, point);
-      const Minimum best = brute_force_minimum(at_fixed_point, region);
-      EXPECT_LT(best.cost, at_fixed_point.cost(point) * (1.0 - 1e-9))
-          << where << ": no estimate, but " << point.transpose()
-          << " is a fixed point and the global minimum of its cost; truth " << trial.emitter.transpose();
+                                std::to_string(trial.epochs()) + " epochs";
+      if (!check_global_minimum(setup, trial, where, trapped_local_solves)) ++without_estimate;
     }
   }
-  EXPECT_LT(without_estimate, kGeometries);
+  EXPECT_LT(without_estimate, geometries);
   // Otherwise these geometries would not tell a global estimator from a local one.
   if (GetParam() == Mix::hybrid) {
     EXPECT_GT(trapped_local_solves, 0);
   }
+}
+
+// Geometry 51 of the AOA+FDOA mix's far family: a long, flat valley (the
+// estimate's relative uncertainty is 0.5) in which every polish of the fixed
+// point under its own weights stops a centimetre further along, at a cost
+// lower by ~1e-8. The global search once took each such copy for a better
+// minimum, ran out of rounds and reported no estimate although the fixed
+// point is the global minimum of its cost.
+TEST(MleEstimator, AFixedPointInAFlatValleyIsNotBeatenByItsOwnCopies) {
+  const EstimatorSetup setup = setup_for(Mix::aoa_fdoa);
+  FamilyGeometries family(0, Mix::aoa_fdoa, setup.sensors);
+  for (int geometry = 0; geometry < 51; ++geometry) family.next();
+  const Trial trial = family.next();
+  ASSERT_EQ(trial.epochs(), 4);
+  int trapped_local_solves = 0;
+  EXPECT_TRUE(check_global_minimum(setup, trial, "far family, geometry 51", trapped_local_solves));
 }
 
 // UAVs fixed on a circle about the emitter: after many epochs the MLE is
@@ -729,11 +930,17 @@ TEST_P(EveryMix, MseMatchesCrlbOnAFixedCircle) {
   constexpr int kTrials = 1000;
   constexpr int kEpochs = 20;
   const Vec2 emitter(2000.0, -1000.0);
-  std::vector<Vec2> circle;
-  for (const double degrees : {10.0, 140.0, 250.0})
-    circle.push_back(emitter + 20e3 * Vec2(std::cos(deg_to_rad(degrees)), std::sin(deg_to_rad(degrees))));
+  // FDOA sees the UAVs circling the emitter counter-clockwise at 30 m/s:
+  // their velocities are tangential, where the Doppler shift varies fastest
+  // with the emitter's position.
+  std::vector<Vec2> circle, velocities;
+  for (const double degrees : {10.0, 140.0, 250.0}) {
+    const Vec2 radial(std::cos(deg_to_rad(degrees)), std::sin(deg_to_rad(degrees)));
+    circle.push_back(emitter + 20e3 * radial);
+    velocities.push_back(30.0 * Vec2(-radial.y(), radial.x()));
+  }
   const EstimatorSetup setup = setup_for(GetParam(), (circle[0] + circle[1] + circle[2]) / 3.0);
-  const Mat2 crlb = crlb_from_fim(kEpochs * epoch_fim(emitter, circle, {}, setup.sensors));
+  const Mat2 crlb = crlb_from_fim(kEpochs * epoch_fim(emitter, circle, velocities, setup.sensors));
   const MeasurementSimulator simulator(setup.sensors);
   std::vector<double> measured(simulator.epoch_size());
   MleEstimator estimator(setup);
@@ -743,8 +950,8 @@ TEST_P(EveryMix, MseMatchesCrlbOnAFixedCircle) {
     estimator.reset();
     EstimateResult result;
     for (int k = 0; k < kEpochs; ++k) {
-      simulator.draw(emitter, circle, {}, rng, measured);
-      result = estimator.add_epoch(circle, {}, EpochMeasurementsView(measured, 3, setup.sensors.num_slots()));
+      simulator.draw(emitter, circle, velocities, rng, measured);
+      result = estimator.add_epoch(circle, velocities, EpochMeasurementsView(measured, 3, setup.sensors.num_slots()));
     }
     ASSERT_EQ(result.status, EstimatorStatus::converged) << "trial " << n;
     squared_errors.push_back((result.estimate - emitter).squaredNorm());
@@ -764,7 +971,7 @@ TEST_P(EveryMix, SteadyStateWarmStartsWithoutAllocating) {
   const EstimatorSetup setup = setup_for(GetParam());
   const MeasurementSimulator simulator(setup.sensors);
   std::vector<double> measured(simulator.epoch_size());
-  std::vector<Vec2> positions(3);
+  std::vector<Vec2> positions(3), velocities(3);
   RandomStream rng = RandomStream::for_trial(14, 0);
   MleEstimator estimator(setup);
   int warm_epochs = 0;
@@ -772,11 +979,12 @@ TEST_P(EveryMix, SteadyStateWarmStartsWithoutAllocating) {
     for (std::size_t i = 0; i < 3; ++i) {
       const double angle = kTwoPi * static_cast<double>(i) / 3.0 + 0.01 * k;
       positions[i] = emitter + 25e3 * Vec2(std::cos(angle), std::sin(angle));
+      velocities[i] = 30.0 * Vec2(-std::sin(angle), std::cos(angle));  // circling, 250 m per epoch
     }
-    simulator.draw(emitter, positions, {}, rng, measured);
+    simulator.draw(emitter, positions, velocities, rng, measured);
     const long before = g_allocations.load();
     const EstimateResult result =
-        estimator.add_epoch(positions, {}, EpochMeasurementsView(measured, 3, setup.sensors.num_slots()));
+        estimator.add_epoch(positions, velocities, EpochMeasurementsView(measured, 3, setup.sensors.num_slots()));
     const long allocations = g_allocations.load() - before;
     ASSERT_EQ(result.status, EstimatorStatus::converged) << "epoch " << k;
     if (k >= 10) {

@@ -1,12 +1,16 @@
 // The campaign file layer: every dataset of SPEC §11 written and read back,
 // fill values of trials not yet run, the store modes, resume checks, and the
 // per-epoch statistics against a direct recomputation.
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include <unistd.h>
 
@@ -14,6 +18,7 @@
 #include <hdf5.h>
 
 #include "montecarlo/synthetic_trials.hpp"
+#include "uavgeo/montecarlo/campaign.hpp"
 #include "uavgeo/montecarlo/campaign_file.hpp"
 #include "uavgeo/montecarlo/campaign_report.hpp"
 #include "uavgeo/montecarlo/campaign_statistics.hpp"
@@ -409,6 +414,311 @@ TEST_F(CampaignFileTest, FormatVersion1FilesWithoutTheCrlbCountAreRead) {
   EXPECT_THROW(CampaignFile::open(without_crlb_count("version2.h5", 2), false).statistics(), std::runtime_error);
   EXPECT_THROW(CampaignFile::open(without_crlb_count("current.h5", kCampaignFormatVersion), false).statistics(),
                std::runtime_error);
+}
+
+// ---------------------------------------------------------------------------
+// Format 3 (SPEC §11, §13): one measurement slot per sensor kind present,
+// named by the attributes `slots` and `slot_units` of /trials/measurements.
+
+// Every UAV of the synthetic mission carries `kinds`.
+MissionConfig with_sensors(MissionConfig config, SensorSet kinds) {
+  for (UavConfig& uav : config.uavs) uav.sensors = kinds;
+  return config;
+}
+
+// A list attribute of fixed-length strings, read with the HDF5 C API as any
+// reader of the file would.
+std::vector<std::string> read_string_list(const fs::path& path, const char* object, const char* name) {
+  const hid_t h5file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  const hid_t holder = H5Oopen(h5file, object, H5P_DEFAULT);
+  const hid_t attribute = H5Aopen(holder, name, H5P_DEFAULT);
+  const hid_t type = H5Aget_type(attribute);
+  const hid_t space = H5Aget_space(attribute);
+  EXPECT_EQ(H5Tget_class(type), H5T_STRING);
+  EXPECT_EQ(H5Sget_simple_extent_ndims(space), 1);
+  const std::size_t width = H5Tget_size(type);
+  const auto count = static_cast<std::size_t>(H5Sget_simple_extent_npoints(space));
+  EXPECT_EQ(H5Tget_cset(type), H5T_CSET_UTF8);
+  std::string packed(width * count, '\0');
+  EXPECT_GE(H5Aread(attribute, type, packed.data()), 0);
+  H5Sclose(space);
+  H5Tclose(type);
+  H5Aclose(attribute);
+  H5Oclose(holder);
+  H5Fclose(h5file);
+  std::vector<std::string> values;
+  for (std::size_t i = 0; i < count; ++i) {
+    const std::string item = packed.substr(i * width, width);
+    values.push_back(item.substr(0, item.find('\0')));
+  }
+  return values;
+}
+
+// Replaces (or, with no values, deletes) a list attribute of
+// /trials/measurements, with the string type uavgeo writes (UTF-8, padded).
+void rewrite_slot_attribute(const fs::path& path, const char* name, const std::vector<std::string>& values) {
+  const hid_t h5file = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  const hid_t dataset = H5Dopen2(h5file, "/trials/measurements", H5P_DEFAULT);
+  EXPECT_GE(H5Adelete(dataset, name), 0);
+  if (!values.empty()) {
+    std::size_t width = 1;
+    for (const std::string& value : values) width = std::max(width, value.size());
+    const hid_t type = H5Tcopy(H5T_C_S1);
+    H5Tset_size(type, width);
+    H5Tset_strpad(type, H5T_STR_NULLPAD);
+    H5Tset_cset(type, H5T_CSET_UTF8);
+    const hsize_t count = values.size();
+    const hid_t space = H5Screate_simple(1, &count, nullptr);
+    const hid_t attribute = H5Acreate2(dataset, name, type, space, H5P_DEFAULT, H5P_DEFAULT);
+    std::string packed(values.size() * width, '\0');
+    for (std::size_t i = 0; i < values.size(); ++i) values[i].copy(packed.data() + i * width, width);
+    EXPECT_GE(H5Awrite(attribute, type, packed.data()), 0);
+    H5Aclose(attribute);
+    H5Sclose(space);
+    H5Tclose(type);
+  }
+  H5Dclose(dataset);
+  H5Fclose(h5file);
+}
+
+std::vector<hsize_t> dataset_shape(const fs::path& path, const char* name) {
+  const hid_t h5file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  const hid_t dataset = H5Dopen2(h5file, name, H5P_DEFAULT);
+  const hid_t space = H5Dget_space(dataset);
+  std::vector<hsize_t> dims(static_cast<std::size_t>(H5Sget_simple_extent_ndims(space)));
+  H5Sget_simple_extent_dims(space, dims.data(), nullptr);
+  H5Sclose(space);
+  H5Dclose(dataset);
+  H5Fclose(h5file);
+  return dims;
+}
+
+// Rewrites a full-store file as format 2 wrote it: /trials/measurements
+// [N,K,M,U,2] with the slots [aoa, scan] implied (no slot attributes), NaN
+// where the mission has no such kind, one chunk per trial, and
+// format_version 2. `records[n]` is trial n's record where written, else empty.
+void rewrite_as_format_2(const fs::path& path, const CampaignHeader& header, const std::vector<TrialRecord>& records) {
+  const auto epochs = static_cast<hsize_t>(header.num_epochs());
+  const auto repeats = static_cast<hsize_t>(header.repeats);
+  const auto uavs = static_cast<hsize_t>(header.num_uavs);
+  const std::array<SensorKind, 2> old_slots{SensorKind::aoa, SensorKind::scan};
+  const hid_t h5file = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  EXPECT_GE(H5Ldelete(h5file, "/trials/measurements", H5P_DEFAULT), 0);
+  const std::array<hsize_t, 5> dims{static_cast<hsize_t>(header.trials), epochs, repeats, uavs, 2};
+  const std::array<hsize_t, 5> chunk{1, epochs, repeats, uavs, 2};
+  const hid_t space = H5Screate_simple(5, dims.data(), nullptr);
+  const hid_t properties = H5Pcreate(H5P_DATASET_CREATE);
+  H5Pset_chunk(properties, 5, chunk.data());
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  H5Pset_fill_value(properties, H5T_NATIVE_DOUBLE, &nan);
+  const hid_t dataset =
+      H5Dcreate2(h5file, "/trials/measurements", H5T_IEEE_F64LE, space, H5P_DEFAULT, properties, H5P_DEFAULT);
+  EXPECT_GE(dataset, 0);
+  const std::size_t cells = epochs * repeats * uavs;
+  const std::size_t slots = header.slots.size();
+  for (std::size_t n = 0; n < records.size(); ++n) {
+    if (records[n].measurements.empty()) continue;
+    std::vector<double> row(2 * cells, nan);
+    for (std::size_t cell = 0; cell < cells; ++cell) {
+      for (std::size_t s = 0; s < slots; ++s) {
+        const auto old = static_cast<std::size_t>(std::ranges::find(old_slots, header.slots[s]) - old_slots.begin());
+        if (old < old_slots.size()) row[2 * cell + old] = records[n].measurements[cell * slots + s];
+      }
+    }
+    const std::array<hsize_t, 5> start{n, 0, 0, 0, 0};
+    const hid_t file_space = H5Dget_space(dataset);
+    H5Sselect_hyperslab(file_space, H5S_SELECT_SET, start.data(), nullptr, chunk.data(), nullptr);
+    const hid_t memory_space = H5Screate_simple(5, chunk.data(), nullptr);
+    EXPECT_GE(H5Dwrite(dataset, H5T_NATIVE_DOUBLE, memory_space, file_space, H5P_DEFAULT, row.data()), 0);
+    H5Sclose(memory_space);
+    H5Sclose(file_space);
+  }
+  H5Dclose(dataset);
+  H5Pclose(properties);
+  H5Sclose(space);
+  const hid_t attribute = H5Aopen(h5file, "format_version", H5P_DEFAULT);
+  const std::int32_t version = 2;
+  EXPECT_GE(H5Awrite(attribute, H5T_NATIVE_INT32, &version), 0);
+  H5Aclose(attribute);
+  H5Fclose(h5file);
+}
+
+TEST_F(CampaignFileTest, AllFourKindsRoundTripInTheirSlots) {
+  config_ = with_sensors(config_, SensorSet{SensorKind::aoa, SensorKind::scan, SensorKind::tdoa, SensorKind::fdoa});
+  const CampaignHeader header = CampaignHeader::from_config(config_, 42, 3, StoreMode::full);
+  const std::vector<SensorKind> kinds{SensorKind::aoa, SensorKind::scan, SensorKind::tdoa, SensorKind::fdoa};
+  EXPECT_EQ(header.slots, kinds);
+  {
+    CampaignFile out = CampaignFile::create(file("four.h5"), header, false);
+    for (std::int64_t n : {0, 2}) out.write_trial(n, synthetic_trial(n));
+    out.close();
+  }
+  EXPECT_EQ(read_string_list(file("four.h5"), "/trials/measurements", "slots"),
+            (std::vector<std::string>{"aoa", "scan", "tdoa", "fdoa"}));
+  EXPECT_EQ(read_string_list(file("four.h5"), "/trials/measurements", "slot_units"),
+            (std::vector<std::string>{"rad", "rad", "s", "Hz"}));
+  EXPECT_EQ(dataset_shape(file("four.h5"), "/trials/measurements"), (std::vector<hsize_t>{3, 7, 2, 3, 4}));
+  const CampaignFile in = CampaignFile::open(file("four.h5"), false);
+  EXPECT_EQ(in.header().format_version, kCampaignFormatVersion);
+  EXPECT_EQ(in.header().slots, kinds);
+  for (std::int64_t n : {0, 2}) {
+    SCOPED_TRACE(n);
+    const TrialRecord written = synthetic_trial(n);
+    ASSERT_EQ(written.measurements.size(), 7u * 2u * 3u * 4u);
+    TrialRecord record;
+    in.read_trial(n, record);
+    EXPECT_TRUE(same_bytes(record.measurements, written.measurements));
+    EXPECT_TRUE(same_bytes(record.uav_positions, written.uav_positions));
+    EXPECT_TRUE(same_bytes(record.estimates, written.estimates));
+    EXPECT_EQ(record.estimator_status, written.estimator_status);
+  }
+}
+
+TEST_F(CampaignFileTest, TdoaWithAoaStoresTwoSlotsInListOrder) {
+  // Listed tdoa first on a UAV: the slots still follow the kind list.
+  config_ = with_sensors(config_, SensorSet{SensorKind::tdoa, SensorKind::aoa});
+  const CampaignHeader header = CampaignHeader::from_config(config_, 5, 2, StoreMode::full);
+  CampaignFile out = CampaignFile::create(file("at.h5"), header, false);
+  out.write_trial(1, synthetic_trial(1));
+  out.close();
+  EXPECT_EQ(read_string_list(file("at.h5"), "/trials/measurements", "slots"),
+            (std::vector<std::string>{"aoa", "tdoa"}));
+  EXPECT_EQ(read_string_list(file("at.h5"), "/trials/measurements", "slot_units"),
+            (std::vector<std::string>{"rad", "s"}));
+  EXPECT_EQ(dataset_shape(file("at.h5"), "/trials/measurements"), (std::vector<hsize_t>{2, 7, 2, 3, 2}));
+  TrialRecord record;
+  CampaignFile::open(file("at.h5"), false).read_trial(1, record);
+  EXPECT_TRUE(same_bytes(record.measurements, synthetic_trial(1).measurements));
+}
+
+TEST_F(CampaignFileTest, FormatVersion2FullStoreIsReadIntoTheMissionsSlots) {
+  config_ = with_sensors(config_, SensorSet{SensorKind::scan});
+  const CampaignHeader header = CampaignHeader::from_config(config_, 9, 4, StoreMode::full);
+  ASSERT_EQ(header.slots, std::vector<SensorKind>{SensorKind::scan});
+  std::vector<TrialRecord> records(4);
+  {
+    CampaignFile out = CampaignFile::create(file("v2.h5"), header, false);
+    for (std::int64_t n : {0, 3}) {
+      records[static_cast<std::size_t>(n)] = synthetic_trial(n);
+      out.write_trial(n, records[static_cast<std::size_t>(n)]);
+    }
+    out.close();
+  }
+  rewrite_as_format_2(file("v2.h5"), header, records);
+  ASSERT_EQ(dataset_shape(file("v2.h5"), "/trials/measurements"), (std::vector<hsize_t>{4, 7, 2, 3, 2}));
+
+  const CampaignFile in = CampaignFile::open(file("v2.h5"), false);
+  EXPECT_EQ(in.header().format_version, 2);
+  EXPECT_EQ(in.header().slots, std::vector<SensorKind>{SensorKind::scan});
+  EXPECT_EQ(in.completed(), (std::vector<std::uint8_t>{1, 0, 0, 1}));
+  for (std::int64_t n : {0, 3}) {
+    SCOPED_TRACE(n);
+    const TrialRecord& written = records[static_cast<std::size_t>(n)];
+    TrialRecord record;
+    in.read_trial(n, record);
+    // One slot per UAV and measurement, the scan value of the [aoa, scan] row.
+    ASSERT_EQ(record.measurements.size(), 7u * 2u * 3u);
+    EXPECT_TRUE(same_bytes(record.measurements, written.measurements));
+    EXPECT_TRUE(same_bytes(record.uav_positions, written.uav_positions));
+    EXPECT_TRUE(same_bytes(record.estimates, written.estimates));
+  }
+  TrialRecord missing;
+  in.read_trial(1, missing);
+  for (const double value : missing.measurements) EXPECT_TRUE(std::isnan(value));
+
+  // A kind that format 2 could not store is refused, not read as NaN.
+  const MissionConfig tdoa = with_sensors(small_mission_config(), SensorSet{SensorKind::aoa, SensorKind::tdoa});
+  const CampaignHeader tdoa_header = CampaignHeader::from_config(tdoa, 9, 1, StoreMode::full);
+  CampaignFile::create(file("v2-tdoa.h5"), tdoa_header, false).close();
+  rewrite_as_format_2(file("v2-tdoa.h5"), tdoa_header, {});
+  try {
+    CampaignFile::open(file("v2-tdoa.h5"), false);
+    FAIL() << "read TDOA measurements from a format 2 file";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("tdoa sensors, which campaign format 2 cannot store"), std::string::npos)
+        << e.what();
+  }
+}
+
+TEST_F(CampaignFileTest, Version3SlotAttributesMustNameTheMissionsKinds) {
+  config_ = with_sensors(config_, SensorSet{SensorKind::aoa, SensorKind::tdoa});
+  const CampaignHeader header = CampaignHeader::from_config(config_, 5, 2, StoreMode::full);
+  const auto fresh = [&](const std::string& name) {
+    CampaignFile out = CampaignFile::create(file(name), header, false);
+    out.write_trial(0, synthetic_trial(0));
+    out.close();
+    return file(name);
+  };
+  const auto refusal = [](const fs::path& path) {
+    try {
+      CampaignFile::open(path, false);
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string("opened");
+  };
+  const fs::path swapped = fresh("swapped.h5");
+  rewrite_slot_attribute(swapped, "slots", {"tdoa", "aoa"});
+  std::string message = refusal(swapped);
+  EXPECT_NE(message.find("the attribute slots of /trials/measurements = [tdoa, aoa]"), std::string::npos) << message;
+  EXPECT_NE(message.find("[aoa, tdoa]"), std::string::npos) << message;
+
+  const fs::path missing = fresh("missing.h5");
+  rewrite_slot_attribute(missing, "slots", {});
+  message = refusal(missing);
+  EXPECT_NE(message.find("/trials/measurements"), std::string::npos) << message;
+  EXPECT_NE(message.find("slots"), std::string::npos) << message;
+
+  const fs::path units = fresh("units.h5");
+  rewrite_slot_attribute(units, "slot_units", {"deg", "s"});
+  message = refusal(units);
+  EXPECT_NE(message.find("/trials/measurements"), std::string::npos) << message;
+  EXPECT_NE(message.find("slot_units"), std::string::npos) << message;
+
+  // The untouched file opens.
+  EXPECT_EQ(refusal(fresh("sound.h5")), "opened");
+}
+
+TEST_F(CampaignFileTest, ResumeOfAnOlderFormatIsRefused) {
+  config_ = with_sensors(config_, SensorSet{SensorKind::scan});
+  constexpr std::uint64_t kSeed = 9;
+  constexpr std::int64_t kTrials = 4;
+  const CampaignHeader header = CampaignHeader::from_config(config_, kSeed, kTrials, StoreMode::full);
+  // An interrupted campaign of format 2: OUT.partial with two trials.
+  const fs::path output = file("old.h5");
+  const fs::path partial = partial_path(output);
+  std::vector<TrialRecord> records(kTrials);
+  {
+    CampaignFile out = CampaignFile::create(partial, header, false);
+    for (std::int64_t n : {0, 1}) {
+      records[static_cast<std::size_t>(n)] = synthetic_trial(n);
+      out.write_trial(n, records[static_cast<std::size_t>(n)]);
+    }
+    out.close();
+  }
+  rewrite_as_format_2(partial, header, records);
+
+  const std::string mismatch = resume_mismatch(CampaignFile::open(partial, false).header(), header);
+  EXPECT_NE(mismatch.find("campaign format 2"), std::string::npos) << mismatch;
+  EXPECT_NE(mismatch.find("only format " + std::to_string(kCampaignFormatVersion)), std::string::npos) << mismatch;
+
+  const auto size = fs::file_size(partial);
+  const auto written = fs::last_write_time(partial);
+  CampaignOptions options;
+  options.seed = kSeed;
+  options.trials = kTrials;
+  options.output = output;
+  options.resume = true;
+  const MpiSession mpi;
+  const CampaignResult result = run_campaign(config_, options, testing::synthetic_workers(config_), mpi);
+  EXPECT_EQ(result.status, CampaignStatus::bad_input);
+  EXPECT_NE(result.message.find("cannot resume from"), std::string::npos) << result.message;
+  EXPECT_NE(result.message.find("campaign format 2"), std::string::npos) << result.message;
+  // Refused before any work: the old file is as it was, and no output appeared.
+  EXPECT_EQ(fs::file_size(partial), size);
+  EXPECT_EQ(fs::last_write_time(partial), written);
+  EXPECT_FALSE(fs::exists(output));
+  EXPECT_EQ(CampaignFile::open(partial, false).completed(), (std::vector<std::uint8_t>{1, 1, 0, 0}));
 }
 
 TEST_F(CampaignFileTest, StatisticsDoNotDependOnWriteOrder) {

@@ -34,7 +34,9 @@ struct MleOptions {
   // the CRLB of all epochs so far at p̂, is below this: the cost is then close
   // to quadratic over the whole uncertainty region and the next epoch
   // warm-starts from p̂(k−1). Until then every epoch seeds from the global
-  // search. (0, 1].
+  // search. An estimate the global search found ambiguous (another minimum of
+  // nearly its cost, as at either crossing of two TDOA hyperbolas) is never
+  // well conditioned, whatever its CRLB. (0, 1].
   double warm_start_max_relative_uncertainty = 0.05;
   // Seeding grid: polar about the centroid of the latest UAV positions,
   // grid_bearings uniform bearings × grid_ranges ranges spaced geometrically
@@ -106,6 +108,10 @@ class MleEstimator final : public EmitterEstimator {
     Solution solution;
     int passes = 0;
     bool converged = false;
+    // The global search saw another minimum, distinct from this one, that the
+    // data do not yet tell apart from it (see global_search()): the estimate
+    // is then not well conditioned, whatever its CRLB.
+    bool ambiguous = false;
   };
 
   bool valid_input(std::span<const Vec2> uav_positions, std::span<const Vec2> uav_velocities,
@@ -116,6 +122,9 @@ class MleEstimator final : public EmitterEstimator {
   Solution solve(const Vec2& start);
   FixedPoint reweight(const Vec2& start, bool keep_current_weights);
   FixedPoint global_search();
+  // Whether candidates_ hold a minimum distinct from `fixed_point` whose cost
+  // under the same weights is within kAmbiguousCost of its own.
+  bool ambiguous(const FixedPoint& fixed_point) const;
   // Replaces candidates_ by the local minima from `seeds` inside the region
   // (escaped_ by the seeds whose minimum lies outside); true when the last
   // seed's survived (it is then candidates_.back()).
