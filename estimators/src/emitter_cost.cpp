@@ -1,6 +1,7 @@
 #include "uavgeo/estimators/emitter_cost.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cassert>
 #include <cmath>
 #include <limits>
@@ -325,6 +326,36 @@ bool EmitterCost::accumulate(const Vec2& emitter, int first_epoch, Sink& sink) {
   double* __restrict gradient_x = gradient_scratch_.data();
   double* __restrict gradient_y = gradient_scratch_.data() + uavs;
   const int* aoa_uavs = aoa_uavs_.data();
+  // Each group's data as locals, walked in storage order (epoch, repeat,
+  // difference) by cursors, for the same reason.
+  struct GroupCursor {
+    const int* uavs;
+    std::size_t differences;
+    bool angle;
+    const double* values;  // bearings (angle kinds, set per epoch) or value_scratch_
+    const double* gradient_x;
+    const double* gradient_y;
+    const double* measured;
+    const double* whitening;
+  };
+  std::array<GroupCursor, kNumSensorKinds> cursors{};
+  const std::size_t groups = groups_.size();
+  bool any_predicted = false;
+  for (std::size_t g = 0; g < groups; ++g) {
+    const DifferenceGroup& group = groups_[g];
+    const std::size_t differences = group.differences();
+    const double* group_x = gradient_scratch_.data() + 2 * (g + 1) * uavs;
+    cursors[g] = GroupCursor{
+        .uavs = group.uavs.data(),
+        .differences = differences,
+        .angle = group.angle,
+        .values = group.angle ? nullptr : value_scratch_.data() + g * uavs,
+        .gradient_x = group.angle ? gradient_x : group_x,
+        .gradient_y = group.angle ? gradient_y : group_x + uavs,
+        .measured = group.measured.data() + static_cast<std::size_t>(first_epoch) * repeats * differences,
+        .whitening = group.whitening.data() + static_cast<std::size_t>(first_epoch) * 3 * differences};
+    any_predicted = any_predicted || !group.angle;
+  }
   for (int e = first_epoch; e < epochs; ++e) {
     const auto epoch = static_cast<std::size_t>(e);
     const Vec2* __restrict positions = positions_.data() + epoch * uavs;
@@ -360,7 +391,7 @@ bool EmitterCost::accumulate(const Vec2& emitter, int first_epoch, Sink& sink) {
         gradient_y[i] = gradient.y();
       }
     }
-    predict_epoch<kWithJacobian>(p, epoch);
+    if (any_predicted) predict_epoch<kWithJacobian>(p, epoch);
     for (int repeat = 0; repeat < repeats; ++repeat) {
       for (std::size_t k = 0; k < aoa; ++k) {
         const auto i = static_cast<std::size_t>(aoa_uavs[k]);
@@ -372,24 +403,18 @@ bool EmitterCost::accumulate(const Vec2& emitter, int first_epoch, Sink& sink) {
           sink(residual, 0.0, 0.0);
         }
       }
-      for (std::size_t g = 0; g < groups_.size(); ++g) {
-        const DifferenceGroup& group = groups_[g];
-        const std::size_t differences = group.differences();
-        const double* measured =
-            group.measured.data() + (epoch * static_cast<std::size_t>(repeats) + static_cast<std::size_t>(repeat)) *
-                                        differences;
-        const double* whitening = group.whitening.data() + epoch * 3 * differences;
-        if (group.angle) {
-          whiten_differences<true, kWithJacobian>(group.uavs.data(), differences, bearings, gradient_x, gradient_y,
-                                                  measured, whitening, sink);
+      for (std::size_t g = 0; g < groups; ++g) {
+        GroupCursor& c = cursors[g];
+        if (c.angle) {
+          whiten_differences<true, kWithJacobian>(c.uavs, c.differences, bearings, c.gradient_x, c.gradient_y,
+                                                  c.measured, c.whitening, sink);
         } else {
-          const double* values = value_scratch_.data() + g * uavs;
-          const double* group_x = gradient_scratch_.data() + 2 * (g + 1) * uavs;
-          whiten_differences<false, kWithJacobian>(group.uavs.data(), differences, values, group_x, group_x + uavs,
-                                                   measured, whitening, sink);
+          whiten_differences<false, kWithJacobian>(c.uavs, c.differences, c.values, c.gradient_x, c.gradient_y,
+                                                   c.measured, c.whitening, sink);
         }
       }
     }
+    for (std::size_t g = 0; g < groups; ++g) cursors[g].whitening += 3 * cursors[g].differences;
   }
   cached_turns_ = cached_source == Source::cached                        ? cached_turns_
                   : cached_source == Source::turned && cached_epochs > 0 ? cached_turns_ + 1
