@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "uavgeo/core/config.hpp"
+#include "uavgeo/core/kind_list.hpp"
 #include "uavgeo/core/sensors/aoa.hpp"
 #include "uavgeo/core/sensors/fdoa.hpp"
 #include "uavgeo/core/sensors/parameters.hpp"
@@ -23,14 +24,7 @@ namespace uavgeo {
 
 using SensorModels = std::tuple<AoaModel, ScanModel, TdoaModel, FdoaModel>;
 
-namespace detail {
-template <std::size_t... I>
-constexpr bool models_follow_the_kind_list(std::index_sequence<I...>) {
-  return ((std::tuple_element_t<I, SensorModels>::kKind == kSensorKinds[I]) && ...);
-}
-}  // namespace detail
-static_assert(std::tuple_size_v<SensorModels> == kNumSensorKinds &&
-                  detail::models_follow_the_kind_list(std::make_index_sequence<kNumSensorKinds>{}),
+static_assert(lists_every_kind_in_order<SensorModels>(kSensorKinds),
               "SensorModels lists one model per SensorKind, in kSensorKinds order");
 
 // f(Model{}) for every model, in list order.
@@ -39,23 +33,10 @@ void for_each_model(F&& f) {
   std::apply([&](auto... model) { (f(model), ...); }, SensorModels{});
 }
 
-namespace detail {
-template <std::size_t I, typename F>
-decltype(auto) visit_model_from(SensorKind kind, F& f) {
-  using Model = std::tuple_element_t<I, SensorModels>;
-  if constexpr (I + 1 == std::tuple_size_v<SensorModels>) {
-    return f(Model{});  // every kind has a model (the static_assert above)
-  } else {
-    if (Model::kKind == kind) return f(Model{});
-    return visit_model_from<I + 1>(kind, f);
-  }
-}
-}  // namespace detail
-
 // f(Model{}) for the model of `kind`.
 template <typename F>
 decltype(auto) visit_model(SensorKind kind, F&& f) {
-  return detail::visit_model_from<0>(kind, f);
+  return visit_kind<SensorModels>(kind, std::forward<F>(f));
 }
 
 // The sensors of a mission: which UAV carries what, every kind's parameters
