@@ -80,6 +80,8 @@ template <typename Enum>
 using NameTable = std::array<std::pair<Enum, std::string_view>, 2>;
 
 constexpr NameTable<BeamDirection> kBeamDirectionNames{{{BeamDirection::ccw, "ccw"}, {BeamDirection::cw, "cw"}}};
+constexpr NameTable<PlannerCriterion> kPlannerCriterionNames{
+    {{PlannerCriterion::d_optimal, "d_optimal"}, {PlannerCriterion::a_optimal, "a_optimal"}}};
 constexpr NameTable<PlannerFim> kPlannerFimNames{
     {{PlannerFim::instantaneous, "instantaneous"}, {PlannerFim::cumulative, "cumulative"}}};
 constexpr NameTable<GradientMethod> kGradientMethodNames{
@@ -101,11 +103,15 @@ std::optional<Enum> value_of(const NameTable<Enum>& table, std::string_view name
 }  // namespace
 
 std::string_view to_string(BeamDirection value) { return name_of(kBeamDirectionNames, value); }
+std::string_view to_string(PlannerCriterion value) { return name_of(kPlannerCriterionNames, value); }
 std::string_view to_string(PlannerFim value) { return name_of(kPlannerFimNames, value); }
 std::string_view to_string(GradientMethod value) { return name_of(kGradientMethodNames, value); }
 
 std::optional<BeamDirection> beam_direction_from_string(std::string_view name) {
   return value_of(kBeamDirectionNames, name);
+}
+std::optional<PlannerCriterion> planner_criterion_from_string(std::string_view name) {
+  return value_of(kPlannerCriterionNames, name);
 }
 std::optional<PlannerFim> planner_fim_from_string(std::string_view name) { return value_of(kPlannerFimNames, name); }
 std::optional<GradientMethod> gradient_method_from_string(std::string_view name) {

@@ -11,30 +11,23 @@
 #include <unsupported/Eigen/AutoDiff>
 
 #include "uavgeo/core/fim.hpp"
+#include "uavgeo/core/information_criterion.hpp"
 
 namespace uavgeo {
 namespace {
 
-// The gradient of eq. (14) is taken by forward-mode automatic differentiation
-// through the same FIM kernels the CRLB uses (fim.hpp), with one UAV's two
-// coordinates seeded per pass: N_U passes of O(N_U) work each, trivial for a
-// team of a few UAVs. The derivative vector is a fixed-size 2-vector, so a
-// pass allocates nothing (a dynamic one would allocate at every operation).
-// Differentiating by hand would repeat the AOA sum, the scan Schur complement
-// and the range-dependent weights of every UAV in a second place that must be
-// kept in step with fim.hpp.
+// The gradient of eq. (14), under any criterion (information_criterion.hpp),
+// is taken by forward-mode automatic differentiation through the same FIM
+// kernels the CRLB uses (fim.hpp), with one UAV's two coordinates seeded per
+// pass: N_U passes of O(N_U) work each, trivial for a team of a few UAVs. The
+// derivative vector is a fixed-size 2-vector, so a pass allocates nothing (a
+// dynamic one would allocate at every operation). Differentiating by hand
+// would repeat the AOA sum, the scan Schur complement, the range-dependent
+// weights of every UAV and each criterion's function of Φ in a second place
+// that must be kept in step with them.
 using Dual = Eigen::AutoDiffScalar<Eigen::Vector2d>;
 
 constexpr double kNegativeInfinity = -std::numeric_limits<double>::infinity();
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-// log x, −∞ for x ≤ 0: a singular FIM (det 0, or below 0 by rounding) has no
-// usable direction, so the dual's derivative is NaN rather than der/0.
-double log_positive(double x) { return x > 0.0 ? std::log(x) : kNegativeInfinity; }
-Dual log_positive(const Dual& x) {
-  if (x.value() > 0.0) return Dual(std::log(x.value()), x.derivatives() / x.value());
-  return Dual(kNegativeInfinity, Eigen::Vector2d::Constant(kNaN));
-}
 
 // log(1 − e^{−x}) for x ≥ 0 without cancellation at either end (Mächler,
 // "Accurately computing log(1 − exp(−|a|))", 2012): expm1 for x near 0, where
@@ -50,6 +43,7 @@ PlannerOptions PlannerOptions::from_config(const MissionConfig& config) {
   return PlannerOptions{.step_length = config.platform.speed * config.platform.update_interval,
                         .min_range = config.planner.min_range,
                         .threats = config.threats,
+                        .criterion = config.planner.criterion,
                         .gradient = config.planner.gradient};
 }
 
@@ -68,13 +62,13 @@ Planner::Planner(SensorSuite sensors, PlannerOptions options)
 }
 
 template <typename T>
-T Planner::log_det_term(std::span<const Vec2T<T>> uav_positions, std::span<const Vec2> uav_velocities,
-                        const Vec2& emitter_estimate, const Mat2& prior_fim) const {
+T Planner::log_information_term(std::span<const Vec2T<T>> uav_positions, std::span<const Vec2> uav_velocities,
+                                const Vec2& emitter_estimate, const Mat2& prior_fim) const {
   // Each UAV's noise weight is evaluated at its candidate range inside
   // epoch_fim, so the dual carries its derivative too.
   const Mat2T<T> fim = prior_fim.cast<T>() +
                        epoch_fim<T>(emitter_estimate.cast<T>(), uav_positions, uav_velocities, sensors_);
-  return log_positive(T(fim(0, 0) * fim(1, 1) - fim(0, 1) * fim(1, 0)));
+  return log_information(options_.criterion, fim);
 }
 
 // Derived by hand rather than with the dual numbers: both terms are one line,
@@ -117,7 +111,7 @@ double Planner::range_and_threat_terms(std::span<const Vec2> uav_positions, cons
 double Planner::log_objective(std::span<const Vec2> uav_positions, std::span<const Vec2> uav_velocities,
                               const Vec2& emitter_estimate, double beta, const Mat2& prior_fim) const {
   assert(static_cast<int>(uav_positions.size()) == sensors_.num_uavs());
-  return log_det_term<double>(uav_positions, uav_velocities, emitter_estimate, prior_fim) +
+  return log_information_term<double>(uav_positions, uav_velocities, emitter_estimate, prior_fim) +
          range_and_threat_terms(uav_positions, emitter_estimate, beta, {});
 }
 
@@ -141,7 +135,7 @@ void Planner::analytic_gradient(std::span<const Vec2> uav_positions, std::span<c
     const Vec2& uav = uav_positions[i];
     dual_positions[i] = Vec2T<Dual>(Dual(uav.x(), 2, 0), Dual(uav.y(), 2, 1));
     gradient_out[i] =
-        log_det_term<Dual>(dual_positions, uav_velocities, emitter_estimate, prior_fim).derivatives();
+        log_information_term<Dual>(dual_positions, uav_velocities, emitter_estimate, prior_fim).derivatives();
     dual_positions[i] = uav.cast<Dual>();
   }
   range_and_threat_terms(uav_positions, emitter_estimate, beta, gradient_out);

@@ -7,10 +7,12 @@
 #include <utility>
 #include <vector>
 
+#include <Eigen/LU>
 #include <gtest/gtest.h>
 
 #include "support/reference_cases.hpp"
 #include "uavgeo/core/fim.hpp"
+#include "uavgeo/core/information_criterion.hpp"
 #include "uavgeo/core/planner.hpp"
 
 namespace uavgeo {
@@ -47,12 +49,17 @@ std::vector<SensorMix> sensor_mixes() {
   return mixes;
 }
 
-PlannerOptions options_with(std::vector<ThreatConfig> threats, GradientMethod method = GradientMethod::analytic) {
+PlannerOptions options_with(std::vector<ThreatConfig> threats,
+                            PlannerCriterion criterion = PlannerCriterion::d_optimal,
+                            GradientMethod method = GradientMethod::analytic) {
   PlannerOptions options;
   options.threats = std::move(threats);
+  options.criterion = criterion;
   options.gradient = method;
   return options;
 }
+
+std::string name_of(PlannerCriterion criterion) { return std::string(to_string(criterion)); }
 
 Vec2 polar(double range, double angle) { return range * Vec2(std::cos(angle), std::sin(angle)); }
 
@@ -110,13 +117,15 @@ std::vector<double> central_steps(const Planner& planner, const std::vector<Vec2
   return steps;
 }
 
-// What central differences with these steps cannot resolve: rounding of
+// What extrapolated_gradient with these steps cannot resolve: rounding of
 // log J_c, ≈ 1e-16 |log J_c| per evaluation and up to ~1e-13/isotropy in
-// log det Φ, over 2h, with a margin of 10. It only matters for a UAV whose
-// block is all but zero (a far UAV with range exponent 2).
+// log det Φ, over 2h, times 3 for the extrapolation, with a margin of 10. It
+// only matters for a UAV whose block is all but zero (a far UAV with range
+// exponent 2).
 std::vector<double> rounding_floors(const std::vector<double>& steps, double log_objective, const Mat2& fim) {
   std::vector<double> floors;
-  for (const double h : steps) floors.push_back(10.0 * (1e-16 * std::abs(log_objective) + 1e-13 / isotropy(fim)) / (2.0 * h));
+  for (const double h : steps)
+    floors.push_back(30.0 * (1e-16 * std::abs(log_objective) + 1e-13 / isotropy(fim)) / (2.0 * h));
   return floors;
 }
 
@@ -135,6 +144,23 @@ std::vector<Vec2> central_difference_gradient(const Planner& planner, const std:
       gradient[i][axis] = (forward - backward) / (2.0 * steps[i]);
     }
   }
+  return gradient;
+}
+
+// Richardson's extrapolation of central differences with steps h and h/2,
+// (4 D(h/2) − D(h)) / 3, which cancels their O(h²) error. That error is
+// 1e-6/6 of a block only where the block is as large as its length scale
+// makes it; where its terms all but cancel (it happens under A-optimal, whose
+// log det Φ and log trace Φ pull the same UAV both ways) the block is far
+// smaller and plain differences miss 1e-5 of it. Rounding grows threefold.
+std::vector<Vec2> extrapolated_gradient(const Planner& planner, const std::vector<Vec2>& uavs, const Vec2& estimate,
+                                        double beta, const Mat2& prior, const std::vector<double>& steps) {
+  std::vector<double> half_steps = steps;
+  for (double& h : half_steps) h /= 2.0;
+  const std::vector<Vec2> coarse = central_difference_gradient(planner, uavs, estimate, beta, prior, steps);
+  const std::vector<Vec2> fine = central_difference_gradient(planner, uavs, estimate, beta, prior, half_steps);
+  std::vector<Vec2> gradient(uavs.size());
+  for (std::size_t i = 0; i < uavs.size(); ++i) gradient[i] = (4.0 * fine[i] - coarse[i]) / 3.0;
   return gradient;
 }
 
@@ -157,51 +183,54 @@ std::vector<Vec2> planner_gradient(const Planner& planner, const std::vector<Vec
   return ::testing::AssertionSuccess();
 }
 
-// Analytic vs central differences over random geometries: every sensor mix,
-// β from 0 to 20, range exponents 0–2 (the weights' derivative), with and
-// without threats and a cumulative prior.
+// Analytic vs central differences over random geometries: every criterion,
+// every sensor mix, β from 0 to 20, range exponents 0–2 (the weights'
+// derivative), with and without threats and a cumulative prior.
 TEST(PlannerGradient, AnalyticMatchesCentralDifferences) {
-  std::mt19937_64 engine(20240611);
-  std::uniform_real_distribution<double> coordinate(-20e3, 20e3);
   int checked = 0;
-  for (const double range_exponent : {0.0, 1.0, 2.0}) {
-    for (const SensorMix& mix : sensor_mixes()) {
-      for (const double beta : {0.0, 1.0, 5.0, 10.0, 20.0}) {
-        for (const bool with_threats : {false, true}) {
-          for (const bool with_prior : {false, true}) {
-            const Vec2 estimate(coordinate(engine), coordinate(engine));
-            std::vector<ThreatConfig> threats;
-            if (with_threats) {
-              threats.push_back({.position = estimate + polar(15e3, 2.0), .kappa = 1000.0});
-              threats.push_back({.position = estimate + polar(25e3, -1.0), .kappa = 5000.0});
+  for (const PlannerCriterion criterion : kPlannerCriteria) {
+    // The same geometries for every criterion.
+    std::mt19937_64 engine(20240611);
+    std::uniform_real_distribution<double> coordinate(-20e3, 20e3);
+    for (const double range_exponent : {0.0, 1.0, 2.0}) {
+      for (const SensorMix& mix : sensor_mixes()) {
+        for (const double beta : {0.0, 1.0, 5.0, 10.0, 20.0}) {
+          for (const bool with_threats : {false, true}) {
+            for (const bool with_prior : {false, true}) {
+              const Vec2 estimate(coordinate(engine), coordinate(engine));
+              std::vector<ThreatConfig> threats;
+              if (with_threats) {
+                threats.push_back({.position = estimate + polar(15e3, 2.0), .kappa = 1000.0});
+                threats.push_back({.position = estimate + polar(25e3, -1.0), .kappa = 5000.0});
+              }
+              const int repeats = 1 + checked % 2;
+              const SensorSuite sensors = paper_suite(mix.layout, repeats, range_exponent);
+              const Planner planner(sensors, options_with(threats, criterion));
+              const Mat2 prior = with_prior ? past_epochs_fim(engine, estimate, sensors, 5) : Mat2::Zero();
+              // Nearly singular teams, where double differences cannot resolve
+              // the gradient, are the collinear test's business.
+              std::vector<Vec2> uavs;
+              Mat2 fim;
+              do {
+                uavs = random_uavs(engine, estimate, mix.layout.size(), 2e3, 100e3);
+                fim = prior + epoch_fim(estimate, uavs, {}, sensors);
+              } while (isotropy(fim) < 1e-2);
+              SCOPED_TRACE(name_of(criterion) + " " + mix.name + " gamma " + std::to_string(range_exponent) + " beta " +
+                           std::to_string(beta) + (with_threats ? " threats" : "") + (with_prior ? " prior" : ""));
+              const double value = planner.log_objective(uavs, {}, estimate, beta, prior);
+              ASSERT_TRUE(std::isfinite(value));
+              const std::vector<double> steps = central_steps(planner, uavs, estimate, beta, fim);
+              EXPECT_TRUE(blocks_near(planner_gradient(planner, uavs, estimate, beta, prior),
+                                      extrapolated_gradient(planner, uavs, estimate, beta, prior, steps), 1e-5,
+                                      rounding_floors(steps, value, fim)));
+              ++checked;
             }
-            const int repeats = 1 + checked % 2;
-            const SensorSuite sensors = paper_suite(mix.layout, repeats, range_exponent);
-            const Planner planner(sensors, options_with(threats));
-            const Mat2 prior = with_prior ? past_epochs_fim(engine, estimate, sensors, 5) : Mat2::Zero();
-            // Nearly singular teams, where double differences cannot resolve
-            // the gradient, are the collinear test's business.
-            std::vector<Vec2> uavs;
-            Mat2 fim;
-            do {
-              uavs = random_uavs(engine, estimate, mix.layout.size(), 2e3, 100e3);
-              fim = prior + epoch_fim(estimate, uavs, {}, sensors);
-            } while (isotropy(fim) < 1e-2);
-            SCOPED_TRACE(mix.name + " gamma " + std::to_string(range_exponent) + " beta " + std::to_string(beta) +
-                         (with_threats ? " threats" : "") + (with_prior ? " prior" : ""));
-            const double value = planner.log_objective(uavs, {}, estimate, beta, prior);
-            ASSERT_TRUE(std::isfinite(value));
-            const std::vector<double> steps = central_steps(planner, uavs, estimate, beta, fim);
-            EXPECT_TRUE(blocks_near(planner_gradient(planner, uavs, estimate, beta, prior),
-                                    central_difference_gradient(planner, uavs, estimate, beta, prior, steps), 1e-5,
-                                    rounding_floors(steps, value, fim)));
-            ++checked;
           }
         }
       }
     }
   }
-  EXPECT_EQ(checked, 3 * 10 * 5 * 2 * 2);
+  EXPECT_EQ(checked, static_cast<int>(kPlannerCriteria.size()) * 3 * 10 * 5 * 2 * 2);
 }
 
 // A UAV from 1 m to 2 km from a threat, where eq. (16)'s factor runs from
@@ -234,32 +263,36 @@ TEST(PlannerGradient, FiniteDifferenceOptionAgreesWithAnalytic) {
   std::mt19937_64 engine(77);
   const std::vector<ThreatConfig> threats{{.position = Vec2(-19e3, 18e3), .kappa = 1000.0},
                                           {.position = Vec2(-25e3, 2e3), .kappa = 5000.0}};
-  for (const SensorMix& mix : sensor_mixes()) {
-    const Planner analytic(paper_suite(mix.layout), options_with(threats));
-    const Planner forward(paper_suite(mix.layout), options_with(threats, GradientMethod::finite_difference));
-    const double h = forward.options().finite_difference_step;
-    ASSERT_EQ(h, 1.0);
-    for (const double beta : {0.0, 10.0, 20.0}) {
-      const Vec2 estimate(0.0, 0.0);
-      std::vector<Vec2> uavs = random_uavs(engine, estimate, mix.layout.size(), 5e3, 60e3);
-      const std::vector<Vec2> exact = planner_gradient(analytic, uavs, estimate, beta, Mat2::Zero());
-      const std::vector<Vec2> approximate = planner_gradient(forward, uavs, estimate, beta, Mat2::Zero());
-      const double center = analytic.log_objective(uavs, {}, estimate, beta, Mat2::Zero());
-      for (std::size_t i = 0; i < uavs.size(); ++i) {
-        const double step = 1e-2 * length_scale(uavs[i], estimate, threats);
-        for (int axis = 0; axis < 2; ++axis) {
-          SCOPED_TRACE(mix.name + " beta " + std::to_string(beta) + " UAV " + std::to_string(i));
-          const double original = uavs[i][axis];
-          uavs[i][axis] = original + step;
-          const double ahead = analytic.log_objective(uavs, {}, estimate, beta, Mat2::Zero());
-          uavs[i][axis] = original - step;
-          const double behind = analytic.log_objective(uavs, {}, estimate, beta, Mat2::Zero());
-          uavs[i][axis] = original;
-          const double curvature = (ahead - 2.0 * center + behind) / (step * step);
-          const double error = approximate[i][axis] - exact[i][axis];
-          EXPECT_LE(std::abs(error), h * std::abs(curvature)) << "curvature " << curvature;
-          // The method really is the forward difference, not the analytic one.
-          EXPECT_NE(error, 0.0);
+  for (const PlannerCriterion criterion : kPlannerCriteria) {
+    for (const SensorMix& mix : sensor_mixes()) {
+      const Planner analytic(paper_suite(mix.layout), options_with(threats, criterion));
+      const Planner forward(paper_suite(mix.layout),
+                            options_with(threats, criterion, GradientMethod::finite_difference));
+      const double h = forward.options().finite_difference_step;
+      ASSERT_EQ(h, 1.0);
+      for (const double beta : {0.0, 10.0, 20.0}) {
+        const Vec2 estimate(0.0, 0.0);
+        std::vector<Vec2> uavs = random_uavs(engine, estimate, mix.layout.size(), 5e3, 60e3);
+        const std::vector<Vec2> exact = planner_gradient(analytic, uavs, estimate, beta, Mat2::Zero());
+        const std::vector<Vec2> approximate = planner_gradient(forward, uavs, estimate, beta, Mat2::Zero());
+        const double center = analytic.log_objective(uavs, {}, estimate, beta, Mat2::Zero());
+        for (std::size_t i = 0; i < uavs.size(); ++i) {
+          const double step = 1e-2 * length_scale(uavs[i], estimate, threats);
+          for (int axis = 0; axis < 2; ++axis) {
+            SCOPED_TRACE(name_of(criterion) + " " + mix.name + " beta " + std::to_string(beta) + " UAV " +
+                         std::to_string(i));
+            const double original = uavs[i][axis];
+            uavs[i][axis] = original + step;
+            const double ahead = analytic.log_objective(uavs, {}, estimate, beta, Mat2::Zero());
+            uavs[i][axis] = original - step;
+            const double behind = analytic.log_objective(uavs, {}, estimate, beta, Mat2::Zero());
+            uavs[i][axis] = original;
+            const double curvature = (ahead - 2.0 * center + behind) / (step * step);
+            const double error = approximate[i][axis] - exact[i][axis];
+            EXPECT_LE(std::abs(error), h * std::abs(curvature)) << "curvature " << curvature;
+            // The method really is the forward difference, not the analytic one.
+            EXPECT_NE(error, 0.0);
+          }
         }
       }
     }
@@ -332,6 +365,70 @@ TEST(PlannerObjective, RangeAndThreatTermsMatchClosedForms) {
   EXPECT_NEAR(guarded.log_objective(uavs, {}, estimate, 0.0, Mat2::Zero()) -
                   bare.log_objective(uavs, {}, estimate, 0.0, Mat2::Zero()),
               static_cast<double>(expected), 1e-12 * std::abs(static_cast<double>(expected)));
+}
+
+// A-optimal (SPEC §14) against the CRLB it bounds, Φ⁻¹ taken by Eigen's
+// inverse: exp(log J_T) = 1 / trace Φ⁻¹, so ordering FIMs by log J_T orders
+// their CRLB traces the other way round. D-optimal is log det Φ (eq. 14).
+TEST(InformationCriterion, AOptimalOrdersByTheCrlbTrace) {
+  std::mt19937_64 engine(14);
+  const SensorSuite sensors = paper_suite({kHybrid, kScan, kAoa});
+  std::vector<Mat2> fims;
+  for (int k = 0; k < 200; ++k) {
+    fims.push_back(epoch_fim(Vec2::Zero(), random_uavs(engine, Vec2::Zero(), 3, 2e3, 100e3), {}, sensors));
+    ASSERT_FALSE(is_singular_fim(fims.back()));
+  }
+  for (const Mat2& fim : fims) {
+    const double a_optimal = log_information(PlannerCriterion::a_optimal, fim);
+    EXPECT_NEAR(a_optimal, -std::log(crlb_from_fim(fim).trace()), 1e-12);
+    EXPECT_NEAR(a_optimal, std::log(fim.determinant()) - std::log(fim.trace()), 1e-12);
+    EXPECT_DOUBLE_EQ(log_information(PlannerCriterion::d_optimal, fim), std::log(fim.determinant()));
+  }
+  int disagreements = 0;
+  for (const Mat2& first : fims) {
+    for (const Mat2& second : fims) {
+      const double first_trace = crlb_from_fim(first).trace();
+      const double second_trace = crlb_from_fim(second).trace();
+      if (std::abs(first_trace - second_trace) < 1e-9 * first_trace) continue;
+      const bool a_prefers_first = log_information(PlannerCriterion::a_optimal, first) >
+                                   log_information(PlannerCriterion::a_optimal, second);
+      EXPECT_EQ(a_prefers_first, first_trace < second_trace);
+      const bool d_prefers_first = log_information(PlannerCriterion::d_optimal, first) >
+                                   log_information(PlannerCriterion::d_optimal, second);
+      disagreements += a_prefers_first != d_prefers_first;
+    }
+  }
+  // They are different criteria: an elongated ellipse of twice the
+  // information volume (det 2 against 1) has the larger CRLB trace (50.01
+  // against 2), and the random teams hold such pairs too.
+  const Mat2 round = Mat2::Identity();
+  const Mat2 elongated = Vec2(100.0, 0.02).asDiagonal();
+  EXPECT_GT(log_information(PlannerCriterion::d_optimal, elongated),
+            log_information(PlannerCriterion::d_optimal, round));
+  EXPECT_LT(log_information(PlannerCriterion::a_optimal, elongated),
+            log_information(PlannerCriterion::a_optimal, round));
+  EXPECT_GT(disagreements, 0);
+}
+
+// A singular Φ is −∞ under every criterion, a zero one included, where
+// log det Φ − log trace Φ would be −∞ − (−∞) = NaN; and no UAV gets a
+// direction from it.
+TEST(PlannerObjective, SingularFimIsMinusInfinityUnderEveryCriterion) {
+  constexpr double kMinusInfinity = -std::numeric_limits<double>::infinity();
+  const std::vector<Vec2> on_line{Vec2(10e3, 0.0), Vec2(20e3, 0.0), Vec2(35e3, 0.0)};
+  for (const PlannerCriterion criterion : kPlannerCriteria) {
+    SCOPED_TRACE(name_of(criterion));
+    EXPECT_EQ(log_information(criterion, Mat2(Mat2::Zero())), kMinusInfinity);
+    EXPECT_EQ(log_information(criterion, Mat2(Vec2(1.0, 2.0) * Vec2(1.0, 2.0).transpose())), kMinusInfinity);
+    const Planner collinear(paper_suite({kAoa, kAoa, kAoa}), options_with({}, criterion));
+    EXPECT_EQ(collinear.log_objective(on_line, {}, Vec2::Zero(), 0.0, Mat2::Zero()), kMinusInfinity);
+    EXPECT_TRUE(none_finite(planner_gradient(collinear, on_line, Vec2::Zero(), 0.0, Mat2::Zero())));
+    // A lone scan UAV measures nothing (SPEC §3.3): Φ = 0 exactly.
+    const Planner lone_scan(paper_suite({kScan}), options_with({}, criterion));
+    const std::vector<Vec2> lone{Vec2(10e3, 5e3)};
+    EXPECT_EQ(lone_scan.log_objective(lone, {}, Vec2::Zero(), 0.0, Mat2::Zero()), kMinusInfinity);
+    EXPECT_TRUE(none_finite(planner_gradient(lone_scan, lone, Vec2::Zero(), 0.0, Mat2::Zero())));
+  }
 }
 
 // AOA UAVs on one line through the estimate: det Φ = 0 exactly, so log J_c is
@@ -486,6 +583,29 @@ TEST(PlannerStep, CumulativePriorChangesTheStep) {
             planner.log_objective(instantaneous, {}, estimate, 0.0, prior));
 }
 
+// Each UAV's step is along its own block of its criterion's gradient, which
+// (Cauchy–Schwarz, block by block) gains that criterion at least as much to
+// first order as any other step of the same lengths. From the paper's start,
+// whose bearings span 20° and whose error ellipse is long, the A-optimal step
+// so leaves the smaller CRLB trace and the D-optimal step the larger det Φ.
+TEST(PlannerStep, EachCriterionsStepGainsItsOwnCriterionMost) {
+  const SensorSuite sensors = paper_suite({kAoa, kAoa, kAoa});
+  const Vec2 estimate(0.0, 0.0);
+  const std::vector<Vec2> start{Vec2(-45e3, 25e3), Vec2(-42e3, 30e3), Vec2(-44e3, 33e3)};
+  const auto step_under = [&](PlannerCriterion criterion) {
+    const Planner planner(sensors, options_with({}, criterion));
+    std::vector<Vec2> uavs = start;
+    std::vector<Vec2> headings(3, Vec2::Zero());
+    std::vector<std::uint8_t> projected(3);
+    planner.step(uavs, headings, {}, estimate, 0.0, Mat2::Zero(), projected);
+    return epoch_fim(estimate, uavs, {}, sensors);
+  };
+  const Mat2 d_optimal = step_under(PlannerCriterion::d_optimal);
+  const Mat2 a_optimal = step_under(PlannerCriterion::a_optimal);
+  EXPECT_LT(crlb_from_fim(a_optimal).trace(), crlb_from_fim(d_optimal).trace());
+  EXPECT_GT(d_optimal.determinant(), a_optimal.determinant());
+}
+
 // A UAV sitting exactly on a threat has log J_c = −∞ through its own factor of
 // eq. (16) only: its block is non-finite, the others stay usable.
 TEST(PlannerStep, NonFiniteBlockKeepsHeading) {
@@ -607,6 +727,9 @@ TEST(PlannerBeta, RampsLinearlyToBetaMaxThenStaysFlat) {
 
 TEST(PlannerOptionsTest, FromConfig) {
   MissionConfig config;
+  EXPECT_EQ(PlannerOptions{}.criterion, PlannerCriterion::d_optimal);
+  EXPECT_EQ(PlannerOptions::from_config(config).criterion, PlannerCriterion::d_optimal);
+  config.planner.criterion = PlannerCriterion::a_optimal;
   config.platform = {.speed = 25.0, .update_interval = 40.0};
   config.planner.min_range = 3000.0;
   config.planner.gradient = GradientMethod::finite_difference;
@@ -614,6 +737,7 @@ TEST(PlannerOptionsTest, FromConfig) {
   const PlannerOptions options = PlannerOptions::from_config(config);
   EXPECT_EQ(options.step_length, 1000.0);
   EXPECT_EQ(options.min_range, 3000.0);
+  EXPECT_EQ(options.criterion, PlannerCriterion::a_optimal);
   EXPECT_EQ(options.gradient, GradientMethod::finite_difference);
   ASSERT_EQ(options.threats.size(), 1u);
   EXPECT_EQ(options.threats[0].position, Vec2(1.0, 2.0));

@@ -54,6 +54,10 @@ struct PlatformConfig {
   friend bool operator==(const PlatformConfig&, const PlatformConfig&) = default;
 };
 
+// What the planner maximizes (SPEC §14); each is a struct of InformationCriteria
+// (information_criterion.hpp), in this order.
+enum class PlannerCriterion { d_optimal, a_optimal };
+inline constexpr std::array kPlannerCriteria{PlannerCriterion::d_optimal, PlannerCriterion::a_optimal};
 enum class PlannerFim { instantaneous, cumulative };
 enum class GradientMethod { analytic, finite_difference };
 
@@ -63,6 +67,7 @@ struct PlannerConfig {
   // each phase's own waypoint count. >= 1.
   std::optional<int> beta_ramp_waypoints;
   double min_range = 5000.0;  // d_min of eq. (17), m, >= 0
+  PlannerCriterion criterion = PlannerCriterion::d_optimal;  // what eq. (14) maximizes (SPEC §14)
   PlannerFim fim = PlannerFim::instantaneous;
   GradientMethod gradient = GradientMethod::analytic;
   friend bool operator==(const PlannerConfig&, const PlannerConfig&) = default;
@@ -122,9 +127,11 @@ struct MissionConfig {
 inline constexpr std::uint64_t kMaxTrialRecordBytes = std::uint64_t{1} << 30;
 
 std::string_view to_string(BeamDirection);
+std::string_view to_string(PlannerCriterion);
 std::string_view to_string(PlannerFim);
 std::string_view to_string(GradientMethod);
 std::optional<BeamDirection> beam_direction_from_string(std::string_view);
+std::optional<PlannerCriterion> planner_criterion_from_string(std::string_view);
 std::optional<PlannerFim> planner_fim_from_string(std::string_view);
 std::optional<GradientMethod> gradient_method_from_string(std::string_view);
 

@@ -1,8 +1,9 @@
 // A list of structs, one per enumerator of a kind enum, each naming its
-// enumerator as `kKind`, such as the sensor models (sensor_models.hpp).
-// Their members are templates on the scalar type (double and the planner's
-// dual numbers), which cannot be virtual, so a std::tuple of the structs and
-// a dispatch on the enum stand where a base class would.
+// enumerator as `kKind`: the sensor models (sensor_models.hpp) and the
+// planner's criteria (information_criterion.hpp). Their members are
+// templates on the scalar type (double and the planner's dual numbers),
+// which cannot be virtual, so a std::tuple of the structs and a dispatch on
+// the enum stand where a base class would.
 #pragma once
 
 #include <array>

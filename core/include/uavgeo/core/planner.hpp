@@ -1,6 +1,8 @@
 // The waypoint update of SPEC §6 (paper eqs. 12–17): every UAV steps a fixed
 // distance along its block of the gradient of log J_c at the emitter estimate,
-// then is projected out of the d_min circle about the estimate.
+// then is projected out of the d_min circle about the estimate. What J_T of
+// eq. (14) measures of the FIM is the criterion of SPEC §14
+// (information_criterion.hpp).
 #pragma once
 
 #include <cstdint>
@@ -17,6 +19,7 @@ struct PlannerOptions {
   double step_length = 900.0;  // speed × update_interval, m, > 0
   double min_range = 5000.0;   // d_min of eq. (17), m, >= 0
   std::vector<ThreatConfig> threats;
+  PlannerCriterion criterion = PlannerCriterion::d_optimal;
   GradientMethod gradient = GradientMethod::analytic;
   // Forward-difference step for GradientMethod::finite_difference, m, > 0.
   // Its relative error is about step / (2 ℓ), ℓ the smallest length the
@@ -42,14 +45,16 @@ class Planner {
   Planner(SensorSuite sensors, PlannerOptions options);
 
   // log J_c(s) of eqs. (14)–(16) at the emitter estimate:
-  //   log det(prior_fim + Φ_inst(estimate; s)) − log Σ_i ‖s_i − estimate‖^β
+  //   log J_T(prior_fim + Φ_inst(estimate; s)) − log Σ_i ‖s_i − estimate‖^β
   //   + Σ_t Σ_i log(1 − exp(−‖s_i − c_t‖/κ_t)),
   // each UAV's noise weight taken at its candidate range ‖s_i − estimate‖,
   // and its velocity (FDOA) held at uav_velocities[i] (SPEC §13; empty when
   // no sensor reads velocities).
   // prior_fim is zero for planner.fim = instantaneous and the cumulative FIM
   // at the estimate of the phase's past epochs for planner.fim = cumulative.
-  // −∞ where the FIM is singular (det ≤ 0) or a UAV sits on a threat.
+  // log J_T is the criterion's (log det for d_optimal, log det − log trace
+  // for a_optimal). −∞ where the FIM is singular (det ≤ 0) or a UAV sits on
+  // a threat.
   double log_objective(std::span<const Vec2> uav_positions, std::span<const Vec2> uav_velocities,
                        const Vec2& emitter_estimate, double beta, const Mat2& prior_fim) const;
 
@@ -79,11 +84,11 @@ class Planner {
   const PlannerOptions& options() const { return options_; }
 
  private:
-  // Eq. (14), log det(prior_fim + Φ_inst(estimate; s)), on double for the
-  // value and on a forward-mode dual number for its gradient.
+  // Eq. (14), log J_T(prior_fim + Φ_inst(estimate; s)) of the criterion, on
+  // double for the value and on a forward-mode dual number for its gradient.
   template <typename T>
-  T log_det_term(std::span<const Vec2T<T>> uav_positions, std::span<const Vec2> uav_velocities,
-                 const Vec2& emitter_estimate, const Mat2& prior_fim) const;
+  T log_information_term(std::span<const Vec2T<T>> uav_positions, std::span<const Vec2> uav_velocities,
+                         const Vec2& emitter_estimate, const Mat2& prior_fim) const;
   // Eqs. (15)–(16), the terms of log J_c outside the FIM; adds their
   // gradient to gradient_out unless it is empty.
   double range_and_threat_terms(std::span<const Vec2> uav_positions, const Vec2& emitter_estimate, double beta,
