@@ -258,6 +258,7 @@ std::array<Choice<Enum>, N> enum_choices(const std::array<Enum, N>& values) {
 }
 
 const auto kDirectionChoices = enum_choices(std::array{BeamDirection::ccw, BeamDirection::cw});
+const auto kCriterionChoices = enum_choices(kPlannerCriteria);
 const auto kFimChoices = enum_choices(std::array{PlannerFim::instantaneous, PlannerFim::cumulative});
 const auto kGradientChoices = enum_choices(std::array{GradientMethod::analytic, GradientMethod::finite_difference});
 const auto kSensorChoices = enum_choices(kSensorKinds);
@@ -761,10 +762,12 @@ std::optional<MissionConfig> read_mission(const Node& root, Diagnostics& diagnos
   platform.number("speed", config.platform.speed);
   platform.number("update_interval", config.platform.update_interval);
 
-  const Section planner = top.section("planner", {"beta_max", "beta_ramp_waypoints", "min_range", "fim", "gradient"});
+  const Section planner =
+      top.section("planner", {"beta_max", "beta_ramp_waypoints", "min_range", "criterion", "fim", "gradient"});
   planner.number("beta_max", config.planner.beta_max);
   planner.whole_number("beta_ramp_waypoints", config.planner.beta_ramp_waypoints);
   planner.number("min_range", config.planner.min_range);
+  planner.choice("criterion", config.planner.criterion, kCriterionChoices);
   const bool fim_ok = planner.choice("fim", config.planner.fim, kFimChoices);
   planner.choice("gradient", config.planner.gradient, kGradientChoices);
 

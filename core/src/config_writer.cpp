@@ -147,6 +147,7 @@ std::string to_yaml(const MissionConfig& config) {
   number(key(out, "beta_max"), config.planner.beta_max);
   if (config.planner.beta_ramp_waypoints) key(out, "beta_ramp_waypoints") << *config.planner.beta_ramp_waypoints;
   number(key(out, "min_range"), config.planner.min_range);
+  word(key(out, "criterion"), to_string(config.planner.criterion));
   word(key(out, "fim"), to_string(config.planner.fim));
   word(key(out, "gradient"), to_string(config.planner.gradient));
   out << YAML::EndMap;

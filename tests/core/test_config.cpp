@@ -148,6 +148,7 @@ TEST(ConfigDefaults, MinimalConfigGetsThePaperDefaults) {
   EXPECT_DOUBLE_EQ(config.noise(SensorKind::aoa).sigma_ref, deg_to_rad(2.5));
   EXPECT_DOUBLE_EQ(config.noise(SensorKind::scan).sigma_ref, 0.010);
   EXPECT_EQ(config.planner.beta_max, 0.0);
+  EXPECT_EQ(config.planner.criterion, PlannerCriterion::d_optimal);
   EXPECT_EQ(config.planner.fim, PlannerFim::instantaneous);
   EXPECT_EQ(config.planner.gradient, GradientMethod::analytic);
   EXPECT_FALSE(config.planner.beta_ramp_waypoints.has_value());
@@ -196,6 +197,10 @@ TEST(ConfigEnums, NamesRoundTripAndUnknownNamesAreRejected) {
   for (const BeamDirection value : {BeamDirection::ccw, BeamDirection::cw}) {
     EXPECT_EQ(beam_direction_from_string(to_string(value)), value);
   }
+  for (const PlannerCriterion value : kPlannerCriteria) {
+    EXPECT_EQ(planner_criterion_from_string(to_string(value)), value);
+  }
+  EXPECT_EQ(to_string(PlannerCriterion::a_optimal), "a_optimal");
   for (const PlannerFim value : {PlannerFim::instantaneous, PlannerFim::cumulative}) {
     EXPECT_EQ(planner_fim_from_string(to_string(value)), value);
   }
@@ -204,6 +209,7 @@ TEST(ConfigEnums, NamesRoundTripAndUnknownNamesAreRejected) {
   }
   EXPECT_EQ(to_string(GradientMethod::finite_difference), "finite_difference");
   EXPECT_FALSE(beam_direction_from_string("CCW").has_value());
+  EXPECT_FALSE(planner_criterion_from_string("D_optimal").has_value());
   EXPECT_FALSE(planner_fim_from_string("").has_value());
   EXPECT_FALSE(gradient_method_from_string("numeric").has_value());
 }
@@ -379,6 +385,8 @@ const std::vector<ErrorCase>& error_cases() {
       // Unknown names.
       {"UnknownSensorName", with_first_uav("  - {position: [0, 0], sensors: [aoa, radar]}"), 2, 39,
        "uavs[0].sensors[1]", "expected one of aoa, scan, tdoa, fdoa, got \"radar\""},
+      {"UnknownCriterion", kMinimal + "planner: {criterion: e_optimal}\n", 6, 22, "planner.criterion",
+       "expected one of d_optimal, a_optimal, got \"e_optimal\""},
       {"UnknownFim", kMinimal + "planner: {fim: instant}\n", 6, 16, "planner.fim",
        "expected one of instantaneous, cumulative"},
       {"UnknownGradient", kMinimal + "planner: {gradient: numeric}\n", 6, 21, "planner.gradient",
@@ -522,6 +530,7 @@ TEST(ConfigToYaml, RoundTripsEveryFieldBitForBit) {
   config.planner = PlannerConfig{.beta_max = 17.25,
                                  .beta_ramp_waypoints = 9,
                                  .min_range = 0.0,
+                                 .criterion = PlannerCriterion::a_optimal,
                                  .fim = PlannerFim::cumulative,
                                  .gradient = GradientMethod::finite_difference};
   config.threats = {ThreatConfig{.position = Vec2(-1e5, 2e5), .kappa = 123.456}};
@@ -574,7 +583,7 @@ TEST(ConfigToYaml, WritesEveryKeyWithReadableNumbers) {
         "  tdoa: {sigma_s: 2.0e-08, reference_range: 50000, range_exponent: 1}",
         "  fdoa: {sigma_hz: 1, reference_range: 50000, range_exponent: 1}", "measurements_per_waypoint: 1",
         "platform: {speed: 30, update_interval: 30}", "  beta_max: 10", "  beta_ramp_waypoints: 150",
-        "  min_range: 5000", "  fim: instantaneous", "  gradient: analytic",
+        "  min_range: 5000", "  criterion: d_optimal", "  fim: instantaneous", "  gradient: analytic",
         "  - {position: [-19000, 18000], kappa: 1000}", "estimator: {}"}) {
     EXPECT_NE(yaml.find(expected), std::string::npos) << "missing '" << expected << "' in\n" << yaml;
   }
@@ -641,6 +650,13 @@ TEST(ConfigOverrides, BadValueIsRejectedAndNamesTheOverride) {
   const ConfigLoadResult result = parse(kMinimal, {"planner.beta_max=ten"});
   EXPECT_TRUE(has_single_error(result, "--set", 1, 18, "planner.beta_max",
                                "expected a number, got \"ten\" (from --set planner.beta_max=ten)"));
+}
+
+TEST(ConfigOverrides, UnknownChoiceIsRejectedAndNamesTheOverride) {
+  EXPECT_TRUE(has_single_error(parse(kMinimal, {"planner.criterion=e_optimal"}), "--set", 1, 19, "planner.criterion",
+                               "expected one of d_optimal, a_optimal, got \"e_optimal\" (from --set "
+                               "planner.criterion=e_optimal)"));
+  EXPECT_EQ(parse_ok(kMinimal, {"planner.criterion=a_optimal"}).planner.criterion, PlannerCriterion::a_optimal);
 }
 
 TEST(ConfigOverrides, OutOfRangeValueIsRejected) {
