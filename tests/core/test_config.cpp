@@ -50,6 +50,7 @@ struct Panel {
   SensorSet sensors;
   double beta_max;
   double kappa;  // 0: no threats
+  PlannerCriterion criterion = PlannerCriterion::d_optimal;
 };
 
 const std::vector<Panel>& panels() {
@@ -74,10 +75,19 @@ const std::vector<Panel>& mixes() {
   return kMixes;
 }
 
+// Panel 7(a) under the planners of SPEC §14.
+const std::vector<Panel>& planner_variants() {
+  static const std::vector<Panel> kVariants{
+      {"fig7a-aoptimal", "fig7a-aoptimal", kHybrid, 10, 1000, PlannerCriterion::a_optimal},
+  };
+  return kVariants;
+}
+
 MissionConfig expected_panel(const Panel& panel) {
   MissionConfig config = paper_scenario(panel.sensors);
   config.name = panel.name;
   config.planner.beta_max = panel.beta_max;
+  config.planner.criterion = panel.criterion;
   if (panel.kappa > 0) {
     config.threats = {ThreatConfig{.position = Vec2(-19000, 18000), .kappa = panel.kappa},
                       ThreatConfig{.position = Vec2(-25000, 2000), .kappa = panel.kappa}};
@@ -87,7 +97,7 @@ MissionConfig expected_panel(const Panel& panel) {
 
 fs::path panel_path(const Panel& panel) { return fs::path(UAVGEO_CONFIGS_DIR) / (panel.file + ".yaml"); }
 
-TEST(ConfigFiles, ConfigsDirectoryHoldsExactlyTheEightPanelsAndTheMixesAndAllLoad) {
+TEST(ConfigFiles, ConfigsDirectoryHoldsExactlyThePanelsMixesAndPlannerVariantsAndAllLoad) {
   std::set<std::string> found;
   for (const fs::directory_entry& entry : fs::directory_iterator(UAVGEO_CONFIGS_DIR)) {
     if (entry.path().extension() != ".yaml") continue;
@@ -99,6 +109,7 @@ TEST(ConfigFiles, ConfigsDirectoryHoldsExactlyTheEightPanelsAndTheMixesAndAllLoa
   std::set<std::string> expected;
   for (const Panel& panel : panels()) expected.insert(panel.file);
   for (const Panel& mix : mixes()) expected.insert(mix.file);
+  for (const Panel& variant : planner_variants()) expected.insert(variant.file);
   EXPECT_EQ(found, expected);
 }
 
@@ -133,6 +144,7 @@ std::string panel_test_name(const ::testing::TestParamInfo<Panel>& info) {
 
 INSTANTIATE_TEST_SUITE_P(Paper, PanelConfig, ::testing::ValuesIn(panels()), panel_test_name);
 INSTANTIATE_TEST_SUITE_P(Mixes, PanelConfig, ::testing::ValuesIn(mixes()), panel_test_name);
+INSTANTIATE_TEST_SUITE_P(Planners, PanelConfig, ::testing::ValuesIn(planner_variants()), panel_test_name);
 
 // ---------------------------------------------------------------------------
 // Defaults, derived values, enums.
