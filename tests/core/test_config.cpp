@@ -50,6 +50,7 @@ struct Panel {
   SensorSet sensors;
   double beta_max;
   double kappa;  // 0: no threats
+  PlannerCriterion criterion = PlannerCriterion::d_optimal;
 };
 
 const std::vector<Panel>& panels() {
@@ -74,10 +75,19 @@ const std::vector<Panel>& mixes() {
   return kMixes;
 }
 
+// Panel 7(a) under the planners of SPEC §14.
+const std::vector<Panel>& planner_variants() {
+  static const std::vector<Panel> kVariants{
+      {"fig7a-aoptimal", "fig7a-aoptimal", kHybrid, 10, 1000, PlannerCriterion::a_optimal},
+  };
+  return kVariants;
+}
+
 MissionConfig expected_panel(const Panel& panel) {
   MissionConfig config = paper_scenario(panel.sensors);
   config.name = panel.name;
   config.planner.beta_max = panel.beta_max;
+  config.planner.criterion = panel.criterion;
   if (panel.kappa > 0) {
     config.threats = {ThreatConfig{.position = Vec2(-19000, 18000), .kappa = panel.kappa},
                       ThreatConfig{.position = Vec2(-25000, 2000), .kappa = panel.kappa}};
@@ -87,7 +97,7 @@ MissionConfig expected_panel(const Panel& panel) {
 
 fs::path panel_path(const Panel& panel) { return fs::path(UAVGEO_CONFIGS_DIR) / (panel.file + ".yaml"); }
 
-TEST(ConfigFiles, ConfigsDirectoryHoldsExactlyTheEightPanelsAndTheMixesAndAllLoad) {
+TEST(ConfigFiles, ConfigsDirectoryHoldsExactlyThePanelsMixesAndPlannerVariantsAndAllLoad) {
   std::set<std::string> found;
   for (const fs::directory_entry& entry : fs::directory_iterator(UAVGEO_CONFIGS_DIR)) {
     if (entry.path().extension() != ".yaml") continue;
@@ -99,6 +109,7 @@ TEST(ConfigFiles, ConfigsDirectoryHoldsExactlyTheEightPanelsAndTheMixesAndAllLoa
   std::set<std::string> expected;
   for (const Panel& panel : panels()) expected.insert(panel.file);
   for (const Panel& mix : mixes()) expected.insert(mix.file);
+  for (const Panel& variant : planner_variants()) expected.insert(variant.file);
   EXPECT_EQ(found, expected);
 }
 
@@ -133,6 +144,7 @@ std::string panel_test_name(const ::testing::TestParamInfo<Panel>& info) {
 
 INSTANTIATE_TEST_SUITE_P(Paper, PanelConfig, ::testing::ValuesIn(panels()), panel_test_name);
 INSTANTIATE_TEST_SUITE_P(Mixes, PanelConfig, ::testing::ValuesIn(mixes()), panel_test_name);
+INSTANTIATE_TEST_SUITE_P(Planners, PanelConfig, ::testing::ValuesIn(planner_variants()), panel_test_name);
 
 // ---------------------------------------------------------------------------
 // Defaults, derived values, enums.
@@ -148,6 +160,7 @@ TEST(ConfigDefaults, MinimalConfigGetsThePaperDefaults) {
   EXPECT_DOUBLE_EQ(config.noise(SensorKind::aoa).sigma_ref, deg_to_rad(2.5));
   EXPECT_DOUBLE_EQ(config.noise(SensorKind::scan).sigma_ref, 0.010);
   EXPECT_EQ(config.planner.beta_max, 0.0);
+  EXPECT_EQ(config.planner.criterion, PlannerCriterion::d_optimal);
   EXPECT_EQ(config.planner.fim, PlannerFim::instantaneous);
   EXPECT_EQ(config.planner.gradient, GradientMethod::analytic);
   EXPECT_FALSE(config.planner.beta_ramp_waypoints.has_value());
@@ -196,6 +209,10 @@ TEST(ConfigEnums, NamesRoundTripAndUnknownNamesAreRejected) {
   for (const BeamDirection value : {BeamDirection::ccw, BeamDirection::cw}) {
     EXPECT_EQ(beam_direction_from_string(to_string(value)), value);
   }
+  for (const PlannerCriterion value : kPlannerCriteria) {
+    EXPECT_EQ(planner_criterion_from_string(to_string(value)), value);
+  }
+  EXPECT_EQ(to_string(PlannerCriterion::a_optimal), "a_optimal");
   for (const PlannerFim value : {PlannerFim::instantaneous, PlannerFim::cumulative}) {
     EXPECT_EQ(planner_fim_from_string(to_string(value)), value);
   }
@@ -204,6 +221,7 @@ TEST(ConfigEnums, NamesRoundTripAndUnknownNamesAreRejected) {
   }
   EXPECT_EQ(to_string(GradientMethod::finite_difference), "finite_difference");
   EXPECT_FALSE(beam_direction_from_string("CCW").has_value());
+  EXPECT_FALSE(planner_criterion_from_string("D_optimal").has_value());
   EXPECT_FALSE(planner_fim_from_string("").has_value());
   EXPECT_FALSE(gradient_method_from_string("numeric").has_value());
 }
@@ -379,6 +397,8 @@ const std::vector<ErrorCase>& error_cases() {
       // Unknown names.
       {"UnknownSensorName", with_first_uav("  - {position: [0, 0], sensors: [aoa, radar]}"), 2, 39,
        "uavs[0].sensors[1]", "expected one of aoa, scan, tdoa, fdoa, got \"radar\""},
+      {"UnknownCriterion", kMinimal + "planner: {criterion: e_optimal}\n", 6, 22, "planner.criterion",
+       "expected one of d_optimal, a_optimal, got \"e_optimal\""},
       {"UnknownFim", kMinimal + "planner: {fim: instant}\n", 6, 16, "planner.fim",
        "expected one of instantaneous, cumulative"},
       {"UnknownGradient", kMinimal + "planner: {gradient: numeric}\n", 6, 21, "planner.gradient",
@@ -522,6 +542,7 @@ TEST(ConfigToYaml, RoundTripsEveryFieldBitForBit) {
   config.planner = PlannerConfig{.beta_max = 17.25,
                                  .beta_ramp_waypoints = 9,
                                  .min_range = 0.0,
+                                 .criterion = PlannerCriterion::a_optimal,
                                  .fim = PlannerFim::cumulative,
                                  .gradient = GradientMethod::finite_difference};
   config.threats = {ThreatConfig{.position = Vec2(-1e5, 2e5), .kappa = 123.456}};
@@ -574,7 +595,7 @@ TEST(ConfigToYaml, WritesEveryKeyWithReadableNumbers) {
         "  tdoa: {sigma_s: 2.0e-08, reference_range: 50000, range_exponent: 1}",
         "  fdoa: {sigma_hz: 1, reference_range: 50000, range_exponent: 1}", "measurements_per_waypoint: 1",
         "platform: {speed: 30, update_interval: 30}", "  beta_max: 10", "  beta_ramp_waypoints: 150",
-        "  min_range: 5000", "  fim: instantaneous", "  gradient: analytic",
+        "  min_range: 5000", "  criterion: d_optimal", "  fim: instantaneous", "  gradient: analytic",
         "  - {position: [-19000, 18000], kappa: 1000}", "estimator: {}"}) {
     EXPECT_NE(yaml.find(expected), std::string::npos) << "missing '" << expected << "' in\n" << yaml;
   }
@@ -641,6 +662,13 @@ TEST(ConfigOverrides, BadValueIsRejectedAndNamesTheOverride) {
   const ConfigLoadResult result = parse(kMinimal, {"planner.beta_max=ten"});
   EXPECT_TRUE(has_single_error(result, "--set", 1, 18, "planner.beta_max",
                                "expected a number, got \"ten\" (from --set planner.beta_max=ten)"));
+}
+
+TEST(ConfigOverrides, UnknownChoiceIsRejectedAndNamesTheOverride) {
+  EXPECT_TRUE(has_single_error(parse(kMinimal, {"planner.criterion=e_optimal"}), "--set", 1, 19, "planner.criterion",
+                               "expected one of d_optimal, a_optimal, got \"e_optimal\" (from --set "
+                               "planner.criterion=e_optimal)"));
+  EXPECT_EQ(parse_ok(kMinimal, {"planner.criterion=a_optimal"}).planner.criterion, PlannerCriterion::a_optimal);
 }
 
 TEST(ConfigOverrides, OutOfRangeValueIsRejected) {
