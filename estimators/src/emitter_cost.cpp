@@ -221,14 +221,6 @@ namespace {
 // Above this |tan| of a bearing's turn the series in accumulate() is not exact.
 constexpr double kSeriesLimit = 0.03;
 
-// wrap_angle() for a measured minus a predicted angle, both in [−π, π] (scan:
-// a difference of such): |a| < 3π, so one shift by 2π suffices, without the
-// floor that made wrap_angle() a fifth of a pass here.
-double wrap_residual(double a) {
-  if (a > kPi) return a < 3.0 * kPi ? a - kTwoPi : wrap_angle(a);
-  if (a <= -kPi) return a > -3.0 * kPi ? a + kTwoPi : wrap_angle(a);
-  return a;
-}
 
 }  // namespace
 
@@ -246,7 +238,7 @@ void whiten_differences(const int* uavs, std::size_t differences, const double* 
     const auto i = static_cast<std::size_t>(uavs[j]);
     // For scan φ = θ ± π, so φ_j − φ_0 ≡ θ_j − θ_0 (mod 2π) and wrap() makes them equal.
     const double raw = *measured++ - (values[i] - values[reference]);
-    const double difference = kAngle ? wrap_residual(raw) : raw;
+    const double difference = kAngle ? wrap_angle_near(raw) : raw;
     const double residual = w[0] * difference - w[1] * sum;
     sum += w[2] * difference;
     if constexpr (kWithJacobian) {
@@ -327,34 +319,42 @@ bool EmitterCost::accumulate(const Vec2& emitter, int first_epoch, Sink& sink) {
   double* __restrict gradient_y = gradient_scratch_.data() + uavs;
   const int* aoa_uavs = aoa_uavs_.data();
   // Each group's data as locals, walked in storage order (epoch, repeat,
-  // difference) by cursors, for the same reason.
+  // difference) by cursors, for the same reason. The one angle group (scan),
+  // whose values are the bearings, first, as in the list; the others, whose
+  // values their models give, in a loop that Part I's mixes never enter.
   struct GroupCursor {
-    const int* uavs;
-    std::size_t differences;
-    bool angle;
-    const double* values;  // bearings (angle kinds, set per epoch) or value_scratch_
-    const double* gradient_x;
-    const double* gradient_y;
-    const double* measured;
-    const double* whitening;
+    const int* uavs = nullptr;
+    std::size_t differences = 0;
+    const double* values = nullptr;
+    const double* gradient_x = nullptr;
+    const double* gradient_y = nullptr;
+    const double* measured = nullptr;
+    const double* whitening = nullptr;  // of epoch 0: each epoch's are 3·differences further
   };
-  std::array<GroupCursor, kNumSensorKinds> cursors{};
-  const std::size_t groups = groups_.size();
-  bool any_predicted = false;
-  for (std::size_t g = 0; g < groups; ++g) {
-    const DifferenceGroup& group = groups_[g];
+  const auto cursor_of = [&](const DifferenceGroup& group, const double* values, const double* group_x,
+                             const double* group_y) {
     const std::size_t differences = group.differences();
-    const double* group_x = gradient_scratch_.data() + 2 * (g + 1) * uavs;
-    cursors[g] = GroupCursor{
+    return GroupCursor{
         .uavs = group.uavs.data(),
         .differences = differences,
-        .angle = group.angle,
-        .values = group.angle ? nullptr : value_scratch_.data() + g * uavs,
-        .gradient_x = group.angle ? gradient_x : group_x,
-        .gradient_y = group.angle ? gradient_y : group_x + uavs,
+        .values = values,
+        .gradient_x = group_x,
+        .gradient_y = group_y,
         .measured = group.measured.data() + static_cast<std::size_t>(first_epoch) * repeats * differences,
-        .whitening = group.whitening.data() + static_cast<std::size_t>(first_epoch) * 3 * differences};
-    any_predicted = any_predicted || !group.angle;
+        .whitening = group.whitening.data()};
+  };
+  GroupCursor angle;  // differences == 0: none
+  std::array<GroupCursor, kNumSensorKinds> valued;
+  std::size_t valued_groups = 0;
+  for (std::size_t g = 0; g < groups_.size(); ++g) {
+    const DifferenceGroup& group = groups_[g];
+    if (group.angle) {
+      assert(g == 0);  // the list has one angle difference kind, scan, before the others
+      angle = cursor_of(group, nullptr, gradient_x, gradient_y);
+    } else {
+      const double* group_x = gradient_scratch_.data() + 2 * (g + 1) * uavs;
+      valued[valued_groups++] = cursor_of(group, value_scratch_.data() + g * uavs, group_x, group_x + uavs);
+    }
   }
   for (int e = first_epoch; e < epochs; ++e) {
     const auto epoch = static_cast<std::size_t>(e);
@@ -363,12 +363,12 @@ bool EmitterCost::accumulate(const Vec2& emitter, int first_epoch, Sink& sink) {
     const double* aoa_measured = aoa_measured_.data() + epoch * static_cast<std::size_t>(repeats) * aoa;
     const double* aoa_weight = aoa_weight_.data() + epoch * aoa;
     const Source source = e < cached_epochs ? cached_source : Source::computed;
-    for (std::size_t i = 0; i < uavs; ++i) {
+    // Without an angle kind only the UAV positions are checked (see below).
+    for (std::size_t i = 0; i < (needs_bearings ? uavs : 0); ++i) {
       const double dx = p.x() - positions[i].x();
       const double dy = p.y() - positions[i].y();
       // Also false for a non-finite emitter: no bearing, no residual.
       if (!(dx * dx + dy * dy > 0.0)) return false;
-      if (!needs_bearings) continue;
       if (source == Source::turned) {
         const double old_x = dx - step_x, old_y = dy - step_y;
         const double cross = old_x * step_y - old_y * step_x;
@@ -391,30 +391,37 @@ bool EmitterCost::accumulate(const Vec2& emitter, int first_epoch, Sink& sink) {
         gradient_y[i] = gradient.y();
       }
     }
-    if (any_predicted) predict_epoch<kWithJacobian>(p, epoch);
+    if (!needs_bearings) {
+      for (std::size_t i = 0; i < uavs; ++i) {
+        const double dx = p.x() - positions[i].x();
+        const double dy = p.y() - positions[i].y();
+        // A range or range rate is undefined there too.
+        if (!(dx * dx + dy * dy > 0.0)) return false;
+      }
+    }
+    if (valued_groups > 0) predict_epoch<kWithJacobian>(p, epoch);
     for (int repeat = 0; repeat < repeats; ++repeat) {
       for (std::size_t k = 0; k < aoa; ++k) {
         const auto i = static_cast<std::size_t>(aoa_uavs[k]);
         const double weight = aoa_weight[k];
-        const double residual = weight * wrap_residual(*aoa_measured++ - bearings[i]);
+        const double residual = weight * wrap_angle_near(*aoa_measured++ - bearings[i]);
         if constexpr (kWithJacobian) {
           sink(residual, -weight * gradient_x[i], -weight * gradient_y[i]);
         } else {
           sink(residual, 0.0, 0.0);
         }
       }
-      for (std::size_t g = 0; g < groups; ++g) {
-        GroupCursor& c = cursors[g];
-        if (c.angle) {
-          whiten_differences<true, kWithJacobian>(c.uavs, c.differences, bearings, c.gradient_x, c.gradient_y,
-                                                  c.measured, c.whitening, sink);
-        } else {
-          whiten_differences<false, kWithJacobian>(c.uavs, c.differences, c.values, c.gradient_x, c.gradient_y,
-                                                   c.measured, c.whitening, sink);
-        }
+      if (angle.differences > 0) {
+        whiten_differences<true, kWithJacobian>(angle.uavs, angle.differences, bearings, angle.gradient_x,
+                                                angle.gradient_y, angle.measured,
+                                                angle.whitening + epoch * 3 * angle.differences, sink);
+      }
+      for (std::size_t g = 0; g < valued_groups; ++g) {
+        GroupCursor& c = valued[g];
+        whiten_differences<false, kWithJacobian>(c.uavs, c.differences, c.values, c.gradient_x, c.gradient_y,
+                                                 c.measured, c.whitening + epoch * 3 * c.differences, sink);
       }
     }
-    for (std::size_t g = 0; g < groups; ++g) cursors[g].whitening += 3 * cursors[g].differences;
   }
   cached_turns_ = cached_source == Source::cached                        ? cached_turns_
                   : cached_source == Source::turned && cached_epochs > 0 ? cached_turns_ + 1
@@ -452,12 +459,6 @@ void batch_bearings(const double* x, const double* y, std::size_t count, const V
 #endif
 }
 
-// wrap_residual() for |a| < 3π as arithmetic on selected constants, which
-// (unlike a select between two sums) lets the loops over a batch vectorize.
-double wrap_residual_select(double a) {
-  a -= a > kPi ? kTwoPi : 0.0;
-  return a + (a <= -kPi ? kTwoPi : 0.0);
-}
 
 }  // namespace
 
@@ -533,7 +534,7 @@ void add_batch_differences(const int* uavs, std::size_t differences, const doubl
     const double a = w[0], b = w[1], q = w[2];
     for (std::size_t g = 0; g < count; ++g) {
       const double raw = z - (value[g] - reference[g]);
-      const double difference = kAngle ? wrap_residual_select(raw) : raw;
+      const double difference = kAngle ? wrap_angle_near(raw) : raw;
       const double residual = a * difference - b * sum[g];
       sum[g] += q * difference;
       squared_norm[g] += residual * residual;
@@ -566,7 +567,7 @@ void EmitterCost::batch_costs(std::span<double> costs) {
         const double weight = aoa_weight[k];
         const double measured = *aoa_measured++;
         for (std::size_t g = 0; g < count; ++g) {
-          const double residual = weight * wrap_residual_select(measured - theta[g]);
+          const double residual = weight * wrap_angle_near(measured - theta[g]);
           squared_norm[g] += residual * residual;
         }
       }

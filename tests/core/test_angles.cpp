@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "uavgeo/core/geometry.hpp"
+#include "uavgeo/core/random.hpp"
 
 namespace uavgeo {
 namespace {
@@ -28,6 +29,19 @@ TEST(WrapAngle, PreservesAngleModuloTwoPi) {
     EXPECT_NEAR(std::cos(w), std::cos(a), 1e-12);
     EXPECT_NEAR(std::sin(w), std::sin(a), 1e-12);
   }
+}
+
+// The estimator's wrap: bit for bit wrap_angle() wherever a residual can be.
+TEST(WrapAngleNear, IsWrapAngleWithinThreePi) {
+  RandomStream rng = RandomStream::for_trial(31, 0);
+  for (int i = 0; i < 100000; ++i) {
+    const double a = (rng.uniform() * 2.0 - 1.0) * 3.0 * kPi;
+    ASSERT_EQ(wrap_angle_near(a), wrap_angle(a)) << a;
+  }
+  for (const double a : {kPi, -kPi, std::nextafter(kPi, 4.0), std::nextafter(-kPi, -4.0), 0.0, -0.0,
+                         std::nextafter(3.0 * kPi, 0.0), std::nextafter(-3.0 * kPi, 0.0)})
+    EXPECT_EQ(wrap_angle_near(a), wrap_angle(a)) << a;
+  EXPECT_EQ(std::abs(wrap_angle_near(3.0 * kPi)), kPi);
 }
 
 }  // namespace

@@ -35,4 +35,15 @@ T wrap_angle(T a) {
   return a;
 }
 
+// wrap_angle() for |a| <= 3π: a measured minus a predicted angle, both in
+// [−π, π], or (scan) a difference of such. One shift by 2π suffices, done as
+// arithmetic on selected constants: no floor (which made wrap_angle() a
+// fifth of an estimator pass) and no branch, so that loops over residuals
+// vectorize. Equal to wrap_angle() for |a| < 3π; ±3π give ±π.
+template <typename T>
+T wrap_angle_near(T a) {
+  a -= a > T(kPi) ? T(kTwoPi) : T(0.0);
+  return a + (a <= T(-kPi) ? T(kTwoPi) : T(0.0));
+}
+
 }  // namespace uavgeo
