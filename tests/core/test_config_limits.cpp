@@ -202,6 +202,30 @@ TEST_P(NumericLimit, BoundsAreAdmittedAndTheNumbersBeyondThemRefused) {
   }
 }
 
+// The schema's guard for the writer (SPEC §9): every number the reader takes,
+// at either end of its range, is written by to_yaml and read back the same,
+// so a key the writer forgets fails here, through its limits row, before it
+// can break a resume. A bound another rule refuses (a region edge beyond the
+// box, say) is skipped, but some value of every key must get through.
+TEST_P(NumericLimit, EveryValueTheReaderTakesTheWriterWritesBack) {
+  const bool whole = limit().kind == ConfigLimit::Kind::whole;
+  const auto inside = [&](double bound, double toward) {
+    return whole ? bound + (toward > bound ? 1 : -1) : std::nextafter(bound, toward);
+  };
+  int accepted = 0;
+  for (const double value : {limit().min, limit().max, inside(limit().min, limit().max),
+                             inside(limit().max, limit().min)}) {
+    const ConfigLoadResult result = parse(place(key(), text_of(value)).yaml);
+    if (!result.ok()) continue;
+    ++accepted;
+    const std::string yaml = to_yaml(*result.config);
+    const ConfigLoadResult again = parse_mission_config(yaml, "to_yaml");
+    ASSERT_TRUE(again.ok()) << yaml;
+    EXPECT_TRUE(*again.config == *result.config) << key() << " = " << text_of(value) << " written as\n" << yaml;
+  }
+  EXPECT_GT(accepted, 0) << "no value of " << key() << " is accepted with the other keys at their base values";
+}
+
 TEST_P(NumericLimit, NanInfinitiesAndOverflowAreRefused) {
   for (const std::string value : {".nan", ".inf", "-.inf", "1e309", "-1e309"}) {
     expect_refused(value, "expected a finite number within the range of a double, got " + value);
