@@ -29,6 +29,9 @@ SensorSuite::SensorSuite(std::vector<SensorSet> layout, SensorParameters paramet
     // One UAV of a difference kind only fixes the unknown offset.
     if (info(kind).difference && uavs.size() < 2) uavs.clear();
   }
+  for_each_model([&](auto model) {
+    needs_velocities_ = needs_velocities_ || (decltype(model)::kReadsVelocity && measures(model.kKind));
+  });
 }
 
 SensorSuite SensorSuite::from_config(const MissionConfig& config) {
@@ -42,12 +45,6 @@ int SensorSuite::independent_measurements() const {
     count += info(kind).difference ? std::max(uavs - 1, 0) : uavs;
   }
   return count;
-}
-
-bool SensorSuite::needs_velocities() const {
-  bool reads = false;
-  for_each_model([&](auto model) { reads = reads || (decltype(model)::kReadsVelocity && measures(model.kKind)); });
-  return reads;
 }
 
 bool SensorSuite::valid_parameters() const {

@@ -69,7 +69,7 @@ class SensorSuite {
   // #aoa + Σ over difference kinds of (#UAVs of that kind − 1) (SPEC §13).
   int independent_measurements() const;
   // Whether the velocities matter (some measured kind's model reads them).
-  bool needs_velocities() const;
+  bool needs_velocities() const { return needs_velocities_; }
   // Whether every measured kind's parameters are usable (finite, positive rates).
   bool valid_parameters() const;
 
@@ -80,6 +80,7 @@ class SensorSuite {
   std::array<std::vector<int>, kNumSensorKinds> uavs_with_;
   std::vector<SensorKind> slots_;
   std::array<int, kNumSensorKinds> slot_of_{};
+  bool needs_velocities_ = false;  // asked per epoch by the estimator: fixed at construction
 };
 
 // The velocity of each UAV at epoch k (SPEC §13): `speed` along its last move
