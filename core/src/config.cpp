@@ -80,6 +80,7 @@ template <typename Enum>
 using NameTable = std::array<std::pair<Enum, std::string_view>, 2>;
 
 constexpr NameTable<BeamDirection> kBeamDirectionNames{{{BeamDirection::ccw, "ccw"}, {BeamDirection::cw, "cw"}}};
+constexpr NameTable<PlannerKind> kPlannerKindNames{{{PlannerKind::gradient, "gradient"}, {PlannerKind::orbit, "orbit"}}};
 constexpr NameTable<PlannerCriterion> kPlannerCriterionNames{
     {{PlannerCriterion::d_optimal, "d_optimal"}, {PlannerCriterion::a_optimal, "a_optimal"}}};
 constexpr NameTable<PlannerFim> kPlannerFimNames{
@@ -103,6 +104,7 @@ std::optional<Enum> value_of(const NameTable<Enum>& table, std::string_view name
 }  // namespace
 
 std::string_view to_string(BeamDirection value) { return name_of(kBeamDirectionNames, value); }
+std::string_view to_string(PlannerKind value) { return name_of(kPlannerKindNames, value); }
 std::string_view to_string(PlannerCriterion value) { return name_of(kPlannerCriterionNames, value); }
 std::string_view to_string(PlannerFim value) { return name_of(kPlannerFimNames, value); }
 std::string_view to_string(GradientMethod value) { return name_of(kGradientMethodNames, value); }
@@ -110,6 +112,7 @@ std::string_view to_string(GradientMethod value) { return name_of(kGradientMetho
 std::optional<BeamDirection> beam_direction_from_string(std::string_view name) {
   return value_of(kBeamDirectionNames, name);
 }
+std::optional<PlannerKind> planner_kind_from_string(std::string_view name) { return value_of(kPlannerKindNames, name); }
 std::optional<PlannerCriterion> planner_criterion_from_string(std::string_view name) {
   return value_of(kPlannerCriterionNames, name);
 }

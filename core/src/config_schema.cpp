@@ -61,11 +61,15 @@ constexpr std::array kFixedLimits{
                 "from drifting to beyond any aircraft; slower steps are lost in the coordinates' rounding"},
     ConfigLimit{"platform.update_interval", Kind::real, "s", 1e-3, 1e6,
                 "from a millisecond to 11 days between waypoints"},
+    ConfigLimit{"platform.max_turn_deg", Kind::real, "deg", 0, 180,
+                "the most a heading turns per update: 0 flies straight after the first heading, 180 is no limit"},
     ConfigLimit{"planner.beta_max", Kind::real, "", 0, 100,
                 "β weighs log range against log det FIM (eq. 16); beyond 100 range alone steers the UAVs"},
     ConfigLimit{"planner.beta_ramp_waypoints", Kind::whole, "waypoints", 1, 1e6, "as long as the longest phase can be"},
     ConfigLimit{"planner.min_range", Kind::real, "m", 0, kEarthScale,
                 "d_min of eq. (17): a keep-out radius beyond Earth scale excludes everything"},
+    ConfigLimit{"planner.min_separation", Kind::real, "m", 0, kEarthScale,
+                "0 is off; a separation beyond Earth scale leaves no UAV anywhere to go"},
     ConfigLimit{"threats", Kind::items, "threats", 0, 1000, "each adds a term to every UAV's planning step"},
     ConfigLimit{"threats[].position[]", Kind::real, "m", -kEarthScale, kEarthScale, kCoordinateWhy},
     ConfigLimit{"threats[].kappa", Kind::real, "m", 1, kEarthScale,
@@ -258,6 +262,7 @@ std::array<Choice<Enum>, N> enum_choices(const std::array<Enum, N>& values) {
 }
 
 const auto kDirectionChoices = enum_choices(std::array{BeamDirection::ccw, BeamDirection::cw});
+const auto kPlannerKindChoices = enum_choices(kPlannerKinds);
 const auto kCriterionChoices = enum_choices(kPlannerCriteria);
 const auto kFimChoices = enum_choices(std::array{PlannerFim::instantaneous, PlannerFim::cumulative});
 const auto kGradientChoices = enum_choices(std::array{GradientMethod::analytic, GradientMethod::finite_difference});
@@ -680,6 +685,30 @@ std::string brief(double value) {
   return std::string(buffer.data(), result.ptr);
 }
 
+// The hard constraints of SPEC §14 that a start can break before the planner
+// has taken a step.
+void check_planner_constraints(Reader& reader, const Section& planner, const MissionConfig& config) {
+  const double separation = config.planner.min_separation;
+  for (std::size_t j = 1; j < config.uavs.size(); ++j) {
+    for (std::size_t i = 0; i < j; ++i) {
+      const double distance = (config.uavs[j].position - config.uavs[i].position).norm();
+      if (distance >= separation) continue;
+      const std::string key = item_key("uavs", j) + ".position";
+      reader.error(reader.given(key)->where, key,
+                   "starts " + brief(distance) + " m from " + item_key("uavs", i) +
+                       ", closer than planner.min_separation (" + brief(separation) +
+                       " m), which must hold from the start: move the UAVs apart or lower min_separation");
+      return;  // one pair says it; a crowded start would otherwise list every pair
+    }
+  }
+  if (config.planner.kind == PlannerKind::orbit && config.planner.min_range == 0.0) {
+    const Node* kind = planner.find("kind");
+    reader.error(kind->where, "planner.kind",
+                 "the orbit baseline circles the d_min circle, and planner.min_range = 0 gives it none: set "
+                 "planner.min_range > 0");
+  }
+}
+
 // Legal values that are probably not what was meant (docs/config.md).
 void warn_suspicious(Reader& reader, const Section& top, const MissionConfig& config) {
   const auto warn = [&](const std::string& key, const std::string& message) {
@@ -758,15 +787,19 @@ std::optional<MissionConfig> read_mission(const Node& root, Diagnostics& diagnos
 
   top.whole_number("measurements_per_waypoint", config.measurements_per_waypoint);
 
-  const Section platform = top.section("platform", {"speed", "update_interval"});
+  const Section platform = top.section("platform", {"speed", "update_interval", "max_turn_deg"});
   platform.number("speed", config.platform.speed);
   platform.number("update_interval", config.platform.update_interval);
+  platform.number("max_turn_deg", config.platform.max_turn_deg);
 
   const Section planner =
-      top.section("planner", {"beta_max", "beta_ramp_waypoints", "min_range", "criterion", "fim", "gradient"});
+      top.section("planner", {"beta_max", "beta_ramp_waypoints", "min_range", "min_separation", "kind", "criterion",
+                              "fim", "gradient"});
   planner.number("beta_max", config.planner.beta_max);
   planner.whole_number("beta_ramp_waypoints", config.planner.beta_ramp_waypoints);
   planner.number("min_range", config.planner.min_range);
+  planner.number("min_separation", config.planner.min_separation);
+  planner.choice("kind", config.planner.kind, kPlannerKindChoices);
   planner.choice("criterion", config.planner.criterion, kCriterionChoices);
   const bool fim_ok = planner.choice("fim", config.planner.fim, kFimChoices);
   planner.choice("gradient", config.planner.gradient, kGradientChoices);
@@ -778,6 +811,7 @@ std::optional<MissionConfig> read_mission(const Node& root, Diagnostics& diagnos
   // These weigh values against each other, so only values read as given.
   if (diagnostics.empty()) check_record_size(reader, top, config);
   if (diagnostics.empty()) check_geometry(reader, top, config);
+  if (diagnostics.empty()) check_planner_constraints(reader, planner, config);
   if (!diagnostics.empty()) return std::nullopt;
   warn_suspicious(reader, top, config);
   return config;

@@ -138,6 +138,7 @@ std::string to_yaml(const MissionConfig& config) {
   key(out, "platform") << YAML::Flow << YAML::BeginMap;
   number(key(out, "speed"), config.platform.speed);
   number(key(out, "update_interval"), config.platform.update_interval);
+  number(key(out, "max_turn_deg"), config.platform.max_turn_deg);
   out << YAML::EndMap;
   key(out, "planner");
   if (!config.planner.beta_ramp_waypoints) {
@@ -147,6 +148,8 @@ std::string to_yaml(const MissionConfig& config) {
   number(key(out, "beta_max"), config.planner.beta_max);
   if (config.planner.beta_ramp_waypoints) key(out, "beta_ramp_waypoints") << *config.planner.beta_ramp_waypoints;
   number(key(out, "min_range"), config.planner.min_range);
+  number(key(out, "min_separation"), config.planner.min_separation);
+  word(key(out, "kind"), to_string(config.planner.kind));
   word(key(out, "criterion"), to_string(config.planner.criterion));
   word(key(out, "fim"), to_string(config.planner.fim));
   word(key(out, "gradient"), to_string(config.planner.gradient));

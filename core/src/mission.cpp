@@ -126,7 +126,6 @@ bool MissionRunner::run(RandomStream& rng, TrialRecord& record, StopToken stop) 
 
     const std::span<std::uint8_t> projected(record.projected.data() + static_cast<std::size_t>(k) * uavs,
                                             static_cast<std::size_t>(uavs));
-    std::fill(projected.begin(), projected.end(), std::uint8_t{0});
     if (estimate.allFinite()) {
       const Mat2 prior = config_.planner.fim == PlannerFim::cumulative
                              ? cumulative_fim_at(estimate, record, phase_first_epoch, k)
@@ -134,7 +133,7 @@ bool MissionRunner::run(RandomStream& rng, TrialRecord& record, StopToken stop) 
       planner_.step(positions_, headings_, velocities_, estimate, schedule_.beta[static_cast<std::size_t>(k)], prior,
                     projected);
     } else {
-      planner_.coast(positions_, headings_);
+      planner_.coast(positions_, headings_, projected);
     }
     for (std::size_t i = 0; i < positions_.size(); ++i) {
       velocities_[i] = next_velocity(velocities_[i], record.position(k, static_cast<int>(i)), positions_[i], speed,

@@ -14,6 +14,7 @@
 
 #include "uavgeo/core/config_yaml.hpp"
 #include "uavgeo/core/estimator.hpp"
+#include "uavgeo/core/planner.hpp"
 #include "uavgeo/montecarlo/campaign_lock.hpp"
 #include "chunk_filter.hpp"
 #include "h5.hpp"
@@ -558,6 +559,27 @@ void CampaignFile::Impl::write_header() {
   h5::write_attribute(threat_set, "columns", "x (m), y (m), kappa (m)");
 }
 
+namespace {
+
+// CF's bit-field convention (flag_masks, flag_meanings), so that a netCDF
+// reader decodes /trials/projected by itself; `flags` says it in words.
+void write_planner_flag_attributes(const h5::Handle& projected) {
+  std::vector<std::uint8_t> masks;
+  std::string meanings;
+  std::string description;
+  for (const PlannerFlagInfo& info : kPlannerFlags) {
+    masks.push_back(info.flag);
+    meanings += (meanings.empty() ? "" : " ") + std::string(info.name);
+    description += std::to_string(static_cast<int>(info.flag)) + " " + std::string(info.name) + ": " +
+                   std::string(info.meaning) + "\n";
+  }
+  h5::write_array_attribute<std::uint8_t>(projected, "flag_masks", masks);
+  h5::write_attribute(projected, "flag_meanings", meanings);
+  h5::write_attribute(projected, "flags", description);
+}
+
+}  // namespace
+
 void CampaignFile::Impl::create_trial_datasets() {
   trials_group = h5::create_group(file, "trials");
   h5::write_scalar_attribute<std::int32_t>(trials_group, "uavs", header.num_uavs);
@@ -580,6 +602,7 @@ void CampaignFile::Impl::create_trial_datasets() {
   }
   codes += "-1 (fill value): trial not run yet\n";
   h5::write_attribute(datasets[kEstimatorStatus], "codes", codes);
+  if (full()) write_planner_flag_attributes(datasets[kProjected]);
   // One byte per trial: contiguous, so that checking progress reads one block,
   // and written out now, so that marking trials later rewrites bytes in place
   // and never has to allocate (see flush()).
@@ -1009,7 +1032,13 @@ void CampaignFile::read_trial(std::int64_t trial, TrialRecord& record) const {
   check(kEstimatorStatus, record.estimator_status, is_status_code, status_rule);
   check(kEstimatorIterations, record.estimator_iterations, [](std::int32_t n) { return n >= 0; },
         "an iteration count is >= 0");
-  if (f.full()) check(kProjected, record.projected, [](std::uint8_t flag) { return flag <= 1; }, "a flag is 0 or 1");
+  // Formats 1–3 stored eq. (17)'s flag alone, which is bit 1 of format 4's.
+  const std::uint8_t known_bits = f.format_version >= 4 ? kPlannerFlagMask : std::uint8_t{kFlagMinRange};
+  static const std::string flag_rule = "a flag sets only the bits its attribute flag_masks documents";
+  if (f.full()) {
+    check(kProjected, record.projected, [known_bits](std::uint8_t flag) { return (flag & ~known_bits) == 0; },
+          f.format_version >= 4 ? flag_rule : std::string("a flag of campaign format 1 to 3 is 0 or 1"));
+  }
 }
 
 void CampaignFile::read_estimates(std::int64_t first, std::int64_t count, std::vector<Vec2>& estimates) const {

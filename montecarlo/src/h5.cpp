@@ -237,6 +237,15 @@ void write_scalar_attribute(const Handle& object, const char* name, T value) {
   check(H5Awrite(attribute.get(), native_type<T>(), &value), std::string("write attribute ") + name);
 }
 
+template <typename T>
+void write_array_attribute(const Handle& object, const char* name, std::span<const T> values) {
+  const std::array<hsize_t, 1> dims{values.size()};
+  Handle space(H5Screate_simple(1, dims.data(), nullptr), H5Sclose, "create a dataspace");
+  Handle attribute(H5Acreate2(object.get(), name, native_type<T>(), space.get(), H5P_DEFAULT, H5P_DEFAULT),
+                   H5Aclose, std::string("create attribute ") + name);
+  check(H5Awrite(attribute.get(), native_type<T>(), values.data()), std::string("write attribute ") + name);
+}
+
 void write_string_list_attribute(const Handle& object, const char* name, std::span<const std::string> values) {
   std::size_t width = 1;
   for (const std::string& value : values) width = std::max(width, value.size());
@@ -441,6 +450,7 @@ std::vector<T> read_dataset(const Handle& location, const char* name, std::vecto
 
 #define UAVGEO_H5_INSTANTIATE(T)                                                                                \
   template void write_scalar_attribute<T>(const Handle&, const char*, T);                                              \
+  template void write_array_attribute<T>(const Handle&, const char*, std::span<const T>);                             \
   template T read_scalar_attribute<T>(const Handle&, const char*);                                                     \
   template Handle create_dataset<T>(const Handle&, const char*, std::span<const hsize_t>, const Layout&, T);    \
   template void write_all<T>(const Handle&, std::span<const T>);                                                \

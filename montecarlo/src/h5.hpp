@@ -77,6 +77,9 @@ void flush(const Handle& file);
 void write_attribute(const Handle& object, const char* name, std::string_view value);
 template <typename T>
 void write_scalar_attribute(const Handle& object, const char* name, T value);
+// A 1-D numeric attribute, e.g. CF's flag_masks.
+template <typename T>
+void write_array_attribute(const Handle& object, const char* name, std::span<const T> values);
 bool has_attribute(const Handle& object, const char* name);
 // A 1-D attribute of fixed-length strings (h5py reads it as an array).
 void write_string_list_attribute(const Handle& object, const char* name, std::span<const std::string> values);

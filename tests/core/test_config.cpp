@@ -51,6 +51,8 @@ struct Panel {
   double beta_max;
   double kappa;  // 0: no threats
   PlannerCriterion criterion = PlannerCriterion::d_optimal;
+  PlannerKind kind = PlannerKind::gradient;
+  double max_turn_deg = 180.0;
 };
 
 const std::vector<Panel>& panels() {
@@ -79,6 +81,8 @@ const std::vector<Panel>& mixes() {
 const std::vector<Panel>& planner_variants() {
   static const std::vector<Panel> kVariants{
       {"fig7a-aoptimal", "fig7a-aoptimal", kHybrid, 10, 1000, PlannerCriterion::a_optimal},
+      {"fig7a-turn15", "fig7a-turn15", kHybrid, 10, 1000, PlannerCriterion::d_optimal, PlannerKind::gradient, 15},
+      {"fig7a-orbit", "fig7a-orbit", kHybrid, 10, 1000, PlannerCriterion::d_optimal, PlannerKind::orbit},
   };
   return kVariants;
 }
@@ -88,6 +92,8 @@ MissionConfig expected_panel(const Panel& panel) {
   config.name = panel.name;
   config.planner.beta_max = panel.beta_max;
   config.planner.criterion = panel.criterion;
+  config.planner.kind = panel.kind;
+  config.platform.max_turn_deg = panel.max_turn_deg;
   if (panel.kappa > 0) {
     config.threats = {ThreatConfig{.position = Vec2(-19000, 18000), .kappa = panel.kappa},
                       ThreatConfig{.position = Vec2(-25000, 2000), .kappa = panel.kappa}};
@@ -163,6 +169,10 @@ TEST(ConfigDefaults, MinimalConfigGetsThePaperDefaults) {
   EXPECT_EQ(config.planner.criterion, PlannerCriterion::d_optimal);
   EXPECT_EQ(config.planner.fim, PlannerFim::instantaneous);
   EXPECT_EQ(config.planner.gradient, GradientMethod::analytic);
+  // SPEC §14's limits are off by default: the paper's planner.
+  EXPECT_EQ(config.planner.kind, PlannerKind::gradient);
+  EXPECT_EQ(config.planner.min_separation, 0.0);
+  EXPECT_EQ(config.platform.max_turn_deg, 180.0);
   EXPECT_FALSE(config.planner.beta_ramp_waypoints.has_value());
   EXPECT_FALSE(config.estimator.search_region.has_value());
   EXPECT_TRUE(config.threats.empty());
@@ -213,6 +223,9 @@ TEST(ConfigEnums, NamesRoundTripAndUnknownNamesAreRejected) {
     EXPECT_EQ(planner_criterion_from_string(to_string(value)), value);
   }
   EXPECT_EQ(to_string(PlannerCriterion::a_optimal), "a_optimal");
+  for (const PlannerKind value : kPlannerKinds) EXPECT_EQ(planner_kind_from_string(to_string(value)), value);
+  EXPECT_EQ(to_string(PlannerKind::orbit), "orbit");
+  EXPECT_FALSE(planner_kind_from_string("Orbit").has_value());
   for (const PlannerFim value : {PlannerFim::instantaneous, PlannerFim::cumulative}) {
     EXPECT_EQ(planner_fim_from_string(to_string(value)), value);
   }
@@ -399,6 +412,13 @@ const std::vector<ErrorCase>& error_cases() {
        "uavs[0].sensors[1]", "expected one of aoa, scan, tdoa, fdoa, got \"radar\""},
       {"UnknownCriterion", kMinimal + "planner: {criterion: e_optimal}\n", 6, 22, "planner.criterion",
        "expected one of d_optimal, a_optimal, got \"e_optimal\""},
+      {"UnknownPlannerKind", kMinimal + "planner: {kind: spiral}\n", 6, 17, "planner.kind",
+       "expected one of gradient, orbit, got \"spiral\""},
+      // SPEC §14's hard constraints, which a start can break.
+      {"StartCloserThanTheSeparation", kMinimal + "planner: {min_separation: 1500}\n", 3, 16, "uavs[1].position",
+       "starts 1000 m from uavs[0], closer than planner.min_separation (1500 m)"},
+      {"OrbitWithoutACircle", kMinimal + "planner: {kind: orbit, min_range: 0}\n", 6, 17, "planner.kind",
+       "planner.min_range = 0 gives it none"},
       {"UnknownFim", kMinimal + "planner: {fim: instant}\n", 6, 16, "planner.fim",
        "expected one of instantaneous, cumulative"},
       {"UnknownGradient", kMinimal + "planner: {gradient: numeric}\n", 6, 21, "planner.gradient",
@@ -538,10 +558,11 @@ TEST(ConfigToYaml, RoundTripsEveryFieldBitForBit) {
   config.noise(SensorKind::fdoa) = RangeNoiseConfig{.sigma_ref = 0.1 + 0.2, .reference_range = 1e8, .range_exponent = 4};
   config.emitter_carrier_hz = 2.4e9 / 7.0;
   config.measurements_per_waypoint = 3;
-  config.platform = PlatformConfig{.speed = 33.3, .update_interval = 12.5};
+  config.platform = PlatformConfig{.speed = 33.3, .update_interval = 12.5, .max_turn_deg = 12.345678901234567};
   config.planner = PlannerConfig{.beta_max = 17.25,
                                  .beta_ramp_waypoints = 9,
                                  .min_range = 0.0,
+                                 .min_separation = 1234.5678901234567,
                                  .criterion = PlannerCriterion::a_optimal,
                                  .fim = PlannerFim::cumulative,
                                  .gradient = GradientMethod::finite_difference};
@@ -552,6 +573,12 @@ TEST(ConfigToYaml, RoundTripsEveryFieldBitForBit) {
   const ConfigLoadResult result = parse(yaml);
   ASSERT_TRUE(result.ok()) << all_errors(result) << yaml;
   EXPECT_TRUE(*result.config == config) << yaml;
+}
+
+TEST(ConfigToYaml, TheOrbitBaselineRoundTrips) {
+  const MissionConfig config = parse_ok(kMinimal + "planner: {kind: orbit}\n");
+  ASSERT_EQ(config.planner.kind, PlannerKind::orbit);
+  EXPECT_TRUE(parse_ok(to_yaml(config)) == config);
 }
 
 TEST(ConfigToYaml, UnsetOptionalsStayUnset) {
@@ -594,8 +621,9 @@ TEST(ConfigToYaml, WritesEveryKeyWithReadableNumbers) {
         "  scan: {sigma_s: 0.01, reference_range: 50000, range_exponent: 1}",
         "  tdoa: {sigma_s: 2.0e-08, reference_range: 50000, range_exponent: 1}",
         "  fdoa: {sigma_hz: 1, reference_range: 50000, range_exponent: 1}", "measurements_per_waypoint: 1",
-        "platform: {speed: 30, update_interval: 30}", "  beta_max: 10", "  beta_ramp_waypoints: 150",
-        "  min_range: 5000", "  criterion: d_optimal", "  fim: instantaneous", "  gradient: analytic",
+        "platform: {speed: 30, update_interval: 30, max_turn_deg: 180}", "  beta_max: 10",
+        "  beta_ramp_waypoints: 150", "  min_range: 5000", "  min_separation: 0", "  kind: gradient",
+        "  criterion: d_optimal", "  fim: instantaneous", "  gradient: analytic",
         "  - {position: [-19000, 18000], kappa: 1000}", "estimator: {}"}) {
     EXPECT_NE(yaml.find(expected), std::string::npos) << "missing '" << expected << "' in\n" << yaml;
   }

@@ -56,9 +56,10 @@ constexpr std::string_view kEveryNumber =
     "  fdoa: {sigma_hz: <sensors.fdoa.sigma_hz>, reference_range: <sensors.fdoa.reference_range>,\n"
     "         range_exponent: <sensors.fdoa.range_exponent>}\n"
     "measurements_per_waypoint: <measurements_per_waypoint>\n"
-    "platform: {speed: <platform.speed>, update_interval: <platform.update_interval>}\n"
+    "platform: {speed: <platform.speed>, update_interval: <platform.update_interval>,\n"
+    "           max_turn_deg: <platform.max_turn_deg>}\n"
     "planner: {beta_max: <planner.beta_max>, beta_ramp_waypoints: <planner.beta_ramp_waypoints>,\n"
-    "          min_range: <planner.min_range>}\n"
+    "          min_range: <planner.min_range>, min_separation: <planner.min_separation>}\n"
     "threats: [{position: [<threats[0].position[0]>, <threats[0].position[1]>], kappa: <threats[0].kappa>}]\n"
     "estimator:\n"
     "  search_region: [<estimator.search_region[0]>, <estimator.search_region[1]>,\n"
@@ -90,9 +91,11 @@ const std::map<std::string, std::string>& base_values() {
       {"measurements_per_waypoint", "1"},
       {"platform.speed", "30"},
       {"platform.update_interval", "30"},
+      {"platform.max_turn_deg", "20"},
       {"planner.beta_max", "5"},
       {"planner.beta_ramp_waypoints", "5"},
       {"planner.min_range", "500"},
+      {"planner.min_separation", "1000"},
       {"threats[0].position[0]", "-20000"},
       {"threats[0].position[1]", "20000"},
       {"threats[0].kappa", "1000"},

@@ -495,18 +495,17 @@ TEST(PlannerStep, MatchesReferenceSteps) {
     std::vector<Vec2> uavs = testing::to_positions(reference.at("uav_positions"));
     std::vector<Vec2> headings(uavs.size(), Vec2::Zero());
     std::vector<std::uint8_t> projected(uavs.size(), 7);
-    const PlannerStepResult result =
-        planner.step(uavs, headings, {}, testing::to_vec2(reference.at("emitter_estimate")),
-                     reference.at("beta").get<double>(), Mat2::Zero(), projected);
+    planner.step(uavs, headings, {}, testing::to_vec2(reference.at("emitter_estimate")),
+                 reference.at("beta").get<double>(), Mat2::Zero(), projected);
     const std::vector<Vec2> expected = testing::to_positions(reference.at("next_uav_positions"));
     int projected_here = 0;
     for (std::size_t i = 0; i < uavs.size(); ++i) {
       EXPECT_LT((uavs[i] - expected[i]).norm(), 1e-3) << "UAV " << i << " at\n" << uavs[i] << "\nexpected\n"
                                                      << expected[i];
-      EXPECT_EQ(projected[i] != 0, reference.at("projected").at(i).get<bool>()) << "UAV " << i;
+      // Nothing but d_min constrains these steps, so the flag is bit 1 or none.
+      EXPECT_EQ(projected[i], reference.at("projected").at(i).get<bool>() ? kFlagMinRange : 0) << "UAV " << i;
       projected_here += projected[i];
     }
-    EXPECT_EQ(result.uavs_projected, projected_here);
     projected_total += projected_here;
   }
   EXPECT_GT(projected_total, 0);
@@ -680,9 +679,9 @@ TEST(PlannerStep, ProjectedHeadingIsTheDirectionMoved) {
   const std::vector<Vec2> gradient = planner_gradient(planner, uavs, estimate, 20.0, Mat2::Zero());
   std::vector<Vec2> headings(3, Vec2::Zero());
   std::vector<std::uint8_t> projected(3);
-  const PlannerStepResult result = planner.step(uavs, headings, {}, estimate, 20.0, Mat2::Zero(), projected);
-  ASSERT_EQ(projected[0], 1);
-  EXPECT_EQ(result.uavs_projected, 1);
+  planner.step(uavs, headings, {}, estimate, 20.0, Mat2::Zero(), projected);
+  ASSERT_EQ(projected[0], kFlagMinRange);
+  EXPECT_EQ(projected[1] | projected[2], 0);
   const Vec2 moved = uavs[0] - start[0];
   EXPECT_LT(moved.norm(), 900.0);
   EXPECT_TRUE(testing::matrices_near(headings[0], moved.normalized(), 1e-12));
@@ -692,11 +691,16 @@ TEST(PlannerStep, ProjectedHeadingIsTheDirectionMoved) {
 TEST(PlannerCoast, MovesAlongHeadingsOrHolds) {
   const Planner planner(paper_suite({kAoa, kAoa, kAoa}), PlannerOptions{});
   std::vector<Vec2> uavs{Vec2(1.0, 2.0), Vec2(-3.0, 4.0), Vec2(5.0, -6.0)};
-  const std::vector<Vec2> headings{Vec2(0.6, 0.8), Vec2::Zero(), Vec2(-1.0, 0.0)};
-  planner.coast(uavs, headings);
+  const std::vector<Vec2> start_headings{Vec2(0.6, 0.8), Vec2::Zero(), Vec2(-1.0, 0.0)};
+  std::vector<Vec2> headings = start_headings;
+  std::vector<std::uint8_t> flags(3, 7);
+  planner.coast(uavs, headings, flags);
   EXPECT_EQ(uavs[0], Vec2(1.0 + 540.0, 2.0 + 720.0));
   EXPECT_EQ(uavs[1], Vec2(-3.0, 4.0));
   EXPECT_EQ(uavs[2], Vec2(5.0 - 900.0, -6.0));
+  // Straight on, bit for bit: a renormalized heading would drift in its last bits.
+  EXPECT_EQ(headings, start_headings);
+  EXPECT_EQ(flags, std::vector<std::uint8_t>(3, 0));
 }
 
 TEST(PlannerBeta, RampsLinearlyToBetaMaxThenStaysFlat) {

@@ -51,6 +51,9 @@ struct EmitterScanConfig {
 struct PlatformConfig {
   double speed = 30.0;            // m/s, > 0
   double update_interval = 30.0;  // s between waypoints, > 0
+  // The most a heading may turn per waypoint update (SPEC §14), degrees in
+  // [0, 180]; 180 is no limit.
+  double max_turn_deg = 180.0;
   friend bool operator==(const PlatformConfig&, const PlatformConfig&) = default;
 };
 
@@ -58,6 +61,10 @@ struct PlatformConfig {
 // (information_criterion.hpp), in this order.
 enum class PlannerCriterion { d_optimal, a_optimal };
 inline constexpr std::array kPlannerCriteria{PlannerCriterion::d_optimal, PlannerCriterion::a_optimal};
+// How the planner picks each UAV's step (SPEC §14): the paper's gradient of
+// log J_c, or the non-adaptive orbit baseline.
+enum class PlannerKind { gradient, orbit };
+inline constexpr std::array kPlannerKinds{PlannerKind::gradient, PlannerKind::orbit};
 enum class PlannerFim { instantaneous, cumulative };
 enum class GradientMethod { analytic, finite_difference };
 
@@ -67,6 +74,9 @@ struct PlannerConfig {
   // each phase's own waypoint count. >= 1.
   std::optional<int> beta_ramp_waypoints;
   double min_range = 5000.0;  // d_min of eq. (17), m, >= 0
+  // No two UAVs closer than this after any update (SPEC §14), m, >= 0; 0 is off.
+  double min_separation = 0.0;
+  PlannerKind kind = PlannerKind::gradient;
   PlannerCriterion criterion = PlannerCriterion::d_optimal;  // what eq. (14) maximizes (SPEC §14)
   PlannerFim fim = PlannerFim::instantaneous;
   GradientMethod gradient = GradientMethod::analytic;
@@ -127,10 +137,12 @@ struct MissionConfig {
 inline constexpr std::uint64_t kMaxTrialRecordBytes = std::uint64_t{1} << 30;
 
 std::string_view to_string(BeamDirection);
+std::string_view to_string(PlannerKind);
 std::string_view to_string(PlannerCriterion);
 std::string_view to_string(PlannerFim);
 std::string_view to_string(GradientMethod);
 std::optional<BeamDirection> beam_direction_from_string(std::string_view);
+std::optional<PlannerKind> planner_kind_from_string(std::string_view);
 std::optional<PlannerCriterion> planner_criterion_from_string(std::string_view);
 std::optional<PlannerFim> planner_fim_from_string(std::string_view);
 std::optional<GradientMethod> gradient_method_from_string(std::string_view);

@@ -42,7 +42,7 @@ struct TrialRecord {
   std::vector<double> measurements;                // [K·M·U·S] as EpochMeasurementsView
   std::vector<std::int8_t> estimator_status;       // [K] EstimatorStatus
   std::vector<std::int32_t> estimator_iterations;  // [K]
-  std::vector<std::uint8_t> projected;             // [K·U] eq. (17) moved UAV i planning from epoch k
+  std::vector<std::uint8_t> projected;             // [K·U] PlannerFlag bits of UAV i's move planning from epoch k
 
   void resize(int epochs, int uavs, int measurements_per_waypoint, int measurement_slots);
   const Vec2& position(int epoch, int uav) const { return uav_positions[static_cast<std::size_t>(epoch) * num_uavs + uav]; }

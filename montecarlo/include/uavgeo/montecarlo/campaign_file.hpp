@@ -4,7 +4,7 @@
 //
 // Layout (N trials, K epochs, U UAVs, M measurements per waypoint, S sensor kinds, E emitters,
 // T threats); "full" marks datasets that only --store full keeps:
-//   /                      attributes format="uavgeo-campaign", format_version=3, version,
+//   /                      attributes format="uavgeo-campaign", format_version=4, version,
 //                          git_revision, created (ISO 8601 UTC), seed (uint64), trials (int64), store
 //   /config                string, the resolved YAML of the mission
 //   /epochs/phase          [K] int32          /epochs/waypoint_in_phase [K] int32
@@ -15,7 +15,8 @@
 //   /trials/crlb           [N,K,2,2] float64 m²
 //   /trials/measurements   [N,K,M,U,S] float64, one slot per sensor kind present, attributes
 //                          slots and slot_units (e.g. [aoa, tdoa], [rad, s]) (full)
-//   /trials/projected      [N,K,U] uint8, eq. (17) moved UAV i when planning from epoch k (full)
+//   /trials/projected      [N,K,U] uint8, PlannerFlag bits of UAV i's move planning from epoch k,
+//                          attributes flag_masks, flag_meanings, flags (full)
 //   /trials/estimator_status [N,K] int8, codes in its attributes
 //   /trials/estimator_iterations [N,K] int32
 //   /trials/completed      [N] uint8, 1 once every dataset of the trial is written
@@ -45,8 +46,11 @@ inline constexpr std::string_view kCampaignFormat = "uavgeo-campaign";
 // counted those that also had a finite CRLB). 3: the sensor kinds as one
 // list (SPEC §13): /trials/measurements is [N,K,M,U,S] with one slot per kind
 // the mission carries, named by its attributes slots and slot_units (1 and
-// 2 stored [aoa, scan] always). Every version is still read.
-inline constexpr int kCampaignFormatVersion = 3;
+// 2 stored [aoa, scan] always). 4: /trials/projected is the bit field of
+// PlannerFlag (SPEC §14), documented by its attributes flag_masks,
+// flag_meanings and flags; 1 to 3 stored 0 or 1, which is bit 1 of it.
+// Every version is still read.
+inline constexpr int kCampaignFormatVersion = 4;
 
 // --store: `full` keeps everything; `summary` drops the bulky trajectories,
 // measurements and projections but keeps what the statistics and a resume
