@@ -43,7 +43,8 @@ uavgeo_add_test(test_montecarlo_sensor_mixes SOURCES montecarlo/test_sensor_mix_
 add_dependencies(test_montecarlo_sensor_mixes uavgeo)  # runs the executable
 uavgeo_add_test(test_montecarlo_statistics SOURCES montecarlo/test_campaign_statistics.cpp LIBS uavgeo::montecarlo LABELS slow)
 add_dependencies(test_montecarlo_statistics uavgeo)  # runs the executable
-uavgeo_add_test(test_analysis SOURCES analysis/test_comparison.cpp analysis/test_figures.cpp LIBS uavgeo::analysis uavgeo::estimators HDF5::HDF5)
+uavgeo_add_test(test_analysis SOURCES analysis/test_comparison.cpp analysis/test_figures.cpp
+  analysis/test_mission_metrics.cpp LIBS uavgeo::analysis uavgeo::estimators HDF5::HDF5)
 target_compile_definitions(test_analysis PRIVATE UAVGEO_PLOTTER="${PROJECT_SOURCE_DIR}/analysis/python/plot_figures.py")
 add_dependencies(test_analysis uavgeo)
 # Issue #7: fault injection on the executable's files, numerical edge cases,

@@ -124,17 +124,6 @@ TEST_F(ComparisonTest, TableHasAColumnPerCampaignAndEveryRow) {
   EXPECT_NE(table.find(rmse), std::string::npos) << table;
 }
 
-TEST(MissionMetrics, PositionsThatAreNotFiniteHaveNoGaps) {
-  TrialRecord record;
-  record.resize(1, 4, 1, 1);
-  for (std::size_t i = 0; i < record.uav_positions.size(); ++i)
-    record.uav_positions[i] = Vec2(std::cos(0.3 * static_cast<double>(i)), std::sin(0.3 * static_cast<double>(i)));
-  record.uav_positions[2] = Vec2::Constant(std::numeric_limits<double>::quiet_NaN());
-  const std::vector<double> gaps = angular_gaps_deg(record, 0, Vec2::Zero());
-  ASSERT_EQ(gaps.size(), 4u);
-  for (const double gap : gaps) EXPECT_TRUE(std::isnan(gap));
-}
-
 // Key numbers of the figures (trial 0 of the default seed of `uavgeo
 // figures`): recorded in tests/data/figure_key_numbers.json. When the model
 // changes on purpose, rerun with UAVGEO_UPDATE_GOLDEN=1 to record new values,
