@@ -86,4 +86,21 @@ double min_threat_clearance(const MissionGeometry& geometry, const TrialRecord& 
   return clearance;
 }
 
+double min_pairwise_distance(const MissionGeometry& geometry, const TrialRecord& record, int phase) {
+  const int first = geometry.phase_first_epoch(phase);
+  const int end = first + geometry.phase_waypoints(phase);
+  double distance = std::numeric_limits<double>::infinity();
+  for (int k = first; k <= end; ++k) {
+    for (int i = 0; i < record.num_uavs; ++i) {
+      for (int j = i + 1; j < record.num_uavs; ++j) {
+        const double d = (position(record, k, i) - position(record, k, j)).norm();
+        // std::min(distance, NaN) keeps distance: the missing position would go unseen.
+        if (std::isnan(d)) return d;
+        distance = std::min(distance, d);
+      }
+    }
+  }
+  return distance;
+}
+
 }  // namespace uavgeo

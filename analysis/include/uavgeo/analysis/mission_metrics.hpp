@@ -1,6 +1,6 @@
 // Geometric outcomes of one trial that the paper's figures show (SPEC §12):
 // how the UAVs spread about the emitter, when they close on it, and how far
-// they stay from the threats. Analysis may use the truth.
+// they stay from the threats and from each other. Analysis may use the truth.
 #pragma once
 
 #include <optional>
@@ -42,5 +42,12 @@ std::optional<int> waypoints_to_min_range(const MissionGeometry& geometry, const
 // `phase`, m.
 double min_threat_clearance(const MissionGeometry& geometry, const TrialRecord& record, int phase,
                             const ThreatConfig& threat);
+
+// The smallest distance between any two UAVs over s(first) … s(last + 1) of
+// `phase`, m: how close the planner brings them to a collision. +infinity for
+// a mission of one UAV (no pair); otherwise NaN when a position in the phase
+// is NaN (a trial a file holds without its positions), rather than a minimum
+// over the positions that happen to be there.
+double min_pairwise_distance(const MissionGeometry& geometry, const TrialRecord& record, int phase);
 
 }  // namespace uavgeo
