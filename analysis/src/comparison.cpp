@@ -26,6 +26,8 @@ void add_trajectory_metrics(const CampaignFile& file, const MissionGeometry& geo
   const std::vector<std::uint8_t> completed = file.completed();
   std::vector<double> waypoint_sums(phases.size(), 0.0);
   std::vector<std::vector<double>> gap_sums(phases.size());
+  std::vector<double> separation_sums(phases.size(), 0.0);
+  std::vector<double> separation_mins(phases.size(), std::numeric_limits<double>::infinity());
   std::int64_t trials = 0;
   TrialRecord record;
   for (std::size_t n = 0; n < completed.size(); ++n) {
@@ -46,6 +48,10 @@ void add_trajectory_metrics(const CampaignFile& file, const MissionGeometry& geo
         phases[p].min_threat_clearance[t] =
             std::min(phases[p].min_threat_clearance[t], min_threat_clearance(geometry, record, phase, geometry.threats[t]));
       }
+      const double separation = min_pairwise_distance(geometry, record, phase);
+      separation_sums[p] += separation;
+      // A trial without its positions leaves no minimum over all of them; std::min would skip it.
+      separation_mins[p] = std::isnan(separation) ? separation : std::min(separation_mins[p], separation);
     }
   }
   for (std::size_t p = 0; p < phases.size() && trials > 0; ++p) {
@@ -53,6 +59,8 @@ void add_trajectory_metrics(const CampaignFile& file, const MissionGeometry& geo
       phases[p].mean_waypoints_to_min_range = waypoint_sums[p] / static_cast<double>(phases[p].trials_reaching_min_range);
     for (double& sum : gap_sums[p]) sum /= static_cast<double>(trials);
     phases[p].mean_final_gaps_deg = gap_sums[p];
+    phases[p].min_uav_separation = separation_mins[p];
+    phases[p].mean_min_uav_separation = separation_sums[p] / static_cast<double>(trials);
   }
 }
 
@@ -119,6 +127,7 @@ CampaignComparison compare_campaign(const CampaignFile& file) {
   comparison.label = file.path().filename().string();
   comparison.mission_name = header.mission_name;
   comparison.sensors = sensors_text(config);
+  comparison.uavs = static_cast<int>(config.uavs.size());
   comparison.trials_completed = std::count(completed.begin(), completed.end(), std::uint8_t{1});
   comparison.has_trajectories = header.store == StoreMode::full;
   const std::optional<EpochStatistics> stored = file.statistics();
@@ -165,6 +174,10 @@ void print_comparison(std::span<const CampaignComparison> campaigns, std::ostrea
       {"min threat clearance (m)", geometric([](auto&, auto& p) {
          if (p.min_threat_clearance.empty()) return std::string("no threats");
          return joined(p.min_threat_clearance, ", ");
+       })},
+      {"min UAV separation (m)", geometric([](auto& c, auto& p) {
+         if (c.uavs < 2) return std::string("one UAV");
+         return length_text(p.min_uav_separation) + " (mean " + length_text(p.mean_min_uav_separation) + ")";
        })},
   };
 

@@ -30,20 +30,42 @@ MissionConfig load_panel(const std::string& panel, const std::vector<std::string
   return *loaded.config;
 }
 
+// ctest runs each test in a process of its own, side by side: one file each.
+fs::path scratch_file(const std::string& stem) {
+  return fs::temp_directory_path() / ("uavgeo-comparison-" + stem + "-" + std::to_string(getpid()) + ".h5");
+}
+
+CampaignResult run_small_campaign(const MissionConfig& config, const fs::path& output, std::int64_t trials,
+                                  StoreMode store = StoreMode::full) {
+  CampaignOptions options;
+  options.seed = 77;
+  options.trials = trials;
+  options.threads = 2;
+  options.store = store;
+  options.output = output;
+  options.force = true;
+  const MpiSession mpi;
+  return run_campaign(config, options, mission_trial_workers(config), mpi);
+}
+
+// The line of `table` (print_comparison) that holds row `name` of `phase`.
+std::string table_row(const std::string& table, int phase, const std::string& name) {
+  std::istringstream lines(table);
+  const std::string heading = "phase " + std::to_string(phase);
+  bool in_phase = false;
+  for (std::string line; std::getline(lines, line);) {
+    if (line.starts_with("phase ")) in_phase = line == heading;
+    if (in_phase && line.starts_with("  " + name + "  ")) return line;
+  }
+  return {};
+}
+
 class ComparisonTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    // ctest runs each test in a process of its own, side by side: one file each.
-    path_ = new fs::path(fs::temp_directory_path() / ("uavgeo-comparison-test-" + std::to_string(getpid()) + ".h5"));
+    path_ = new fs::path(scratch_file("test"));
     config_ = new MissionConfig(load_panel("fig7a", {"emitters[0].waypoints=60", "emitters[1].waypoints=60"}));
-    CampaignOptions options;
-    options.seed = 77;
-    options.trials = 6;
-    options.threads = 2;
-    options.output = *path_;
-    options.force = true;
-    const MpiSession mpi;
-    const CampaignResult result = run_campaign(*config_, options, mission_trial_workers(*config_), mpi);
+    const CampaignResult result = run_small_campaign(*config_, *path_, 6);
     ASSERT_EQ(result.status, CampaignStatus::completed) << result.message;
   }
   static void TearDownTestSuite() {
@@ -72,6 +94,7 @@ TEST_F(ComparisonTest, NumbersEqualARecomputationFromTheTrials) {
     double squared_error_sum = 0.0, crlb_sum = 0.0, waypoint_sum = 0.0;
     int reached = 0;
     std::vector<double> clearance(config_->threats.size(), std::numeric_limits<double>::infinity());
+    double separation = std::numeric_limits<double>::infinity(), separation_sum = 0.0;
     for (int n = 0; n < 6; ++n) {
       file.read_trial(n, record);
       squared_error_sum += (record.estimates[last] - emitter).squaredNorm();
@@ -89,6 +112,14 @@ TEST_F(ComparisonTest, NumbersEqualARecomputationFromTheTrials) {
         for (int k = first; k <= last + 1; ++k)
           for (int i = 0; i < 3; ++i)
             clearance[t] = std::min(clearance[t], (record.position(k, i) - config_->threats[t].position).norm());
+      double trial_separation = std::numeric_limits<double>::infinity();
+      for (int k = first; k <= last + 1; ++k)
+        for (int i = 0; i < 3; ++i)
+          for (int j = 0; j < 3; ++j)
+            if (i != j)
+              trial_separation = std::min(trial_separation, (record.position(k, i) - record.position(k, j)).norm());
+      separation = std::min(separation, trial_separation);
+      separation_sum += trial_separation;
     }
     const PhaseComparison& p = comparison.phases[static_cast<std::size_t>(phase)];
     EXPECT_NEAR(p.summary.rmse, std::sqrt(squared_error_sum / 6.0), 1e-9 * p.summary.rmse);
@@ -101,6 +132,8 @@ TEST_F(ComparisonTest, NumbersEqualARecomputationFromTheTrials) {
     }
     ASSERT_EQ(p.min_threat_clearance.size(), clearance.size());
     for (std::size_t t = 0; t < clearance.size(); ++t) EXPECT_DOUBLE_EQ(p.min_threat_clearance[t], clearance[t]);
+    EXPECT_DOUBLE_EQ(p.min_uav_separation, separation);
+    EXPECT_NEAR(p.mean_min_uav_separation, separation_sum / 6.0, 1e-12 * separation_sum);
     double gap_sum = 0.0;
     for (const double gap : p.mean_final_gaps_deg) gap_sum += gap;
     EXPECT_NEAR(gap_sum, 360.0, 1e-9);
@@ -115,13 +148,59 @@ TEST_F(ComparisonTest, TableHasAColumnPerCampaignAndEveryRow) {
   const std::string table = out.str();
   for (const char* row : {"final RMSE (m)", "final sqrt(CRLB) (m)", "efficiency CRLB/MSE", "waypoints to RMSE < 1 km",
                           "waypoints to RMSE < 100 m", "waypoints to d_min circle", "final gaps (deg)",
-                          "min threat clearance (m)", "phase 0", "phase 1"})
+                          "min threat clearance (m)", "min UAV separation (m)", "phase 0", "phase 1"})
     EXPECT_NE(table.find(row), std::string::npos) << row << "\n" << table;
   const std::string label = path_->filename().string();
   EXPECT_NE(table.find(label + "  " + label), std::string::npos) << table;
   char rmse[32];
   std::snprintf(rmse, sizeof rmse, "%.1f", campaigns[0].phases[0].summary.rmse);
   EXPECT_NE(table.find(rmse), std::string::npos) << table;
+}
+
+TEST_F(ComparisonTest, SeparationRowShowsTheClosestPairOverTrialsAndTheMeanOfEachTrialsClosest) {
+  const std::vector<CampaignComparison> campaigns{compare_campaign(CampaignFile::open(*path_, false))};
+  std::ostringstream out;
+  print_comparison(campaigns, out);
+  for (int phase = 0; phase < 2; ++phase) {
+    const PhaseComparison& p = campaigns[0].phases[static_cast<std::size_t>(phase)];
+    // fig7a's UAVs stay metres apart and more, where length_text gives decimetres.
+    ASSERT_GT(p.min_uav_separation, 1.0);
+    ASSERT_GE(p.mean_min_uav_separation, p.min_uav_separation);
+    char cell[64];
+    std::snprintf(cell, sizeof cell, "%.1f (mean %.1f)", p.min_uav_separation, p.mean_min_uav_separation);
+    const std::string row = table_row(out.str(), phase, "min UAV separation (m)");
+    EXPECT_NE(row.find(cell), std::string::npos) << "phase " << phase << ": " << cell << "\n" << out.str();
+  }
+}
+
+TEST(ComparisonRows, SeparationNeedsTheTrajectoriesAndTwoUavs) {
+  const fs::path summary_store = scratch_file("summary-store");
+  const fs::path one_uav = scratch_file("one-uav");
+  const std::vector<std::string> short_phases{"emitters[0].waypoints=10", "emitters[1].waypoints=10"};
+  const CampaignResult summary_run =
+      run_small_campaign(load_panel("fig7a", short_phases), summary_store, 2, StoreMode::summary);
+  ASSERT_EQ(summary_run.status, CampaignStatus::completed) << summary_run.message;
+  // One AOA UAV measures one bearing per epoch: only the cumulative FIM is regular.
+  MissionConfig single = load_panel("fig6a", short_phases);
+  single.uavs.resize(1);
+  single.planner.fim = PlannerFim::cumulative;
+  const CampaignResult single_run = run_small_campaign(single, one_uav, 2);
+  ASSERT_EQ(single_run.status, CampaignStatus::completed) << single_run.message;
+
+  const std::vector<CampaignComparison> campaigns{compare_campaign(CampaignFile::open(summary_store, false)),
+                                                  compare_campaign(CampaignFile::open(one_uav, false))};
+  fs::remove(summary_store);
+  fs::remove(one_uav);
+  std::ostringstream out;
+  print_comparison(campaigns, out);
+  for (int phase = 0; phase < 2; ++phase) {
+    const std::string row = table_row(out.str(), phase, "min UAV separation (m)");
+    const std::size_t summary_cell = row.find("(summary store)");
+    ASSERT_NE(summary_cell, std::string::npos) << out.str();
+    EXPECT_NE(row.find("one UAV", summary_cell), std::string::npos) << out.str();
+  }
+  const PhaseComparison& single_phase = campaigns[1].phases[0];
+  EXPECT_TRUE(std::isinf(single_phase.min_uav_separation) && std::isinf(single_phase.mean_min_uav_separation));
 }
 
 // Key numbers of the figures (trial 0 of the default seed of `uavgeo

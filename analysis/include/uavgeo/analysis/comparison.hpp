@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <ostream>
 #include <span>
@@ -22,12 +23,17 @@ struct PhaseComparison {
   std::int64_t trials_reaching_min_range = 0;
   std::vector<double> min_threat_clearance;  // per threat, the smallest over every trial, m
   std::vector<double> mean_final_gaps_deg;   // sorted gaps about the emitter at the phase's end, mean over trials
+  // The closest two UAVs come (min_pairwise_distance), m: over every trial,
+  // and each trial's closest, mean over trials. +infinity for one UAV.
+  double min_uav_separation = std::numeric_limits<double>::quiet_NaN();
+  double mean_min_uav_separation = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct CampaignComparison {
   std::string label;  // the file name
   std::string mission_name;
   std::string sensors;  // e.g. "3 x aoa+tdoa", from the stored config
+  int uavs = 0;  // U, from the stored config
   std::int64_t trials_completed = 0;
   bool has_trajectories = false;
   std::vector<PhaseComparison> phases;
