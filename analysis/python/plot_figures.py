@@ -103,14 +103,28 @@ def trajectory_panel(name, data, out_dir, formats):
             ax.plot(paths_km[trial, :, u, 0], paths_km[trial, :, u, 1], color=UAV_COLOURS[u % len(UAV_COLOURS)],
                     alpha=0.08, linewidth=0.6)
     for u in range(paths_km.shape[2]):
-        colour = UAV_COLOURS[u % len(UAV_COLOURS)]
-        ax.plot(paths_km[0, :, u, 0], paths_km[0, :, u, 1], color=colour, linewidth=1.1, label=f"UAV {u + 1}")
-        ax.plot(paths_km[0, 0, u, 0], paths_km[0, 0, u, 1], "o", color=colour, markersize=4)
-    emitters_km = data["emitters"] / 1000.0
-    ax.plot(emitters_km[:, 0], emitters_km[:, 1], "k*", markersize=9, label="emitter")
-    for e in emitters_km:
-        draw_circle(ax, e, data["min_range"] / 1000.0, color="k", linewidth=0.6, linestyle=":")
-    threats = data["threats"]
+        draw_path(ax, paths_km[0, :, u, :], UAV_COLOURS[u % len(UAV_COLOURS)], f"UAV {u + 1}", 1.1)
+    draw_scene(ax, [data])
+    ax.set_title(TITLES.get(name, name), fontsize=9)
+    save(fig, out_dir, name, formats)
+
+
+def draw_path(ax, path_km, colour, label, linewidth):
+    """One UAV's path, [K+1, 2] in km, with its start marked."""
+    ax.plot(path_km[:, 0], path_km[:, 1], color=colour, linewidth=linewidth, label=label)
+    ax.plot(path_km[0, 0], path_km[0, 1], "o", color=colour, markersize=4)
+
+
+def draw_scene(ax, campaigns):
+    """The true emitters with their d_min circles and the threats with their kappa
+    circles of `campaigns`, each drawn once where campaigns share it, on km axes."""
+    emitters_km = [(x / 1000.0, y / 1000.0, data["min_range"] / 1000.0)
+                   for data in campaigns for x, y in data["emitters"]]
+    stars = np.array(list(dict.fromkeys((x, y) for x, y, _ in emitters_km)))
+    ax.plot(stars[:, 0], stars[:, 1], "k*", markersize=9, label="emitter")
+    for x, y, min_range in dict.fromkeys(emitters_km):
+        draw_circle(ax, (x, y), min_range, color="k", linewidth=0.6, linestyle=":")
+    threats = dict.fromkeys(tuple(threat) for data in campaigns for threat in data["threats"])
     for i, (x, y, kappa) in enumerate(threats):
         ax.plot(x / 1000.0, y / 1000.0, "rx", markersize=7, label="threat" if i == 0 else None)
         draw_circle(ax, (x / 1000.0, y / 1000.0), kappa / 1000.0, color="r", linewidth=0.6, linestyle="--")
@@ -118,11 +132,9 @@ def trajectory_panel(name, data, out_dir, formats):
                     xytext=(4, -10), fontsize=7, color="r")
     ax.set_xlabel("x (km)")
     ax.set_ylabel("y (km)")
-    ax.set_title(TITLES.get(name, name), fontsize=9)
     ax.set_aspect("equal", adjustable="datalim")
     ax.grid(True, linewidth=0.3)
     ax.legend(fontsize=7, loc="best")
-    save(fig, out_dir, name, formats)
 
 
 def mark_phases(ax, phase):
