@@ -1,5 +1,6 @@
-// uavgeo compare FILE.h5... [--plot OUT.png]   (SPEC §10)
+// uavgeo compare FILE.h5... [--plot OUT.png] [--paths OUT.png [--trial N]]   (SPEC §10)
 // Wires the command line to analysis/comparison.hpp.
+#include <cstdint>
 #include <memory>
 #include <vector>
 
@@ -14,27 +15,42 @@ namespace {
 struct CompareArguments {
   std::vector<std::string> files;
   std::string plot;
+  std::string paths;
+  std::string trial = "0";
   std::string plotter = UAVGEO_DEFAULT_PLOTTER;
 };
 
 int run_compare_command(const CompareArguments& arguments) {
+  const auto trial = parse_integer_option<std::int64_t>("compare", "--trial", arguments.trial, 0, kMaxTrials - 1);
+  if (!trial) return kExitBadInput;
   std::vector<CampaignComparison> campaigns;
   for (const std::string& path : arguments.files) {
     try {
-      campaigns.push_back(compare_campaign(CampaignFile::open(path, false)));
+      const CampaignFile file = CampaignFile::open(path, false);
+      // Refused before any table or figure, so that bad input writes nothing.
+      if (!arguments.paths.empty()) {
+        if (const std::string refusal = path_overlay_refusal(file, *trial); !refusal.empty()) {
+          std::cerr << "uavgeo compare: error: --paths: " << refusal << '\n';
+          return kExitBadInput;
+        }
+      }
+      campaigns.push_back(compare_campaign(file));
     } catch (const std::exception& e) {
       std::cerr << "uavgeo compare: error: " << e.what() << '\n';
       return kExitBadInput;
     }
   }
   print_comparison(campaigns, std::cout);
-  if (!arguments.plot.empty()) {
-    const Plotter plotter{.script = arguments.plotter};
-    if (const int status = plotter.draw_mse_overlay(arguments.files, arguments.plot); status != 0) {
-      std::cerr << "uavgeo compare: error: drawing " << arguments.plot << " failed (status " << status << ")\n";
-      return kExitFailure;
-    }
-  }
+  const Plotter plotter{.script = arguments.plotter};
+  const auto drawn = [](const std::string& output, int status) {
+    if (status != 0) std::cerr << "uavgeo compare: error: drawing " << output << " failed (status " << status << ")\n";
+    return status == 0;
+  };
+  if (!arguments.plot.empty() && !drawn(arguments.plot, plotter.draw_mse_overlay(arguments.files, arguments.plot)))
+    return kExitFailure;
+  if (!arguments.paths.empty() &&
+      !drawn(arguments.paths, plotter.draw_path_overlay(arguments.files, *trial, arguments.paths)))
+    return kExitFailure;
   return kExitSuccess;
 }
 
@@ -45,6 +61,11 @@ void register_compare(CLI::App& app) {
   CLI::App* compare = app.add_subcommand("compare", "Side-by-side table of several campaigns (sensor mixes, beta, kappa)");
   compare->add_option("files", arguments->files, "Campaign files (HDF5)")->required();
   compare->add_option("--plot", arguments->plot, "Also draw the overlaid MSE curves into this PNG/PDF file");
+  CLI::Option* paths = compare->add_option(
+      "--paths", arguments->paths,
+      "Also draw one trial's UAV paths of every campaign, over the emitters and threats, into this PNG/PDF file "
+      "(needs --store full files)");
+  compare->add_option("--trial", arguments->trial, "The trial --paths draws")->capture_default_str()->needs(paths);
   compare->add_option("--plotter", arguments->plotter, "The plotting script")->capture_default_str();
   on_run(*compare, [arguments] { return run_compare_command(*arguments); });
 }

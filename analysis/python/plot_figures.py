@@ -34,7 +34,8 @@ TITLES = {
     "mix-aoa-fdoa": "AOA + FDOA, $\\beta_{max}=10$, $\\kappa=1$ km",
     "mix-all-four": "AOA + scan + TDOA + FDOA, $\\beta_{max}=10$, $\\kappa=1$ km",
 }
-UAV_COLOURS = ["tab:blue", "tab:orange", "tab:green", "tab:purple", "tab:brown", "tab:pink"]
+# One per UAV in a trajectory panel, one per campaign in a path overlay; red marks the threats.
+PATH_COLOURS = ["tab:blue", "tab:orange", "tab:green", "tab:purple", "tab:brown", "tab:pink"]
 # Faint paths of other trials: enough to show the spread, few enough to stay legible.
 MAX_BACKGROUND_TRIALS = 30
 
@@ -49,7 +50,9 @@ def dataset(h5, path, source):
     return h5[path][()]
 
 
-def read_campaign(path):
+def read_campaign(path, trial=None):
+    """The datasets the figures draw. UAV paths: of `trial` alone when given, else
+    of the first completed trial and up to MAX_BACKGROUND_TRIALS more."""
     try:
         h5 = h5py.File(path, "r")
     except OSError as error:
@@ -74,7 +77,12 @@ def read_campaign(path):
         if "/trials/uav_positions" in h5:
             positions = h5["/trials/uav_positions"]
             completed = dataset(h5, "/trials/completed", path).astype(bool)
-            trials = np.flatnonzero(completed)[: MAX_BACKGROUND_TRIALS + 1]
+            if trial is None:
+                trials = np.flatnonzero(completed)[: MAX_BACKGROUND_TRIALS + 1]
+            elif 0 <= trial < len(completed) and completed[trial]:
+                trials = [trial]
+            else:
+                raise BadCampaignFile(f"{path}: no completed trial {trial} (the file holds {len(completed)} trials)")
             data["paths"] = positions[trials, ...] if len(trials) else None
         else:
             data["paths"] = None
@@ -100,10 +108,10 @@ def trajectory_panel(name, data, out_dir, formats):
     fig, ax = plt.subplots(figsize=(3.5, 3.5), constrained_layout=True)
     for trial in range(1, paths_km.shape[0]):
         for u in range(paths_km.shape[2]):
-            ax.plot(paths_km[trial, :, u, 0], paths_km[trial, :, u, 1], color=UAV_COLOURS[u % len(UAV_COLOURS)],
+            ax.plot(paths_km[trial, :, u, 0], paths_km[trial, :, u, 1], color=PATH_COLOURS[u % len(PATH_COLOURS)],
                     alpha=0.08, linewidth=0.6)
     for u in range(paths_km.shape[2]):
-        draw_path(ax, paths_km[0, :, u, :], UAV_COLOURS[u % len(UAV_COLOURS)], f"UAV {u + 1}", 1.1)
+        draw_path(ax, paths_km[0, :, u, :], PATH_COLOURS[u % len(PATH_COLOURS)], f"UAV {u + 1}", 1.1)
     draw_scene(ax, [data])
     ax.set_title(TITLES.get(name, name), fontsize=9)
     save(fig, out_dir, name, formats)
@@ -201,6 +209,25 @@ def overlay(paths, out_path):
     plt.close(fig)
 
 
+def path_overlay(files, trial, out_path):
+    """Trial `trial`'s UAV paths of several campaigns, one colour each, over their
+    emitters and threats (uavgeo compare --paths)."""
+    fig, ax = plt.subplots(figsize=(5.0, 5.0), constrained_layout=True)
+    campaigns = []
+    for index, path in enumerate(files):
+        data = read_campaign(path, trial)
+        if data["paths"] is None:
+            raise BadCampaignFile(f"{path}: the path overlay needs /trials/uav_positions (run with --store full)")
+        colour = PATH_COLOURS[index % len(PATH_COLOURS)]
+        paths_km = data["paths"][0] / 1000.0  # [K+1, U, 2]
+        for u in range(paths_km.shape[1]):
+            draw_path(ax, paths_km[:, u, :], colour, os.path.basename(path) if u == 0 else None, 1.0)
+        campaigns.append(data)
+    draw_scene(ax, campaigns)
+    fig.savefig(out_path, dpi=SETTINGS["dpi"])
+    plt.close(fig)
+
+
 def main(argv):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--campaigns", help="folder holding PANEL.h5 for every panel")
@@ -208,15 +235,20 @@ def main(argv):
     parser.add_argument("--formats", default="png", help="comma-separated: png, pdf")
     parser.add_argument("--panels", default=",".join(PANELS), help="comma-separated subset of the panels")
     parser.add_argument("--overlay", metavar="FILE", help="draw the MSE curves of --files into FILE instead")
-    parser.add_argument("--files", nargs="*", default=[], help="campaign files for --overlay")
+    parser.add_argument("--paths", metavar="FILE", help="draw one trial's UAV paths of --files into FILE instead")
+    parser.add_argument("--trial", type=int, default=0, help="the trial --paths draws")
+    parser.add_argument("--files", nargs="*", default=[], help="campaign files for --overlay and --paths")
     parser.add_argument("--dpi", type=int, default=SETTINGS["dpi"], help="resolution of raster figures")
     args = parser.parse_args(argv)
     SETTINGS["dpi"] = args.dpi
     try:
-        if args.overlay:
+        if args.overlay or args.paths:
             if not args.files:
-                parser.error("--overlay needs --files")
-            overlay(args.files, args.overlay)
+                parser.error("--overlay and --paths need --files")
+            if args.overlay:
+                overlay(args.files, args.overlay)
+            if args.paths:
+                path_overlay(args.files, args.trial, args.paths)
             return 0
         if not args.campaigns or not args.out:
             parser.error("--campaigns and --out are required")

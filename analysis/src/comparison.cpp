@@ -219,4 +219,20 @@ void print_comparison(std::span<const CampaignComparison> campaigns, std::ostrea
   }
 }
 
+std::string path_overlay_refusal(const CampaignFile& file, std::int64_t trial) {
+  const CampaignHeader& header = file.header();
+  const std::string name = file.path().string();
+  if (header.store != StoreMode::full) {
+    return name + ": stored with --store " + std::string(to_string(header.store)) +
+           ", which keeps no UAV positions to draw (run the campaign with --store full)";
+  }
+  if (trial < 0 || trial >= header.trials) {
+    return name + ": no trial " + std::to_string(trial) + " to draw: the file holds " + std::to_string(header.trials) +
+           (header.trials == 1 ? " trial (0)" : " trials (0 to " + std::to_string(header.trials - 1) + ")");
+  }
+  if (!file.completed()[static_cast<std::size_t>(trial)])
+    return name + ": trial " + std::to_string(trial) + " is not completed (resume the campaign first)";
+  return {};
+}
+
 }  // namespace uavgeo

@@ -30,4 +30,11 @@ int Plotter::draw_mse_overlay(const std::vector<std::string>& campaign_files, co
   return run(arguments);
 }
 
+int Plotter::draw_path_overlay(const std::vector<std::string>& campaign_files, std::int64_t trial,
+                               const std::string& output) const {
+  std::vector<std::string> arguments{"--paths", output, "--trial", std::to_string(trial), "--files"};
+  arguments.insert(arguments.end(), campaign_files.begin(), campaign_files.end());
+  return run(arguments);
+}
+
 }  // namespace uavgeo

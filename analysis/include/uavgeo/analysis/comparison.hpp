@@ -46,4 +46,9 @@ CampaignComparison compare_campaign(const CampaignFile& file);
 // The side-by-side table: one column per campaign, one block of rows per phase.
 void print_comparison(std::span<const CampaignComparison> campaigns, std::ostream& out);
 
+// Why `compare --paths` cannot draw trial `trial` of `file` (its store mode
+// kept no positions, or it holds no such completed trial), naming the file;
+// empty when it can.
+std::string path_overlay_refusal(const CampaignFile& file, std::int64_t trial);
+
 }  // namespace uavgeo

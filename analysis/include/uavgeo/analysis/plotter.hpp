@@ -3,6 +3,7 @@
 // through a shell, so that no path needs quoting.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -17,6 +18,11 @@ struct Plotter {
   int run(const std::vector<std::string>& arguments) const;
   // Overlaid MSE and CRLB curves of `campaign_files` into `output`.
   int draw_mse_overlay(const std::vector<std::string>& campaign_files, const std::string& output) const;
+  // Trial `trial`'s UAV paths of `campaign_files`, over their emitters, d_min
+  // circles and threats, into `output`. The files must hold that trial's
+  // positions (path_overlay_refusal).
+  int draw_path_overlay(const std::vector<std::string>& campaign_files, std::int64_t trial,
+                        const std::string& output) const;
 };
 
 }  // namespace uavgeo
