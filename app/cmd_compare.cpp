@@ -65,7 +65,10 @@ void register_compare(CLI::App& app) {
       "--paths", arguments->paths,
       "Also draw one trial's UAV paths of every campaign, over the emitters and threats, into this PNG/PDF file "
       "(needs --store full files)");
-  compare->add_option("--trial", arguments->trial, "The trial --paths draws")->capture_default_str()->needs(paths);
+  compare->add_option("--trial", arguments->trial, "The trial --paths draws")
+      ->type_name("INT")
+      ->capture_default_str()
+      ->needs(paths);
   compare->add_option("--plotter", arguments->plotter, "The plotting script")->capture_default_str();
   on_run(*compare, [arguments] { return run_compare_command(*arguments); });
 }
