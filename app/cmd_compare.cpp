@@ -1,6 +1,9 @@
 // uavgeo compare FILE.h5... [--plot OUT.png] [--paths OUT.png [--trial N]]   (SPEC §10)
 // Wires the command line to analysis/comparison.hpp.
+#include <algorithm>
+#include <cctype>
 #include <cstdint>
+#include <filesystem>
 #include <memory>
 #include <vector>
 
@@ -19,6 +22,17 @@ struct CompareArguments {
   std::string trial = "0";
   std::string plotter = UAVGEO_DEFAULT_PLOTTER;
 };
+
+// matplotlib takes the format from the extension and fails on one it lacks
+// only after the table; these are the two the figures are made in (SPEC §12).
+const CLI::Validator kFigureFile(
+    [](std::string& path) {
+      std::string extension = std::filesystem::path(path).extension().string();
+      std::ranges::transform(extension, extension.begin(),
+                             [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+      return extension == ".png" || extension == ".pdf" ? std::string() : "expected a .png or .pdf file, got " + path;
+    },
+    "PNG|PDF");
 
 int run_compare_command(const CompareArguments& arguments) {
   const auto trial = parse_integer_option<std::int64_t>("compare", "--trial", arguments.trial, 0, kMaxTrials - 1);
@@ -60,11 +74,13 @@ void register_compare(CLI::App& app) {
   auto arguments = std::make_shared<CompareArguments>();
   CLI::App* compare = app.add_subcommand("compare", "Side-by-side table of several campaigns (sensor mixes, beta, kappa)");
   compare->add_option("files", arguments->files, "Campaign files (HDF5)")->required();
-  compare->add_option("--plot", arguments->plot, "Also draw the overlaid MSE curves into this PNG/PDF file");
+  compare->add_option("--plot", arguments->plot, "Also draw the overlaid MSE curves into this PNG/PDF file")
+      ->check(kFigureFile);
   CLI::Option* paths = compare->add_option(
       "--paths", arguments->paths,
       "Also draw one trial's UAV paths of every campaign, over the emitters and threats, into this PNG/PDF file "
-      "(needs --store full files)");
+      "(needs --store full files)")
+      ->check(kFigureFile);
   compare->add_option("--trial", arguments->trial, "The trial --paths draws")
       ->type_name("INT")
       ->capture_default_str()

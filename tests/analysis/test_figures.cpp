@@ -206,6 +206,13 @@ TEST_F(FiguresTest, ComparePathsRefusesWhatItCannotDrawWithStatusTwo) {
   }
   const auto without_paths = uavgeo({"compare", full.string(), "--trial", "1"});
   EXPECT_EQ(without_paths.exit_code, 2) << "--trial needs --paths";
+  for (const char* option : {"--paths", "--plot"}) {
+    const fs::path gif = scratch_ / "figure.gif";
+    const auto result = uavgeo({"compare", full.string(), option, gif.string()});
+    EXPECT_EQ(result.exit_code, 2) << option << "\n" << result.err;
+    EXPECT_NE(result.err.find("expected a .png or .pdf file"), std::string::npos) << result.err;
+    EXPECT_FALSE(fs::exists(gif)) << option;
+  }
 }
 
 }  // namespace
