@@ -34,7 +34,8 @@ TITLES = {
     "mix-aoa-fdoa": "AOA + FDOA, $\\beta_{max}=10$, $\\kappa=1$ km",
     "mix-all-four": "AOA + scan + TDOA + FDOA, $\\beta_{max}=10$, $\\kappa=1$ km",
 }
-UAV_COLOURS = ["tab:blue", "tab:orange", "tab:green", "tab:purple", "tab:brown", "tab:pink"]
+# One per UAV in a trajectory panel, one per campaign in a path overlay; red marks the threats.
+PATH_COLOURS = ["tab:blue", "tab:orange", "tab:green", "tab:purple", "tab:brown", "tab:pink"]
 # Faint paths of other trials: enough to show the spread, few enough to stay legible.
 MAX_BACKGROUND_TRIALS = 30
 
@@ -49,7 +50,9 @@ def dataset(h5, path, source):
     return h5[path][()]
 
 
-def read_campaign(path):
+def read_campaign(path, trial=None):
+    """The datasets the figures draw. UAV paths: of `trial` alone when given, else
+    of the first completed trial and up to MAX_BACKGROUND_TRIALS more."""
     try:
         h5 = h5py.File(path, "r")
     except OSError as error:
@@ -74,7 +77,12 @@ def read_campaign(path):
         if "/trials/uav_positions" in h5:
             positions = h5["/trials/uav_positions"]
             completed = dataset(h5, "/trials/completed", path).astype(bool)
-            trials = np.flatnonzero(completed)[: MAX_BACKGROUND_TRIALS + 1]
+            if trial is None:
+                trials = np.flatnonzero(completed)[: MAX_BACKGROUND_TRIALS + 1]
+            elif 0 <= trial < len(completed) and completed[trial]:
+                trials = [trial]
+            else:
+                raise BadCampaignFile(f"{path}: no completed trial {trial} (the file holds {len(completed)} trials)")
             data["paths"] = positions[trials, ...] if len(trials) else None
         else:
             data["paths"] = None
@@ -100,17 +108,31 @@ def trajectory_panel(name, data, out_dir, formats):
     fig, ax = plt.subplots(figsize=(3.5, 3.5), constrained_layout=True)
     for trial in range(1, paths_km.shape[0]):
         for u in range(paths_km.shape[2]):
-            ax.plot(paths_km[trial, :, u, 0], paths_km[trial, :, u, 1], color=UAV_COLOURS[u % len(UAV_COLOURS)],
+            ax.plot(paths_km[trial, :, u, 0], paths_km[trial, :, u, 1], color=PATH_COLOURS[u % len(PATH_COLOURS)],
                     alpha=0.08, linewidth=0.6)
     for u in range(paths_km.shape[2]):
-        colour = UAV_COLOURS[u % len(UAV_COLOURS)]
-        ax.plot(paths_km[0, :, u, 0], paths_km[0, :, u, 1], color=colour, linewidth=1.1, label=f"UAV {u + 1}")
-        ax.plot(paths_km[0, 0, u, 0], paths_km[0, 0, u, 1], "o", color=colour, markersize=4)
-    emitters_km = data["emitters"] / 1000.0
-    ax.plot(emitters_km[:, 0], emitters_km[:, 1], "k*", markersize=9, label="emitter")
-    for e in emitters_km:
-        draw_circle(ax, e, data["min_range"] / 1000.0, color="k", linewidth=0.6, linestyle=":")
-    threats = data["threats"]
+        draw_path(ax, paths_km[0, :, u, :], PATH_COLOURS[u % len(PATH_COLOURS)], f"UAV {u + 1}", 1.1)
+    draw_scene(ax, [data])
+    ax.set_title(TITLES.get(name, name), fontsize=9)
+    save(fig, out_dir, name, formats)
+
+
+def draw_path(ax, path_km, colour, label, linewidth):
+    """One UAV's path, [K+1, 2] in km, with its start marked."""
+    ax.plot(path_km[:, 0], path_km[:, 1], color=colour, linewidth=linewidth, label=label)
+    ax.plot(path_km[0, 0], path_km[0, 1], "o", color=colour, markersize=4)
+
+
+def draw_scene(ax, campaigns):
+    """The true emitters with their d_min circles and the threats with their kappa
+    circles of `campaigns`, each drawn once where campaigns share it, on km axes."""
+    emitters_km = [(x / 1000.0, y / 1000.0, data["min_range"] / 1000.0)
+                   for data in campaigns for x, y in data["emitters"]]
+    stars = np.array(list(dict.fromkeys((x, y) for x, y, _ in emitters_km)))
+    ax.plot(stars[:, 0], stars[:, 1], "k*", markersize=9, label="emitter")
+    for x, y, min_range in dict.fromkeys(emitters_km):
+        draw_circle(ax, (x, y), min_range, color="k", linewidth=0.6, linestyle=":")
+    threats = dict.fromkeys(tuple(threat) for data in campaigns for threat in data["threats"])
     for i, (x, y, kappa) in enumerate(threats):
         ax.plot(x / 1000.0, y / 1000.0, "rx", markersize=7, label="threat" if i == 0 else None)
         draw_circle(ax, (x / 1000.0, y / 1000.0), kappa / 1000.0, color="r", linewidth=0.6, linestyle="--")
@@ -118,11 +140,9 @@ def trajectory_panel(name, data, out_dir, formats):
                     xytext=(4, -10), fontsize=7, color="r")
     ax.set_xlabel("x (km)")
     ax.set_ylabel("y (km)")
-    ax.set_title(TITLES.get(name, name), fontsize=9)
     ax.set_aspect("equal", adjustable="datalim")
     ax.grid(True, linewidth=0.3)
     ax.legend(fontsize=7, loc="best")
-    save(fig, out_dir, name, formats)
 
 
 def mark_phases(ax, phase):
@@ -189,6 +209,25 @@ def overlay(paths, out_path):
     plt.close(fig)
 
 
+def path_overlay(files, trial, out_path):
+    """Trial `trial`'s UAV paths of several campaigns, one colour each, over their
+    emitters and threats (uavgeo compare --paths)."""
+    fig, ax = plt.subplots(figsize=(5.0, 5.0), constrained_layout=True)
+    campaigns = []
+    for index, path in enumerate(files):
+        data = read_campaign(path, trial)
+        if data["paths"] is None:
+            raise BadCampaignFile(f"{path}: the path overlay needs /trials/uav_positions (run with --store full)")
+        colour = PATH_COLOURS[index % len(PATH_COLOURS)]
+        paths_km = data["paths"][0] / 1000.0  # [K+1, U, 2]
+        for u in range(paths_km.shape[1]):
+            draw_path(ax, paths_km[:, u, :], colour, os.path.basename(path) if u == 0 else None, 1.0)
+        campaigns.append(data)
+    draw_scene(ax, campaigns)
+    fig.savefig(out_path, dpi=SETTINGS["dpi"])
+    plt.close(fig)
+
+
 def main(argv):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--campaigns", help="folder holding PANEL.h5 for every panel")
@@ -196,15 +235,20 @@ def main(argv):
     parser.add_argument("--formats", default="png", help="comma-separated: png, pdf")
     parser.add_argument("--panels", default=",".join(PANELS), help="comma-separated subset of the panels")
     parser.add_argument("--overlay", metavar="FILE", help="draw the MSE curves of --files into FILE instead")
-    parser.add_argument("--files", nargs="*", default=[], help="campaign files for --overlay")
+    parser.add_argument("--paths", metavar="FILE", help="draw one trial's UAV paths of --files into FILE instead")
+    parser.add_argument("--trial", type=int, default=0, help="the trial --paths draws")
+    parser.add_argument("--files", nargs="*", default=[], help="campaign files for --overlay and --paths")
     parser.add_argument("--dpi", type=int, default=SETTINGS["dpi"], help="resolution of raster figures")
     args = parser.parse_args(argv)
     SETTINGS["dpi"] = args.dpi
     try:
-        if args.overlay:
+        if args.overlay or args.paths:
             if not args.files:
-                parser.error("--overlay needs --files")
-            overlay(args.files, args.overlay)
+                parser.error("--overlay and --paths need --files")
+            if args.overlay:
+                overlay(args.files, args.overlay)
+            if args.paths:
+                path_overlay(args.files, args.trial, args.paths)
             return 0
         if not args.campaigns or not args.out:
             parser.error("--campaigns and --out are required")
