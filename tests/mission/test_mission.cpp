@@ -175,5 +175,59 @@ TEST(Mission, LargerKappaKeepsUavsFartherFromThreats) {
   }
 }
 
+// SPEC §14 over whole missions with the real estimator. Teams of 4–6 AOA UAVs
+// stack on shared bearings without the separation (measured on main before
+// it: gaps of 0–1° between neighbours); with 1 km it holds after every update
+// of both phases, and no update had to give it up.
+TEST(Mission, TheSeparationHoldsOverWholeMissionsOfFourToSixUavs) {
+  const std::vector<Vec2> extra_starts{Vec2(-40000, 28000), Vec2(-47000, 30000), Vec2(-43000, 36500)};
+  for (const std::size_t uavs : {4u, 5u, 6u}) {
+    SCOPED_TRACE(std::to_string(uavs) + " UAVs");
+    MissionConfig config = load_panel("fig6a");
+    for (std::size_t i = 3; i < uavs; ++i) {
+      config.uavs.push_back(UavConfig{.position = extra_starts[i - 3], .sensors = {SensorKind::aoa}});
+    }
+    const MissionGeometry geometry = MissionGeometry::from_config(config);
+    double free_closest = std::numeric_limits<double>::infinity();
+    const TrialRecord free = fly(config);
+    for (int phase = 0; phase < geometry.num_phases(); ++phase) {
+      free_closest = std::min(free_closest, min_pairwise_distance(geometry, free, phase));
+    }
+    EXPECT_LT(free_closest, 1000.0);
+
+    config.planner.min_separation = 1000.0;
+    const TrialRecord record = fly(config);
+    for (int phase = 0; phase < geometry.num_phases(); ++phase) {
+      EXPECT_GE(min_pairwise_distance(geometry, record, phase), 1000.0) << "phase " << phase;
+    }
+    EXPECT_TRUE(std::ranges::none_of(record.projected, [](std::uint8_t flag) { return (flag & kFlagRelaxed) != 0; }));
+    EXPECT_TRUE(std::ranges::any_of(record.projected, [](std::uint8_t flag) { return (flag & kFlagSeparation) != 0; }));
+  }
+}
+
+// fig7a-turn15: a free move (no eq. 17 projection) never turns a heading —
+// the direction of the UAV's last move — by more than 15°, and the limit binds.
+TEST(Mission, NoFreeMoveOfATurnLimitedMissionTurnsMoreThanTheLimit) {
+  const MissionConfig config = load_panel("fig7a-turn15");
+  const double limit = deg_to_rad(config.platform.max_turn_deg);
+  const double step = config.platform.speed * config.platform.update_interval;
+  const TrialRecord record = fly(config);
+  int bound = 0;
+  for (int i = 0; i < record.num_uavs; ++i) {
+    Vec2 heading = Vec2::Zero();
+    for (int k = 0; k < record.num_epochs; ++k) {
+      const std::uint8_t flag = record.projected[static_cast<std::size_t>(k) * record.num_uavs + i];
+      const Vec2 moved = record.position(k + 1, i) - record.position(k, i);
+      if (!heading.isZero() && (flag & kFlagMinRange) == 0) {
+        const double turn = std::atan2(heading.x() * moved.y() - heading.y() * moved.x(), heading.dot(moved));
+        EXPECT_LE(std::abs(turn), limit + 1e-9) << "epoch " << k << " UAV " << i;
+      }
+      bound += (flag & kFlagTurnLimit) != 0;
+      if (moved.norm() > 1e-9 * step) heading = moved.normalized();
+    }
+  }
+  EXPECT_GT(bound, 10);
+}
+
 }  // namespace
 }  // namespace uavgeo
