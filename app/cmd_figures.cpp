@@ -1,4 +1,4 @@
-// uavgeo figures --out DIR [--panels paper|mixes|all|LIST] [--trials N] [--seed S] [--threads T] [--formats png,pdf]
+// uavgeo figures --out DIR [--panels paper|mixes|planners|all|LIST] [--trials N] [--seed S] [--threads T] [--formats png,pdf]
 // Wires the command line to analysis/figures.hpp.
 #include <cstdint>
 #include <iostream>
@@ -78,8 +78,8 @@ void register_figures(CLI::App& app) {
   figures->add_option("--formats", arguments->formats, "Comma-separated figure formats: png, pdf")
       ->capture_default_str();
   figures->add_option("--panels", arguments->panels,
-                      "paper (figures 4-7), mixes (the TDOA/FDOA sensor mixes), all, or a comma-separated list of "
-                      "config names in --configs")
+                      "paper (figures 4-7), mixes (the TDOA/FDOA sensor mixes), planners (fig7a under the planners "
+                      "of SPEC 14), all, or a comma-separated list of config names in --configs")
       ->capture_default_str();
   figures->add_option("--configs", arguments->configs_dir, "Folder with the panel configs fig4a.yaml ... fig7b.yaml")
       ->capture_default_str();

@@ -1,5 +1,6 @@
 #include "uavgeo/analysis/figures.hpp"
 
+#include <algorithm>
 #include <fstream>
 #include <optional>
 #include <sstream>
@@ -47,16 +48,21 @@ void write_summary(const FiguresOptions& options, const std::vector<std::filesys
 std::vector<std::string> panels_from_text(const std::string& text, std::string& error) {
   if (text == "paper") return kPaperPanels;
   if (text == "mixes") return kSensorMixPanels;
+  if (text == "planners") return kPlannerPanels;
   if (text == "all") {
     std::vector<std::string> all = kPaperPanels;
-    all.insert(all.end(), kSensorMixPanels.begin(), kSensorMixPanels.end());
+    for (const auto* group : {&kSensorMixPanels, &kPlannerPanels}) {
+      for (const std::string& panel : *group) {
+        if (std::ranges::find(all, panel) == all.end()) all.push_back(panel);
+      }
+    }
     return all;
   }
   std::vector<std::string> panels;
   std::stringstream list(text);
   for (std::string panel; std::getline(list, panel, ',');)
     if (!panel.empty()) panels.push_back(panel);
-  if (panels.empty()) error = "--panels needs paper, mixes, all or a list of config names";
+  if (panels.empty()) error = "--panels needs paper, mixes, planners, all or a list of config names";
   return panels;
 }
 

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <filesystem>
 #include <map>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -60,6 +61,25 @@ std::vector<fs::path> expected_outputs(const fs::path& out) {
     files.push_back(out / "campaigns" / (panel + ".h5"));
   }
   return files;
+}
+
+TEST(FiguresPanels, NamedGroupsListTheirConfigsAndAllHoldsEachOnce) {
+  std::string error;
+  EXPECT_EQ(panels_from_text("paper", error), kPaperPanels);
+  EXPECT_EQ(panels_from_text("mixes", error), kSensorMixPanels);
+  EXPECT_EQ(panels_from_text("planners", error), kPlannerPanels);
+  const std::vector<std::string> all = panels_from_text("all", error);
+  std::set<std::string> expected(kPaperPanels.begin(), kPaperPanels.end());
+  expected.insert(kSensorMixPanels.begin(), kSensorMixPanels.end());
+  expected.insert(kPlannerPanels.begin(), kPlannerPanels.end());
+  EXPECT_EQ(all.size(), expected.size());  // fig7a is both a paper and a planner panel
+  EXPECT_EQ(std::set<std::string>(all.begin(), all.end()), expected);
+  EXPECT_TRUE(error.empty());
+  EXPECT_EQ(panels_from_text("fig7a,,fig7a-orbit", error), (std::vector<std::string>{"fig7a", "fig7a-orbit"}));
+  EXPECT_TRUE(panels_from_text(",", error).empty());
+  EXPECT_NE(error.find("paper, mixes, planners, all"), std::string::npos);
+  // Every config a group names exists.
+  for (const std::string& panel : all) EXPECT_TRUE(fs::exists(fs::path(UAVGEO_CONFIGS_DIR) / (panel + ".yaml"))) << panel;
 }
 
 TEST_F(FiguresTest, ProducesEveryFigureAndReusesMatchingCampaigns) {

@@ -21,8 +21,11 @@ inline const std::vector<std::string> kPaperPanels{"fig4a", "fig4b", "fig5a", "f
                                                    "fig6a", "fig6b", "fig7a", "fig7b"};
 // The paper scenario with the sensor mixes of SPEC §13, drawn like the panels.
 inline const std::vector<std::string> kSensorMixPanels{"mix-tdoa", "mix-aoa-tdoa", "mix-aoa-fdoa", "mix-all-four"};
+// Panel 7(a) under the planners of SPEC §14, with the paper's first, so that
+// summary.txt compares them side by side.
+inline const std::vector<std::string> kPlannerPanels{"fig7a", "fig7a-aoptimal", "fig7a-turn15", "fig7a-orbit"};
 
-// `--panels`: "paper", "mixes", "all", or a comma-separated list of config
+// `--panels`: "paper", "mixes", "planners", "all" (each config once), or a comma-separated list of config
 // names (configs/<name>.yaml). Empty with `error` set for an empty list.
 std::vector<std::string> panels_from_text(const std::string& text, std::string& error);
 
