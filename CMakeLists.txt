@@ -31,6 +31,11 @@ find_package(CLI11 REQUIRED)
 # SLEEF (vectorized elementary functions) has no CMake package in Debian.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(SLEEF REQUIRED IMPORTED_TARGET sleef)
+# Random123 (counter-based generators, SPEC §15) is header-only and has no
+# CMake package or pkg-config file in Debian.
+find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)
+add_library(Random123::Random123 INTERFACE IMPORTED)
+target_include_directories(Random123::Random123 SYSTEM INTERFACE ${RANDOM123_INCLUDE_DIR})
 find_package(MPI COMPONENTS CXX)
 include(CMakeDependentOption)
 cmake_dependent_option(UAVGEO_WITH_MPI "Distribute campaigns over MPI ranks" ON "MPI_FOUND" OFF)

@@ -81,10 +81,11 @@ Scenario make_scenario(int mix, Geometry geometry, int epochs) {
                                   centroid.y() + 200e3};
   scenario.setup.sensors = SensorSuite(layout, SensorParameters{}, 1);
   const MeasurementSimulator simulator(scenario.setup.sensors);
-  RandomStream rng = RandomStream::for_trial(2024, static_cast<std::uint64_t>(mix));
+  const TrialNoise noise(2024, static_cast<std::uint64_t>(mix));
   for (std::size_t k = 0; k < scenario.positions.size(); ++k) {
     scenario.measurements.emplace_back(simulator.epoch_size());
-    simulator.draw(emitter, scenario.positions[k], scenario.velocities[k], rng, scenario.measurements.back());
+    simulator.draw(emitter, scenario.positions[k], scenario.velocities[k], noise.epoch(0, static_cast<int>(k)),
+                   scenario.measurements.back());
   }
   return scenario;
 }

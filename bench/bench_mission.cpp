@@ -26,8 +26,7 @@ void BM_Mission(benchmark::State& state, const std::string& panel) {
   uavgeo::TrialRecord record;
   std::uint64_t trial = 0;
   for (auto _ : state) {
-    uavgeo::RandomStream rng = uavgeo::RandomStream::for_trial(1, trial++);
-    runner.run(rng, record);
+    runner.run(uavgeo::TrialNoise(1, trial++), record);
     benchmark::DoNotOptimize(record.estimates.data());
   }
   state.counters["epochs"] = config.total_epochs();

@@ -1,5 +1,5 @@
 # uavgeo::core — models, Fisher information, planner, mission, configuration.
-# Knows Eigen and yaml-cpp only: no Ceres, HDF5, OpenMP or MPI here.
+# Knows Eigen, yaml-cpp and Random123 only: no Ceres, HDF5, OpenMP or MPI here.
 add_library(uavgeo_core
   src/config.cpp
   src/config_yaml.cpp
@@ -17,4 +17,4 @@ add_library(uavgeo_core
 )
 add_library(uavgeo::core ALIAS uavgeo_core)
 target_include_directories(uavgeo_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(uavgeo_core PUBLIC Eigen3::Eigen PRIVATE yaml-cpp uavgeo_build_flags)
+target_link_libraries(uavgeo_core PUBLIC Eigen3::Eigen PRIVATE yaml-cpp Random123::Random123 uavgeo_build_flags)

@@ -76,7 +76,7 @@ Mat2 MissionRunner::cumulative_fim_at(const Vec2& point, const TrialRecord& reco
   return fim;
 }
 
-bool MissionRunner::run(RandomStream& rng, TrialRecord& record, StopToken stop) {
+bool MissionRunner::run(const TrialNoise& noise, TrialRecord& record, StopToken stop) {
   const int uavs = static_cast<int>(config_.uavs.size());
   const int epochs = schedule_.num_epochs();
   const SensorSuite& sensors = simulator_.suite();
@@ -101,7 +101,8 @@ bool MissionRunner::run(RandomStream& rng, TrialRecord& record, StopToken stop) 
   for (int k = 0; k < epochs; ++k) {
     if (stop.stop_requested()) return false;
     const int phase = schedule_.phase[static_cast<std::size_t>(k)];
-    if (schedule_.waypoint_in_phase[static_cast<std::size_t>(k)] == 0) {
+    const int waypoint = schedule_.waypoint_in_phase[static_cast<std::size_t>(k)];
+    if (waypoint == 0) {
       estimator_.reset();
       truth_fim.reset();
       estimate = no_estimate;
@@ -112,7 +113,7 @@ bool MissionRunner::run(RandomStream& rng, TrialRecord& record, StopToken stop) 
 
     const Vec2& truth = config_.emitters[static_cast<std::size_t>(phase)].position;
     const std::span<double> measured(record.measurements.data() + k * epoch_size, epoch_size);
-    simulator_.draw(truth, positions_, velocities_, rng, measured);
+    simulator_.draw(truth, positions_, velocities_, noise.epoch(phase, waypoint), measured);
     truth_fim.add_epoch(epoch_fim(truth, positions_, velocities_, sensors));
     record.crlb[static_cast<std::size_t>(k)] = truth_fim.crlb();
 

@@ -73,7 +73,8 @@ std::size_t MeasurementSimulator::epoch_size() const {
 }
 
 void MeasurementSimulator::draw(const Vec2& true_emitter, std::span<const Vec2> uav_positions,
-                                std::span<const Vec2> uav_velocities, RandomStream& rng, std::span<double> out) const {
+                                std::span<const Vec2> uav_velocities, const EpochNoise& noise,
+                                std::span<double> out) const {
   assert(static_cast<int>(uav_positions.size()) == suite_.num_uavs() && out.size() == epoch_size());
   assert(!suite_.needs_velocities() || uav_velocities.size() == uav_positions.size());
   const SensorParameters& parameters = suite_.parameters();
@@ -83,8 +84,13 @@ void MeasurementSimulator::draw(const Vec2& true_emitter, std::span<const Vec2> 
   std::size_t offset = 0;
   for (int repeat = 0; repeat < suite_.repeats(); ++repeat) {
     RepeatState state;
-    for (const SensorKind kind : slots)
-      visit_model(kind, [&](auto model) { model.begin_repeat(state, parameters, rng); });
+    for (const SensorKind kind : slots) {
+      visit_model(kind, [&](auto model) {
+        if constexpr (decltype(model)::kDrawsPerRepeat) {
+          model.begin_repeat(state, parameters, noise.repeat_uniform(kind, repeat));
+        }
+      });
+    }
     for (std::size_t i = 0; i < uav_positions.size(); ++i, offset += slots.size()) {
       const Vec2& uav = uav_positions[i];
       const Vec2& velocity = uav_velocities.empty() ? no_velocity : uav_velocities[i];
@@ -93,7 +99,8 @@ void MeasurementSimulator::draw(const Vec2& true_emitter, std::span<const Vec2> 
         if (!suite_.layout()[i].has(slots[slot])) continue;
         visit_model(slots[slot], [&](auto model) {
           const double sigma = noise_sigma(parameters.of(model.kKind), range);
-          out[offset + slot] = model.draw(true_emitter, uav, velocity, sigma, parameters, state, rng);
+          const double standard_normal = noise.measurement(model.kKind, static_cast<int>(i), repeat);
+          out[offset + slot] = model.draw(true_emitter, uav, velocity, sigma, parameters, state, standard_normal);
         });
       }
     }

@@ -382,8 +382,8 @@ class ThreadPool {
       std::exception_ptr failure;
       bool completed = false;
       try {
-        RandomStream rng = RandomStream::for_trial(seed_, static_cast<std::uint64_t>(trial));
-        completed = workers_[thread]->run(rng, records_[thread], stop);
+        const TrialNoise noise(seed_, static_cast<std::uint64_t>(trial));
+        completed = workers_[thread]->run(noise, records_[thread], stop);
         if (completed) encoders_[thread].encode(records_[thread], encoded);
       } catch (...) {
         failure = std::current_exception();

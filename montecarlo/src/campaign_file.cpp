@@ -15,6 +15,7 @@
 #include "uavgeo/core/config_yaml.hpp"
 #include "uavgeo/core/estimator.hpp"
 #include "uavgeo/core/planner.hpp"
+#include "uavgeo/core/random.hpp"
 #include "uavgeo/montecarlo/campaign_lock.hpp"
 #include "chunk_filter.hpp"
 #include "h5.hpp"
@@ -532,6 +533,7 @@ void CampaignFile::Impl::write_header() {
   h5::write_attribute(file, "git_revision", header.git_revision);
   h5::write_attribute(file, "created", header.created);
   h5::write_scalar_attribute<std::uint64_t>(file, "seed", header.seed);
+  h5::write_attribute(file, "noise", kNoiseDescription);
   h5::write_scalar_attribute<std::int64_t>(file, "trials", header.trials);
   h5::write_attribute(file, "store", to_string(header.store));
   h5::write_attribute(file, "name", header.mission_name);

@@ -11,8 +11,8 @@ class MissionTrialWorker final : public TrialWorker {
   explicit MissionTrialWorker(const MissionConfig& config)
       : estimator_(EstimatorSetup::from_config(config)), runner_(config, estimator_) {}
 
-  bool run(RandomStream& rng, TrialRecord& record, StopToken stop) override {
-    return runner_.run(rng, record, stop);
+  bool run(const TrialNoise& noise, TrialRecord& record, StopToken stop) override {
+    return runner_.run(noise, record, stop);
   }
 
  private:

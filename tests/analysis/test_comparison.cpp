@@ -216,9 +216,9 @@ TEST(FigureKeyNumbers, MatchTheRecordedValues) {
     const MissionGeometry geometry = MissionGeometry::from_config(config);
     MleEstimator estimator(EstimatorSetup::from_config(config));
     MissionRunner runner(config, estimator);
-    RandomStream rng = RandomStream::for_trial(figures_seed, 0);
+    const TrialNoise noise(figures_seed, 0);
     TrialRecord record;
-    runner.run(rng, record);
+    runner.run(noise, record);
     for (int phase = 0; phase < geometry.num_phases(); ++phase) {
       nlohmann::json numbers;
       numbers["final_gaps_deg"] = final_angular_gaps_deg(geometry, record, phase);

@@ -3,8 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/test_random.hpp"
 #include "uavgeo/core/geometry.hpp"
-#include "uavgeo/core/random.hpp"
 
 namespace uavgeo {
 namespace {
@@ -33,7 +33,7 @@ TEST(WrapAngle, PreservesAngleModuloTwoPi) {
 
 // The estimator's wrap: bit for bit wrap_angle() wherever a residual can be.
 TEST(WrapAngleNear, IsWrapAngleWithinThreePi) {
-  RandomStream rng = RandomStream::for_trial(31, 0);
+  testing::TestRandom rng(31, 0);
   for (int i = 0; i < 100000; ++i) {
     const double a = (rng.uniform() * 2.0 - 1.0) * 3.0 * kPi;
     ASSERT_EQ(wrap_angle_near(a), wrap_angle(a)) << a;

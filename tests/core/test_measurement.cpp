@@ -1,8 +1,13 @@
+#include <array>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <random>
+#include <string>
+#include <utility>
 #include <vector>
 
+#include <Random123/philox.h>
 #include <ceres/jet.h>
 #include <gtest/gtest.h>
 
@@ -139,8 +144,7 @@ TEST(MeasurementSimulator, MarksMissingSensorsWithNan) {
   ASSERT_EQ(simulator.suite().slot_of(SensorKind::aoa), kAoaSlot);
   ASSERT_EQ(simulator.suite().slot_of(SensorKind::scan), kScanSlot);
   std::vector<double> out(simulator.epoch_size());
-  RandomStream rng = RandomStream::for_trial(1, 0);
-  simulator.draw(f.emitter, f.uavs, {}, rng, out);
+  simulator.draw(f.emitter, f.uavs, {}, TrialNoise(1, 0).epoch(0, 0), out);
   const EpochMeasurementsView view(out, 3, 2);
   ASSERT_EQ(view.repeats(), 2);
   for (int m = 0; m < 2; ++m) {
@@ -150,18 +154,24 @@ TEST(MeasurementSimulator, MarksMissingSensorsWithNan) {
   }
 }
 
-TEST(MeasurementSimulator, IsDeterministicForAStream) {
+// Bitwise, so that the NaN of a missing sensor compares too.
+bool same_bytes(const std::vector<double>& a, const std::vector<double>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+}
+
+TEST(MeasurementSimulator, IsAFunctionOfTheNoiseAddressAlone) {
   SimulatorFixture f;
   MeasurementSimulator simulator(f.suite(1));
-  std::vector<double> a(simulator.epoch_size()), b(simulator.epoch_size()), c(simulator.epoch_size());
-  RandomStream first = RandomStream::for_trial(42, 3), second = RandomStream::for_trial(42, 3),
-               other = RandomStream::for_trial(42, 4);
-  simulator.draw(f.emitter, f.uavs, {}, first, a);
-  simulator.draw(f.emitter, f.uavs, {}, second, b);
-  simulator.draw(f.emitter, f.uavs, {}, other, c);
-  // Bitwise, so that the NaN of a missing sensor compares too.
-  EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(double)), 0);
-  EXPECT_NE(std::memcmp(a.data(), c.data(), a.size() * sizeof(double)), 0);
+  const auto draw = [&](std::uint64_t seed, std::uint64_t trial, int phase, int waypoint) {
+    std::vector<double> out(simulator.epoch_size());
+    simulator.draw(f.emitter, f.uavs, {}, TrialNoise(seed, trial).epoch(phase, waypoint), out);
+    return out;
+  };
+  const std::vector<double> reference = draw(42, 3, 1, 7);
+  EXPECT_TRUE(same_bytes(reference, draw(42, 3, 1, 7)));
+  for (const auto& other : {draw(43, 3, 1, 7), draw(42, 4, 1, 7), draw(42, 3, 0, 7), draw(42, 3, 1, 8)}) {
+    EXPECT_FALSE(same_bytes(reference, other));
+  }
 }
 
 // The drawn AOA errors and scan angle differences have the model's mean and
@@ -170,7 +180,7 @@ TEST(MeasurementSimulator, DrawsTheModelsNoiseStatistics) {
   SimulatorFixture f;
   MeasurementSimulator simulator(f.suite(1));
   std::vector<double> out(simulator.epoch_size());
-  RandomStream rng = RandomStream::for_trial(2024, 0);
+  const TrialNoise noise(2024, 0);
   constexpr int kDraws = 20000;
   std::vector<double> toi_sigmas;
   for (const Vec2& uav : f.uavs)
@@ -184,7 +194,7 @@ TEST(MeasurementSimulator, DrawsTheModelsNoiseStatistics) {
   Eigen::Matrix2d alpha_second = Eigen::Matrix2d::Zero();
   double aoa_sum = 0.0, aoa_sum_sq = 0.0;
   for (int n = 0; n < kDraws; ++n) {
-    simulator.draw(f.emitter, f.uavs, {}, rng, out);
+    simulator.draw(f.emitter, f.uavs, {}, noise.epoch(0, n), out);
     const EpochMeasurementsView view(out, 3, 2);
     const auto scan = [&](int uav) { return view.value(0, uav, kScanSlot); };
     const Eigen::Vector2d alpha_error(wrap_angle(wrap_angle(scan(1) - scan(0)) - predicted_alpha[0]),
@@ -210,35 +220,99 @@ TEST(MeasurementSimulator, DrawsTheModelsNoiseStatistics) {
   EXPECT_NEAR(aoa_sum_sq / kDraws, aoa_sigma * aoa_sigma, 4.0 * aoa_sigma * aoa_sigma * std::sqrt(2.0 / kDraws));
 }
 
-TEST(RandomStream, NormalDeviatesHaveUnitVarianceAndStreamsDiffer) {
-  RandomStream rng = RandomStream::for_trial(5, 17);
-  constexpr int kDraws = 100000;
-  double sum = 0.0, sum_sq = 0.0;
-  for (int i = 0; i < kDraws; ++i) {
-    const double x = rng.normal();
-    sum += x;
-    sum_sq += x * x;
+// SPEC §15: a sensor kind added to a UAV, or a UAV added after the last,
+// leaves every other measurement of the epoch bit for bit as it was.
+TEST(MeasurementSimulator, AddingASensorKindOrAUavAfterTheLastChangesNoOtherDraw) {
+  SimulatorFixture f;
+  const auto draw = [&](std::vector<SensorSet> layout, std::vector<Vec2> uavs, int repeats) {
+    const MeasurementSimulator simulator(SensorSuite(std::move(layout), f.parameters, repeats));
+    std::vector<double> out(simulator.epoch_size());
+    simulator.draw(f.emitter, uavs, {}, TrialNoise(9, 2).epoch(1, 30), out);
+    return std::pair{simulator, out};
+  };
+  const SensorSet aoa{SensorKind::aoa};
+  const SensorSet aoa_tdoa{SensorKind::aoa, SensorKind::tdoa};
+  const std::vector<Vec2> four{f.uavs[0], f.uavs[1], f.uavs[2], Vec2(50e3, 10e3)};
+  for (const int repeats : {1, 3}) {
+    SCOPED_TRACE("repeats " + std::to_string(repeats));
+    const auto [alone_simulator, alone] = draw({aoa, aoa, aoa}, f.uavs, repeats);
+    const auto [with_tdoa_simulator, with_tdoa] = draw({aoa_tdoa, aoa_tdoa, aoa}, f.uavs, repeats);
+    const auto [four_simulator, with_fourth] = draw({aoa, aoa, aoa, aoa}, four, repeats);
+    const EpochMeasurementsView a(alone, 3, 1), b(with_tdoa, 3, 2), c(with_fourth, 4, 1);
+    const int tdoa_aoa_slot = with_tdoa_simulator.suite().slot_of(SensorKind::aoa);
+    for (int m = 0; m < repeats; ++m) {
+      for (int i = 0; i < 3; ++i) {
+        EXPECT_EQ(a.value(m, i, 0), b.value(m, i, tdoa_aoa_slot)) << "repeat " << m << " UAV " << i;
+        EXPECT_EQ(a.value(m, i, 0), c.value(m, i, 0)) << "repeat " << m << " UAV " << i;
+      }
+    }
   }
-  EXPECT_NEAR(sum / kDraws, 0.0, 4.0 / std::sqrt(kDraws));
-  EXPECT_NEAR(sum_sq / kDraws, 1.0, 4.0 * std::sqrt(2.0 / kDraws));
-  RandomStream a = RandomStream::for_trial(5, 1), b = RandomStream::for_trial(6, 0);
-  RandomStream c = RandomStream::for_trial(5, 1ULL << 32);
-  const double first = a.uniform();
-  EXPECT_NE(first, b.uniform());
-  EXPECT_NE(first, c.uniform());
 }
 
-// The stream is part of the file format (SPEC §8: the same seed gives the
-// same file on any machine): these values, recorded when the algorithm was
-// chosen (std::seed_seq + std::mt19937_64, 53-bit uniforms, polar method),
-// make any change to it fail loudly.
-TEST(RandomStream, IsPinnedToItsAlgorithm) {
-  RandomStream rng = RandomStream::for_trial(12345, 6);
-  EXPECT_EQ(rng.uniform(), 0x1.1da930440625p-1);
-  EXPECT_EQ(rng.uniform(), 0x1.9411fd473c36p-2);
-  EXPECT_EQ(rng.normal(), -0x1.f43a56a029912p-2);
-  EXPECT_EQ(rng.normal(), -0x1.2432a31d7cff5p-2);
-  EXPECT_EQ(rng.normal(), 0x1.f3d32c1441dd7p-4);
+// Random123's known-answer vectors for Philox4x32-10 (its kat_vectors file):
+// the generator this build links is the one SPEC §15 names.
+TEST(TrialNoise, PhiloxMatchesItsKnownAnswers) {
+  using Philox = r123::Philox4x32;
+  struct Vector {
+    Philox::ctr_type counter;
+    Philox::key_type key;
+    std::array<std::uint32_t, 4> expected;
+  };
+  const std::array<Vector, 3> vectors{{
+      {{{0, 0, 0, 0}}, {{0, 0}}, {0x6627e8d5, 0xe169c58d, 0xbc57ac4c, 0x9b00dbd8}},
+      {{{0xffffffff, 0xffffffff, 0xffffffff, 0xffffffff}}, {{0xffffffff, 0xffffffff}},
+       {0x408f276d, 0x41c83b0e, 0xa20bc7c6, 0x6d5451fd}},
+      {{{0x243f6a88, 0x85a308d3, 0x13198a2e, 0x03707344}}, {{0xa4093822, 0x299f31d0}},
+       {0xd16cfe09, 0x94fdcceb, 0x5001e420, 0x24126ea1}},
+  }};
+  for (const Vector& v : vectors) {
+    const Philox::ctr_type out = Philox()(v.counter, v.key);
+    for (int w = 0; w < 4; ++w) EXPECT_EQ(out.v[w], v.expected[static_cast<std::size_t>(w)]);
+  }
+}
+
+// The noise is part of the file format (SPEC §8: the same seed gives the same
+// file on any machine): these values come from an independent Philox and
+// the address layout and conversions of SPEC §15, written in Python
+// (tests/data/generate_noise_reference.py), so that a change to either fails.
+TEST(TrialNoise, DrawsEqualAnIndependentImplementation) {
+  const auto cases = testing::load_reference("noise_reference.json");
+  ASSERT_GE(cases.size(), 20u);
+  for (const auto& c : cases) {
+    const TrialNoise noise(c.at("seed").get<std::uint64_t>(), c.at("trial").get<std::uint64_t>());
+    const EpochNoise epoch = noise.epoch(c.at("phase").get<int>(), c.at("waypoint").get<int>());
+    const SensorKind kind = *sensor_kind_from_string(c.at("kind").get<std::string>());
+    const int repeat = c.at("repeat").get<int>();
+    SCOPED_TRACE(c.dump());
+    EXPECT_EQ(epoch.measurement(kind, c.at("uav").get<int>(), repeat), c.at("normal").get<double>());
+    EXPECT_EQ(epoch.repeat_uniform(kind, repeat), c.at("repeat_uniform").get<double>());
+  }
+}
+
+// Unit normals over many addresses, and no correlation between the draws of
+// neighbouring addresses (kinds, UAVs, repeats, waypoints), within 4
+// standard errors.
+TEST(TrialNoise, NormalsHaveUnitVarianceAndNeighbouringAddressesAreUncorrelated) {
+  const TrialNoise noise(5, 17);
+  constexpr int kDraws = 50000;
+  double sum = 0.0, sum_sq = 0.0, kinds = 0.0, uavs = 0.0, repeats = 0.0, waypoints = 0.0;
+  double uniform_sum = 0.0;
+  for (int n = 0; n < kDraws; ++n) {
+    const EpochNoise epoch = noise.epoch(n % 7, n / 7);
+    const double x = epoch.measurement(SensorKind::aoa, 2, 1);
+    sum += x;
+    sum_sq += x * x;
+    kinds += x * epoch.measurement(SensorKind::tdoa, 2, 1);
+    uavs += x * epoch.measurement(SensorKind::aoa, 3, 1);
+    repeats += x * epoch.measurement(SensorKind::aoa, 2, 2);
+    waypoints += x * noise.epoch(n % 7, n / 7 + 1).measurement(SensorKind::aoa, 2, 1);
+    uniform_sum += epoch.repeat_uniform(SensorKind::scan, 1);
+  }
+  const double se = 1.0 / std::sqrt(kDraws);
+  EXPECT_NEAR(sum / kDraws, 0.0, 4.0 * se);
+  EXPECT_NEAR(sum_sq / kDraws, 1.0, 4.0 * std::sqrt(2.0) * se);
+  for (const double products : {kinds, uavs, repeats, waypoints}) EXPECT_NEAR(products / kDraws, 0.0, 4.0 * se);
+  EXPECT_NEAR(uniform_sum / kDraws, 0.5, 4.0 * se / std::sqrt(12.0));
 }
 
 }  // namespace

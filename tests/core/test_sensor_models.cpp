@@ -15,6 +15,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Dense>
 
+#include "support/test_random.hpp"
 #include "uavgeo/core/fim.hpp"
 #include "uavgeo/core/random.hpp"
 #include "uavgeo/core/sensor_models.hpp"
@@ -54,7 +55,7 @@ struct Geometry {
 
 // `count` UAVs 5 to 80 km from an emitter within 40 km of the origin, each
 // flying 10 to 60 m/s on its own heading.
-Geometry random_geometry(RandomStream& rng, int count) {
+Geometry random_geometry(testing::TestRandom& rng, int count) {
   const auto between = [&](double lo, double hi) { return lo + (hi - lo) * rng.uniform(); };
   const auto unit = [](double angle) { return Vec2(std::cos(angle), std::sin(angle)); };
   Geometry geometry{.emitter = Vec2(between(-40e3, 40e3), between(-40e3, 40e3)), .uavs = {}, .velocities = {}};
@@ -80,7 +81,7 @@ double value_difference(double a, double b) {
 TYPED_TEST(SensorModelTest, JacobianMatchesCentralDifferences) {
   using Model = TypeParam;
   const SensorParameters parameters = test_parameters();
-  RandomStream rng = RandomStream::for_trial(21, index_of(Model::kKind));
+  testing::TestRandom rng(21, index_of(Model::kKind));
   for (int trial = 0; trial < 200; ++trial) {
     const Geometry g = random_geometry(rng, 1);
     const Vec2 jacobian = Model::template jacobian<double>(g.emitter, g.uavs[0], g.velocities[0], parameters);
@@ -104,7 +105,7 @@ TYPED_TEST(SensorModelTest, JetDerivativesAreTheJacobianAndValueAndJacobianAgree
   using Model = TypeParam;
   using Jet = ceres::Jet<double, 2>;
   const SensorParameters parameters = test_parameters();
-  RandomStream rng = RandomStream::for_trial(22, index_of(Model::kKind));
+  testing::TestRandom rng(22, index_of(Model::kKind));
   for (int trial = 0; trial < 100; ++trial) {
     const Geometry g = random_geometry(rng, 1);
     const Vec2T<Jet> emitter(Jet(g.emitter.x(), 0), Jet(g.emitter.y(), 1));
@@ -151,7 +152,7 @@ double relative_difference(const Mat2& a, const Mat2& b) { return (a - b).norm()
 
 TYPED_TEST(SensorModelTest, FimIsJtSigmaInverseJOfItsMeasurements) {
   using Model = TypeParam;
-  RandomStream rng = RandomStream::for_trial(23, index_of(Model::kKind));
+  testing::TestRandom rng(23, index_of(Model::kKind));
   for (int trial = 0; trial < 100; ++trial) {
     const int count = 2 + trial % 4;
     const Geometry g = random_geometry(rng, count);
@@ -165,7 +166,7 @@ TYPED_TEST(SensorModelTest, FimIsJtSigmaInverseJOfItsMeasurements) {
 TYPED_TEST(SensorModelTest, DifferenceFimIsTheSameForEveryReferenceUav) {
   using Model = TypeParam;
   if (!info(Model::kKind).difference) GTEST_SKIP() << to_string(Model::kKind) << " measures no differences";
-  RandomStream rng = RandomStream::for_trial(24, index_of(Model::kKind));
+  testing::TestRandom rng(24, index_of(Model::kKind));
   for (int trial = 0; trial < 50; ++trial) {
     const int count = 3 + trial % 3;
     const Geometry g = random_geometry(rng, count);
@@ -178,7 +179,7 @@ TYPED_TEST(SensorModelTest, DifferenceFimIsTheSameForEveryReferenceUav) {
 
 TYPED_TEST(SensorModelTest, DifferenceKindOnOneUavMeasuresNothing) {
   using Model = TypeParam;
-  RandomStream rng = RandomStream::for_trial(25, index_of(Model::kKind));
+  testing::TestRandom rng(25, index_of(Model::kKind));
   const Geometry g = random_geometry(rng, 1);
   const SensorSuite suite = suite_of<Model>(1);
   const Mat2 fim = epoch_fim(g.emitter, g.uavs, g.velocities, suite);
@@ -198,8 +199,9 @@ TYPED_TEST(SensorModelTest, DifferenceKindOnOneUavMeasuresNothing) {
 // sample mean and covariance of 20 000 draws.
 TYPED_TEST(SensorModelTest, SimulatorDrawsTheModelsMeanAndCovariance) {
   using Model = TypeParam;
-  RandomStream rng = RandomStream::for_trial(26, index_of(Model::kKind));
+  testing::TestRandom rng(26, index_of(Model::kKind));
   const Geometry g = random_geometry(rng, 3);
+  const TrialNoise noise(26, index_of(Model::kKind));
   const SensorSuite suite = suite_of<Model>(3);
   const SensorParameters& parameters = suite.parameters();
   const MeasurementSimulator simulator(suite);
@@ -223,7 +225,7 @@ TYPED_TEST(SensorModelTest, SimulatorDrawsTheModelsMeanAndCovariance) {
   Eigen::VectorXd sum = Eigen::VectorXd::Zero(rows);
   Eigen::MatrixXd outer = Eigen::MatrixXd::Zero(rows, rows);
   for (int draw = 0; draw < kDraws; ++draw) {
-    simulator.draw(g.emitter, g.uavs, g.velocities, rng, out);
+    simulator.draw(g.emitter, g.uavs, g.velocities, noise.epoch(0, draw), out);
     Eigen::VectorXd error(rows);
     for (Eigen::Index j = 0; j < rows; ++j) {
       const auto uav = static_cast<std::size_t>(difference ? j + 1 : j);

@@ -341,9 +341,8 @@ class CampaignFixture : public ::testing::Test {
     CampaignFile out =
         CampaignFile::create(path_, CampaignHeader::from_config(config, 5, kTrials, StoreMode::full), false);
     for (std::int64_t n = 0; n < kTrials; ++n) {
-      RandomStream rng = RandomStream::for_trial(5, static_cast<std::uint64_t>(n));
       TrialRecord record;
-      testing::fill_synthetic_trial(config, rng, record);
+      testing::fill_synthetic_trial(config, TrialNoise(5, static_cast<std::uint64_t>(n)), record);
       out.write_trial(n, record);
     }
     out.write_statistics(compute_epoch_statistics(out));

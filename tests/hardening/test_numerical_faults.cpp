@@ -78,8 +78,7 @@ Outcome fly(const std::string& yaml) {
   outcome.accepted = true;
   MleEstimator estimator(EstimatorSetup::from_config(*loaded.config));
   MissionRunner runner(*loaded.config, estimator);
-  RandomStream rng = RandomStream::for_trial(kSeed, 0);
-  runner.run(rng, outcome.record);
+  runner.run(TrialNoise(kSeed, 0), outcome.record);
   expect_completed_with_finite_positions(*loaded.config, outcome.record);
   return outcome;
 }

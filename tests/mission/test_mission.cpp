@@ -36,9 +36,8 @@ MissionConfig load_panel(const std::string& panel, const std::vector<std::string
 TrialRecord fly(const MissionConfig& config, std::uint64_t trial = 0) {
   MleEstimator estimator(EstimatorSetup::from_config(config));
   MissionRunner runner(config, estimator);
-  RandomStream rng = RandomStream::for_trial(kSeed, trial);
   TrialRecord record;
-  runner.run(rng, record);
+  runner.run(TrialNoise(kSeed, trial), record);
   return record;
 }
 
@@ -80,16 +79,15 @@ TEST(Mission, AStopRequestEndsTheTrialBeforeTheNextEpoch) {
   StopSource stop;
   StoppingEstimator estimator(config, stop);
   MissionRunner runner(config, estimator);
-  RandomStream rng = RandomStream::for_trial(kSeed, 0);
+  const TrialNoise noise(kSeed, 0);
   TrialRecord record;
-  EXPECT_FALSE(runner.run(rng, record, stop.token()));
+  EXPECT_FALSE(runner.run(noise, record, stop.token()));
   EXPECT_EQ(estimator.epochs, 5);
 
   // Without a request the same runner flies every epoch.
   StopSource never;
   estimator.epochs = 0;
-  rng = RandomStream::for_trial(kSeed, 0);
-  EXPECT_TRUE(runner.run(rng, record, never.token()));
+  EXPECT_TRUE(runner.run(noise, record, never.token()));
   EXPECT_EQ(estimator.epochs, 80);
 }
 
@@ -173,6 +171,59 @@ TEST(Mission, LargerKappaKeepsUavsFartherFromThreats) {
                                                << " m, kappa 5 km " << far_clearance << " m";
     }
   }
+}
+
+// SPEC §15: a later emitter leaves the earlier phases bit for bit as they
+// were: the same noise, so the same estimates and the same paths.
+TEST(Mission, ALaterEmitterLeavesTheEarlierPhaseUnchanged) {
+  MissionConfig one = load_panel("fig7a", {"emitters[0].waypoints=60", "emitters[1].waypoints=40"});
+  MissionConfig two = one;
+  one.emitters.pop_back();
+  two.emitters.push_back(EmitterConfig{.position = Vec2(30000, -20000), .waypoints = 20});
+  const TrialRecord a = fly(one, 2), b = fly(two, 2);
+  const std::size_t uavs = one.uavs.size();
+  const auto prefix_equal = [](const auto& x, const auto& y, std::size_t count) {
+    return std::memcmp(x.data(), y.data(), count * sizeof(x[0])) == 0;
+  };
+  EXPECT_TRUE(prefix_equal(a.estimates, b.estimates, 60));
+  EXPECT_TRUE(prefix_equal(a.uav_positions, b.uav_positions, 61 * uavs));
+  EXPECT_TRUE(prefix_equal(a.measurements, b.measurements, a.measurements.size()));
+}
+
+// SPEC §15, common random numbers: AOA-only and AOA + scan missions of one
+// seed fly different paths, yet at every epoch the standardized AOA noise
+// n/σ(d) at the true range is the same (on main before, the two correlated
+// at 0.03 at epoch 0).
+TEST(Mission, MissionsOfDifferentSensorMixesShareTheirStandardizedNoise) {
+  const MissionConfig aoa = load_panel("fig6a", {"emitters[0].waypoints=80", "emitters[1].waypoints=30"});
+  const MissionConfig hybrid = load_panel("fig7a", {"emitters[0].waypoints=80", "emitters[1].waypoints=30"});
+  const EpochSchedule schedule = EpochSchedule::from_config(aoa);
+  const int uavs = static_cast<int>(aoa.uavs.size());
+  double largest_difference = 0.0;
+  double largest_path_difference = 0.0;
+  for (const std::uint64_t trial : {0u, 1u, 2u}) {
+    const TrialRecord a = fly(aoa, trial), h = fly(hybrid, trial);
+    const int hybrid_aoa_slot = SensorSuite::from_config(hybrid).slot_of(SensorKind::aoa);
+    for (int k = 0; k < a.num_epochs; ++k) {
+      const Vec2& truth = aoa.emitters[static_cast<std::size_t>(schedule.phase[static_cast<std::size_t>(k)])].position;
+      const EpochMeasurementsView va(std::span(a.measurements).subspan(static_cast<std::size_t>(k) * uavs, uavs), uavs, 1);
+      const EpochMeasurementsView vh(
+          std::span(h.measurements).subspan(static_cast<std::size_t>(k) * uavs * 2, static_cast<std::size_t>(uavs) * 2),
+          uavs, 2);
+      for (int i = 0; i < uavs; ++i) {
+        const auto standardized = [&](const TrialRecord& r, double measured) {
+          const Vec2& uav = r.position(k, i);
+          return wrap_angle(measured - aoa_bearing<double>(truth, uav)) /
+                 noise_sigma(aoa.noise(SensorKind::aoa), (truth - uav).norm());
+        };
+        largest_difference = std::max(largest_difference, std::abs(standardized(a, va.value(0, i, 0)) -
+                                                                   standardized(h, vh.value(0, i, hybrid_aoa_slot))));
+        largest_path_difference = std::max(largest_path_difference, (a.position(k, i) - h.position(k, i)).norm());
+      }
+    }
+  }
+  EXPECT_LT(largest_difference, 1e-9);
+  EXPECT_GT(largest_path_difference, 1000.0);  // the paths do differ
 }
 
 // SPEC §14 over whole missions with the real estimator. Teams of 4–6 AOA UAVs

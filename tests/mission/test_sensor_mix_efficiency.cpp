@@ -52,8 +52,7 @@ TEST_P(SensorMixEfficiency, MseMatchesCrlbAtEveryPhaseEnd) {
   std::vector<PhaseEnd> phases(config.emitters.size());
   TrialRecord record;
   for (int n = 0; n < kTrials; ++n) {
-    RandomStream rng = RandomStream::for_trial(kSeed, static_cast<std::uint64_t>(n));
-    ASSERT_TRUE(runner.run(rng, record));
+    ASSERT_TRUE(runner.run(TrialNoise(kSeed, static_cast<std::uint64_t>(n)), record));
     for (int k = 0; k < schedule.num_epochs(); ++k) {
       const auto epoch = static_cast<std::size_t>(k);
       const bool phase_end = k + 1 == schedule.num_epochs() || schedule.phase[epoch + 1] != schedule.phase[epoch];

@@ -14,6 +14,7 @@
 #include <string>
 #include <thread>
 
+#include "support/test_random.hpp"
 #include "uavgeo/core/config_yaml.hpp"
 #include "uavgeo/core/estimator.hpp"
 #include "uavgeo/core/mission.hpp"
@@ -43,7 +44,9 @@ threats:
   return *result.config;
 }
 
-inline void fill_synthetic_trial(const MissionConfig& config, RandomStream& rng, TrialRecord& record) {
+// Random numbers of (seed, trial) alone, as a mission's are.
+inline void fill_synthetic_trial(const MissionConfig& config, const TrialNoise& noise, TrialRecord& record) {
+  TestRandom rng(noise.seed(), noise.trial());
   const EpochSchedule schedule = EpochSchedule::from_config(config);
   const int epochs = schedule.num_epochs();
   const int uavs = static_cast<int>(config.uavs.size());
@@ -84,10 +87,11 @@ class SyntheticWorker final : public TrialWorker {
  public:
   SyntheticWorker(const MissionConfig& config, StopAfterTrials* stop_after) : config_(config), stop_after_(stop_after) {}
 
-  bool run(RandomStream& rng, TrialRecord& record, StopToken stop) override {
+  bool run(const TrialNoise& noise, TrialRecord& record, StopToken stop) override {
     if (stop.stop_requested()) return false;
-    fill_synthetic_trial(config_, rng, record);
-    std::this_thread::sleep_for(std::chrono::microseconds(static_cast<int>(800 * rng.uniform())));
+    fill_synthetic_trial(config_, noise, record);
+    TestRandom pause(noise.seed() + 1, noise.trial());
+    std::this_thread::sleep_for(std::chrono::microseconds(static_cast<int>(800 * pause.uniform())));
     if (stop_after_ != nullptr && ++stop_after_->completed == stop_after_->trials) {
       stop_after_->source.request_stop(SIGINT);
     }

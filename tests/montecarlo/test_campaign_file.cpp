@@ -43,9 +43,8 @@ class CampaignFileTest : public ::testing::Test {
   fs::path file(const std::string& name) const { return directory_ / name; }
 
   TrialRecord synthetic_trial(std::int64_t n) const {
-    RandomStream rng = RandomStream::for_trial(7, static_cast<std::uint64_t>(n));
     TrialRecord record;
-    fill_synthetic_trial(config_, rng, record);
+    fill_synthetic_trial(config_, TrialNoise(7, static_cast<std::uint64_t>(n)), record);
     return record;
   }
 
@@ -541,6 +540,73 @@ void rewrite_as_format_2(const fs::path& path, const CampaignHeader& header, con
   EXPECT_GE(H5Awrite(attribute, H5T_NATIVE_INT32, &version), 0);
   H5Aclose(attribute);
   H5Fclose(h5file);
+}
+
+// A scalar fixed-length string attribute, or a 1-D numeric one, read with
+// the HDF5 C API as any reader of the file would.
+std::string read_text_attribute(const fs::path& path, const char* object, const char* name) {
+  const hid_t h5file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  const hid_t attribute = H5Aopen_by_name(h5file, object, name, H5P_DEFAULT, H5P_DEFAULT);
+  const hid_t type = H5Aget_type(attribute);
+  std::string text(H5Tget_size(type), '\0');
+  EXPECT_GE(H5Aread(attribute, type, text.data()), 0);
+  H5Tclose(type);
+  H5Aclose(attribute);
+  H5Fclose(h5file);
+  return text.substr(0, text.find('\0'));
+}
+
+std::vector<std::uint8_t> read_byte_attribute(const fs::path& path, const char* object, const char* name) {
+  const hid_t h5file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  const hid_t attribute = H5Aopen_by_name(h5file, object, name, H5P_DEFAULT, H5P_DEFAULT);
+  const hid_t space = H5Aget_space(attribute);
+  std::vector<std::uint8_t> values(static_cast<std::size_t>(H5Sget_simple_extent_npoints(space)));
+  EXPECT_GE(H5Aread(attribute, H5T_NATIVE_UINT8, values.data()), 0);
+  H5Sclose(space);
+  H5Aclose(attribute);
+  H5Fclose(h5file);
+  return values;
+}
+
+void set_format_version(const fs::path& path, std::int32_t version) {
+  const hid_t h5file = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  const hid_t attribute = H5Aopen(h5file, "format_version", H5P_DEFAULT);
+  EXPECT_GE(H5Awrite(attribute, H5T_NATIVE_INT32, &version), 0);
+  H5Aclose(attribute);
+  H5Fclose(h5file);
+}
+
+// Format 4 (SPEC §14): /trials/projected is a bit field that CF's
+// flag_masks/flag_meanings decode; format 5 (SPEC §15) names its noise. A
+// file of formats 1 to 3 stored 0 or 1, so a larger value there is damage.
+TEST_F(CampaignFileTest, PlannerFlagsAndTheNoiseAreDocumentedInTheFile) {
+  const CampaignHeader header = CampaignHeader::from_config(config_, 42, 1, StoreMode::full);
+  TrialRecord written = synthetic_trial(0);
+  written.projected[0] = kFlagSeparation | kFlagTurnLimit;
+  written.projected[1] = kFlagMinRange | kFlagSeparation | kFlagRelaxed;
+  {
+    CampaignFile out = CampaignFile::create(file("flags.h5"), header, false);
+    out.write_trial(0, written);
+    out.close();
+  }
+  EXPECT_EQ(read_byte_attribute(file("flags.h5"), "/trials/projected", "flag_masks"),
+            (std::vector<std::uint8_t>{1, 2, 4, 8}));
+  EXPECT_EQ(read_text_attribute(file("flags.h5"), "/trials/projected", "flag_meanings"),
+            "min_range separation turn_limit relaxed");
+  EXPECT_EQ(read_text_attribute(file("flags.h5"), "/", "noise"), kNoiseDescription);
+  TrialRecord read;
+  CampaignFile::open(file("flags.h5"), false).read_trial(0, read);
+  EXPECT_EQ(read.projected, written.projected);
+
+  set_format_version(file("flags.h5"), 3);
+  try {
+    CampaignFile::open(file("flags.h5"), false).read_trial(0, read);
+    ADD_FAILURE() << "a format-3 flag of 6 was read";
+  } catch (const std::runtime_error& error) {
+    EXPECT_NE(std::string(error.what()).find("/trials/projected[0, 0, 0] = 6"), std::string::npos) << error.what();
+    EXPECT_NE(std::string(error.what()).find("a flag of campaign format 1 to 3 is 0 or 1"), std::string::npos)
+        << error.what();
+  }
 }
 
 TEST_F(CampaignFileTest, AllFourKindsRoundTripInTheirSlots) {

@@ -191,9 +191,9 @@ TEST_F(CampaignRunTest, AFailingTrialStopsTheCampaignAndKeepsTheCompletedOnes) {
   class Flaky final : public TrialWorker {
    public:
     Flaky(const MissionConfig& c, std::atomic<int>& n) : config_(c), calls_(n) {}
-    bool run(RandomStream& rng, TrialRecord& record, StopToken) override {
+    bool run(const TrialNoise& noise, TrialRecord& record, StopToken) override {
       if (++calls_ == 10) throw std::runtime_error("estimator exploded");
-      testing::fill_synthetic_trial(config_, rng, record);
+      testing::fill_synthetic_trial(config_, noise, record);
       return true;
     }
 
@@ -220,8 +220,8 @@ TEST_F(CampaignRunTest, ATrialStoppedMidwayIsNotKept) {
   class HaltingWorker final : public TrialWorker {
    public:
     HaltingWorker(const MissionConfig& c, StopSource& s) : config_(c), stop_(s) {}
-    bool run(RandomStream& rng, TrialRecord& record, StopToken token) override {
-      testing::fill_synthetic_trial(config_, rng, record);
+    bool run(const TrialNoise& noise, TrialRecord& record, StopToken token) override {
+      testing::fill_synthetic_trial(config_, noise, record);
       if (++started_ == 7) stop_.request_stop(SIGTERM);  // halfway through the 7th trial
       return !token.stop_requested();
     }

@@ -1,6 +1,6 @@
 // The closed loop of SPEC §7: at epoch k (phase e) measure emitter e at s(k),
 // estimate p̂_e(k) from phase e's epochs only, plan s(k+1). A trial is a pure
-// function of (config, random stream) for a deterministic estimator.
+// function of (config, trial noise) for a deterministic estimator.
 #pragma once
 
 #include <cstdint>
@@ -59,11 +59,12 @@ class MissionRunner {
   // The estimator is borrowed: one per thread, reset at every phase.
   MissionRunner(const MissionConfig& config, EmitterEstimator& estimator);
 
-  // Runs one trial, drawing every noise value from `rng`, into `record`
-  // (whose buffers are reused across trials). Returns false, with `record`
-  // only partly filled, when `stop` was requested before the last epoch: a
-  // trial of 10^5 waypoints takes minutes, and a stop must not wait for it.
-  bool run(RandomStream& rng, TrialRecord& record, StopToken stop = {});
+  // Runs one trial, every noise value from `noise` at its epoch's address,
+  // into `record` (whose buffers are reused across trials). Returns false,
+  // with `record` only partly filled, when `stop` was requested before the
+  // last epoch: a trial of 10^5 waypoints takes minutes, and a stop must not
+  // wait for it.
+  bool run(const TrialNoise& noise, TrialRecord& record, StopToken stop = {});
 
   const EpochSchedule& schedule() const { return schedule_; }
 

@@ -1,40 +1,78 @@
-// The random stream of one Monte Carlo trial (SPEC §8). Trial n's stream is a
-// function of (campaign seed, n) only, so a campaign is bit-identical at any
-// thread or rank count and in any completion order.
+// The noise of one Monte Carlo trial (SPEC §8, §15). Every draw is a pure
+// function of (campaign seed, trial, phase, waypoint in phase, UAV, sensor
+// kind, repeat): Random123's Philox4x32-10, a counter-based generator, keyed
+// by the seed and fed that address as its counter. Nothing is drawn in
+// sequence, so
+//   - a campaign is bit-identical at any thread or rank count and in any
+//     completion order, and trial n can be run alone (a resume, a shard);
+//   - adding or removing a sensor kind, a UAV after the last or a later
+//     emitter leaves every other draw as it was, and campaigns of one seed
+//     that differ in sensors, planner or β share their standardized noise
+//     wherever both draw it (common random numbers).
 //
-// Everything here is fully specified by the C++ standard or by this file:
-// std::seed_seq and std::mt19937_64 are defined bit for bit by [rand], while
-// std::uniform_real_distribution and std::normal_distribution differ between
-// standard libraries, so the conversions to uniform and normal deviates are
-// written out here. The only libm calls are log and sqrt in the normal
-// deviate; sqrt is exact and glibc's log is within one ulp.
+// Philox is specified bit for bit by its authors (Salmon et al., SC 2011);
+// the conversions to uniform and normal deviates are this file's, so that no
+// library's distribution, which may differ between versions, enters the
+// numbers. The only libm calls are log, sqrt and cos in the normal deviate;
+// glibc's are deterministic for a given build and within an ulp.
 #pragma once
 
 #include <cstdint>
-#include <random>
+#include <string_view>
+
+#include "uavgeo/core/sensor_kind.hpp"
 
 namespace uavgeo {
 
-class RandomStream {
+// What a campaign file says of its noise (root attribute `noise`).
+inline constexpr std::string_view kNoiseDescription =
+    "Philox4x32-10 keyed by the seed, counter (trial, 0x75617667, phase << 20 | waypoint_in_phase, "
+    "uav << 13 | repeat << 3 | purpose), purpose the sensor kind's index (aoa 0, scan 1, tdoa 2, fdoa 3) for a "
+    "measurement and 4 + it for a per-repeat draw; normal = sqrt(-2 log(1 - u1)) cos(2 pi u2) from the two "
+    "53-bit uniforms of the block (SPEC 15)";
+
+class EpochNoise;
+
+class TrialNoise {
  public:
-  // Domain tag so that streams of other purposes seeded from the same pair
-  // never coincide with a trial's.
-  static constexpr std::uint32_t kTrialStreamTag = 0x75617667;  // "uavg"
+  TrialNoise(std::uint64_t campaign_seed, std::uint64_t trial);
 
-  static RandomStream for_trial(std::uint64_t campaign_seed, std::uint64_t trial_index);
+  // The draws of waypoint `waypoint_in_phase` of phase `phase`.
+  EpochNoise epoch(int phase, int waypoint_in_phase) const;
 
-  // Uniform on [0, 1) with 53 random bits.
-  double uniform() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; }
-
-  // Standard normal deviate by Marsaglia's polar method; the second deviate
-  // of each pair is kept for the next call.
-  double normal();
+  std::uint64_t seed() const { return seed_; }
+  std::uint64_t trial() const { return trial_; }
 
  private:
-  explicit RandomStream(std::seed_seq& seeds) : engine_(seeds) {}
-  std::mt19937_64 engine_;
-  double spare_normal_ = 0.0;
-  bool has_spare_normal_ = false;
+  friend class EpochNoise;
+  std::uint64_t seed_;
+  std::uint32_t trial_;
+};
+
+class EpochNoise {
+ public:
+  // The standardized noise of `kind`'s measurement by UAV `uav` in repeat
+  // `repeat`: a unit normal, which the model scales by its σ(d) (SPEC §15).
+  double measurement(SensorKind kind, int uav, int repeat) const;
+
+  // Uniform on [0, 1): `kind`'s draw shared by every UAV of repeat `repeat`
+  // (the scan beam's start angle).
+  double repeat_uniform(SensorKind kind, int repeat) const;
+
+ private:
+  friend class TrialNoise;
+  EpochNoise(const TrialNoise& trial, int phase, int waypoint_in_phase);
+  // The 128 random bits at one address; purpose tells the draws of one
+  // (UAV, repeat) apart: a kind's measurement, or a kind's per-repeat draw.
+  struct Bits {
+    std::uint64_t first;
+    std::uint64_t second;
+  };
+  Bits bits(int uav, int repeat, std::uint32_t purpose) const;
+
+  std::uint64_t seed_;
+  std::uint32_t trial_;
+  std::uint32_t epoch_;  // phase and waypoint in phase
 };
 
 }  // namespace uavgeo

@@ -14,6 +14,7 @@
 
 #include "uavgeo/core/config.hpp"
 #include "uavgeo/core/kind_list.hpp"
+#include "uavgeo/core/random.hpp"
 #include "uavgeo/core/sensors/aoa.hpp"
 #include "uavgeo/core/sensors/fdoa.hpp"
 #include "uavgeo/core/sensors/parameters.hpp"
@@ -99,13 +100,13 @@ class MeasurementSimulator {
  public:
   explicit MeasurementSimulator(SensorSuite suite);
 
-  // Per repeat: each measured kind's begin_repeat in list order (scan: one
-  // beam start angle), then per UAV in index order one draw per kind it
-  // carries, in list order. `out` has epoch_size() elements laid out as
-  // EpochMeasurementsView, NaN where the UAV lacks the kind. `velocities` may
-  // be empty when no kind reads them.
+  // Per repeat: each measured kind's per-repeat draw (scan: one beam start
+  // angle), then per UAV one draw per kind it carries, each from its own
+  // address of `noise` (SPEC §15). `out` has epoch_size() elements laid out
+  // as EpochMeasurementsView, NaN where the UAV lacks the kind. `velocities`
+  // may be empty when no kind reads them.
   void draw(const Vec2& true_emitter, std::span<const Vec2> uav_positions, std::span<const Vec2> uav_velocities,
-            RandomStream& rng, std::span<double> out) const;
+            const EpochNoise& noise, std::span<double> out) const;
 
   const SensorSuite& suite() const { return suite_; }
   std::size_t epoch_size() const;

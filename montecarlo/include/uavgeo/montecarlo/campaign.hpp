@@ -1,8 +1,8 @@
 // A Monte Carlo campaign (SPEC §8, §10): N trials of one mission, spread over
 // OpenMP threads and MPI ranks, written to one HDF5 file (campaign_file.hpp).
 //
-// Reproducibility: trial n draws all its noise from RandomStream::for_trial(
-// seed, n) and is written to row n, and the statistics are accumulated in
+// Reproducibility: trial n draws all its noise from TrialNoise(seed, n)
+// (SPEC §15) and is written to row n, and the statistics are accumulated in
 // trial order once every trial is in, so the datasets are bit-identical at
 // any thread or rank count and in any completion order, and after any number
 // of interruptions and resumes.

@@ -4,8 +4,9 @@
 //
 // Layout (N trials, K epochs, U UAVs, M measurements per waypoint, S sensor kinds, E emitters,
 // T threats); "full" marks datasets that only --store full keeps:
-//   /                      attributes format="uavgeo-campaign", format_version=4, version,
-//                          git_revision, created (ISO 8601 UTC), seed (uint64), trials (int64), store
+//   /                      attributes format="uavgeo-campaign", format_version=5, version,
+//                          git_revision, created (ISO 8601 UTC), seed (uint64), noise (SPEC §15),
+//                          trials (int64), store
 //   /config                string, the resolved YAML of the mission
 //   /epochs/phase          [K] int32          /epochs/waypoint_in_phase [K] int32
 //   /epochs/time           [K] float64 s      /epochs/beta              [K] float64
@@ -49,8 +50,11 @@ inline constexpr std::string_view kCampaignFormat = "uavgeo-campaign";
 // 2 stored [aoa, scan] always). 4: /trials/projected is the bit field of
 // PlannerFlag (SPEC §14), documented by its attributes flag_masks,
 // flag_meanings and flags; 1 to 3 stored 0 or 1, which is bit 1 of it.
-// Every version is still read.
-inline constexpr int kCampaignFormatVersion = 4;
+// 5: the noise is counter-based (SPEC §15, root attribute noise), so a seed
+// gives other draws than in 1 to 4, whose trials drew from sequential
+// mt19937_64 streams; the layout is 4's. Every version is still read, and
+// only the current one resumed.
+inline constexpr int kCampaignFormatVersion = 5;
 
 // --store: `full` keeps everything; `summary` drops the bulky trajectories,
 // measurements and projections but keeps what the statistics and a resume

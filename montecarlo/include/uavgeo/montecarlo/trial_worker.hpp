@@ -15,10 +15,10 @@ namespace uavgeo {
 class TrialWorker {
  public:
   virtual ~TrialWorker() = default;
-  // Fills `record` from the noise of `rng` alone: the same stream gives the
-  // same record, whichever worker runs it. False when `stop` ended the trial
-  // before it was complete; the record is then to be discarded.
-  virtual bool run(RandomStream& rng, TrialRecord& record, StopToken stop) = 0;
+  // Fills `record` from `noise` alone: the same noise gives the same record,
+  // whichever worker runs it. False when `stop` ended the trial before it
+  // was complete; the record is then to be discarded.
+  virtual bool run(const TrialNoise& noise, TrialRecord& record, StopToken stop) = 0;
 };
 
 // Makes one worker per thread; called from the campaign's thread before any

@@ -11,9 +11,8 @@ struct AoaModel : BearingModelBase<AoaModel> {
 
   // Stored: the measured bearing wrap(θ_i(p) + n_i), rad.
   static double draw(const Vec2& truth, const Vec2& uav, const Vec2&, double sigma, const SensorParameters&,
-                     const RepeatState&, RandomStream& rng) {
-    const double noise = sigma * rng.normal();
-    return wrap_angle(aoa_bearing<double>(truth, uav) + noise);
+                     const RepeatState&, double standard_normal) {
+    return wrap_angle(aoa_bearing<double>(truth, uav) + sigma * standard_normal);
   }
 };
 

@@ -42,8 +42,8 @@ struct FdoaModel : SensorModelBase<FdoaModel> {
 
   // Stored: the measured shift f̃_i, Hz.
   static double draw(const Vec2& truth, const Vec2& uav, const Vec2& velocity, double sigma,
-                     const SensorParameters& parameters, const RepeatState&, RandomStream& rng) {
-    return value<double>(truth, uav, velocity, parameters) + sigma * rng.normal();
+                     const SensorParameters& parameters, const RepeatState&, double standard_normal) {
+    return value<double>(truth, uav, velocity, parameters) + sigma * standard_normal;
   }
 };
 

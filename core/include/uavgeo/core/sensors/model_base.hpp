@@ -3,13 +3,14 @@
 //   static constexpr SensorKind kKind;  static constexpr bool kAngle;
 //   template <typename T> static T value(emitter, uav, velocity, parameters);     h_i(p)
 //   template <typename T> static Vec2T<T> jacobian(emitter, uav, velocity, parameters);  ∂h_i/∂p
-//   static double draw(truth, uav, velocity, sigma, parameters, repeat_state, rng);
-// and, where its defaults below do not fit, kReadsVelocity, noise_scale,
-// begin_repeat and valid_parameters.
+//   static double draw(truth, uav, velocity, sigma, parameters, repeat_state, standard_normal);
+// (the value at the truth plus sigma times the unit normal the trial's noise
+// gives it, SPEC §15) and, where its defaults below do not fit,
+// kReadsVelocity, noise_scale, kDrawsPerRepeat with begin_repeat, and
+// valid_parameters.
 #pragma once
 
 #include "uavgeo/core/measurement.hpp"
-#include "uavgeo/core/random.hpp"
 #include "uavgeo/core/sensors/parameters.hpp"
 
 namespace uavgeo {
@@ -32,8 +33,9 @@ struct SensorModelBase {
   // σ of the value = noise_scale · σ(d), σ(d) the range law of the kind's noise.
   static double noise_scale(const SensorParameters&) { return 1.0; }
 
-  // What a repeat draws before its UAVs' draws (scan: the beam's start).
-  static void begin_repeat(RepeatState&, const SensorParameters&, RandomStream&) {}
+  // Whether a repeat draws for this kind before its UAVs' draws, as
+  // begin_repeat(state, parameters, uniform on [0, 1)) (scan: the beam's start).
+  static constexpr bool kDrawsPerRepeat = false;
 
   // Beyond the noise law (checked for every kind): the parameters the model
   // itself reads. The config loader's ranges guarantee them; the estimator

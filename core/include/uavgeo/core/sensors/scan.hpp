@@ -25,17 +25,18 @@ struct ScanModel : BearingModelBase<ScanModel> {
 
   // The receiver never learns where the beam started; it is drawn so that
   // the TOIs are those of a real rotating beam, modulo its period.
-  static void begin_repeat(RepeatState& state, const SensorParameters&, RandomStream& rng) {
-    state.beam_start = kTwoPi * rng.uniform() - kPi;
+  static constexpr bool kDrawsPerRepeat = true;
+  static void begin_repeat(RepeatState& state, const SensorParameters&, double uniform) {
+    state.beam_start = kTwoPi * uniform - kPi;
   }
 
   // Stored: the beam's bearing at the measured intercept time, rad.
   static double draw(const Vec2& truth, const Vec2& uav, const Vec2&, double sigma,
-                     const SensorParameters& parameters, const RepeatState& state, RandomStream& rng) {
+                     const SensorParameters& parameters, const RepeatState& state, double standard_normal) {
     const double omega = parameters.omega;
     const double period = kTwoPi / omega;
     const double sweep = parameters.beam_sign * (beam_bearing<double>(truth, uav) - state.beam_start);
-    const double intercept_time = std::fmod(sweep + 2.0 * kTwoPi, kTwoPi) / omega + sigma * rng.normal();
+    const double intercept_time = std::fmod(sweep + 2.0 * kTwoPi, kTwoPi) / omega + sigma * standard_normal;
     const double beam_at_intercept = state.beam_start + parameters.beam_sign * omega * std::fmod(intercept_time, period);
     return wrap_angle(beam_at_intercept);
   }

@@ -29,8 +29,8 @@ struct TdoaModel : SensorModelBase<TdoaModel> {
   // Stored: t̃_i = d_i/c + n_i, s. The emission time is common to every UAV
   // and drops out of every difference, so it is not stored (nor drawn).
   static double draw(const Vec2& truth, const Vec2& uav, const Vec2&, double sigma, const SensorParameters&,
-                     const RepeatState&, RandomStream& rng) {
-    return (truth - uav).norm() / kSpeedOfLight + sigma * rng.normal();
+                     const RepeatState&, double standard_normal) {
+    return (truth - uav).norm() / kSpeedOfLight + sigma * standard_normal;
   }
 };
 
