@@ -6,6 +6,7 @@ add_library(uavgeo_montecarlo
   src/campaign_file.cpp
   src/campaign_statistics.cpp
   src/campaign_report.cpp
+  src/campaign_confidence.cpp
   src/campaign.cpp
   src/campaign_lock.cpp
   src/trial_worker.cpp

@@ -29,7 +29,8 @@ uavgeo_add_test(test_core_config SOURCES core/test_config.cpp core/test_config_l
 add_dependencies(test_core_config uavgeo)  # its end-to-end tests run the executable
 uavgeo_add_test(test_core_planner SOURCES core/test_planner.cpp core/test_planner_constraints.cpp LIBS uavgeo::core)
 uavgeo_add_test(test_estimators SOURCES estimators/test_mle_estimator.cpp LIBS uavgeo::estimators)
-uavgeo_add_test(test_montecarlo_file SOURCES montecarlo/test_campaign_file.cpp LIBS uavgeo::montecarlo HDF5::HDF5)
+uavgeo_add_test(test_montecarlo_file SOURCES montecarlo/test_campaign_file.cpp montecarlo/test_campaign_confidence.cpp
+                LIBS uavgeo::montecarlo HDF5::HDF5)
 uavgeo_add_test(test_montecarlo_run SOURCES montecarlo/test_campaign_run.cpp LIBS uavgeo::montecarlo HDF5::HDF5)
 uavgeo_add_test(test_mission SOURCES mission/test_mission.cpp LIBS uavgeo::analysis uavgeo::estimators)
 uavgeo_add_test(test_mission_sensor_mixes SOURCES mission/test_sensor_mix_efficiency.cpp

@@ -81,7 +81,9 @@ std::string joined(const std::vector<double>& values, const char* separator) {
   return text;
 }
 
-std::string waypoint_text(const std::optional<int>& waypoint) { return waypoint ? std::to_string(*waypoint) : "never"; }
+std::string waypoint_interval_text(const WaypointEstimate& waypoint) {
+  return waypoint_bound_text(waypoint.value) + waypoint_interval(waypoint);
+}
 
 // Decimetres where they matter, and three digits below a metre, where the
 // TDOA mixes end (centimetres).
@@ -129,12 +131,16 @@ CampaignComparison compare_campaign(const CampaignFile& file) {
   comparison.sensors = sensors_text(config);
   comparison.uavs = static_cast<int>(config.uavs.size());
   comparison.trials_completed = std::count(completed.begin(), completed.end(), std::uint8_t{1});
+  comparison.header = header;
   comparison.has_trajectories = header.store == StoreMode::full;
   const std::optional<EpochStatistics> stored = file.statistics();
   const EpochStatistics statistics = stored ? *stored : compute_epoch_statistics(file);
-  for (const PhaseSummary& summary : summarize_phases(header, statistics)) {
+  std::vector<PhaseConfidence> confidence = phase_confidence(file);
+  const std::vector<PhaseSummary> summaries = summarize_phases(header, statistics);
+  for (std::size_t p = 0; p < summaries.size(); ++p) {
     PhaseComparison phase;
-    phase.summary = summary;
+    phase.summary = summaries[p];
+    phase.confidence = std::move(confidence.at(p));
     comparison.phases.push_back(std::move(phase));
   }
   if (comparison.has_trajectories) add_trajectory_metrics(file, geometry, comparison.phases);
@@ -152,12 +158,46 @@ void print_comparison(std::span<const CampaignComparison> campaigns, std::ostrea
       return c.has_trajectories ? cell(c, p) : std::string("(summary store)");
     };
   };
+  const CampaignComparison* first = campaigns.empty() ? nullptr : &campaigns.front();
+  // Against the first file's same phase, trial by trial (SPEC §16).
+  const auto paired = [first](const CampaignComparison& c, const PhaseComparison& p) -> std::optional<PairedDifference> {
+    if (&c == first || !pairs_with(first->header, c.header)) return std::nullopt;
+    const auto index = static_cast<std::size_t>(&p - c.phases.data());
+    if (index >= first->phases.size()) return std::nullopt;
+    return paired_difference(first->phases[index].confidence.final_squared_error, p.confidence.final_squared_error);
+  };
+  const auto paired_cell = [first, paired](const CampaignComparison& c, auto text) {
+    return [&c, first, paired, text](const PhaseComparison& p) {
+      if (&c == first) return std::string("(reference)");
+      const std::optional<PairedDifference> d = paired(c, p);
+      return d ? text(*d) : std::string("(other seed or trials)");
+    };
+  };
   const std::vector<Row> rows{
-      {"final RMSE (m)", [](auto&, auto& p) { return length_text(p.summary.rmse); }},
+      {"final MSE (m^2), +/- SE [95%]", [](auto&, auto& p) { return estimate_text(p.confidence.mse); }},
+      {"final RMSE (m) [95%]", [](auto&, auto& p) { return interval_text(p.confidence.rmse); }},
       {"final sqrt(CRLB) (m)", [](auto&, auto& p) { return length_text(std::sqrt(p.summary.crlb_trace)); }},
-      {"efficiency CRLB/MSE", [](auto&, auto& p) { return formatted("%.3f", p.summary.efficiency); }},
-      {"waypoints to RMSE < 1 km", [](auto&, auto& p) { return waypoint_text(p.summary.waypoints_to_1km); }},
-      {"waypoints to RMSE < 100 m", [](auto&, auto& p) { return waypoint_text(p.summary.waypoints_to_100m); }},
+      {"efficiency CRLB/MSE [95%]", [](auto&, auto& p) { return interval_text(p.confidence.efficiency); }},
+      {"waypoints to RMSE < 1 km [95%]",
+       [](auto&, auto& p) { return waypoint_interval_text(p.confidence.waypoints_to_1km); }},
+      {"waypoints to RMSE < 100 m [95%]",
+       [](auto&, auto& p) { return waypoint_interval_text(p.confidence.waypoints_to_100m); }},
+      {"last solve: converged/carried/none", [](auto&, auto& p) {
+         const StatusCounts& s = p.confidence.statuses;
+         return std::to_string(s.final_converged) + "/" + std::to_string(s.final_carried_forward) + "/" +
+                std::to_string(s.final_without_estimate);
+       }},
+      {"paired d final sq. error (m^2) [95%]", [paired_cell](auto& c, auto& p) {
+         return paired_cell(c, [](const PairedDifference& d) {
+           return interval_text(d.difference) + ", p " + formatted("%.2g", d.p_value);
+         })(p);
+       }},
+      {"unpaired trials for that width", [paired_cell](auto& c, auto& p) {
+         return paired_cell(c, [](const PairedDifference& d) {
+           return formatted("%.0f", d.unpaired_trials_for_the_same_width) + " (paired: " + std::to_string(d.pairs) +
+                  ")";
+         })(p);
+       }},
       {"waypoints to d_min circle", geometric([](auto& c, auto& p) {
          if (!p.mean_waypoints_to_min_range) return std::string("never");
          std::string text = formatted("%.1f", *p.mean_waypoints_to_min_range);

@@ -398,6 +398,13 @@ void check_row(const std::filesystem::path& path, const TrialDatasetSpec& spec, 
                    std::to_string(static_cast<long long>(*bad)) + ", but " + std::string(rule));
 }
 
+const std::string& status_rule() {
+  static const std::string rule =
+      "an estimator status is -1 (trial not run) or one of the codes its attributes document, 0 to " +
+      std::to_string(static_cast<int>(kEstimatorStatuses.back()));
+  return rule;
+}
+
 bool is_status_code(std::int8_t code) {
   return code == -1 || std::ranges::any_of(kEstimatorStatuses, [code](EstimatorStatus status) {
            return static_cast<std::int8_t>(status) == code;
@@ -571,7 +578,8 @@ void write_planner_flag_attributes(const h5::Handle& projected) {
   std::string description;
   for (const PlannerFlagInfo& info : kPlannerFlags) {
     masks.push_back(info.flag);
-    meanings += (meanings.empty() ? "" : " ") + std::string(info.name);
+    if (!meanings.empty()) meanings += ' ';
+    meanings += info.name;
     description += std::to_string(static_cast<int>(info.flag)) + " " + std::string(info.name) + ": " +
                    std::string(info.meaning) + "\n";
   }
@@ -977,6 +985,26 @@ void read_rows_of(const std::filesystem::path& path, Read read) {
   }
 }
 
+// Rows first … first + count − 1 of a per-trial dataset into `out`. A block
+// that fails to read is read again row by row, so that the refusal names the
+// trial whose chunk is damaged rather than the block.
+template <typename T>
+void read_trial_rows(const std::filesystem::path& path, const h5::Handle& dataset, std::int64_t first,
+                     std::int64_t count, std::span<T> out) {
+  try {
+    h5::read_rows<T>(dataset, to_hsize(first), to_hsize(count), out);
+    return;
+  } catch (const h5::H5Error&) {
+    if (count == 1) read_rows_of(path, [&] { h5::read_rows<T>(dataset, to_hsize(first), 1, out); });
+  }
+  const std::size_t row = out.size() / static_cast<std::size_t>(count);
+  for (std::int64_t j = 0; j < count; ++j) {
+    read_rows_of(path, [&] {
+      h5::read_rows<T>(dataset, to_hsize(first + j), 1, out.subspan(static_cast<std::size_t>(j) * row, row));
+    });
+  }
+}
+
 }  // namespace
 
 // One trial's measurements in the header's slots. An older file's [aoa,
@@ -1028,10 +1056,7 @@ void CampaignFile::read_trial(std::int64_t trial, TrialRecord& record) const {
     check_row(f.path, kTrialDatasets[d], std::vector<hsize_t>(dims.begin() + 1, dims.end()), trial,
               std::span(values), valid, rule);
   };
-  static const std::string status_rule =
-      "an estimator status is -1 (trial not run) or one of the codes its attributes document, 0 to " +
-      std::to_string(static_cast<int>(kEstimatorStatuses.back()));
-  check(kEstimatorStatus, record.estimator_status, is_status_code, status_rule);
+  check(kEstimatorStatus, record.estimator_status, is_status_code, status_rule());
   check(kEstimatorIterations, record.estimator_iterations, [](std::int32_t n) { return n >= 0; },
         "an iteration count is >= 0");
   // Formats 1–3 stored eq. (17)'s flag alone, which is bit 1 of format 4's.
@@ -1045,16 +1070,25 @@ void CampaignFile::read_trial(std::int64_t trial, TrialRecord& record) const {
 
 void CampaignFile::read_estimates(std::int64_t first, std::int64_t count, std::vector<Vec2>& estimates) const {
   estimates.resize(static_cast<std::size_t>(count * impl_->epochs()));
-  read_rows_of(impl_->path, [&] {
-    h5::read_rows<double>(impl_->datasets[kEstimate], to_hsize(first), to_hsize(count), as_doubles(estimates));
-  });
+  read_trial_rows<double>(impl_->path, impl_->datasets[kEstimate], first, count, as_doubles(estimates));
+}
+
+void CampaignFile::read_statuses(std::int64_t first, std::int64_t count, std::vector<std::int8_t>& statuses) const {
+  const Impl& f = *impl_;
+  const auto epochs = static_cast<std::size_t>(f.epochs());
+  statuses.resize(static_cast<std::size_t>(count) * epochs);
+  read_trial_rows<std::int8_t>(f.path, f.datasets[kEstimatorStatus], first, count, std::span<std::int8_t>(statuses));
+  const std::vector<hsize_t> row_dims{to_hsize(f.epochs())};
+  for (std::int64_t j = 0; j < count; ++j) {
+    check_row(f.path, kTrialDatasets[kEstimatorStatus], row_dims, first + j,
+              std::span<const std::int8_t>(statuses).subspan(static_cast<std::size_t>(j) * epochs, epochs),
+              is_status_code, status_rule());
+  }
 }
 
 void CampaignFile::read_crlbs(std::int64_t first, std::int64_t count, std::vector<Mat2>& crlbs) const {
   std::vector<double> values(static_cast<std::size_t>(4 * count * impl_->epochs()));
-  read_rows_of(impl_->path, [&] {
-    h5::read_rows<double>(impl_->datasets[kCrlb], to_hsize(first), to_hsize(count), std::span<double>(values));
-  });
+  read_trial_rows<double>(impl_->path, impl_->datasets[kCrlb], first, count, std::span<double>(values));
   crlbs_from_row_major(values, crlbs);
 }
 

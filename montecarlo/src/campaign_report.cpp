@@ -16,23 +16,69 @@ std::string format(const char* pattern, double value) {
   return text;
 }
 
-std::string counted(const PhaseSummary& phase) {
-  std::string text = std::to_string(phase.trials_with_estimate) + " trials with an estimate";
-  if (phase.trials_with_crlb == phase.trials_with_estimate) return text;
-  return text + ", " + std::to_string(phase.trials_with_crlb) +
-         " of them with a finite CRLB (the FIM at the truth is singular for the others), over which the CRLB and "
-         "efficiency are taken";
+// Where some estimates have no finite CRLB (the FIM at the truth is
+// singular), the CRLB and efficiency are over the others.
+std::string crlb_subset(const PhaseSummary& phase) {
+  if (phase.trials_with_crlb == phase.trials_with_estimate) return "";
+  return ", over the " + std::to_string(phase.trials_with_crlb) + " of " + std::to_string(phase.trials_with_estimate) +
+         " trials with an estimate whose CRLB is finite (the FIM at the truth is singular for the others)";
 }
 
-std::string time_to_accuracy(const std::optional<int>& waypoint, const CampaignHeader& header, int first_epoch) {
-  if (!waypoint) return "not reached";
-  const auto k = static_cast<std::size_t>(first_epoch + *waypoint - 1);
+std::string minutes_into_phase(int waypoint, const CampaignHeader& header, int first_epoch) {
+  const auto k = static_cast<std::size_t>(first_epoch + waypoint - 1);
   const double start = header.epochs.time.at(static_cast<std::size_t>(first_epoch));
-  const double minutes = (header.epochs.time.at(k) - start) / 60.0;
-  return "from waypoint " + std::to_string(*waypoint) + " (" + format("%.1f", minutes) + " min into the phase)";
+  return format("%.1f", (header.epochs.time.at(k) - start) / 60.0);
+}
+
+std::string time_to_accuracy(const WaypointEstimate& waypoint, const CampaignHeader& header, int first_epoch) {
+  std::string text = waypoint.value ? "from waypoint " + std::to_string(*waypoint.value) + " (" +
+                                          minutes_into_phase(*waypoint.value, header, first_epoch) +
+                                          " min into the phase)"
+                                    : std::string("not reached");
+  if (!waypoint.bootstrapped) return text + ", no interval (phase too long to resample)";
+  return text + "," + waypoint_interval(waypoint);
+}
+
+std::string final_outcomes(const StatusCounts& statuses) {
+  return std::to_string(statuses.final_converged) + " trials whose last solve converged, " +
+         std::to_string(statuses.final_carried_forward) + " carrying an earlier estimate forward, " +
+         std::to_string(statuses.final_without_estimate) + " without an estimate";
+}
+
+std::string solve_counts(const StatusCounts& statuses) {
+  std::string text;
+  for (const EstimatorStatus status : kEstimatorStatuses) {
+    const std::int64_t count = statuses.solves[static_cast<std::size_t>(status)];
+    if (count == 0 && status != EstimatorStatus::converged) continue;
+    if (!text.empty()) text += ", ";
+    text += std::string(to_string(status)) + " " + std::to_string(count);
+  }
+  return text + "; " + std::to_string(statuses.carried_forward) + " failed solves kept the previous estimate";
 }
 
 }  // namespace
+
+std::string interval_text(const Estimate& estimate) {
+  if (std::isnan(estimate.value)) return "n/a";
+  if (std::isnan(estimate.low)) return format("%#.3g", estimate.value);
+  return format("%#.3g", estimate.value) + " [" + format("%#.3g", estimate.low) + ", " + format("%#.3g", estimate.high) +
+         "]";
+}
+
+std::string estimate_text(const Estimate& estimate) {
+  if (std::isnan(estimate.value) || std::isnan(estimate.standard_error)) return interval_text(estimate);
+  return format("%#.3g", estimate.value) + " +/- " + format("%#.3g", estimate.standard_error) + " [" +
+         format("%#.3g", estimate.low) + ", " + format("%#.3g", estimate.high) + "]";
+}
+
+std::string waypoint_bound_text(const std::optional<int>& waypoint) {
+  return waypoint ? std::to_string(*waypoint) : std::string("never");
+}
+
+std::string waypoint_interval(const WaypointEstimate& waypoint) {
+  if (!waypoint.bootstrapped) return "";
+  return " [" + waypoint_bound_text(waypoint.low) + ", " + waypoint_bound_text(waypoint.high) + "]";
+}
 
 std::optional<int> waypoints_until_below(const std::vector<double>& rmse, int first, int count, double threshold) {
   std::optional<int> from;
@@ -75,6 +121,7 @@ void print_campaign_report(const CampaignFile& file, std::ostream& out) {
   const auto done = std::count(completed.begin(), completed.end(), std::uint8_t{1});
   const std::optional<EpochStatistics> stored = file.statistics();
   const EpochStatistics statistics = stored ? *stored : compute_epoch_statistics(file);
+  const std::vector<PhaseConfidence> confidence = phase_confidence(file);
 
   out << file.path().string() << ": mission \"" << header.mission_name << "\", " << done << " of " << header.trials
       << " trials, seed " << header.seed << ", store " << to_string(header.store) << "\n";
@@ -84,14 +131,21 @@ void print_campaign_report(const CampaignFile& file, std::ostream& out) {
   out << ", " << header.repeats << " measurement" << (header.repeats == 1 ? "" : "s") << " per waypoint\n";
   if (!stored) out << "unfinished campaign: statistics over the completed trials only\n";
   out << "efficiency = mean trace CRLB / MSE (1: efficient estimator; below 1: above the bound)\n";
-  for (const PhaseSummary& phase : summarize_phases(header, statistics)) {
+  out << "+/- is a standard error; [a, b] a 95 % interval (mean +/- 1.96 SE; waypoints: " << kBootstrapResamples
+      << " bootstrap resamples)\n";
+  const std::vector<PhaseSummary> phases = summarize_phases(header, statistics);
+  for (std::size_t p = 0; p < phases.size(); ++p) {
+    const PhaseSummary& phase = phases[p];
+    const PhaseConfidence& c = confidence.at(p);
     out << "\nphase " << phase.phase << ": emitter (" << format("%.0f", phase.emitter.x()) << ", "
         << format("%.0f", phase.emitter.y()) << ") m, " << phase.waypoints << " waypoints\n";
-    out << "  final epoch: MSE " << format("%.4g", phase.mse) << " m^2 (+/- " << format("%.2g", phase.mse_stderr)
-        << "), RMSE " << format("%.4g", phase.rmse) << " m, mean trace CRLB " << format("%.4g", phase.crlb_trace)
-        << " m^2, efficiency " << format("%.3f", phase.efficiency) << ", " << counted(phase) << "\n";
-    out << "  RMSE < 1 km " << time_to_accuracy(phase.waypoints_to_1km, header, phase.first_epoch) << "\n";
-    out << "  RMSE < 100 m " << time_to_accuracy(phase.waypoints_to_100m, header, phase.first_epoch) << "\n";
+    out << "  final epoch, " << final_outcomes(c.statuses) << ":\n";
+    out << "    MSE " << estimate_text(c.mse) << " m^2, RMSE " << interval_text(c.rmse) << " m\n";
+    out << "    mean trace CRLB " << estimate_text(c.crlb_trace) << " m^2, efficiency " << interval_text(c.efficiency)
+        << crlb_subset(phase) << "\n";
+    out << "  RMSE < 1 km " << time_to_accuracy(c.waypoints_to_1km, header, phase.first_epoch) << "\n";
+    out << "  RMSE < 100 m " << time_to_accuracy(c.waypoints_to_100m, header, phase.first_epoch) << "\n";
+    out << "  solves " << solve_counts(c.statuses) << "\n";
   }
 }
 

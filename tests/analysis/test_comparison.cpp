@@ -146,15 +146,19 @@ TEST_F(ComparisonTest, TableHasAColumnPerCampaignAndEveryRow) {
   std::ostringstream out;
   print_comparison(campaigns, out);
   const std::string table = out.str();
-  for (const char* row : {"final RMSE (m)", "final sqrt(CRLB) (m)", "efficiency CRLB/MSE", "waypoints to RMSE < 1 km",
-                          "waypoints to RMSE < 100 m", "waypoints to d_min circle", "final gaps (deg)",
-                          "min threat clearance (m)", "min UAV separation (m)", "phase 0", "phase 1"})
+  for (const char* row :
+       {"final MSE (m^2), +/- SE [95%]", "final RMSE (m) [95%]", "final sqrt(CRLB) (m)", "efficiency CRLB/MSE [95%]",
+        "waypoints to RMSE < 1 km [95%]", "waypoints to RMSE < 100 m [95%]", "last solve: converged/carried/none",
+        "paired d final sq. error (m^2) [95%]", "unpaired trials for that width", "waypoints to d_min circle",
+        "final gaps (deg)", "min threat clearance (m)", "min UAV separation (m)", "phase 0", "phase 1"})
     EXPECT_NE(table.find(row), std::string::npos) << row << "\n" << table;
   const std::string label = path_->filename().string();
-  EXPECT_NE(table.find(label + "  " + label), std::string::npos) << table;
-  char rmse[32];
-  std::snprintf(rmse, sizeof rmse, "%.1f", campaigns[0].phases[0].summary.rmse);
-  EXPECT_NE(table.find(rmse), std::string::npos) << table;
+  const std::string header = table.substr(0, table.find('\n'));
+  EXPECT_NE(header.find(label, header.find(label) + 1), std::string::npos) << table;
+  EXPECT_NE(table.find(interval_text(campaigns[0].phases[0].confidence.rmse)), std::string::npos) << table;
+  // A campaign against itself: the reference, then an exact zero difference.
+  EXPECT_NE(table.find("(reference)"), std::string::npos) << table;
+  EXPECT_NE(table.find("0.00 [0.00, 0.00], p 1"), std::string::npos) << table;
 }
 
 TEST_F(ComparisonTest, SeparationRowShowsTheClosestPairOverTrialsAndTheMeanOfEachTrialsClosest) {

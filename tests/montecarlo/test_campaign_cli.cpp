@@ -304,7 +304,7 @@ TEST_F(CampaignCliTest, SummaryCommandReportsEachPhase) {
   const ProcessResult result = run({UAVGEO_EXECUTABLE, "summary", reference().string()});
   ASSERT_EQ(result.exit_code, 0) << result.err;
   for (const char* text : {"phase 0: emitter (0, 0) m, 20 waypoints", "phase 1: emitter (-10000, 50000) m, 20 waypoints",
-                           "final epoch: MSE", "efficiency", "RMSE < 1 km", "RMSE < 100 m", "24 of 24 trials"}) {
+                           "final epoch, ", "MSE ", "efficiency", "RMSE < 1 km", "RMSE < 100 m", "24 of 24 trials"}) {
     EXPECT_NE(result.out.find(text), std::string::npos) << text << "\n" << result.out;
   }
   const ProcessResult missing = run({UAVGEO_EXECUTABLE, "summary", (directory_ / "absent.h5").string()});

@@ -381,8 +381,8 @@ TEST_F(CampaignFileTest, ReportSaysHowManyEstimatesHaveACrlb) {
   print_campaign_report(CampaignFile::open(file("singular.h5"), false), report);
   EXPECT_NE(report.str().find("RMSE "), std::string::npos) << report.str();
   EXPECT_EQ(report.str().find("nan"), std::string::npos) << report.str();
-  EXPECT_NE(report.str().find("mean trace CRLB n/a m^2, efficiency n/a, 5 trials with an estimate, 0 of them with a "
-                              "finite CRLB (the FIM at the truth is singular for the others)"),
+  EXPECT_NE(report.str().find("mean trace CRLB n/a m^2, efficiency n/a, over the 0 of 5 trials with an estimate whose "
+                              "CRLB is finite (the FIM at the truth is singular for the others)"),
             std::string::npos)
       << report.str();
 }

@@ -1,5 +1,7 @@
-// `uavgeo compare` (SPEC §10): what a user needs to set sensor mixes and
-// planner settings side by side, per phase, from campaign files alone.
+// `uavgeo compare` (SPEC §10, §16): what a user needs to set sensor mixes and
+// planner settings side by side, per phase, from campaign files alone, each
+// statistic with its standard error or 95 % interval, and against the first
+// file the paired differences that campaigns of one seed allow.
 #pragma once
 
 #include <cstdint>
@@ -11,6 +13,7 @@
 #include <vector>
 
 #include "uavgeo/analysis/mission_metrics.hpp"
+#include "uavgeo/montecarlo/campaign_confidence.hpp"
 #include "uavgeo/montecarlo/campaign_file.hpp"
 #include "uavgeo/montecarlo/campaign_report.hpp"
 
@@ -18,6 +21,7 @@ namespace uavgeo {
 
 struct PhaseComparison {
   PhaseSummary summary;  // final MSE, CRLB, efficiency, time to accuracy
+  PhaseConfidence confidence;  // the same with their uncertainty, the status counts and per-trial errors
   // The geometric outcomes need the trajectories (--store full); unset otherwise.
   std::optional<double> mean_waypoints_to_min_range;  // over the trials that get there
   std::int64_t trials_reaching_min_range = 0;
@@ -35,6 +39,7 @@ struct CampaignComparison {
   std::string sensors;  // e.g. "3 x aoa+tdoa", from the stored config
   int uavs = 0;  // U, from the stored config
   std::int64_t trials_completed = 0;
+  CampaignHeader header;  // its seed and trial count say whether it pairs with another
   bool has_trajectories = false;
   std::vector<PhaseComparison> phases;
 };

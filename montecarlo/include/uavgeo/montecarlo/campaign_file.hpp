@@ -174,6 +174,9 @@ class CampaignFile {
   // /trials/crlb ([count·K], each row-major 2×2 read into a Mat2).
   void read_estimates(std::int64_t first, std::int64_t count, std::vector<Vec2>& estimates) const;
   void read_crlbs(std::int64_t first, std::int64_t count, std::vector<Mat2>& crlbs) const;
+  // [count·K] EstimatorStatus codes, -1 for trials not run; each row checked
+  // against the documented codes (status 2 naming the element otherwise).
+  void read_statuses(std::int64_t first, std::int64_t count, std::vector<std::int8_t>& statuses) const;
   // /summary, if the campaign has finished. A file without
   // /summary/trials_with_crlb (written before it was added) gives
   // trials_with_crlb = trials_with_estimate, which is what its statistics counted.

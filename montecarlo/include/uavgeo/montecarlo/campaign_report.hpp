@@ -1,5 +1,8 @@
-// What `uavgeo summary` prints (SPEC §10): per phase, the final-epoch MSE,
-// RMSE, mean trace CRLB and efficiency (CRLB/MSE), and the time to accuracy.
+// What `uavgeo summary` prints (SPEC §10, §16): per phase, the final-epoch
+// MSE, RMSE, mean trace CRLB and efficiency (CRLB/MSE), and the time to
+// accuracy, each with its standard error or 95 % interval, and the
+// estimator's status counts. The texts of an estimate are shared with
+// `compare`.
 #pragma once
 
 #include <cstdint>
@@ -8,6 +11,7 @@
 #include <vector>
 
 #include "uavgeo/core/geometry.hpp"
+#include "uavgeo/montecarlo/campaign_confidence.hpp"
 #include "uavgeo/montecarlo/campaign_file.hpp"
 #include "uavgeo/montecarlo/campaign_statistics.hpp"
 
@@ -34,6 +38,15 @@ struct PhaseSummary {
 std::optional<int> waypoints_until_below(const std::vector<double>& rmse, int first, int count, double threshold);
 
 std::vector<PhaseSummary> summarize_phases(const CampaignHeader& header, const EpochStatistics& statistics);
+
+// "1.33 +/- 0.0620 [1.21, 1.45]" and "1.15 [1.10, 1.20]": three significant
+// digits; "n/a" where no trial counts.
+std::string estimate_text(const Estimate& estimate);
+std::string interval_text(const Estimate& estimate);
+// A bootstrap bound of a waypoint: its number, or "never".
+std::string waypoint_bound_text(const std::optional<int>& waypoint);
+// " [16, 17]", the bootstrap interval of a waypoint; empty without one.
+std::string waypoint_interval(const WaypointEstimate& waypoint);
 
 // The report of `uavgeo summary FILE.h5`. An unfinished (partial) file is
 // summarized over its completed trials, and says so.

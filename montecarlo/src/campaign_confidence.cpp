@@ -1,0 +1,256 @@
+#include "uavgeo/montecarlo/campaign_confidence.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include "uavgeo/montecarlo/campaign_report.hpp"
+
+namespace uavgeo {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr std::int64_t kTrialsPerBlock = 256;
+// Beyond this many bootstrap sums (resamples × waypoints of a phase, 160 MB)
+// the time to accuracy is given without its interval.
+constexpr std::size_t kMaxBootstrapCells = 20'000'000;
+constexpr std::uint64_t kBootstrapSeed = 0x626f6f74;  // "boot"
+
+struct Moments {
+  std::int64_t count = 0;
+  double mean = 0.0;
+  double sum_squared_deviation = 0.0;
+  void add(double x) {
+    ++count;
+    const double delta = x - mean;
+    mean += delta / static_cast<double>(count);
+    sum_squared_deviation += delta * (x - mean);
+  }
+  double variance() const { return count > 1 ? sum_squared_deviation / static_cast<double>(count - 1) : kNaN; }
+};
+
+Estimate estimate_of(const Moments& m) {
+  if (m.count == 0) return {kNaN, kNaN, kNaN, kNaN};
+  const double se = std::sqrt(m.variance() / static_cast<double>(m.count));
+  return {m.mean, se, m.mean - kNormalQuantile975 * se, m.mean + kNormalQuantile975 * se};
+}
+
+// Poisson(1) by inversion of its CDF on a 53-bit uniform, so that the
+// weights do not depend on a library's distribution.
+int poisson_one(std::mt19937_64& engine) {
+  const double u = static_cast<double>(engine() >> 11) * 0x1.0p-53;
+  int k = 0;
+  double term = std::exp(-1.0);
+  double cdf = term;
+  while (u >= cdf && k < 30) {
+    ++k;
+    term /= k;
+    cdf += term;
+  }
+  return k;
+}
+
+// Unset (never) sorts last.
+std::optional<int> percentile(std::vector<std::optional<int>> values, double q) {
+  std::ranges::sort(values, [](const std::optional<int>& a, const std::optional<int>& b) {
+    return a.has_value() && (!b.has_value() || *a < *b);
+  });
+  const auto index = static_cast<std::size_t>(std::clamp(q * static_cast<double>(values.size()), 0.0,
+                                                          static_cast<double>(values.size() - 1)));
+  return values[index];
+}
+
+// One phase's accumulators over the trials, in trial order.
+struct PhaseAccumulator {
+  int first_epoch = 0;
+  int waypoints = 0;
+  Vec2 emitter = Vec2::Zero();
+  Moments final_error;
+  Moments crlb, paired_error;  // over the trials with an estimate and a finite CRLB
+  double cross_deviation = 0.0;  // Σ (c − c̄)(e − ē) over those, by Welford's co-moment update
+  std::vector<double> error_sum, error_count;  // [kBootstrapResamples · waypoints] when bootstrapping
+  std::vector<double> all_sum, all_count;      // [waypoints] of the whole sample
+  PhaseConfidence result;
+
+  bool bootstrapping() const { return !error_sum.empty(); }
+};
+
+std::vector<double> rmse_curve(const double* sum, const double* count, int waypoints) {
+  std::vector<double> rmse(static_cast<std::size_t>(waypoints));
+  for (int w = 0; w < waypoints; ++w) rmse[static_cast<std::size_t>(w)] = count[w] > 0.0 ? std::sqrt(sum[w] / count[w]) : kNaN;
+  return rmse;
+}
+
+WaypointEstimate waypoint_estimate(const PhaseAccumulator& phase, double threshold) {
+  WaypointEstimate estimate;
+  estimate.value = waypoints_until_below(rmse_curve(phase.all_sum.data(), phase.all_count.data(), phase.waypoints), 0,
+                                         phase.waypoints, threshold);
+  if (!phase.bootstrapping()) return estimate;
+  std::vector<std::optional<int>> resampled;
+  for (int b = 0; b < kBootstrapResamples; ++b) {
+    const std::size_t offset = static_cast<std::size_t>(b) * static_cast<std::size_t>(phase.waypoints);
+    resampled.push_back(waypoints_until_below(
+        rmse_curve(phase.error_sum.data() + offset, phase.error_count.data() + offset, phase.waypoints), 0,
+        phase.waypoints, threshold));
+  }
+  estimate.low = percentile(resampled, 0.025);
+  estimate.high = percentile(resampled, 0.975);
+  estimate.bootstrapped = true;
+  return estimate;
+}
+
+}  // namespace
+
+Estimate mean_estimate(const std::vector<double>& values) {
+  Moments m;
+  for (const double x : values) {
+    if (std::isfinite(x)) m.add(x);
+  }
+  return estimate_of(m);
+}
+
+std::vector<PhaseConfidence> phase_confidence(const CampaignFile& file) {
+  const CampaignHeader& header = file.header();
+  const auto epochs = static_cast<std::size_t>(header.num_epochs());
+  std::vector<PhaseAccumulator> phases;
+  for (int k = 0; k < header.num_epochs();) {
+    PhaseAccumulator phase;
+    phase.first_epoch = k;
+    const int index = header.epochs.phase.at(static_cast<std::size_t>(k));
+    phase.emitter = header.emitters.at(static_cast<std::size_t>(index));
+    while (k < header.num_epochs() && header.epochs.phase.at(static_cast<std::size_t>(k)) == index) ++k;
+    phase.waypoints = k - phase.first_epoch;
+    const auto cells = static_cast<std::size_t>(phase.waypoints);
+    if (cells * kBootstrapResamples <= kMaxBootstrapCells) {
+      phase.error_sum.assign(cells * kBootstrapResamples, 0.0);
+      phase.error_count.assign(cells * kBootstrapResamples, 0.0);
+    }
+    phase.all_sum.assign(cells, 0.0);
+    phase.all_count.assign(cells, 0.0);
+    phase.result.final_squared_error.assign(static_cast<std::size_t>(header.trials), kNaN);
+    phases.push_back(std::move(phase));
+  }
+
+  std::mt19937_64 engine(kBootstrapSeed);
+  std::vector<int> weights(kBootstrapResamples);
+  const std::vector<std::uint8_t> completed = file.completed();
+  std::vector<Vec2> estimates;
+  std::vector<Mat2> crlbs;
+  std::vector<std::int8_t> statuses;
+  std::vector<double> errors;
+  for (std::int64_t first = 0; first < header.trials; first += kTrialsPerBlock) {
+    const std::int64_t count = std::min(kTrialsPerBlock, header.trials - first);
+    file.read_estimates(first, count, estimates);
+    file.read_crlbs(first, count, crlbs);
+    file.read_statuses(first, count, statuses);
+    for (std::int64_t j = 0; j < count; ++j) {
+      const std::int64_t trial = first + j;
+      if (completed[static_cast<std::size_t>(trial)] == 0) continue;
+      const std::size_t row = static_cast<std::size_t>(j) * epochs;
+      for (PhaseAccumulator& phase : phases) {
+        if (phase.bootstrapping()) {
+          for (int& w : weights) w = poisson_one(engine);
+        }
+        PhaseConfidence& out = phase.result;
+        ++out.trials;
+        errors.assign(static_cast<std::size_t>(phase.waypoints), kNaN);
+        for (int w = 0; w < phase.waypoints; ++w) {
+          const std::size_t at = row + static_cast<std::size_t>(phase.first_epoch + w);
+          const bool has_estimate = estimates[at].allFinite();
+          const auto status = static_cast<std::size_t>(statuses[at]);
+          ++out.statuses.solves[status];
+          if (status != 0 && has_estimate) ++out.statuses.carried_forward;
+          if (!has_estimate) continue;
+          const double error = (estimates[at] - phase.emitter).squaredNorm();
+          errors[static_cast<std::size_t>(w)] = error;
+          phase.all_sum[static_cast<std::size_t>(w)] += error;
+          phase.all_count[static_cast<std::size_t>(w)] += 1.0;
+          if (!phase.bootstrapping()) continue;
+          for (int b = 0; b < kBootstrapResamples; ++b) {
+            const std::size_t cell = static_cast<std::size_t>(b) * static_cast<std::size_t>(phase.waypoints) +
+                                     static_cast<std::size_t>(w);
+            phase.error_sum[cell] += weights[static_cast<std::size_t>(b)] * error;
+            phase.error_count[cell] += weights[static_cast<std::size_t>(b)];
+          }
+        }
+        const std::size_t last = row + static_cast<std::size_t>(phase.first_epoch + phase.waypoints - 1);
+        const double final_error = errors.back();
+        if (statuses[last] == 0) {
+          ++out.statuses.final_converged;
+        } else if (std::isfinite(final_error)) {
+          ++out.statuses.final_carried_forward;
+        } else {
+          ++out.statuses.final_without_estimate;
+        }
+        if (!std::isfinite(final_error)) continue;
+        out.final_squared_error[static_cast<std::size_t>(trial)] = final_error;
+        phase.final_error.add(final_error);
+        const double crlb_trace = crlbs[last].trace();
+        if (!std::isfinite(crlb_trace)) continue;
+        // Welford's co-moment: the deviation of c from its old mean times
+        // that of e from its new one.
+        const double crlb_delta = crlb_trace - phase.crlb.mean;
+        phase.crlb.add(crlb_trace);
+        phase.paired_error.add(final_error);
+        phase.cross_deviation += crlb_delta * (final_error - phase.paired_error.mean);
+      }
+    }
+  }
+
+  std::vector<PhaseConfidence> results;
+  for (PhaseAccumulator& phase : phases) {
+    PhaseConfidence& out = phase.result;
+    out.mse = estimate_of(phase.final_error);
+    const double rmse = std::sqrt(out.mse.value);
+    out.rmse = {rmse, out.mse.standard_error / (2.0 * rmse), std::sqrt(std::max(out.mse.low, 0.0)),
+                std::sqrt(out.mse.high)};
+    out.crlb_trace = estimate_of(phase.crlb);
+    const std::int64_t n = phase.crlb.count;
+    const double ratio = n > 0 ? phase.crlb.mean / phase.paired_error.mean : kNaN;
+    double ratio_se = kNaN;
+    if (n > 1) {
+      const double covariance = phase.cross_deviation / static_cast<double>(n - 1);
+      const double e = phase.paired_error.mean;
+      ratio_se = std::sqrt(std::max(0.0, phase.crlb.variance() - 2.0 * ratio * covariance +
+                                             ratio * ratio * phase.paired_error.variance()) /
+                           (static_cast<double>(n) * e * e));
+    }
+    out.efficiency = {ratio, ratio_se, ratio - kNormalQuantile975 * ratio_se, ratio + kNormalQuantile975 * ratio_se};
+    out.waypoints_to_1km = waypoint_estimate(phase, 1000.0);
+    out.waypoints_to_100m = waypoint_estimate(phase, 100.0);
+    results.push_back(std::move(out));
+  }
+  return results;
+}
+
+PairedDifference paired_difference(const std::vector<double>& first, const std::vector<double>& other) {
+  Moments a, b, d;
+  const std::size_t n = std::min(first.size(), other.size());
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!std::isfinite(first[i]) || !std::isfinite(other[i])) continue;
+    a.add(first[i]);
+    b.add(other[i]);
+    d.add(other[i] - first[i]);
+  }
+  PairedDifference result;
+  result.pairs = d.count;
+  result.difference = estimate_of(d);
+  if (d.variance() == 0.0) {
+    // Every pair differs alike (a campaign against itself): exact.
+    result.p_value = result.difference.value == 0.0 ? 1.0 : 0.0;
+    result.unpaired_trials_for_the_same_width = std::numeric_limits<double>::infinity();
+    return result;
+  }
+  const double z = result.difference.value / result.difference.standard_error;
+  result.p_value = std::erfc(std::abs(z) / std::sqrt(2.0));
+  result.unpaired_trials_for_the_same_width =
+      static_cast<double>(d.count) * (a.variance() + b.variance()) / d.variance();
+  return result;
+}
+
+bool pairs_with(const CampaignHeader& first, const CampaignHeader& other) {
+  return first.seed == other.seed && first.trials == other.trials;
+}
+
+}  // namespace uavgeo
