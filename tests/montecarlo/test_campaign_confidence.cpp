@@ -143,7 +143,8 @@ TEST_F(CampaignConfidenceTest, APhaseWhoseLastSolvesAllFailedSaysSo) {
     }
   });
   const CampaignFile file = CampaignFile::open(path_, false);
-  const StatusCounts& s = phase_confidence(file).front().statuses;
+  const std::vector<PhaseConfidence> phases = phase_confidence(file);
+  const StatusCounts& s = phases.front().statuses;
   EXPECT_EQ(s.final_converged, 0);
   EXPECT_EQ(s.final_carried_forward, 6);
   EXPECT_GE(s.solves[static_cast<std::size_t>(EstimatorStatus::solver_failure)], 6);
