@@ -1,4 +1,4 @@
-// uavgeo compare FILE.h5... [--plot OUT.png] [--paths OUT.png [--trial N]]   (SPEC §10)
+// uavgeo compare FILE.h5... [--plot OUT.png] [--paths OUT.png [--trial N]] [--csv FILE]   (SPEC §10, §16)
 // Wires the command line to analysis/comparison.hpp.
 #include <algorithm>
 #include <cctype>
@@ -20,6 +20,7 @@ struct CompareArguments {
   std::string plot;
   std::string paths;
   std::string trial = "0";
+  std::string csv;
   std::string plotter = UAVGEO_DEFAULT_PLOTTER;
 };
 
@@ -55,6 +56,14 @@ int run_compare_command(const CompareArguments& arguments) {
     }
   }
   print_comparison(campaigns, std::cout);
+  if (!arguments.csv.empty()) {
+    try {
+      write_file_atomically(arguments.csv, [&](std::ostream& out) { write_comparison_csv(campaigns, out); });
+    } catch (const std::exception& e) {
+      std::cerr << "uavgeo compare: error: " << e.what() << '\n';
+      return kExitFailure;
+    }
+  }
   const Plotter plotter{.script = arguments.plotter};
   const auto drawn = [](const std::string& output, int status) {
     if (status != 0) std::cerr << "uavgeo compare: error: drawing " << output << " failed (status " << status << ")\n";
@@ -85,6 +94,7 @@ void register_compare(CLI::App& app) {
       ->type_name("INT")
       ->capture_default_str()
       ->needs(paths);
+  add_csv_option(*compare, arguments->csv);
   compare->add_option("--plotter", arguments->plotter, "The plotting script")->capture_default_str();
   on_run(*compare, [arguments] { return run_compare_command(*arguments); });
 }

@@ -1,9 +1,11 @@
 // uavgeo summary FILE.h5: per-phase MSE, CRLB, efficiency and time to
 // accuracy of a campaign (SPEC §10), from montecarlo/campaign_report.hpp.
 #include <exception>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "commands.hpp"
 #include "uavgeo/montecarlo/campaign_file.hpp"
@@ -13,14 +15,30 @@ namespace uavgeo::cli {
 
 void register_summary(CLI::App& app) {
   auto path = std::make_shared<std::string>();
+  auto csv = std::make_shared<std::string>();
   CLI::App* summary = app.add_subcommand("summary", "Print per-phase statistics of a campaign file");
   summary->add_option("file", *path, "Campaign file (HDF5), finished or partial")->required();
-  on_run(*summary, [path] {
+  add_csv_option(*summary, *csv);
+  on_run(*summary, [path, csv] {
+    std::vector<PhaseConfidence> confidence;
     try {
-      print_campaign_report(CampaignFile::open(*path, false), std::cout);
+      const CampaignFile file = CampaignFile::open(*path, false);
+      confidence = phase_confidence(file);
+      print_campaign_report(file, confidence, std::cout);
     } catch (const std::exception& e) {
       std::cerr << "uavgeo summary: error: " << e.what() << '\n';
       return kExitBadInput;
+    }
+    if (csv->empty()) return kExitSuccess;
+    try {
+      const std::string label = std::filesystem::path(*path).filename().string();
+      write_file_atomically(*csv, [&](std::ostream& out) {
+        write_csv_header(out);
+        write_confidence_csv(label, confidence, out);
+      });
+    } catch (const std::exception& e) {
+      std::cerr << "uavgeo summary: error: " << e.what() << '\n';
+      return kExitFailure;
     }
     return kExitSuccess;
   });

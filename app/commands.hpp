@@ -5,6 +5,7 @@
 #pragma once
 
 #include <charconv>
+#include <filesystem>
 #include <functional>
 #include <iostream>
 #include <optional>
@@ -33,6 +34,22 @@ inline void on_run(CLI::App& subcommand, std::function<int()> command) {
   subcommand.callback([command = std::move(command)] {
     if (const int status = command(); status != kExitSuccess) throw CLI::RuntimeError(status);
   });
+}
+
+// `--csv FILE` of summary and compare: refused at parse time (status 2,
+// nothing computed) unless FILE's folder exists; the table is written
+// through FILE.partial and a rename (write_file_atomically).
+inline CLI::Option* add_csv_option(CLI::App& subcommand, std::string& path) {
+  static const CLI::Validator kInAnExistingFolder(
+      [](std::string& file) {
+        const std::filesystem::path folder = std::filesystem::path(file).parent_path();
+        std::error_code ec;
+        if (std::filesystem::is_directory(folder.empty() ? std::filesystem::path(".") : folder, ec)) return std::string();
+        return "no folder " + folder.string() + " to write " + file + " in";
+      },
+      "FILE");
+  return subcommand.add_option("--csv", path, "Also write the statistics as tidy CSV to this file")
+      ->check(kInAnExistingFolder);
 }
 
 // `--set key.path=value` (SPEC §9). One value per occurrence, so that

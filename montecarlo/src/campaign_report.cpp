@@ -1,8 +1,13 @@
 #include "uavgeo/montecarlo/campaign_report.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <limits>
+#include <stdexcept>
 #include <string>
 
 namespace uavgeo {
@@ -80,6 +85,85 @@ std::string waypoint_interval(const WaypointEstimate& waypoint) {
   return " [" + waypoint_bound_text(waypoint.low) + ", " + waypoint_bound_text(waypoint.high) + "]";
 }
 
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// Full precision; empty for a number that does not exist.
+std::string csv_number(double value) {
+  if (std::isnan(value)) return "";
+  char text[32];
+  std::snprintf(text, sizeof text, "%.17g", value);
+  return text;
+}
+
+Estimate count_estimate(std::int64_t count) { return {static_cast<double>(count), kNaN, kNaN, kNaN}; }
+
+Estimate waypoint_estimate(const WaypointEstimate& waypoint) {
+  const auto number = [](const std::optional<int>& w) { return w ? static_cast<double>(*w) : kNaN; };
+  return {number(waypoint.value), kNaN, number(waypoint.low), number(waypoint.high)};
+}
+
+}  // namespace
+
+void write_csv_header(std::ostream& out) {
+  out << "campaign,phase,metric,value,standard_error,ci95_low,ci95_high\n";
+}
+
+// Campaign labels are file names, which may hold a comma or a quote: quoted
+// as RFC 4180 says.
+void write_csv_row(std::ostream& out, const std::string& campaign, int phase, std::string_view metric,
+                   const Estimate& estimate) {
+  std::string label = "\"";
+  for (const char c : campaign) label += c == '"' ? std::string("\"\"") : std::string(1, c);
+  label += '"';
+  out << label << ',' << phase << ',' << metric << ',' << csv_number(estimate.value) << ','
+      << csv_number(estimate.standard_error) << ',' << csv_number(estimate.low) << ',' << csv_number(estimate.high)
+      << '\n';
+}
+
+void write_confidence_csv(const std::string& campaign, const std::vector<PhaseConfidence>& phases, std::ostream& out) {
+  for (std::size_t p = 0; p < phases.size(); ++p) {
+    const PhaseConfidence& c = phases[p];
+    const int phase = static_cast<int>(p);
+    write_csv_row(out, campaign, phase, "final_mse_m2", c.mse);
+    write_csv_row(out, campaign, phase, "final_rmse_m", c.rmse);
+    write_csv_row(out, campaign, phase, "final_crlb_trace_m2", c.crlb_trace);
+    write_csv_row(out, campaign, phase, "efficiency", c.efficiency);
+    write_csv_row(out, campaign, phase, "waypoints_to_rmse_1km", waypoint_estimate(c.waypoints_to_1km));
+    write_csv_row(out, campaign, phase, "waypoints_to_rmse_100m", waypoint_estimate(c.waypoints_to_100m));
+    for (const EstimatorStatus status : kEstimatorStatuses) {
+      write_csv_row(out, campaign, phase, "solves_" + std::string(to_string(status)),
+                    count_estimate(c.statuses.solves[static_cast<std::size_t>(status)]));
+    }
+    write_csv_row(out, campaign, phase, "solves_carried_forward", count_estimate(c.statuses.carried_forward));
+    write_csv_row(out, campaign, phase, "final_converged", count_estimate(c.statuses.final_converged));
+    write_csv_row(out, campaign, phase, "final_carried_forward", count_estimate(c.statuses.final_carried_forward));
+    write_csv_row(out, campaign, phase, "final_without_estimate", count_estimate(c.statuses.final_without_estimate));
+  }
+}
+
+void write_file_atomically(const std::filesystem::path& path, const std::function<void(std::ostream&)>& write) {
+  std::filesystem::path partial = path;
+  partial += ".partial";
+  {
+    std::ofstream out(partial, std::ios::binary | std::ios::trunc);
+    if (!out) throw std::runtime_error("cannot write " + partial.string() + ": " + std::strerror(errno));
+    write(out);
+    out.flush();
+    if (!out) {
+      std::filesystem::remove(partial);
+      throw std::runtime_error("cannot write " + partial.string() + ": " + std::strerror(errno));
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(partial, path, ec);
+  if (ec) {
+    std::filesystem::remove(partial);
+    throw std::runtime_error("cannot rename " + partial.string() + " to " + path.string() + ": " + ec.message());
+  }
+}
+
 std::optional<int> waypoints_until_below(const std::vector<double>& rmse, int first, int count, double threshold) {
   std::optional<int> from;
   for (int w = count; w >= 1; --w) {
@@ -116,12 +200,16 @@ std::vector<PhaseSummary> summarize_phases(const CampaignHeader& header, const E
 }
 
 void print_campaign_report(const CampaignFile& file, std::ostream& out) {
+  print_campaign_report(file, phase_confidence(file), out);
+}
+
+void print_campaign_report(const CampaignFile& file, const std::vector<PhaseConfidence>& confidence,
+                           std::ostream& out) {
   const CampaignHeader& header = file.header();
   const std::vector<std::uint8_t> completed = file.completed();
   const auto done = std::count(completed.begin(), completed.end(), std::uint8_t{1});
   const std::optional<EpochStatistics> stored = file.statistics();
   const EpochStatistics statistics = stored ? *stored : compute_epoch_statistics(file);
-  const std::vector<PhaseConfidence> confidence = phase_confidence(file);
 
   out << file.path().string() << ": mission \"" << header.mission_name << "\", " << done << " of " << header.trials
       << " trials, seed " << header.seed << ", store " << to_string(header.store) << "\n";

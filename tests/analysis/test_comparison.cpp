@@ -140,6 +140,30 @@ TEST_F(ComparisonTest, NumbersEqualARecomputationFromTheTrials) {
   }
 }
 
+// compare --csv: each campaign's rows, then the paired rows of every later
+// campaign of the same seed and trials, with the numbers paired_difference
+// gives.
+TEST_F(ComparisonTest, CsvHoldsEveryCampaignAndThePairedDifferences) {
+  const CampaignFile file = CampaignFile::open(*path_, false);
+  const std::vector<CampaignComparison> campaigns{compare_campaign(file), compare_campaign(file)};
+  std::ostringstream out;
+  write_comparison_csv(campaigns, out);
+  const std::string csv = out.str();
+  EXPECT_EQ(csv.substr(0, csv.find('\n')), "campaign,phase,metric,value,standard_error,ci95_low,ci95_high");
+  std::string label = "\"";  // quoted, as RFC 4180 lets any name be
+  label += path_->filename().string();
+  label += '"';
+  EXPECT_NE(csv.find(label + ",0,final_mse_m2,"), std::string::npos) << csv;
+  EXPECT_NE(csv.find(label + ",1,final_converged,"), std::string::npos) << csv;
+  // A campaign against itself: the difference is exactly 0, p 1.
+  EXPECT_NE(csv.find(label + ",0,paired_diff_final_sq_error_m2,0,0,0,0\n"), std::string::npos) << csv;
+  EXPECT_NE(csv.find(label + ",1,paired_p_value,1,,,\n"), std::string::npos) << csv;
+  std::size_t rows = 0;
+  for (const char c : csv) rows += c == '\n';
+  const std::size_t per_phase = 6 + kEstimatorStatuses.size() + 4;
+  EXPECT_EQ(rows, 1 + 2 * 2 * per_phase + 2 * 4);
+}
+
 TEST_F(ComparisonTest, TableHasAColumnPerCampaignAndEveryRow) {
   const CampaignFile file = CampaignFile::open(*path_, false);
   const std::vector<CampaignComparison> campaigns{compare_campaign(file), compare_campaign(file)};

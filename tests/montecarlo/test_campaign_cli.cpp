@@ -7,6 +7,9 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -14,6 +17,7 @@
 #include "support/run_process.hpp"
 #include "uavgeo/core/config_yaml.hpp"
 #include "uavgeo/estimators/mle_estimator.hpp"
+#include "uavgeo/montecarlo/campaign_confidence.hpp"
 #include "uavgeo/montecarlo/campaign_file.hpp"
 #include "uavgeo/montecarlo/campaign_statistics.hpp"
 
@@ -310,6 +314,45 @@ TEST_F(CampaignCliTest, SummaryCommandReportsEachPhase) {
   const ProcessResult missing = run({UAVGEO_EXECUTABLE, "summary", (directory_ / "absent.h5").string()});
   EXPECT_EQ(missing.exit_code, 2);
   EXPECT_NE(missing.err.find("absent.h5"), std::string::npos) << missing.err;
+}
+
+// --csv: the tidy table of SPEC §16, with the numbers the report prints, and
+// a file in a folder that does not exist refused before anything is done.
+TEST_F(CampaignCliTest, SummaryCsvHoldsTheReportsNumbers) {
+  const fs::path csv = directory_ / "summary.csv";
+  const ProcessResult result = run({UAVGEO_EXECUTABLE, "summary", reference().string(), "--csv", csv.string()});
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  std::ifstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, "campaign,phase,metric,value,standard_error,ci95_low,ci95_high");
+  const std::vector<PhaseConfidence> phases = phase_confidence(CampaignFile::open(reference(), false));
+  int rows = 0;
+  bool found_mse = false;
+  while (std::getline(in, line)) {
+    ++rows;
+    std::vector<std::string> fields;
+    std::stringstream row(line);
+    for (std::string field; std::getline(row, field, ',');) fields.push_back(field);
+    if (line.back() == ',') fields.emplace_back();
+    ASSERT_EQ(fields.size(), 7u) << line;
+    EXPECT_EQ(fields[0], "\"reference.h5\"");
+    if (fields[1] == "1" && fields[2] == "final_mse_m2") {
+      found_mse = true;
+      EXPECT_EQ(std::stod(fields[3]), phases[1].mse.value);
+      EXPECT_EQ(std::stod(fields[4]), phases[1].mse.standard_error);
+      EXPECT_EQ(std::stod(fields[6]), phases[1].mse.high);
+    }
+  }
+  EXPECT_TRUE(found_mse);
+  EXPECT_EQ(rows, 2 * (6 + static_cast<int>(kEstimatorStatuses.size()) + 4));
+  EXPECT_FALSE(fs::exists(directory_ / "summary.csv.partial"));
+
+  const ProcessResult refused =
+      run({UAVGEO_EXECUTABLE, "summary", reference().string(), "--csv", (directory_ / "no" / "x.csv").string()});
+  EXPECT_EQ(refused.exit_code, 2);
+  EXPECT_NE(refused.err.find("no folder"), std::string::npos) << refused.err;
+  EXPECT_TRUE(refused.out.empty()) << refused.out;
 }
 
 }  // namespace

@@ -51,6 +51,12 @@ CampaignComparison compare_campaign(const CampaignFile& file);
 // The side-by-side table: one column per campaign, one block of rows per phase.
 void print_comparison(std::span<const CampaignComparison> campaigns, std::ostream& out);
 
+// `compare --csv`: every campaign's rows as summary's (write_confidence_csv),
+// then for each campaign after the first that pairs with it, per phase,
+// paired_diff_final_sq_error_m2 (other − first), paired_p_value,
+// paired_trials and unpaired_trials_for_same_width.
+void write_comparison_csv(std::span<const CampaignComparison> campaigns, std::ostream& out);
+
 // Why `compare --paths` cannot draw trial `trial` of `file` (its store mode
 // kept no positions, or it holds no such completed trial), naming the file;
 // empty when it can.

@@ -6,8 +6,12 @@
 #pragma once
 
 #include <cstdint>
+#include <filesystem>
+#include <functional>
 #include <optional>
 #include <ostream>
+#include <string>
+#include <string_view>
 #include <vector>
 
 #include "uavgeo/core/geometry.hpp"
@@ -48,8 +52,28 @@ std::string waypoint_bound_text(const std::optional<int>& waypoint);
 // " [16, 17]", the bootstrap interval of a waypoint; empty without one.
 std::string waypoint_interval(const WaypointEstimate& waypoint);
 
+// `--csv` of summary and compare: tidy rows of
+//   campaign,phase,metric,value,standard_error,ci95_low,ci95_high
+// with full precision, and an empty field where a number does not exist
+// (no standard error for a count, a waypoint never reached). Metrics:
+// final_mse_m2, final_rmse_m, final_crlb_trace_m2, efficiency,
+// waypoints_to_rmse_1km, waypoints_to_rmse_100m, solves_<status> for every
+// EstimatorStatus, solves_carried_forward, final_converged,
+// final_carried_forward, final_without_estimate.
+void write_csv_header(std::ostream& out);
+void write_csv_row(std::ostream& out, const std::string& campaign, int phase, std::string_view metric,
+                   const Estimate& estimate);
+void write_confidence_csv(const std::string& campaign, const std::vector<PhaseConfidence>& phases, std::ostream& out);
+// Writes `write(stream)` to `path` through path.partial and a rename, so
+// that `path` never holds half a table; throws std::runtime_error naming the
+// file when it cannot.
+void write_file_atomically(const std::filesystem::path& path, const std::function<void(std::ostream&)>& write);
+
 // The report of `uavgeo summary FILE.h5`. An unfinished (partial) file is
 // summarized over its completed trials, and says so.
 void print_campaign_report(const CampaignFile& file, std::ostream& out);
+// The same with the file's phase_confidence() computed already (for --csv).
+void print_campaign_report(const CampaignFile& file, const std::vector<PhaseConfidence>& confidence,
+                           std::ostream& out);
 
 }  // namespace uavgeo
