@@ -157,7 +157,7 @@ void write_comparison_csv(std::span<const CampaignComparison> campaigns, std::os
   if (campaigns.empty()) return;
   const CampaignComparison& first = campaigns.front();
   constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-  const auto number = [kNaN](double value) { return Estimate{value, kNaN, kNaN, kNaN}; };
+  const auto number = [](double value) { return Estimate{value, kNaN, kNaN, kNaN}; };
   for (const CampaignComparison& c : campaigns.subspan(1)) {
     if (!pairs_with(first.header, c.header)) continue;
     for (std::size_t p = 0; p < std::min(first.phases.size(), c.phases.size()); ++p) {
