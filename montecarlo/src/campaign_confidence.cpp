@@ -6,6 +6,7 @@
 #include <random>
 
 #include "uavgeo/montecarlo/campaign_report.hpp"
+#include "uavgeo/montecarlo/campaign_statistics.hpp"
 
 namespace uavgeo {
 namespace {
@@ -17,20 +18,8 @@ constexpr std::int64_t kTrialsPerBlock = 256;
 constexpr std::size_t kMaxBootstrapCells = 20'000'000;
 constexpr std::uint64_t kBootstrapSeed = 0x626f6f74;  // "boot"
 
-struct Moments {
-  std::int64_t count = 0;
-  double mean = 0.0;
-  double sum_squared_deviation = 0.0;
-  void add(double x) {
-    ++count;
-    const double delta = x - mean;
-    mean += delta / static_cast<double>(count);
-    sum_squared_deviation += delta * (x - mean);
-  }
-  double variance() const { return count > 1 ? sum_squared_deviation / static_cast<double>(count - 1) : kNaN; }
-};
 
-Estimate estimate_of(const Moments& m) {
+Estimate estimate_of(const RunningMoments& m) {
   if (m.count == 0) return {kNaN, kNaN, kNaN, kNaN};
   const double se = std::sqrt(m.variance() / static_cast<double>(m.count));
   return {m.mean, se, m.mean - kNormalQuantile975 * se, m.mean + kNormalQuantile975 * se};
@@ -66,8 +55,8 @@ struct PhaseAccumulator {
   int first_epoch = 0;
   int waypoints = 0;
   Vec2 emitter = Vec2::Zero();
-  Moments final_error;
-  Moments crlb, paired_error;  // over the trials with an estimate and a finite CRLB
+  RunningMoments final_error;
+  RunningMoments crlb, paired_error;  // over the trials with an estimate and a finite CRLB
   double cross_deviation = 0.0;  // Σ (c − c̄)(e − ē) over those, by Welford's co-moment update
   std::vector<double> error_sum, error_count;  // [kBootstrapResamples · waypoints] when bootstrapping
   std::vector<double> all_sum, all_count;      // [waypoints] of the whole sample
@@ -103,7 +92,7 @@ WaypointEstimate waypoint_estimate(const PhaseAccumulator& phase, double thresho
 }  // namespace
 
 Estimate mean_estimate(const std::vector<double>& values) {
-  Moments m;
+  RunningMoments m;
   for (const double x : values) {
     if (std::isfinite(x)) m.add(x);
   }
@@ -225,7 +214,7 @@ std::vector<PhaseConfidence> phase_confidence(const CampaignFile& file) {
 }
 
 PairedDifference paired_difference(const std::vector<double>& first, const std::vector<double>& other) {
-  Moments a, b, d;
+  RunningMoments a, b, d;
   const std::size_t n = std::min(first.size(), other.size());
   for (std::size_t i = 0; i < n; ++i) {
     if (!std::isfinite(first[i]) || !std::isfinite(other[i])) continue;

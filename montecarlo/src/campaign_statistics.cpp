@@ -16,11 +16,15 @@ constexpr std::int64_t kTrialsPerBlock = 256;
 
 }  // namespace
 
-void EpochStatisticsAccumulator::ErrorMoments::add(double error) {
+void RunningMoments::add(double value) {
   const double n = static_cast<double>(++count);
-  const double delta = error - mean;
+  const double delta = value - mean;
   mean += delta / n;
-  sum_squared_deviation += delta * (error - mean);
+  sum_squared_deviation += delta * (value - mean);
+}
+
+double RunningMoments::variance() const {
+  return count > 1 ? sum_squared_deviation / static_cast<double>(count - 1) : std::numeric_limits<double>::quiet_NaN();
 }
 
 EpochStatisticsAccumulator::EpochStatisticsAccumulator(std::vector<Vec2> truth)
@@ -54,14 +58,14 @@ EpochStatistics EpochStatisticsAccumulator::result() const {
   s.trials_with_estimate.assign(epochs, 0);
   s.trials_with_crlb.assign(epochs, 0);
   for (std::size_t k = 0; k < epochs; ++k) {
-    const ErrorMoments& all = error_[k];
+    const RunningMoments& all = error_[k];
     s.trials_with_estimate[k] = all.count;
     if (all.count == 0) continue;
     const auto n = static_cast<double>(all.count);
     s.mse[k] = all.mean;
     if (all.count > 1) s.mse_stderr[k] = std::sqrt(all.sum_squared_deviation / (n - 1.0) / n);
     s.rmse[k] = std::sqrt(s.mse[k]);
-    const ErrorMoments& with_crlb = error_with_crlb_[k];
+    const RunningMoments& with_crlb = error_with_crlb_[k];
     s.trials_with_crlb[k] = with_crlb.count;
     if (with_crlb.count == 0) continue;
     s.crlb_trace[k] = crlb_trace_sum_[k] / static_cast<double>(with_crlb.count);

@@ -42,6 +42,18 @@ struct EpochStatistics {
   int num_epochs() const { return static_cast<int>(mse.size()); }
 };
 
+// Welford's running mean and sum of squared deviations, one value at a time
+// (one pass, no stored squares); `summary`'s per-epoch statistics and
+// campaign_confidence.hpp's intervals both keep theirs so.
+struct RunningMoments {
+  std::int64_t count = 0;
+  double mean = 0.0;
+  double sum_squared_deviation = 0.0;
+  void add(double value);
+  // The sample variance; NaN for fewer than two values.
+  double variance() const;
+};
+
 // Adds trials one at a time, in trial order (Welford's update, so the
 // standard error needs one pass and no stored squares).
 class EpochStatisticsAccumulator {
@@ -54,17 +66,10 @@ class EpochStatisticsAccumulator {
   EpochStatistics result() const;
 
  private:
-  // Welford's running mean and sum of squared deviations of ‖p̂(k) − p‖².
-  struct ErrorMoments {
-    std::int64_t count = 0;
-    double mean = 0.0;
-    double sum_squared_deviation = 0.0;
-    void add(double error);
-  };
 
   std::vector<Vec2> truth_;
-  std::vector<ErrorMoments> error_;            // [K] over the trials with an estimate
-  std::vector<ErrorMoments> error_with_crlb_;  // [K] over those with a finite CRLB too
+  std::vector<RunningMoments> error_;            // [K] over the trials with an estimate
+  std::vector<RunningMoments> error_with_crlb_;  // [K] over those with a finite CRLB too
   std::vector<double> crlb_trace_sum_;         // [K] over the latter
 };
 
