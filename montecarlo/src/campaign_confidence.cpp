@@ -147,6 +147,9 @@ std::vector<PhaseConfidence> phase_confidence(const CampaignFile& file) {
         for (int w = 0; w < phase.waypoints; ++w) {
           const std::size_t at = row + static_cast<std::size_t>(phase.first_epoch + w);
           const bool has_estimate = estimates[at].allFinite();
+          // -1 (not run) in a completed trial is a damaged file the reader let
+          // through: counted as no solve, never as an index.
+          if (statuses[at] < 0) continue;
           const auto status = static_cast<std::size_t>(statuses[at]);
           ++out.statuses.solves[status];
           if (status != 0 && has_estimate) ++out.statuses.carried_forward;
