@@ -1,10 +1,12 @@
 # uavgeo::analysis — what the figures and `uavgeo compare` report, computed
 # from campaign files; and the figures pipeline.
 add_library(uavgeo_analysis
+  src/campaign_cache.cpp
   src/comparison.cpp
   src/figures.cpp
   src/mission_metrics.cpp
   src/plotter.cpp
+  src/study.cpp
 )
 add_library(uavgeo::analysis ALIAS uavgeo_analysis)
 target_include_directories(uavgeo_analysis PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -4,7 +4,6 @@
 #include <iostream>
 #include <limits>
 #include <memory>
-#include <sstream>
 
 #include "commands.hpp"
 #include "uavgeo/analysis/figures.hpp"
@@ -46,10 +45,7 @@ int run_figures_command(FiguresArguments& arguments) {
   options.out_dir = arguments.out_dir;
   options.configs_dir = arguments.configs_dir;
   options.plotter.script = arguments.plotter;
-  options.formats.clear();
-  std::stringstream formats(arguments.formats);
-  for (std::string format; std::getline(formats, format, ',');)
-    if (!format.empty()) options.formats.push_back(format);
+  options.formats = comma_separated(arguments.formats);
   options.progress = mpi.is_root() ? stderr : nullptr;
   const InterruptScope interrupts;
   options.stop = interrupts.token();

@@ -33,8 +33,8 @@ void register_summary(CLI::App& app) {
     try {
       const std::string label = std::filesystem::path(*path).filename().string();
       write_file_atomically(*csv, [&](std::ostream& out) {
-        write_csv_header(out);
-        write_confidence_csv(label, confidence, out);
+        write_csv_header(out, {"campaign"});
+        write_confidence_csv({label}, confidence, out);
       });
     } catch (const std::exception& e) {
       std::cerr << "uavgeo summary: error: " << e.what() << '\n';

@@ -9,6 +9,7 @@
 #include <functional>
 #include <iostream>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <string_view>
 #include <system_error>
@@ -79,6 +80,15 @@ std::optional<Integer> parse_integer_option(const char* command, std::string_vie
   return value;
 }
 
+// "png,,pdf" -> {"png", "pdf"}: an option's comma-separated list, without empty items.
+inline std::vector<std::string> comma_separated(const std::string& text) {
+  std::vector<std::string> items;
+  std::string item;
+  for (std::istringstream list(text); std::getline(list, item, ',');)
+    if (!item.empty()) items.push_back(item);
+  return items;
+}
+
 // The config at `path` with `overrides` applied, or nullopt; every error and
 // warning goes to stderr.
 inline std::optional<MissionConfig> load_config_or_report(const std::string& path,
@@ -103,5 +113,6 @@ void register_campaign(CLI::App& app);
 void register_summary(CLI::App& app);
 void register_compare(CLI::App& app);
 void register_figures(CLI::App& app);
+void register_study(CLI::App& app);
 
 }  // namespace uavgeo::cli

@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   cli::register_summary(app);
   cli::register_compare(app);
   cli::register_figures(app);
+  cli::register_study(app);
 
   try {
     app.parse(argc, argv);

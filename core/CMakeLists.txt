@@ -7,6 +7,7 @@ add_library(uavgeo_core
   src/config_override.cpp
   src/config_schema.cpp
   src/config_writer.cpp
+  src/study_file.cpp
   src/measurement.cpp
   src/sensor_models.cpp
   src/fim.cpp

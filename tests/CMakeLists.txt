@@ -25,7 +25,8 @@ uavgeo_add_test(test_core_models SOURCES core/test_angles.cpp core/test_measurem
 # independent reference values.
 uavgeo_add_test(test_core_sensors SOURCES core/test_sensor_models.cpp core/test_sensor_reference.cpp
   LIBS uavgeo::core Ceres::ceres)
-uavgeo_add_test(test_core_config SOURCES core/test_config.cpp core/test_config_limits.cpp LIBS uavgeo::core)
+uavgeo_add_test(test_core_config SOURCES core/test_config.cpp core/test_config_limits.cpp core/test_study_file.cpp
+  LIBS uavgeo::core)
 add_dependencies(test_core_config uavgeo)  # its end-to-end tests run the executable
 uavgeo_add_test(test_core_planner SOURCES core/test_planner.cpp core/test_planner_constraints.cpp LIBS uavgeo::core)
 uavgeo_add_test(test_estimators SOURCES estimators/test_mle_estimator.cpp LIBS uavgeo::estimators)
@@ -46,7 +47,7 @@ add_dependencies(test_montecarlo_sensor_mixes uavgeo)  # runs the executable
 uavgeo_add_test(test_montecarlo_statistics SOURCES montecarlo/test_campaign_statistics.cpp LIBS uavgeo::montecarlo LABELS slow)
 add_dependencies(test_montecarlo_statistics uavgeo)  # runs the executable
 uavgeo_add_test(test_analysis SOURCES analysis/test_comparison.cpp analysis/test_figures.cpp
-  analysis/test_mission_metrics.cpp LIBS uavgeo::analysis uavgeo::estimators HDF5::HDF5)
+  analysis/test_mission_metrics.cpp analysis/test_study.cpp LIBS uavgeo::analysis uavgeo::estimators HDF5::HDF5)
 target_compile_definitions(test_analysis PRIVATE UAVGEO_PLOTTER="${PROJECT_SOURCE_DIR}/analysis/python/plot_figures.py")
 add_dependencies(test_analysis uavgeo)
 # Issue #7: fault injection on the executable's files, numerical edge cases,

@@ -19,6 +19,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import yaml  # noqa: E402
 
+from study_plots import BadStudyTable, plot_study  # noqa: E402
+
 PANELS = ["fig4a", "fig4b", "fig5a", "fig5b", "fig6a", "fig6b", "fig7a", "fig7b"]
 TITLES = {
     "fig4a": "Scan only, $\\beta_{max}=0$",
@@ -238,10 +240,16 @@ def main(argv):
     parser.add_argument("--paths", metavar="FILE", help="draw one trial's UAV paths of --files into FILE instead")
     parser.add_argument("--trial", type=int, default=0, help="the trial --paths draws")
     parser.add_argument("--files", nargs="*", default=[], help="campaign files for --overlay and --paths")
+    parser.add_argument("--study", metavar="CSV", help="draw a study's plots from its study.csv into --out instead")
     parser.add_argument("--dpi", type=int, default=SETTINGS["dpi"], help="resolution of raster figures")
     args = parser.parse_args(argv)
     SETTINGS["dpi"] = args.dpi
     try:
+        if args.study:
+            if not args.out:
+                parser.error("--study needs --out")
+            plot_study(args.study, args.out, [f for f in args.formats.split(",") if f], args.dpi)
+            return 0
         if args.overlay or args.paths:
             if not args.files:
                 parser.error("--overlay and --paths need --files")
@@ -264,7 +272,7 @@ def main(argv):
             mse_panel(name, data, args.out, formats)
         if "fig4a" in campaigns and "fig4b" in campaigns:
             fig4c(campaigns["fig4a"], campaigns["fig4b"], args.out, formats)
-    except BadCampaignFile as error:
+    except (BadCampaignFile, BadStudyTable) as error:
         print(f"plot_figures: error: {error}", file=sys.stderr)
         return 1
     return 0

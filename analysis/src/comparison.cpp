@@ -81,10 +81,6 @@ std::string joined(const std::vector<double>& values, const char* separator) {
   return text;
 }
 
-std::string waypoint_interval_text(const WaypointEstimate& waypoint) {
-  return waypoint_bound_text(waypoint.value) + waypoint_interval(waypoint);
-}
-
 // Decimetres where they matter, and three digits below a metre, where the
 // TDOA mixes end (centimetres).
 std::string length_text(double metres) { return formatted(std::abs(metres) >= 1.0 ? "%.1f" : "%.2g", metres); }
@@ -148,26 +144,21 @@ CampaignComparison compare_campaign(const CampaignFile& file) {
 }
 
 void write_comparison_csv(std::span<const CampaignComparison> campaigns, std::ostream& out) {
-  write_csv_header(out);
+  write_csv_header(out, {"campaign"});
   for (const CampaignComparison& c : campaigns) {
     std::vector<PhaseConfidence> phases;
     for (const PhaseComparison& p : c.phases) phases.push_back(p.confidence);
-    write_confidence_csv(c.label, phases, out);
+    write_confidence_csv({c.label}, phases, out);
   }
   if (campaigns.empty()) return;
   const CampaignComparison& first = campaigns.front();
-  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-  const auto number = [](double value) { return Estimate{value, kNaN, kNaN, kNaN}; };
   for (const CampaignComparison& c : campaigns.subspan(1)) {
     if (!pairs_with(first.header, c.header)) continue;
     for (std::size_t p = 0; p < std::min(first.phases.size(), c.phases.size()); ++p) {
-      const PairedDifference d =
-          paired_difference(first.phases[p].confidence.final_squared_error, c.phases[p].confidence.final_squared_error);
-      const int phase = static_cast<int>(p);
-      write_csv_row(out, c.label, phase, "paired_diff_final_sq_error_m2", d.difference);
-      write_csv_row(out, c.label, phase, "paired_p_value", number(d.p_value));
-      write_csv_row(out, c.label, phase, "paired_trials", number(static_cast<double>(d.pairs)));
-      write_csv_row(out, c.label, phase, "unpaired_trials_for_same_width", number(d.unpaired_trials_for_the_same_width));
+      write_paired_csv({c.label}, static_cast<int>(p),
+                       paired_difference(first.phases[p].confidence.final_squared_error,
+                                         c.phases[p].confidence.final_squared_error),
+                       out);
     }
   }
 }

@@ -5,34 +5,15 @@
 #include <optional>
 #include <sstream>
 
+#include "uavgeo/analysis/campaign_cache.hpp"
 #include "uavgeo/analysis/comparison.hpp"
 #include "uavgeo/core/config_yaml.hpp"
-#include "uavgeo/montecarlo/campaign_lock.hpp"
-#include "uavgeo/montecarlo/trial_worker.hpp"
 
 namespace uavgeo {
 namespace {
 
 std::filesystem::path campaign_path(const FiguresOptions& options, const std::string& panel) {
   return options.out_dir / "campaigns" / (panel + ".h5");
-}
-
-// A partial file of another campaign (an older config, seed or trial count)
-// cannot be resumed; it is stale and goes, as a stale final file does under
-// --force.
-void discard_stale_partial(const std::filesystem::path& output, const CampaignHeader& expected) {
-  const std::filesystem::path partial = partial_path(output);
-  std::error_code ec;
-  // Another process's running campaign is not ours to judge: run_campaign
-  // refuses it with who is writing it.
-  if (!std::filesystem::exists(partial, ec) || !campaign_in_use(partial).empty()) return;
-  bool stale = true;
-  try {
-    stale = !resume_mismatch(CampaignFile::open(partial, false).header(), expected).empty();
-  } catch (const std::exception&) {
-    // Unreadable (e.g. killed mid-create): nothing in it can be resumed.
-  }
-  if (stale) std::filesystem::remove(partial, ec);
 }
 
 void write_summary(const FiguresOptions& options, const std::vector<std::filesystem::path>& files) {
@@ -75,9 +56,7 @@ std::string FiguresOptions::validate() const {
   }
   if (trials < 1) return "--trials must be at least 1";
   if (threads < 1) return "--threads must be at least 1";
-  if (formats.empty()) return "at least one figure format is needed";
-  for (const std::string& format : formats)
-    if (format != "png" && format != "pdf") return "unknown figure format '" + format + "' (png or pdf)";
+  if (std::string problem = unsupported_figure_format(formats); !problem.empty()) return problem;
   std::error_code ec;
   if (!std::filesystem::is_directory(configs_dir, ec)) return "no configs folder at " + configs_dir.string();
   if (!std::filesystem::is_regular_file(plotter.script, ec)) return "no plotting script at " + plotter.script.string();
@@ -115,25 +94,17 @@ FiguresResult make_figures(const FiguresOptions& options, const MpiSession& mpi)
   }
   for (std::size_t p = 0; p < panels.size(); ++p) {
     const std::filesystem::path output = campaign_path(options, panels[p]);
-    if (mpi.is_root()) {
-      discard_stale_partial(output, CampaignHeader::from_config(configs[p], options.seed, options.trials, StoreMode::full));
-      if (options.progress) std::fprintf(options.progress, "uavgeo figures: %s\n", panels[p].c_str());
-    }
+    if (mpi.is_root() && options.progress) std::fprintf(options.progress, "uavgeo figures: %s\n", panels[p].c_str());
     CampaignOptions campaign;
     campaign.seed = options.seed;
     campaign.trials = options.trials;
     campaign.threads = options.threads;
     campaign.store = StoreMode::full;
     campaign.output = output;
-    // Reuse a finished matching file, finish an interrupted one, replace the rest.
-    std::error_code exists_error;
-    campaign.resume = std::filesystem::exists(output, exists_error) ||
-                      std::filesystem::exists(partial_path(output), exists_error);
-    campaign.force = true;
     campaign.progress = options.progress;
     campaign.stop = options.stop;
     campaign.inputs = {options.configs_dir / (panels[p] + ".yaml")};
-    const CampaignResult run = run_campaign(configs[p], campaign, mission_trial_workers(configs[p]), mpi);
+    const CampaignResult run = run_cached_campaign(configs[p], campaign, mpi);
     if (run.status != CampaignStatus::completed) {
       result.status = run.status;
       result.signal = run.signal;
@@ -153,19 +124,12 @@ FiguresResult make_figures(const FiguresOptions& options, const MpiSession& mpi)
     result.message = e.what();
     return result;
   }
-  const auto joined = [](const std::vector<std::string>& items) {
-    std::string text;
-    for (const std::string& item : items) text += (text.empty() ? "" : ",") + item;
-    return text;
-  };
-  const int status = options.plotter.run({"--campaigns", (options.out_dir / "campaigns").string(), "--out",
-                                          options.out_dir.string(), "--formats", joined(options.formats),
-                                          "--panels", joined(panels)});
-  if (status != 0) {
+  if (std::string failure = options.plotter.draw({"--campaigns", (options.out_dir / "campaigns").string(), "--out",
+                                                   options.out_dir.string(), "--formats", comma_joined(options.formats),
+                                                   "--panels", comma_joined(panels)});
+      !failure.empty()) {
     result.status = CampaignStatus::runtime_failure;
-    result.message = status < 0 ? "cannot start " + options.plotter.python.string()
-                                : "the plotting script " + options.plotter.script.string() + " failed (status " +
-                                      std::to_string(status) + ")";
+    result.message = std::move(failure);
     return result;
   }
   result.status = CampaignStatus::completed;

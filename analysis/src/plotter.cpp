@@ -24,6 +24,26 @@ int Plotter::run(const std::vector<std::string>& arguments) const {
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 
+std::string Plotter::draw(const std::vector<std::string>& arguments) const {
+  const int status = run(arguments);
+  if (status == 0) return {};
+  if (status < 0) return "cannot start " + python.string();
+  return "the plotting script " + script.string() + " failed (status " + std::to_string(status) + ")";
+}
+
+std::string unsupported_figure_format(const std::vector<std::string>& formats) {
+  if (formats.empty()) return "at least one figure format is needed";
+  for (const std::string& format : formats)
+    if (format != "png" && format != "pdf") return "unknown figure format '" + format + "' (png or pdf)";
+  return {};
+}
+
+std::string comma_joined(const std::vector<std::string>& items) {
+  std::string text;
+  for (const std::string& item : items) text += (text.empty() ? "" : ",") + item;
+  return text;
+}
+
 int Plotter::draw_mse_overlay(const std::vector<std::string>& campaign_files, const std::string& output) const {
   std::vector<std::string> arguments{"--overlay", output, "--files"};
   arguments.insert(arguments.end(), campaign_files.begin(), campaign_files.end());

@@ -74,10 +74,16 @@ void Diagnostics::add(std::vector<ConfigDiagnostic>& to, Severity severity, cons
 
 void Diagnostics::sort(std::vector<ConfigDiagnostic>& diagnostics) {
   const auto from_override = [](const ConfigDiagnostic& d) { return d.source == kOverrideSource; };
+  // A study's diagnostics come from two files, its own and its base config:
+  // each file's in reading order, the files in the order first met.
+  std::vector<std::string> sources;  // copies: the sort moves the diagnostics
+  for (const ConfigDiagnostic& d : diagnostics)
+    if (std::ranges::find(sources, d.source) == sources.end()) sources.push_back(d.source);
+  const auto rank = [&](const ConfigDiagnostic& d) { return std::ranges::find(sources, d.source) - sources.begin(); };
   std::ranges::stable_sort(diagnostics, [&](const ConfigDiagnostic& a, const ConfigDiagnostic& b) {
     if (from_override(a) != from_override(b)) return from_override(b);
     if (from_override(a)) return false;
-    return std::tie(a.line, a.column) < std::tie(b.line, b.column);
+    return std::tuple(rank(a), a.line, a.column) < std::tuple(rank(b), b.line, b.column);
   });
 }
 

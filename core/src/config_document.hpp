@@ -89,4 +89,9 @@ struct TextOrigin {
 std::optional<Node> parse_document(const std::string& text, const TextOrigin& origin, const Location& start,
                                    Diagnostics& diagnostics);
 
+// Why the YAML file at `path` (a config or a study) cannot be read, or empty
+// with its text in `text`: a file that is not a regular one or holds more
+// than kMaxConfigBytes is refused before yaml-cpp sees any of it.
+std::string read_config_file(const std::string& path, std::string& text);
+
 }  // namespace uavgeo::config_yaml

@@ -20,27 +20,40 @@ struct PathStep {
   std::string path;        // key path up to and including this step
 };
 
+// Sets the node a key path names. Positions in the path are offsets from
+// `path_start`: column 1 of a `--set` argument, or where a study file wrote
+// the key.
 class OverrideApplier {
  public:
-  OverrideApplier(const std::string& text, Diagnostics& diagnostics) : text_(text), diagnostics_(diagnostics) {}
+  OverrideApplier(Location path_start, Diagnostics& diagnostics)
+      : path_start_(std::move(path_start)), diagnostics_(diagnostics) {}
 
-  void apply_to(Node& root) {
-    const std::size_t equals = text_.find('=');
+  // `key.path=value`, the value parsed as YAML.
+  void apply_text(const std::string& text, Node& root) {
+    const std::size_t equals = text.find('=');
     if (equals == std::string::npos) {
       error(0, "", "expected key.path=value");
       return;
     }
-    const std::optional<std::vector<PathStep>> steps = parse_path(std::string_view(text_).substr(0, equals));
+    const std::optional<std::vector<PathStep>> steps = parse_path(std::string_view(text).substr(0, equals));
     if (!steps) return;
-    const TextOrigin value_origin{std::string(kOverrideSource), text_, static_cast<int>(equals) + 1};
-    std::optional<Node> value = parse_document(text_.substr(equals + 1), value_origin, at(equals + 1), diagnostics_);
+    const TextOrigin value_origin{std::string(kOverrideSource), text, static_cast<int>(equals) + 1};
+    std::optional<Node> value = parse_document(text.substr(equals + 1), value_origin, at(equals + 1), diagnostics_);
     if (!value) return;
     if (Node* target = find_or_create(root, *steps)) *target = std::move(*value);
   }
 
+  void apply_node(std::string_view key_path, Node value, Node& root) {
+    const std::optional<std::vector<PathStep>> steps = parse_path(key_path);
+    if (!steps) return;
+    if (Node* target = find_or_create(root, *steps)) *target = std::move(value);
+  }
+
  private:
   Location at(std::size_t offset) const {
-    return Location{std::string(kOverrideSource), 1, static_cast<int>(offset) + 1, text_};
+    Location location = path_start_;
+    location.column += static_cast<int>(offset);
+    return location;
   }
 
   void error(std::size_t offset, std::string key, std::string message) {
@@ -132,14 +145,19 @@ class OverrideApplier {
     return node;
   }
 
-  const std::string& text_;
+  Location path_start_;
   Diagnostics& diagnostics_;
 };
 
 }  // namespace
 
 void apply_override(const std::string& text, Node& root, Diagnostics& diagnostics) {
-  OverrideApplier(text, diagnostics).apply_to(root);
+  OverrideApplier(Location{std::string(kOverrideSource), 1, 1, text}, diagnostics).apply_text(text, root);
+}
+
+void apply_override(std::string_view key_path, const Location& key_at, Node value, Node& root,
+                    Diagnostics& diagnostics) {
+  OverrideApplier(key_at, diagnostics).apply_node(key_path, std::move(value), root);
 }
 
 }  // namespace uavgeo::config_yaml

@@ -151,10 +151,6 @@ std::string join(const Range& items, NameOf name_of = {}) {
   return out;
 }
 
-// ---------------------------------------------------------------------------
-// Typed reading. Every reader reports what is wrong and returns nullopt, and
-// reading goes on, so that one bad value never hides another.
-
 // Matches [-+]? ( \. [0-9]+ | [0-9]+ ( \. [0-9]* )? ) ( [eE] [-+]? [0-9]+ )?,
 // YAML 1.2's core-schema float (§10.3.2) without its .inf and .nan forms.
 bool is_decimal_number(std::string_view text) {
@@ -182,6 +178,8 @@ bool is_decimal_number(std::string_view text) {
   }
   return i == text.size();
 }
+
+}  // namespace
 
 // The scalars that YAML 1.2's core schema resolves to a number: plain or
 // tagged !!int / !!float, never quoted. ".inf" and ".nan" are numbers here and
@@ -244,6 +242,12 @@ std::optional<std::size_t> first_non_character(std::string_view text) {
   }
   return std::nullopt;
 }
+
+namespace {
+
+// ---------------------------------------------------------------------------
+// Typed reading. Every reader reports what is wrong and returns nullopt, and
+// reading goes on, so that one bad value never hides another.
 
 enum class Need { optional, required };
 

@@ -53,8 +53,27 @@ std::string system_error(std::string_view what) {
   return std::string(what) + ": " + std::generic_category().message(errno);
 }
 
-// Why the config at `path` cannot be read, or empty with its text in `text`.
-std::string read_config_file(const std::string& path, std::string& text) {
+}  // namespace
+
+ConfigLoadResult parse_mission_config(std::string_view yaml_text, std::string_view source_name,
+                                      const std::vector<std::string>& overrides) {
+  Diagnostics diagnostics;
+  const std::string source(source_name);
+  if (yaml_text.size() > kMaxConfigBytes) {
+    diagnostics.error(Location{source, 0, 0, ""}, "", too_large());
+    return std::move(diagnostics).take_sorted(std::nullopt);
+  }
+  std::optional<Node> root = config_yaml::parse_document(std::string(yaml_text), TextOrigin{source, "", 0},
+                                                         Location{source, 1, 1, ""}, diagnostics);
+  std::optional<MissionConfig> config;
+  if (root) {
+    for (const std::string& text : overrides) config_yaml::apply_override(text, *root, diagnostics);
+    config = config_yaml::read_mission(*root, diagnostics);
+  }
+  return std::move(diagnostics).take_sorted(std::move(config));
+}
+
+std::string config_yaml::read_config_file(const std::string& path, std::string& text) {
   // Without O_NONBLOCK, opening a FIFO that has no writer waits forever; the
   // FIFO is refused below without being read.
   const FileDescriptor file(::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC));
@@ -82,29 +101,9 @@ std::string read_config_file(const std::string& path, std::string& text) {
   return "";
 }
 
-}  // namespace
-
-ConfigLoadResult parse_mission_config(std::string_view yaml_text, std::string_view source_name,
-                                      const std::vector<std::string>& overrides) {
-  Diagnostics diagnostics;
-  const std::string source(source_name);
-  if (yaml_text.size() > kMaxConfigBytes) {
-    diagnostics.error(Location{source, 0, 0, ""}, "", too_large());
-    return std::move(diagnostics).take_sorted(std::nullopt);
-  }
-  std::optional<Node> root = config_yaml::parse_document(std::string(yaml_text), TextOrigin{source, "", 0},
-                                                         Location{source, 1, 1, ""}, diagnostics);
-  std::optional<MissionConfig> config;
-  if (root) {
-    for (const std::string& text : overrides) config_yaml::apply_override(text, *root, diagnostics);
-    config = config_yaml::read_mission(*root, diagnostics);
-  }
-  return std::move(diagnostics).take_sorted(std::move(config));
-}
-
 ConfigLoadResult load_mission_config(const std::string& path, const std::vector<std::string>& overrides) {
   std::string text;
-  if (const std::string refusal = read_config_file(path, text); !refusal.empty()) {
+  if (const std::string refusal = config_yaml::read_config_file(path, text); !refusal.empty()) {
     return ConfigLoadResult{std::nullopt, {ConfigDiagnostic{path, 0, 0, "", refusal}}, {}};
   }
   return parse_mission_config(text, path, overrides);

@@ -85,6 +85,10 @@ std::string waypoint_interval(const WaypointEstimate& waypoint) {
   return " [" + waypoint_bound_text(waypoint.low) + ", " + waypoint_bound_text(waypoint.high) + "]";
 }
 
+std::string waypoint_interval_text(const WaypointEstimate& waypoint) {
+  return waypoint_bound_text(waypoint.value) + waypoint_interval(waypoint);
+}
+
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -97,7 +101,17 @@ std::string csv_number(double value) {
   return text;
 }
 
-Estimate count_estimate(std::int64_t count) { return {static_cast<double>(count), kNaN, kNaN, kNaN}; }
+Estimate plain_number(double value) { return {value, kNaN, kNaN, kNaN}; }
+Estimate count_estimate(std::int64_t count) { return plain_number(static_cast<double>(count)); }
+
+// Labels are file names and study levels, which may hold a comma or a quote:
+// every text field is quoted as RFC 4180 says.
+std::string csv_field(std::string_view text) {
+  std::string field = "\"";
+  for (const char c : text) field += c == '"' ? std::string("\"\"") : std::string(1, c);
+  field += '"';
+  return field;
+}
 
 Estimate waypoint_estimate(const WaypointEstimate& waypoint) {
   const auto number = [](const std::optional<int>& w) { return w ? static_cast<double>(*w) : kNaN; };
@@ -106,41 +120,47 @@ Estimate waypoint_estimate(const WaypointEstimate& waypoint) {
 
 }  // namespace
 
-void write_csv_header(std::ostream& out) {
-  out << "campaign,phase,metric,value,standard_error,ci95_low,ci95_high\n";
+void write_csv_header(std::ostream& out, const std::vector<std::string>& key_columns) {
+  // A study's factor names may hold a comma or a quote; plain names stay bare.
+  for (const std::string& column : key_columns)
+    out << (column.find_first_of(",\"\r\n") == std::string::npos ? column : csv_field(column)) << ',';
+  out << "phase,metric,value,standard_error,ci95_low,ci95_high\n";
 }
 
-// Campaign labels are file names, which may hold a comma or a quote: quoted
-// as RFC 4180 says.
-void write_csv_row(std::ostream& out, const std::string& campaign, int phase, std::string_view metric,
+void write_csv_row(std::ostream& out, const CsvKey& key, int phase, std::string_view metric,
                    const Estimate& estimate) {
-  std::string label = "\"";
-  for (const char c : campaign) label += c == '"' ? std::string("\"\"") : std::string(1, c);
-  label += '"';
-  out << label << ',' << phase << ',' << metric << ',' << csv_number(estimate.value) << ','
-      << csv_number(estimate.standard_error) << ',' << csv_number(estimate.low) << ',' << csv_number(estimate.high)
-      << '\n';
+  for (const std::string& field : key) out << csv_field(field) << ',';
+  out << phase << ',' << metric << ',' << csv_number(estimate.value) << ',' << csv_number(estimate.standard_error)
+      << ',' << csv_number(estimate.low) << ',' << csv_number(estimate.high) << '\n';
 }
 
-void write_confidence_csv(const std::string& campaign, const std::vector<PhaseConfidence>& phases, std::ostream& out) {
+void write_confidence_csv(const CsvKey& key, const std::vector<PhaseConfidence>& phases, std::ostream& out) {
   for (std::size_t p = 0; p < phases.size(); ++p) {
     const PhaseConfidence& c = phases[p];
     const int phase = static_cast<int>(p);
-    write_csv_row(out, campaign, phase, "final_mse_m2", c.mse);
-    write_csv_row(out, campaign, phase, "final_rmse_m", c.rmse);
-    write_csv_row(out, campaign, phase, "final_crlb_trace_m2", c.crlb_trace);
-    write_csv_row(out, campaign, phase, "efficiency", c.efficiency);
-    write_csv_row(out, campaign, phase, "waypoints_to_rmse_1km", waypoint_estimate(c.waypoints_to_1km));
-    write_csv_row(out, campaign, phase, "waypoints_to_rmse_100m", waypoint_estimate(c.waypoints_to_100m));
+    write_csv_row(out, key, phase, "final_mse_m2", c.mse);
+    write_csv_row(out, key, phase, "final_rmse_m", c.rmse);
+    write_csv_row(out, key, phase, "final_crlb_trace_m2", c.crlb_trace);
+    write_csv_row(out, key, phase, "efficiency", c.efficiency);
+    write_csv_row(out, key, phase, "waypoints_to_rmse_1km", waypoint_estimate(c.waypoints_to_1km));
+    write_csv_row(out, key, phase, "waypoints_to_rmse_100m", waypoint_estimate(c.waypoints_to_100m));
     for (const EstimatorStatus status : kEstimatorStatuses) {
-      write_csv_row(out, campaign, phase, "solves_" + std::string(to_string(status)),
+      write_csv_row(out, key, phase, "solves_" + std::string(to_string(status)),
                     count_estimate(c.statuses.solves[static_cast<std::size_t>(status)]));
     }
-    write_csv_row(out, campaign, phase, "solves_carried_forward", count_estimate(c.statuses.carried_forward));
-    write_csv_row(out, campaign, phase, "final_converged", count_estimate(c.statuses.final_converged));
-    write_csv_row(out, campaign, phase, "final_carried_forward", count_estimate(c.statuses.final_carried_forward));
-    write_csv_row(out, campaign, phase, "final_without_estimate", count_estimate(c.statuses.final_without_estimate));
+    write_csv_row(out, key, phase, "solves_carried_forward", count_estimate(c.statuses.carried_forward));
+    write_csv_row(out, key, phase, "final_converged", count_estimate(c.statuses.final_converged));
+    write_csv_row(out, key, phase, "final_carried_forward", count_estimate(c.statuses.final_carried_forward));
+    write_csv_row(out, key, phase, "final_without_estimate", count_estimate(c.statuses.final_without_estimate));
   }
+}
+
+void write_paired_csv(const CsvKey& key, int phase, const PairedDifference& difference, std::ostream& out) {
+  write_csv_row(out, key, phase, "paired_diff_final_sq_error_m2", difference.difference);
+  write_csv_row(out, key, phase, "paired_p_value", plain_number(difference.p_value));
+  write_csv_row(out, key, phase, "paired_trials", count_estimate(difference.pairs));
+  write_csv_row(out, key, phase, "unpaired_trials_for_same_width",
+                plain_number(difference.unpaired_trials_for_the_same_width));
 }
 
 void write_file_atomically(const std::filesystem::path& path, const std::function<void(std::ostream&)>& write) {

@@ -23,7 +23,8 @@ const fs::path kRegressions = fs::path(UAVGEO_HARDENING_DIR) / "fuzz_regressions
 
 std::vector<fs::path> files_in(const fs::path& directory) {
   std::vector<fs::path> files;
-  for (const auto& entry : fs::directory_iterator(directory)) files.push_back(entry.path());
+  for (const auto& entry : fs::directory_iterator(directory))
+    if (entry.is_regular_file()) files.push_back(entry.path());  // configs/studies holds study files
   std::sort(files.begin(), files.end());
   return files;
 }

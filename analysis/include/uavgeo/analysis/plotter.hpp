@@ -16,6 +16,8 @@ struct Plotter {
 
   // The script's exit status; -1 when it could not be started.
   int run(const std::vector<std::string>& arguments) const;
+  // run(), then empty on success, else what went wrong, for the user.
+  std::string draw(const std::vector<std::string>& arguments) const;
   // Overlaid MSE and CRLB curves of `campaign_files` into `output`.
   int draw_mse_overlay(const std::vector<std::string>& campaign_files, const std::string& output) const;
   // Trial `trial`'s UAV paths of `campaign_files`, over their emitters, d_min
@@ -24,5 +26,10 @@ struct Plotter {
   int draw_path_overlay(const std::vector<std::string>& campaign_files, std::int64_t trial,
                         const std::string& output) const;
 };
+
+// Why `formats` cannot be drawn (none, or one other than png and pdf); empty when they can.
+std::string unsupported_figure_format(const std::vector<std::string>& formats);
+// "png,pdf": the items joined by commas, as the script takes lists.
+std::string comma_joined(const std::vector<std::string>& items);
 
 }  // namespace uavgeo

@@ -51,19 +51,26 @@ std::string interval_text(const Estimate& estimate);
 std::string waypoint_bound_text(const std::optional<int>& waypoint);
 // " [16, 17]", the bootstrap interval of a waypoint; empty without one.
 std::string waypoint_interval(const WaypointEstimate& waypoint);
+// "17 [16, 18]": the waypoint and its interval.
+std::string waypoint_interval_text(const WaypointEstimate& waypoint);
 
-// `--csv` of summary and compare: tidy rows of
-//   campaign,phase,metric,value,standard_error,ci95_low,ci95_high
+// `--csv` of summary and compare, and study.csv: tidy rows of
+//   KEY...,phase,metric,value,standard_error,ci95_low,ci95_high
 // with full precision, and an empty field where a number does not exist
-// (no standard error for a count, a waypoint never reached). Metrics:
-// final_mse_m2, final_rmse_m, final_crlb_trace_m2, efficiency,
+// (no standard error for a count, a waypoint never reached). The key fields
+// say what a row is of: the campaign for summary and compare; the point,
+// its factors' levels and the point a difference is against for a study.
+// Metrics: final_mse_m2, final_rmse_m, final_crlb_trace_m2, efficiency,
 // waypoints_to_rmse_1km, waypoints_to_rmse_100m, solves_<status> for every
 // EstimatorStatus, solves_carried_forward, final_converged,
-// final_carried_forward, final_without_estimate.
-void write_csv_header(std::ostream& out);
-void write_csv_row(std::ostream& out, const std::string& campaign, int phase, std::string_view metric,
-                   const Estimate& estimate);
-void write_confidence_csv(const std::string& campaign, const std::vector<PhaseConfidence>& phases, std::ostream& out);
+// final_carried_forward, final_without_estimate; and for a paired
+// difference paired_diff_final_sq_error_m2 (other − first), paired_p_value,
+// paired_trials, unpaired_trials_for_same_width.
+using CsvKey = std::vector<std::string>;
+void write_csv_header(std::ostream& out, const std::vector<std::string>& key_columns);
+void write_csv_row(std::ostream& out, const CsvKey& key, int phase, std::string_view metric, const Estimate& estimate);
+void write_confidence_csv(const CsvKey& key, const std::vector<PhaseConfidence>& phases, std::ostream& out);
+void write_paired_csv(const CsvKey& key, int phase, const PairedDifference& difference, std::ostream& out);
 // Writes `write(stream)` to `path` through path.partial and a rename, so
 // that `path` never holds half a table; throws std::runtime_error naming the
 // file when it cannot.

@@ -1,0 +1,76 @@
+// `uavgeo study` (SPEC §16): every point of a study's grid run as a campaign
+// file DIR/points/NAME.h5, all with one seed, so that points differing in
+// one factor pair trial by trial (common random numbers, SPEC §15); then
+// DIR/study.csv, DIR/report.txt and one plot per factor in DIR/plots.
+//
+// A point's file is reused when it holds the same campaign, finished when
+// interrupted, and replaced when it is another (run_cached_campaign), so a
+// study grows a factor level or re-plots without rerunning what it has.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <cstdio>
+#include <filesystem>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "uavgeo/analysis/plotter.hpp"
+#include "uavgeo/core/stop.hpp"
+#include "uavgeo/core/study.hpp"
+#include "uavgeo/montecarlo/campaign.hpp"
+#include "uavgeo/montecarlo/campaign_confidence.hpp"
+#include "uavgeo/montecarlo/mpi_session.hpp"
+
+namespace uavgeo {
+
+struct StudyOptions {
+  std::filesystem::path out_dir;
+  // Per point; the command line's, else the study file's, else these.
+  std::int64_t trials = 100;
+  std::uint64_t seed = 1;
+  int threads = 1;
+  std::vector<std::string> formats{"png"};  // png and/or pdf
+  Plotter plotter;
+  std::FILE* progress = nullptr;  // campaign progress and the study's own
+  StopToken stop;                 // ends the running point's campaign early
+
+  std::string validate() const;  // empty when valid
+};
+
+// One point's statistics, per phase, from its campaign file.
+using PointStatistics = std::vector<PhaseConfidence>;
+
+struct StudyResult {
+  CampaignStatus status = CampaignStatus::bad_input;
+  std::string message;
+  int signal = 0;  // set when a campaign was interrupted
+  std::vector<std::filesystem::path> point_files;
+  std::vector<PointStatistics> points;  // once every point is complete
+};
+
+int exit_status(const StudyResult& result);
+
+std::filesystem::path point_path(const std::filesystem::path& out_dir, const StudyPoint& point);
+
+// The point that has `point`'s levels except factor `factor`'s first: what
+// a paired difference compares it with.
+std::size_t baseline_point(const Study& study, std::size_t point, std::size_t factor);
+
+// study.csv: the rows of write_confidence_csv for every point, keyed by
+// point, one column per factor (its level) and `versus`, empty for them;
+// then, for every point and every factor at a level other than its first,
+// the paired difference against baseline_point (write_paired_csv), with
+// `versus` naming that point.
+void write_study_csv(const Study& study, const std::vector<PointStatistics>& points, std::ostream& out);
+
+// What `uavgeo study` prints: per phase, each point's final RMSE and MSE,
+// time to 100 m and last solves, with their intervals, then the paired
+// differences.
+void print_study_report(const Study& study, const std::vector<PointStatistics>& points, std::ostream& out);
+
+// Runs every point (every rank calls it; rank 0 writes the tables and draws).
+StudyResult run_study(const Study& study, const StudyOptions& options, const MpiSession& mpi);
+
+}  // namespace uavgeo

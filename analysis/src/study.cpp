@@ -1,0 +1,221 @@
+#include "uavgeo/analysis/study.hpp"
+
+#include <algorithm>
+#include <cinttypes>
+#include <system_error>
+
+#include "uavgeo/analysis/campaign_cache.hpp"
+#include "uavgeo/montecarlo/campaign_file.hpp"
+#include "uavgeo/montecarlo/campaign_report.hpp"
+
+namespace uavgeo {
+
+std::string StudyOptions::validate() const {
+  if (trials < 1) return "--trials must be at least 1";
+  if (threads < 1) return "--threads must be at least 1";
+  if (std::string problem = unsupported_figure_format(formats); !problem.empty()) return problem;
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(plotter.script, ec)) return "no plotting script at " + plotter.script.string();
+  return {};
+}
+
+int exit_status(const StudyResult& result) {
+  CampaignResult campaign;
+  campaign.status = result.status;
+  campaign.signal = result.signal;
+  return exit_status(campaign);
+}
+
+std::filesystem::path point_path(const std::filesystem::path& out_dir, const StudyPoint& point) {
+  return out_dir / "points" / (point.file_stem + ".h5");
+}
+
+std::size_t baseline_point(const Study& study, std::size_t point, std::size_t factor) {
+  // Points are in odometer order, the last factor fastest.
+  std::size_t stride = 1;
+  for (std::size_t f = study.factors.size(); f-- > factor + 1;) stride *= study.factors[f].levels.size();
+  return point - study.points.at(point).levels.at(factor) * stride;
+}
+
+namespace {
+
+CsvKey point_key(const Study& study, const StudyPoint& point, const std::string& versus) {
+  CsvKey key{point.name};
+  for (std::size_t f = 0; f < study.factors.size(); ++f) key.push_back(study.factors[f].levels[point.levels[f]].name);
+  key.push_back(versus);
+  return key;
+}
+
+// Each pair once: a point against its twin at each factor's first level.
+template <typename Visit>
+void for_each_pair(const Study& study, Visit visit) {
+  for (std::size_t p = 0; p < study.points.size(); ++p) {
+    for (std::size_t f = 0; f < study.factors.size(); ++f) {
+      if (study.points[p].levels[f] != 0) visit(p, baseline_point(study, p, f));
+    }
+  }
+}
+
+std::string padded(std::string text, std::size_t width) {
+  if (text.size() < width) text.append(width - text.size(), ' ');
+  return text;
+}
+
+std::string p_value_text(double p) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.2g", p);
+  return text;
+}
+
+std::string trials_text(std::int64_t trials) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%" PRId64, trials);
+  return text;
+}
+
+}  // namespace
+
+void write_study_csv(const Study& study, const std::vector<PointStatistics>& points, std::ostream& out) {
+  std::vector<std::string> columns{"point"};
+  for (const StudyFactor& factor : study.factors) columns.push_back(factor.name);
+  columns.push_back("versus");
+  write_csv_header(out, columns);
+  for (std::size_t p = 0; p < study.points.size(); ++p)
+    write_confidence_csv(point_key(study, study.points[p], ""), points.at(p), out);
+  for_each_pair(study, [&](std::size_t point, std::size_t baseline) {
+    const CsvKey key = point_key(study, study.points[point], study.points[baseline].name);
+    const std::size_t phases = std::min(points.at(point).size(), points.at(baseline).size());
+    for (std::size_t phase = 0; phase < phases; ++phase) {
+      write_paired_csv(key, static_cast<int>(phase),
+                       paired_difference(points[baseline][phase].final_squared_error,
+                                         points[point][phase].final_squared_error),
+                       out);
+    }
+  });
+}
+
+void print_study_report(const Study& study, const std::vector<PointStatistics>& points, std::ostream& out) {
+  std::size_t name_width = std::string("point").size();
+  std::size_t phases = 0;
+  for (std::size_t p = 0; p < study.points.size(); ++p) {
+    name_width = std::max(name_width, study.points[p].name.size());
+    phases = std::max(phases, points.at(p).size());
+  }
+  const std::vector<std::string> headers{"trials", "final RMSE (m) [95%]", "final MSE (m^2) +/- SE [95%]",
+                                         "waypoints to RMSE < 100 m [95%]", "last solve converged/carried/none"};
+  for (std::size_t phase = 0; phase < phases; ++phase) {
+    out << "phase " << phase << "\n";
+    std::vector<std::vector<std::string>> rows;
+    for (std::size_t p = 0; p < study.points.size(); ++p) {
+      if (phase >= points[p].size()) continue;
+      const PhaseConfidence& c = points[p][phase];
+      const StatusCounts& s = c.statuses;
+      rows.push_back({study.points[p].name, trials_text(c.trials), interval_text(c.rmse), estimate_text(c.mse),
+                      waypoint_interval_text(c.waypoints_to_100m),
+                      std::to_string(s.final_converged) + "/" + std::to_string(s.final_carried_forward) + "/" +
+                          std::to_string(s.final_without_estimate)});
+    }
+    std::vector<std::size_t> widths{name_width};
+    for (const std::string& header : headers) widths.push_back(header.size());
+    for (const auto& row : rows)
+      for (std::size_t i = 0; i < row.size(); ++i) widths[i] = std::max(widths[i], row[i].size());
+    rows.insert(rows.begin(), {"point"});
+    rows.front().insert(rows.front().end(), headers.begin(), headers.end());
+    for (const auto& row : rows) {
+      std::string line;
+      for (std::size_t i = 0; i < row.size(); ++i) line += "  " + padded(row[i], widths[i]);
+      out << line.substr(0, line.find_last_not_of(' ') + 1) << "\n";
+    }
+    bool heading = false;
+    for_each_pair(study, [&](std::size_t point, std::size_t baseline) {
+      if (phase >= points[point].size() || phase >= points[baseline].size()) return;
+      if (!heading) {
+        out << "  paired differences of the final squared error, point - baseline (m^2) [95%], p-value, and the "
+               "trials an unpaired comparison would need for that width:\n";
+        heading = true;
+      }
+      const PairedDifference d =
+          paired_difference(points[baseline][phase].final_squared_error, points[point][phase].final_squared_error);
+      char unpaired[32];
+      std::snprintf(unpaired, sizeof unpaired, "%.0f", d.unpaired_trials_for_the_same_width);
+      out << "    " << study.points[point].name << " - " << study.points[baseline].name << ": "
+          << interval_text(d.difference) << ", p " << p_value_text(d.p_value) << ", unpaired " << unpaired
+          << " (paired " << d.pairs << ")\n";
+    });
+  }
+}
+
+StudyResult run_study(const Study& study, const StudyOptions& options, const MpiSession& mpi) {
+  StudyResult result;
+  if (std::string problem = options.validate(); !problem.empty()) {
+    result.message = std::move(problem);
+    return result;
+  }
+  const std::filesystem::path points_dir = options.out_dir / "points";
+  std::error_code ec;
+  std::filesystem::create_directories(points_dir, ec);
+  if (ec) {
+    result.message = "cannot create " + points_dir.string() + ": " + ec.message();
+    return result;
+  }
+  const auto total_trials = static_cast<std::int64_t>(study.points.size()) * options.trials;
+  for (std::size_t p = 0; p < study.points.size(); ++p) {
+    const StudyPoint& point = study.points[p];
+    if (mpi.is_root() && options.progress != nullptr) {
+      std::fprintf(options.progress,
+                   "uavgeo study %s: point %zu of %zu, %s (%" PRId64 " of %" PRId64 " trials before it)\n",
+                   study.name.c_str(), p + 1, study.points.size(), point.name.c_str(),
+                   static_cast<std::int64_t>(p) * options.trials, total_trials);
+    }
+    CampaignOptions campaign;
+    campaign.seed = options.seed;
+    campaign.trials = options.trials;
+    campaign.threads = options.threads;
+    // Full, so that compare --paths can draw any point's trajectories.
+    campaign.store = StoreMode::full;
+    campaign.output = point_path(options.out_dir, point);
+    campaign.progress = options.progress;
+    campaign.stop = options.stop;
+    campaign.inputs = {study.file, study.base};
+    const CampaignResult run = run_cached_campaign(point.config, campaign, mpi);
+    if (run.status != CampaignStatus::completed) {
+      result.status = run.status;
+      result.signal = run.signal;
+      result.message = "point " + point.name + ": " + run.message;
+      if (run.status == CampaignStatus::interrupted) {
+        result.message += "; run the same study again to go on: finished points are reused";
+      }
+      return result;
+    }
+    result.point_files.push_back(campaign.output);
+  }
+  if (!mpi.is_root()) {
+    result.status = CampaignStatus::completed;
+    return result;
+  }
+  try {
+    for (const std::filesystem::path& file : result.point_files)
+      result.points.push_back(phase_confidence(CampaignFile::open(file, false)));
+    write_file_atomically(options.out_dir / "study.csv",
+                          [&](std::ostream& out) { write_study_csv(study, result.points, out); });
+    write_file_atomically(options.out_dir / "report.txt",
+                          [&](std::ostream& out) { print_study_report(study, result.points, out); });
+  } catch (const std::exception& e) {
+    result.status = CampaignStatus::runtime_failure;
+    result.message = e.what();
+    return result;
+  }
+  if (std::string failure = options.plotter.draw({"--study", (options.out_dir / "study.csv").string(), "--out",
+                                                   (options.out_dir / "plots").string(), "--formats",
+                                                   comma_joined(options.formats)});
+      !failure.empty()) {
+    result.status = CampaignStatus::runtime_failure;
+    result.message = std::move(failure);
+    return result;
+  }
+  result.status = CampaignStatus::completed;
+  result.message = "study.csv, report.txt and plots/ in " + options.out_dir.string();
+  return result;
+}
+
+}  // namespace uavgeo

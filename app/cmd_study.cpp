@@ -1,0 +1,95 @@
+// uavgeo study STUDY.yaml --out DIR [--trials N] [--seed S] [--threads T] [--formats png,pdf]   (SPEC §16)
+// Wires the command line to core/study.hpp (the study file) and
+// analysis/study.hpp (running and reporting it).
+#include <cstdint>
+#include <iostream>
+#include <limits>
+#include <memory>
+#include <string>
+
+#include "commands.hpp"
+#include "uavgeo/analysis/study.hpp"
+#include "uavgeo/core/study.hpp"
+#include "uavgeo/montecarlo/interrupt.hpp"
+
+namespace uavgeo::cli {
+
+namespace {
+
+struct StudyArguments {
+  std::string study;
+  std::string out_dir;
+  std::string trials;  // empty: the study file's, else StudyOptions'
+  std::string seed;
+  std::string threads = std::to_string(default_thread_count());
+  std::string formats = "png";
+  std::string plotter = UAVGEO_DEFAULT_PLOTTER;
+};
+
+int run_study_command(const StudyArguments& arguments) {
+  const MpiSession mpi;
+  StudyLoadResult loaded = load_study(arguments.study, kMaxTrials);
+  if (mpi.is_root()) {
+    for (const ConfigDiagnostic& diagnostic : loaded.errors) std::cerr << diagnostic.format() << '\n';
+    for (const ConfigDiagnostic& diagnostic : loaded.warnings) std::cerr << diagnostic.format() << '\n';
+  }
+  if (!loaded.study) return kExitBadInput;
+  const Study& study = *loaded.study;
+
+  StudyOptions options;
+  const auto integer = [&](const char* option, const std::string& text, auto from_file, auto fallback, auto minimum,
+                           auto maximum) -> std::optional<decltype(fallback)> {
+    if (text.empty()) return from_file.value_or(fallback);
+    return parse_integer_option<decltype(fallback)>("study", option, text, minimum, maximum);
+  };
+  const auto trials = integer("--trials", arguments.trials, study.trials, options.trials, std::int64_t{1}, kMaxTrials);
+  const auto seed = integer("--seed", arguments.seed, study.seed, options.seed, std::uint64_t{0},
+                            std::numeric_limits<std::uint64_t>::max());
+  const auto threads = parse_integer_option<int>("study", "--threads", arguments.threads, 1, kMaxThreads);
+  if (!trials || !seed || !threads) return kExitBadInput;
+  options.trials = *trials;
+  options.seed = *seed;
+  options.threads = *threads;
+  options.out_dir = arguments.out_dir;
+  options.plotter.script = arguments.plotter;
+  options.formats = comma_separated(arguments.formats);
+  options.progress = mpi.is_root() ? stderr : nullptr;
+  if (mpi.is_root()) {
+    std::cerr << "uavgeo study " << study.name << ": " << study.points.size() << " points of " << study.base.string()
+              << ", " << options.trials << " trials each, seed " << options.seed << '\n';
+  }
+  const InterruptScope interrupts;
+  options.stop = interrupts.token();
+  const StudyResult result = run_study(study, options, mpi);
+  if (mpi.is_root() && result.status == CampaignStatus::completed) print_study_report(study, result.points, std::cout);
+  report_outcome("study", result.status, result.message, mpi);
+  return exit_status(result);
+}
+
+}  // namespace
+
+void register_study(CLI::App& app) {
+  auto arguments = std::make_shared<StudyArguments>();
+  CLI::App* command = app.add_subcommand(
+      "study", "Run every point of a study (a base config and factors) as a campaign, then tabulate and plot them");
+  command->add_option("study", arguments->study, "Study file (YAML): base config, factors, trials, seed")->required();
+  command->add_option("--out", arguments->out_dir,
+                      "Folder for study.csv, report.txt and plots/ (campaign files in DIR/points)")
+      ->required();
+  command->add_option("--trials", arguments->trials,
+                      "Trials per point (1 to " + std::to_string(kMaxTrials) + "); default: the study file's, else " +
+                          std::to_string(StudyOptions{}.trials))
+      ->type_name("INT");
+  command->add_option("--seed", arguments->seed,
+                      "Seed of every point, 0 to 2^64-1; default: the study file's, else " +
+                          std::to_string(StudyOptions{}.seed))
+      ->type_name("UINT64");
+  command->add_option("--threads", arguments->threads, "OpenMP threads per process (1 to " + std::to_string(kMaxThreads) + ")")
+      ->type_name("INT")
+      ->capture_default_str();
+  command->add_option("--formats", arguments->formats, "Comma-separated plot formats: png, pdf")->capture_default_str();
+  command->add_option("--plotter", arguments->plotter, "The plotting script")->capture_default_str();
+  on_run(*command, [arguments] { return run_study_command(*arguments); });
+}
+
+}  // namespace uavgeo::cli
