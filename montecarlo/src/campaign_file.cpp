@@ -441,7 +441,7 @@ CampaignHeader CampaignHeader::from_config(const MissionConfig& config, std::uin
   return header;
 }
 
-std::string resume_mismatch(const CampaignHeader& stored, const CampaignHeader& expected) {
+std::string campaign_mismatch(const CampaignHeader& stored, const CampaignHeader& expected) {
   // An older format's rows have another layout, and its config text lacks
   // the keys added since: its trials cannot be mixed with new ones.
   if (stored.format_version != expected.format_version) {
@@ -452,10 +452,6 @@ std::string resume_mismatch(const CampaignHeader& stored, const CampaignHeader& 
   if (stored.seed != expected.seed) {
     return "it was started with --seed " + std::to_string(stored.seed) + ", not " + std::to_string(expected.seed);
   }
-  if (stored.trials != expected.trials) {
-    return "it was started with --trials " + std::to_string(stored.trials) + ", not " +
-           std::to_string(expected.trials);
-  }
   if (stored.store != expected.store) {
     return "it was started with --store " + std::string(to_string(stored.store)) + ", not " +
            std::string(to_string(expected.store));
@@ -463,6 +459,15 @@ std::string resume_mismatch(const CampaignHeader& stored, const CampaignHeader& 
   if (stored.config_yaml != expected.config_yaml) {
     return "it was started with a different configuration (" +
            first_difference(stored.config_yaml, expected.config_yaml) + ")";
+  }
+  return {};
+}
+
+std::string resume_mismatch(const CampaignHeader& stored, const CampaignHeader& expected) {
+  if (std::string mismatch = campaign_mismatch(stored, expected); !mismatch.empty()) return mismatch;
+  if (stored.trials != expected.trials) {
+    return "it was started with --trials " + std::to_string(stored.trials) + ", not " +
+           std::to_string(expected.trials);
   }
   return {};
 }
@@ -876,7 +881,8 @@ void CampaignFile::write_trial(std::int64_t trial, const EncodedTrial& encoded) 
 bool CampaignFile::copy_trial(const CampaignFile& from, std::int64_t trial) {
   Impl& f = *impl_;
   if (!f.writable) throw std::logic_error("CampaignFile::copy_trial on a read-only file");
-  if (!resume_mismatch(from.header(), f.header).empty()) throw std::logic_error("CampaignFile::copy_trial: another campaign");
+  if (!campaign_mismatch(from.header(), f.header).empty()) throw std::logic_error("CampaignFile::copy_trial: another campaign");
+  if (trial >= from.header().trials) return false;
   EncodedTrial& copied = f.encoded;
   copied.chunks.clear();
   try {

@@ -18,6 +18,7 @@
 #include <hdf5.h>
 
 #include "montecarlo/synthetic_trials.hpp"
+#include "support/run_process.hpp"
 #include "uavgeo/montecarlo/campaign.hpp"
 #include "uavgeo/montecarlo/campaign_file.hpp"
 #include "uavgeo/montecarlo/campaign_report.hpp"
@@ -56,6 +57,16 @@ class CampaignFileTest : public ::testing::Test {
 template <typename T>
 bool same_bytes(const std::vector<T>& a, const std::vector<T>& b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
+}
+
+void expect_same_record(const TrialRecord& read, const TrialRecord& written) {
+  EXPECT_TRUE(same_bytes(read.uav_positions, written.uav_positions));
+  EXPECT_TRUE(same_bytes(read.estimates, written.estimates));
+  EXPECT_TRUE(same_bytes(read.crlb, written.crlb));
+  EXPECT_TRUE(same_bytes(read.measurements, written.measurements));
+  EXPECT_EQ(read.estimator_status, written.estimator_status);
+  EXPECT_EQ(read.estimator_iterations, written.estimator_iterations);
+  EXPECT_EQ(read.projected, written.projected);
 }
 
 bool h5_has(const fs::path& path, const char* object) {
@@ -120,16 +131,9 @@ TEST_F(CampaignFileTest, EveryDatasetRoundTrips) {
   EXPECT_EQ(in.completed(), (std::vector<std::uint8_t>{1, 0, 1, 0, 1}));
   for (std::int64_t n : {0, 2, 4}) {
     SCOPED_TRACE(n);
-    const TrialRecord written = synthetic_trial(n);
     TrialRecord record;
     in.read_trial(n, record);
-    EXPECT_TRUE(same_bytes(record.uav_positions, written.uav_positions));
-    EXPECT_TRUE(same_bytes(record.estimates, written.estimates));
-    EXPECT_TRUE(same_bytes(record.crlb, written.crlb));
-    EXPECT_TRUE(same_bytes(record.measurements, written.measurements));
-    EXPECT_EQ(record.estimator_status, written.estimator_status);
-    EXPECT_EQ(record.estimator_iterations, written.estimator_iterations);
-    EXPECT_EQ(record.projected, written.projected);
+    expect_same_record(record, synthetic_trial(n));
   }
   // A trial never written reads as the fill values.
   TrialRecord missing;
@@ -138,6 +142,41 @@ TEST_F(CampaignFileTest, EveryDatasetRoundTrips) {
   for (const Vec2& position : missing.uav_positions) EXPECT_TRUE(position.array().isNaN().all());
   for (std::int8_t status : missing.estimator_status) EXPECT_EQ(status, -1);
   EXPECT_FALSE(in.statistics().has_value());
+}
+
+// A growing campaign carries its trials into a file of more trials: the
+// chunks are one trial each, whatever N is.
+TEST_F(CampaignFileTest, CopyTrialCarriesTrialsIntoACampaignOfMoreTrials) {
+  const CampaignHeader header = CampaignHeader::from_config(config_, 42, 4, StoreMode::full);
+  {
+    CampaignFile out = CampaignFile::create(file("small.h5"), header, false);
+    for (std::int64_t n : {0, 1, 3}) out.write_trial(n, synthetic_trial(n));
+    out.close();
+  }
+  const CampaignFile small = CampaignFile::open(file("small.h5"), false);
+  CampaignHeader grown_header = header;
+  grown_header.trials = 9;
+  {
+    CampaignFile grown = CampaignFile::create(file("grown.h5"), grown_header, false);
+    for (std::int64_t n = 0; n < grown_header.trials; ++n) {
+      // Neither a trial never run there nor one beyond its trials is carried.
+      EXPECT_EQ(grown.copy_trial(small, n), n == 0 || n == 1 || n == 3) << n;
+    }
+    CampaignHeader other = header;
+    other.seed = 43;
+    CampaignFile unrelated = CampaignFile::create(file("other.h5"), other, false);
+    EXPECT_THROW(unrelated.copy_trial(small, 0), std::logic_error);
+    grown.close();
+  }
+  const CampaignFile grown = CampaignFile::open(file("grown.h5"), false);
+  EXPECT_EQ(grown.header().trials, 9);
+  EXPECT_EQ(grown.completed(), (std::vector<std::uint8_t>{1, 1, 0, 1, 0, 0, 0, 0, 0}));
+  for (std::int64_t n : {0, 1, 3}) {
+    SCOPED_TRACE(n);
+    TrialRecord record;
+    grown.read_trial(n, record);
+    expect_same_record(record, synthetic_trial(n));
+  }
 }
 
 TEST_F(CampaignFileTest, CrlbIsStoredRowMajor) {
@@ -250,6 +289,14 @@ TEST_F(CampaignFileTest, ResumeMismatchNamesWhatDiffers) {
   other = header;
   other.created = "2000-01-01T00:00:00Z";
   EXPECT_EQ(resume_mismatch(header, other), "");
+  // Nor is the trial count, when a campaign grows; the rest is.
+  other = header;
+  other.trials = 11;
+  EXPECT_EQ(campaign_mismatch(header, other), "");
+  other.seed = 4;
+  EXPECT_NE(campaign_mismatch(header, other).find("--seed 3"), std::string::npos);
+  other = CampaignHeader::from_config(changed, 3, 11, StoreMode::full);
+  EXPECT_NE(campaign_mismatch(header, other).find("different configuration"), std::string::npos);
 }
 
 double mean(const std::vector<double>& values) {
@@ -745,7 +792,7 @@ TEST_F(CampaignFileTest, Version3SlotAttributesMustNameTheMissionsKinds) {
   EXPECT_EQ(refusal(fresh("sound.h5")), "opened");
 }
 
-TEST_F(CampaignFileTest, ResumeOfAnOlderFormatIsRefused) {
+TEST_F(CampaignFileTest, ResumeOrGrowthOfAnOlderFormatIsRefused) {
   config_ = with_sensors(config_, SensorSet{SensorKind::scan});
   constexpr std::uint64_t kSeed = 9;
   constexpr std::int64_t kTrials = 4;
@@ -785,6 +832,23 @@ TEST_F(CampaignFileTest, ResumeOfAnOlderFormatIsRefused) {
   EXPECT_EQ(fs::last_write_time(partial), written);
   EXPECT_FALSE(fs::exists(output));
   EXPECT_EQ(CampaignFile::open(partial, false).completed(), (std::vector<std::uint8_t>{1, 1, 0, 0}));
+
+  // Nor is it grown, from the partial file or as OUT: its trials would be
+  // mixed with new ones of another layout.
+  const std::string bytes = testing::read_text(partial);
+  options.trials = kTrials + 2;
+  const CampaignResult from_partial = run_campaign(config_, options, testing::synthetic_workers(config_), mpi);
+  EXPECT_EQ(from_partial.status, CampaignStatus::bad_input);
+  EXPECT_NE(from_partial.message.find("campaign format 2"), std::string::npos) << from_partial.message;
+  EXPECT_EQ(testing::read_text(partial), bytes);
+  EXPECT_EQ(fs::last_write_time(partial), written);
+  fs::rename(partial, output);
+  const CampaignResult from_final = run_campaign(config_, options, testing::synthetic_workers(config_), mpi);
+  EXPECT_EQ(from_final.status, CampaignStatus::bad_input);
+  EXPECT_NE(from_final.message.find("campaign format 2"), std::string::npos) << from_final.message;
+  EXPECT_EQ(testing::read_text(output), bytes);
+  EXPECT_EQ(fs::last_write_time(output), written);
+  EXPECT_FALSE(fs::exists(partial));
 }
 
 TEST_F(CampaignFileTest, StatisticsDoNotDependOnWriteOrder) {

@@ -116,8 +116,13 @@ class TrialEncoder {
   std::unique_ptr<Impl> impl_;
 };
 
-// Why an existing file cannot continue `expected`; empty when it can. Compares
-// the format version, seed, trial count, store mode and resolved config.
+// Why an existing file's trials are not those of `expected`'s campaign, the
+// trial count aside; empty when trial n of the one is trial n of the other,
+// so that a campaign can be grown (SPEC §8). Compares the format version,
+// seed, store mode and resolved config.
+std::string campaign_mismatch(const CampaignHeader& stored, const CampaignHeader& expected);
+// Why an existing file cannot continue `expected`; empty when it can: what
+// campaign_mismatch compares, and the trial count.
 std::string resume_mismatch(const CampaignHeader& stored, const CampaignHeader& expected);
 
 class CampaignFile {
@@ -145,9 +150,10 @@ class CampaignFile {
   void write_trial(std::int64_t trial, const EncodedTrial& encoded);
   // Encodes and stores a record (whose sizes must match the header).
   void write_trial(std::int64_t trial, const TrialRecord& record);
-  // Stores trial `trial` of `from` (a file of the same campaign) as it is
-  // there, compressed chunks and all; false, with nothing stored, when
-  // `from` does not hold all of it.
+  // Stores trial `trial` of `from` (a file of the same campaign, of any
+  // trial count: the chunks are one trial each) as it is there, compressed
+  // chunks and all; false, with nothing stored, when `from` does not hold
+  // all of it.
   bool copy_trial(const CampaignFile& from, std::int64_t trial);
   // Writes /summary; once per file.
   void write_statistics(const EpochStatistics& statistics);
