@@ -91,7 +91,9 @@ void register_campaign(CLI::App& app) {
       ->type_name("INT")
       ->capture_default_str();
   add_set_option(*campaign, arguments->overrides);
-  campaign->add_flag("--resume", arguments->resume, "Finish an interrupted campaign: run only its missing trials");
+  campaign->add_flag("--resume", arguments->resume,
+                     "Finish an interrupted campaign: run only its missing trials; with a larger --trials, grow a "
+                     "finished or interrupted one to that many (the result equals a fresh run)");
   campaign->add_option("--store", arguments->store, "full: every dataset; summary: no trajectories or measurements")
       ->check(CLI::IsMember({"full", "summary"}))
       ->capture_default_str();

@@ -125,7 +125,8 @@ FiguresResult make_figures(const FiguresOptions& options, const MpiSession& mpi)
     campaign.threads = options.threads;
     campaign.store = StoreMode::full;
     campaign.output = output;
-    // Reuse a finished matching file, finish an interrupted one, replace the rest.
+    // Reuse a finished matching file, finish an interrupted one, grow one of
+    // fewer trials, replace the rest.
     std::error_code exists_error;
     campaign.resume = std::filesystem::exists(output, exists_error) ||
                       std::filesystem::exists(partial_path(output), exists_error);

@@ -66,17 +66,24 @@ std::vector<std::int64_t> missing_trials(const std::vector<std::uint8_t>& comple
 // the middle of a flush, HDF5 1.10 (which keeps no journal) can leave a file
 // that opens and reads but whose space allocation no longer matches its
 // contents, so that the next write fails. The trials it marks completed are
-// carried, chunks as stored, into a fresh file that then takes its place; a
-// marked trial that cannot be read back is simply run again.
-CampaignFile carry_over(const CampaignFile& stopped, const std::filesystem::path& partial) {
+// carried, chunks as stored, into a fresh file of `trials` trials (more when
+// the campaign grows) that then takes the place of OUT.partial; a marked
+// trial that cannot be read back is simply run again. A growth carries a
+// finished OUT's trials the same way, and OUT stays as it was until the grown
+// campaign is renamed over it.
+CampaignFile carry_over(const CampaignFile& source, std::int64_t trials, const std::filesystem::path& partial) {
   std::filesystem::path fresh_path = partial;
   fresh_path += ".resuming";
   try {
-    CampaignFile fresh = CampaignFile::create(fresh_path, stopped.header(), true);
-    const std::vector<std::uint8_t> completed = stopped.completed();
+    // The source's provenance (version, git revision, created) stays: its
+    // trials were made then, and the rest are those that run would have made.
+    CampaignHeader header = source.header();
+    header.trials = trials;
+    CampaignFile fresh = CampaignFile::create(fresh_path, header, true);
+    const std::vector<std::uint8_t> completed = source.completed();
     for (std::size_t n = 0; n < completed.size(); ++n) {
       // One that cannot be read is left missing, to be run again.
-      if (completed[n] != 0) fresh.copy_trial(stopped, static_cast<std::int64_t>(n));
+      if (completed[n] != 0) fresh.copy_trial(source, static_cast<std::int64_t>(n));
     }
     fresh.close();
     std::filesystem::rename(fresh_path, partial);
@@ -94,9 +101,11 @@ CampaignFile carry_over(const CampaignFile& stopped, const std::filesystem::path
 // refused whatever the flags say.
 enum class IfFinalExists {
   refuse,
-  replace,                      // at the end, by the rename
-  done_if_complete_else_refuse, // "already complete" when it is this campaign
-  done_if_complete_else_replace,
+  replace,  // at the end, by the rename
+  // When it is this campaign: "already complete", or grown when it has fewer
+  // trials; when it is not:
+  done_or_grow_else_refuse,
+  done_or_grow_else_replace,
 };
 enum class IfPartialExists { refuse, discard, continue_it };
 struct OutputRule {
@@ -109,8 +118,8 @@ constexpr std::array<OutputRule, 4> kOutputRules{{
     // --resume --force  OUT exists                                    OUT.partial exists
     {false, false, IfFinalExists::refuse, IfPartialExists::refuse},
     {false, true, IfFinalExists::replace, IfPartialExists::discard},
-    {true, false, IfFinalExists::done_if_complete_else_refuse, IfPartialExists::continue_it},
-    {true, true, IfFinalExists::done_if_complete_else_replace, IfPartialExists::continue_it},
+    {true, false, IfFinalExists::done_or_grow_else_refuse, IfPartialExists::continue_it},
+    {true, true, IfFinalExists::done_or_grow_else_replace, IfPartialExists::continue_it},
 }};
 
 const OutputRule& output_rule(const CampaignOptions& options) {
@@ -214,29 +223,75 @@ PreparedOutput refused(std::string error) {
   return out;
 }
 
-// Applies the row's rule for an existing OUT: empty to go on, else the
-// outcome (refused, or already complete).
-std::optional<PreparedOutput> judge_final(const CampaignHeader& header, const OutputRule& rule,
-                                          const std::filesystem::path& final_path) {
-  if (rule.final_exists == IfFinalExists::replace) return std::nullopt;
+// A stored campaign is never cut down to fewer trials: that would discard
+// trials, and the first n of them are already a campaign of n.
+std::string more_trials_than_asked(std::int64_t stored, std::int64_t requested) {
+  const std::string n = std::to_string(requested);
+  return "it holds " + std::to_string(stored) + " trials, more than --trials " + n +
+         ", and a campaign is never shrunk, which would discard trials (a fresh --trials " + n +
+         " run with the same seed into another --out gives its first " + n + ", bit for bit)";
+}
+
+std::string growth_note(const std::filesystem::path& grown, std::int64_t from, std::int64_t to, std::size_t to_run) {
+  return "growing " + grown.string() + " from " + std::to_string(from) + " to " + std::to_string(to) +
+         " trials: " + std::to_string(to_run) + " to run";
+}
+
+// The row's rule for an existing OUT: an outcome (refused, or already
+// complete), or going on; with OUT, opened, when it is this campaign with
+// fewer trials, to be grown.
+struct FinalVerdict {
+  std::optional<PreparedOutput> decided;
+  std::optional<CampaignFile> smaller;
+};
+
+FinalVerdict judge_final(const CampaignHeader& header, const OutputRule& rule, const std::filesystem::path& final_path) {
+  FinalVerdict verdict;
+  if (rule.final_exists == IfFinalExists::replace) return verdict;
   if (rule.final_exists == IfFinalExists::refuse) {
-    return refused(final_path.string() + " exists; --force replaces it, --resume finishes an interrupted campaign");
+    verdict.decided = refused(final_path.string() +
+                              " exists; --force replaces it, --resume finishes an interrupted campaign or grows one "
+                              "of fewer trials");
+    return verdict;
   }
-  std::string why;
+  const auto not_this_campaign = [&](const std::string& why) {
+    return final_path.string() + " exists and is not this campaign (" + why + "); --force replaces it";
+  };
+  std::string refusal;
   try {
-    const CampaignFile existing = CampaignFile::open(final_path, false);
-    const std::string mismatch = resume_mismatch(existing.header(), header);
-    if (mismatch.empty() && existing.statistics() && missing_trials(existing.completed()).empty()) {
-      PreparedOutput done;
-      done.plan.already_complete = 1;
-      return done;
+    CampaignFile existing = CampaignFile::open(final_path, false);
+    const std::int64_t stored_trials = existing.header().trials;
+    if (std::string mismatch = campaign_mismatch(existing.header(), header); !mismatch.empty()) {
+      refusal = not_this_campaign(mismatch);
+    } else if (stored_trials < header.trials) {
+      verdict.smaller = std::move(existing);
+      return verdict;
+    } else if (stored_trials > header.trials) {
+      refusal = final_path.string() + " exists: " + more_trials_than_asked(stored_trials, header.trials) +
+                "; --force replaces it";
+    } else if (existing.statistics() && missing_trials(existing.completed()).empty()) {
+      verdict.decided.emplace().plan.already_complete = 1;
+      return verdict;
+    } else {
+      refusal = not_this_campaign("it is unfinished");
     }
-    why = mismatch.empty() ? std::string("it is unfinished") : mismatch;
   } catch (const std::exception& e) {
-    why = e.what();
+    refusal = not_this_campaign(e.what());
   }
-  if (rule.final_exists == IfFinalExists::done_if_complete_else_replace) return std::nullopt;
-  return refused(final_path.string() + " exists and is not this campaign (" + why + "); --force replaces it");
+  if (rule.final_exists == IfFinalExists::done_or_grow_else_refuse) verdict.decided = refused(std::move(refusal));
+  return verdict;
+}
+
+// `source`'s completed trials, in a fresh OUT.partial of `header`'s trial
+// count (no fewer than the source's), and the rest to run.
+void carry_into(const CampaignFile& source, const CampaignHeader& header, const std::filesystem::path& partial,
+                PreparedOutput& out) {
+  out.file = carry_over(source, header.trials, partial);
+  out.plan.missing = missing_trials(out.file->completed());
+  const std::int64_t stored_trials = source.header().trials;
+  if (stored_trials < header.trials) {
+    out.note = growth_note(source.path(), stored_trials, header.trials, out.plan.missing.size());
+  }
 }
 
 void resume_partial(const CampaignHeader& header, const std::filesystem::path& partial, PreparedOutput& out) {
@@ -244,12 +299,15 @@ void resume_partial(const CampaignHeader& header, const std::filesystem::path& p
   try {
     // Read-only until it is replaced: a refused resume leaves the file untouched.
     const CampaignFile stopped = CampaignFile::open(partial, false);
-    if (const std::string mismatch = resume_mismatch(stopped.header(), header); !mismatch.empty()) {
+    std::string mismatch = campaign_mismatch(stopped.header(), header);
+    if (mismatch.empty() && stopped.header().trials > header.trials) {
+      mismatch = more_trials_than_asked(stopped.header().trials, header.trials);
+    }
+    if (!mismatch.empty()) {
       out.plan.error = "cannot resume from " + partial.string() + ": " + mismatch + start_over;
       return;
     }
-    out.file = carry_over(stopped, partial);
-    out.plan.missing = missing_trials(out.file->completed());
+    carry_into(stopped, header, partial, out);
   } catch (const std::exception& e) {
     out.plan.error = "cannot resume from " + partial.string() + ": " + e.what() + start_over;
   }
@@ -285,9 +343,12 @@ PreparedOutput prepare_output(const CampaignHeader& header, const CampaignOption
   if (auto* why = std::get_if<std::string>(&lock)) return refused(std::move(*why));
 
   const OutputRule& rule = output_rule(options);
+  std::optional<CampaignFile> smaller;  // OUT, to be grown
   std::error_code ec;
   if (std::filesystem::exists(final_path, ec)) {
-    if (std::optional<PreparedOutput> decided = judge_final(header, rule, final_path)) return std::move(*decided);
+    FinalVerdict verdict = judge_final(header, rule, final_path);
+    if (verdict.decided) return std::move(*verdict.decided);
+    smaller = std::move(verdict.smaller);
   }
   PreparedOutput out;
   out.lock = std::move(std::get<CampaignLock>(lock));
@@ -298,8 +359,19 @@ PreparedOutput prepare_output(const CampaignHeader& header, const CampaignOption
     }
     if (rule.partial_exists == IfPartialExists::continue_it) {
       resume_partial(header, partial, out);
+      // An interrupted growth goes on: OUT still holds what it grows.
+      if (smaller && out.plan.error.empty()) {
+        out.note = growth_note(final_path, smaller->header().trials, header.trials, out.plan.missing.size());
+      }
       return out;
     }
+  } else if (smaller) {
+    try {
+      carry_into(*smaller, header, partial, out);
+    } catch (const std::exception& e) {
+      out.plan.error = "cannot grow " + final_path.string() + " into " + partial.string() + ": " + e.what();
+    }
+    return out;
   } else if (options.resume) {
     out.note = "no partial campaign at " + partial.string() + " to resume; starting a new one";
   }

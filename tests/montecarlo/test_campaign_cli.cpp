@@ -42,6 +42,17 @@ std::vector<std::string> campaign_command(const fs::path& out, int trials, int t
   return argv;
 }
 
+#ifdef UAVGEO_WITH_MPI
+// `command` under mpirun. Open MPI's plugins leak by design at MPI_Finalize:
+// keep LeakSanitizer (the sanitize preset) to our own code.
+std::vector<std::string> on_two_ranks(const std::vector<std::string>& command) {
+  std::vector<std::string> argv{UAVGEO_MPIEXEC, "--oversubscribe", "--allow-run-as-root", "-np", "2",
+                                "-x", "ASAN_OPTIONS=detect_leaks=0"};
+  argv.insert(argv.end(), command.begin(), command.end());
+  return argv;
+}
+#endif
+
 std::vector<std::string> listing(const fs::path& directory) {
   std::vector<std::string> names;
   for (const auto& entry : fs::directory_iterator(directory)) names.push_back(entry.path().filename().string());
@@ -114,14 +125,44 @@ TEST_F(CampaignCliTest, DatasetsAreIdenticalAtOneAndFourThreads) {
 #ifdef UAVGEO_WITH_MPI
 TEST_F(CampaignCliTest, DatasetsAreIdenticalOnTwoMpiRanks) {
   const fs::path out = directory_ / "mpi.h5";
-  // Open MPI's plugins leak by design at MPI_Finalize: keep LeakSanitizer
-  // (the sanitize preset) to our own code.
-  std::vector<std::string> argv{UAVGEO_MPIEXEC, "--oversubscribe", "--allow-run-as-root", "-np", "2",
-                                "-x", "ASAN_OPTIONS=detect_leaks=0"};
-  const std::vector<std::string> campaign = campaign_command(out, kTrials, 1);
-  argv.insert(argv.end(), campaign.begin(), campaign.end());
-  const ProcessResult result = run(argv);
+  const ProcessResult result = run(on_two_ranks(campaign_command(out, kTrials, 1)));
   ASSERT_EQ(result.exit_code, 0) << result.err;
+  EXPECT_NE(result.err.find("1 thread x 2 ranks"), std::string::npos) << result.err;
+  EXPECT_EQ(compare_h5_files(reference().string(), out.string()), "");
+}
+#endif
+
+// Issue 14 item 6: `--resume --trials N` grows a finished campaign into the
+// fresh campaign of N trials, at any thread or rank count.
+TEST_F(CampaignCliTest, ResumeWithMoreTrialsGrowsTheCampaignIntoAFreshRun) {
+  const fs::path out = directory_ / "grown.h5";
+  ASSERT_EQ(run(campaign_command(out, 10, 1)).exit_code, 0);
+  const ProcessResult grown = run(campaign_command(out, kTrials, 2, {"--resume"}));
+  ASSERT_EQ(grown.exit_code, 0) << grown.err;
+  EXPECT_NE(grown.err.find("growing " + out.string() + " from 10 to 24 trials: 14 to run"), std::string::npos)
+      << grown.err;
+  EXPECT_NE(grown.err.find("campaign: 14 trials in"), std::string::npos) << grown.err;
+  EXPECT_EQ(compare_h5_files(reference().string(), out.string()), "");
+  EXPECT_EQ(listing(directory_), std::vector<std::string>{"grown.h5"});
+
+  const auto before = fs::last_write_time(out);
+  const ProcessResult shrunk = run(campaign_command(out, 10, 1, {"--resume"}));
+  EXPECT_EQ(shrunk.exit_code, 2) << shrunk.err;
+  EXPECT_NE(shrunk.err.find("holds 24 trials, more than --trials 10"), std::string::npos) << shrunk.err;
+  EXPECT_EQ(fs::last_write_time(out), before);
+  const ProcessResult again = run(campaign_command(out, kTrials, 1, {"--resume"}));
+  EXPECT_EQ(again.exit_code, 0) << again.err;
+  EXPECT_NE(again.err.find("already complete"), std::string::npos) << again.err;
+}
+
+#ifdef UAVGEO_WITH_MPI
+TEST_F(CampaignCliTest, ACampaignGrowsOnTwoMpiRanks) {
+  const fs::path out = directory_ / "mpi.h5";
+  ASSERT_EQ(run(campaign_command(out, 10, 1)).exit_code, 0);
+  const ProcessResult result = run(on_two_ranks(campaign_command(out, kTrials, 1, {"--resume"})));
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  EXPECT_NE(result.err.find("growing " + out.string() + " from 10 to 24 trials: 14 to run"), std::string::npos)
+      << result.err;
   EXPECT_NE(result.err.find("1 thread x 2 ranks"), std::string::npos) << result.err;
   EXPECT_EQ(compare_h5_files(reference().string(), out.string()), "");
 }
@@ -219,8 +260,9 @@ TEST_F(CampaignCliTest, ExistingOutputNeedsForceAndResumeNeedsTheSameCampaign) {
   refused = run(campaign_command(out, kTrials, 1, {"--resume", "--set", "planner.beta_max=5"}));
   EXPECT_EQ(refused.exit_code, 2);
   EXPECT_NE(refused.err.find("different configuration"), std::string::npos) << refused.err;
-  refused = run(campaign_command(out, kTrials + 1, 1, {"--resume"}));
+  refused = run(campaign_command(out, kTrials - 1, 1, {"--resume"}));
   EXPECT_EQ(refused.exit_code, 2);
+  EXPECT_NE(refused.err.find("never shrunk"), std::string::npos) << refused.err;
   EXPECT_EQ(fs::last_write_time(out), before);
   EXPECT_EQ(listing(directory_), std::vector<std::string>{"out.h5"});
 

@@ -54,6 +54,38 @@ class CampaignRunTest : public ::testing::Test {
     return run_campaign(config_, o, workers, mpi_);
   }
 
+  // run(), with what it said on the progress stream.
+  std::pair<CampaignResult, std::string> run_noted(CampaignOptions o, const TrialWorkerFactory& workers) const {
+    char* text = nullptr;
+    std::size_t size = 0;
+    o.progress = open_memstream(&text, &size);
+    const CampaignResult result = run(o, workers);
+    std::fclose(o.progress);
+    std::string said(text, size);
+    std::free(text);
+    return {result, std::move(said)};
+  }
+
+  // A finished campaign of `trials` trials at `name`.
+  void finish(const std::string& name, std::int64_t trials, int threads = 2) const {
+    CampaignOptions o = options(name, threads);
+    o.trials = trials;
+    const CampaignResult result = run(o, synthetic_workers(config_));
+    ASSERT_EQ(result.status, CampaignStatus::completed) << result.message;
+  }
+
+  // --resume --trials `trials` on `name`.
+  CampaignOptions growth(const std::string& name, std::int64_t trials, int threads = 2) const {
+    CampaignOptions o = options(name, threads);
+    o.trials = trials;
+    o.resume = true;
+    return o;
+  }
+
+  std::string same_as(const std::string& a, const std::string& b) const {
+    return compare_h5_files((directory_ / a).string(), (directory_ / b).string());
+  }
+
   std::vector<std::string> files() const {
     std::vector<std::string> names;
     for (const auto& entry : fs::directory_iterator(directory_)) names.push_back(entry.path().filename().string());
@@ -135,8 +167,11 @@ TEST_F(CampaignRunTest, ResumeRefusesADifferentCampaign) {
 
   CampaignOptions trials = options("c.h5");
   trials.resume = true;
-  trials.trials = kTrials + 1;
-  EXPECT_EQ(run(trials, synthetic_workers(config_)).status, CampaignStatus::bad_input);
+  trials.trials = kTrials - 1;
+  refused = run(trials, synthetic_workers(config_));
+  EXPECT_EQ(refused.status, CampaignStatus::bad_input);
+  EXPECT_NE(refused.message.find("cannot resume from"), std::string::npos) << refused.message;
+  EXPECT_NE(refused.message.find("holds 60 trials, more than --trials 59"), std::string::npos) << refused.message;
 
   MissionConfig changed = config_;
   changed.planner.min_range = 4000.0;
@@ -148,6 +183,134 @@ TEST_F(CampaignRunTest, ResumeRefusesADifferentCampaign) {
 
   EXPECT_EQ(fs::last_write_time(directory_ / "c.h5.partial"), before);
   EXPECT_EQ(files(), std::vector<std::string>{"c.h5.partial"});
+}
+
+// Issue 14 item 6: trial n depends on (seed, n) only, so a finished campaign
+// grown with --resume --trials is, dataset for dataset and /summary too, the
+// fresh campaign of that many trials, here at another thread count.
+TEST_F(CampaignRunTest, AGrownCampaignEqualsAFreshRun) {
+  finish("fresh.h5", 80);
+  finish("grown.h5", 30, 1);
+  const std::string created = CampaignFile::open(directory_ / "grown.h5", false).header().created;
+
+  const auto [result, said] = run_noted(growth("grown.h5", 80), synthetic_workers(config_));
+  ASSERT_EQ(result.status, CampaignStatus::completed) << result.message;
+  EXPECT_EQ(result.trials_done, 80);
+  EXPECT_EQ(result.trials_run, 50);
+  EXPECT_NE(said.find("growing " + (directory_ / "grown.h5").string() + " from 30 to 80 trials: 50 to run"),
+            std::string::npos)
+      << said;
+  EXPECT_EQ(files(), (std::vector<std::string>{"fresh.h5", "grown.h5"}));
+  EXPECT_EQ(same_as("fresh.h5", "grown.h5"), "");
+  const CampaignFile grown = CampaignFile::open(directory_ / "grown.h5", false);
+  EXPECT_EQ(grown.header().trials, 80);
+  // Provenance is the first run's, as a resume keeps it.
+  EXPECT_EQ(grown.header().created, created);
+
+  // With --force as well: grown, not replaced.
+  finish("fresh90.h5", 90);
+  CampaignOptions forced = growth("grown.h5", 90);
+  forced.force = true;
+  const CampaignResult again = run(forced, synthetic_workers(config_));
+  ASSERT_EQ(again.status, CampaignStatus::completed) << again.message;
+  EXPECT_EQ(again.trials_run, 10);
+  EXPECT_EQ(same_as("fresh90.h5", "grown.h5"), "");
+}
+
+TEST_F(CampaignRunTest, AnInterruptedCampaignGrowsFromItsPartialFile) {
+  finish("fresh.h5", 80);
+  StopAfterTrials stop(10);
+  CampaignOptions small = options("grown.h5");
+  small.trials = 30;
+  small.stop = stop.source.token();
+  const CampaignResult interrupted = run(small, synthetic_workers(config_, &stop));
+  ASSERT_EQ(interrupted.status, CampaignStatus::interrupted) << interrupted.message;
+
+  const auto [result, said] = run_noted(growth("grown.h5", 80, 3), synthetic_workers(config_));
+  ASSERT_EQ(result.status, CampaignStatus::completed) << result.message;
+  EXPECT_EQ(result.trials_run, 80 - interrupted.trials_done);
+  EXPECT_NE(said.find("growing " + partial_path(directory_ / "grown.h5").string() + " from 30 to 80 trials: " +
+                      std::to_string(80 - interrupted.trials_done) + " to run"),
+            std::string::npos)
+      << said;
+  EXPECT_EQ(files(), (std::vector<std::string>{"fresh.h5", "grown.h5"}));
+  EXPECT_EQ(same_as("fresh.h5", "grown.h5"), "");
+}
+
+// Until the grown campaign is complete, OUT is the campaign it grows; an
+// interrupted growth is resumed (or grown further) like any campaign.
+TEST_F(CampaignRunTest, AnInterruptedGrowthKeepsTheFinishedFileAndResumesToAFreshRun) {
+  finish("fresh80.h5", 80);
+  finish("fresh100.h5", 100);
+  finish("grown.h5", 30);
+  const fs::path out = directory_ / "grown.h5";
+  const std::string bytes = testing::read_text(out);
+  const auto written = fs::last_write_time(out);
+
+  StopAfterTrials stop(15);
+  CampaignOptions grow = growth("grown.h5", 80);
+  grow.stop = stop.source.token();
+  const CampaignResult interrupted = run(grow, synthetic_workers(config_, &stop));
+  ASSERT_EQ(interrupted.status, CampaignStatus::interrupted) << interrupted.message;
+  EXPECT_GE(interrupted.trials_done, 30 + 15);
+  EXPECT_EQ(testing::read_text(out), bytes);
+  EXPECT_EQ(fs::last_write_time(out), written);
+  EXPECT_EQ(CampaignFile::open(partial_path(out), false).header().trials, 80);
+
+  const auto [resumed, said] = run_noted(growth("grown.h5", 80), synthetic_workers(config_));
+  ASSERT_EQ(resumed.status, CampaignStatus::completed) << resumed.message;
+  EXPECT_EQ(resumed.trials_run, 80 - interrupted.trials_done);
+  EXPECT_NE(said.find("growing " + out.string() + " from 30 to 80 trials: " +
+                      std::to_string(80 - interrupted.trials_done) + " to run"),
+            std::string::npos)
+      << said;
+  EXPECT_EQ(same_as("fresh80.h5", "grown.h5"), "");
+
+  // Interrupted again, and grown further from that partial file.
+  StopAfterTrials again(5);
+  grow = growth("grown.h5", 90);
+  grow.stop = again.source.token();
+  ASSERT_EQ(run(grow, synthetic_workers(config_, &again)).status, CampaignStatus::interrupted);
+  ASSERT_EQ(run(growth("grown.h5", 100), synthetic_workers(config_)).status, CampaignStatus::completed);
+  EXPECT_EQ(same_as("fresh100.h5", "grown.h5"), "");
+  EXPECT_EQ(files(), (std::vector<std::string>{"fresh100.h5", "fresh80.h5", "grown.h5"}));
+}
+
+// Only the same campaign grows, and none shrinks; a refusal changes no file.
+TEST_F(CampaignRunTest, GrowingRefusesFewerTrialsAndAnotherCampaign) {
+  finish("c.h5", 30);
+  const fs::path out = directory_ / "c.h5";
+  const std::string bytes = testing::read_text(out);
+  const auto written = fs::last_write_time(out);
+  const auto expect_refused = [&](const CampaignResult& refused, const std::string& why) {
+    EXPECT_EQ(refused.status, CampaignStatus::bad_input);
+    EXPECT_EQ(exit_status(refused), 2);
+    EXPECT_NE(refused.message.find(why), std::string::npos) << refused.message;
+    EXPECT_EQ(testing::read_text(out), bytes);
+    EXPECT_EQ(fs::last_write_time(out), written);
+    EXPECT_EQ(files(), std::vector<std::string>{"c.h5"});
+  };
+
+  const CampaignResult fewer = run(growth("c.h5", 20), synthetic_workers(config_));
+  expect_refused(fewer, "holds 30 trials, more than --trials 20, and a campaign is never shrunk");
+  EXPECT_NE(fewer.message.find("a fresh --trials 20 run with the same seed into another --out gives its first 20"),
+            std::string::npos)
+      << fewer.message;
+
+  CampaignOptions seed = growth("c.h5", 80);
+  seed.seed = 12;
+  expect_refused(run(seed, synthetic_workers(config_)), "it was started with --seed 11, not 12");
+  CampaignOptions store = growth("c.h5", 80);
+  store.store = StoreMode::summary;
+  expect_refused(run(store, synthetic_workers(config_)), "it was started with --store full, not summary");
+  MissionConfig changed = config_;
+  changed.planner.min_range = 4000.0;
+  expect_refused(run_campaign(changed, growth("c.h5", 80), synthetic_workers(changed), mpi_),
+                 "different configuration");
+  // Without --resume an existing OUT is refused as ever.
+  CampaignOptions plain = growth("c.h5", 80);
+  plain.resume = false;
+  expect_refused(run(plain, synthetic_workers(config_)), "exists; --force replaces it");
 }
 
 TEST_F(CampaignRunTest, ExistingOutputNeedsForce) {
@@ -249,21 +412,14 @@ TEST_F(CampaignRunTest, ATrialStoppedMidwayIsNotKept) {
 }
 
 TEST_F(CampaignRunTest, ThreadsBeyondTheTrialsToRunAreNotStartedAndTheNoteSaysSo) {
-  char* text = nullptr;
-  std::size_t size = 0;
-  std::FILE* notes = open_memstream(&text, &size);
   CampaignOptions few = options("few.h5", 64);
   few.trials = 3;
-  few.progress = notes;
   std::atomic<int> workers_made{0};
   const TrialWorkerFactory counting = [&]() -> std::unique_ptr<TrialWorker> {
     ++workers_made;
     return synthetic_workers(config_)();
   };
-  const CampaignResult result = run(few, counting);
-  std::fclose(notes);
-  const std::string said(text, size);
-  std::free(text);
+  const auto [result, said] = run_noted(few, counting);
   ASSERT_EQ(result.status, CampaignStatus::completed) << result.message;
   EXPECT_EQ(workers_made.load(), 3);
   EXPECT_NE(said.find("using 3 threads, one per trial to run (--threads 64)"), std::string::npos) << said;

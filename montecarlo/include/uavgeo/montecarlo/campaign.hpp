@@ -12,9 +12,12 @@
 // campaign. When CampaignOptions::stop is requested (the executable's
 // SIGINT/SIGTERM/SIGHUP) the running trials stop at their next epoch, the
 // partial file is closed with every completed trial, and `--resume` later
-// runs only the missing ones. The file is flushed at least every
-// `flush_interval_s`. One process at a time writes a campaign: it holds
-// OUT.lock (campaign_lock.hpp) from start to end.
+// runs only the missing ones. `--resume` with more trials than OUT (or
+// OUT.partial) holds grows the campaign: trial n depends on (seed, n) only,
+// so the stored trials are carried over, the new ones run, and the result is
+// the campaign a fresh run of that many trials writes. The file is flushed
+// at least every `flush_interval_s`. One process at a time writes a
+// campaign: it holds OUT.lock (campaign_lock.hpp) from start to end.
 //
 // MPI: rank 0 owns the file. Trials are dealt round-robin to the ranks in
 // rounds; each rank runs its share with its threads and sends the records to
@@ -60,7 +63,9 @@ struct CampaignOptions {
   std::filesystem::path output;
   // Files the campaign reads (its config): the output may not be one of them.
   std::vector<std::filesystem::path> inputs;
-  // Continue the partial campaign at `output` (same config, seed, trials, store).
+  // Continue the partial campaign at `output` (same config, seed, trials,
+  // store), or grow the one at `output` or its partial file when it has
+  // fewer trials (same config, seed, store); never shrink one.
   bool resume = false;
   // Replace an existing output (and discard an existing partial one); never
   // one that another campaign is writing.
