@@ -156,6 +156,38 @@ TEST_F(ProcessTest, ForceNeverReplacesADeviceAFifoOrTheConfig) {
   EXPECT_TRUE(fs::is_character_file("/dev/null"));
 }
 
+// Issue 14 item 6: a growth killed outright leaves OUT, the campaign it grows,
+// byte for byte as it was, and OUT.partial holding the carried trials, which
+// the same command grows into the fresh campaign; a smaller --trials is
+// refused with status 2 and changes nothing.
+TEST_F(ProcessTest, AGrowthKilledOutrightKeepsTheFinishedFileAndResumes) {
+  const fs::path reference = make_reference();
+  const fs::path out = root_ / "c.h5";
+  ASSERT_EQ(run(campaign_command(out, kTrials / 4)).exit_code, 0);
+  const std::string bytes = testing::read_text(out);
+  // No flush is due after the carried trials: the kill finds them flushed
+  // and the new ones not yet marked.
+  ChildProcess growing(campaign_command(out, kTrials, {"--resume", "--flush-interval", "1e9"}), root_, "growing");
+  ASSERT_TRUE(growing.wait_for_stderr("progress: ")) << growing.err_so_far();
+  EXPECT_NE(growing.err_so_far().find("growing " + out.string() + " from 100 to 400 trials: 300 to run"),
+            std::string::npos)
+      << growing.err_so_far();
+  growing.signal(SIGKILL);
+  EXPECT_EQ(growing.wait().exit_code, 128 + SIGKILL);
+  EXPECT_EQ(testing::read_text(out), bytes);
+  const std::vector<std::uint8_t> carried = CampaignFile::open(partial_path(out), false).completed();
+  EXPECT_EQ(std::count(carried.begin(), carried.end(), 1), kTrials / 4);
+
+  const auto written = fs::last_write_time(partial_path(out));
+  const ProcessResult shrunk = run(campaign_command(out, kTrials / 8, {"--resume"}));
+  EXPECT_EQ(shrunk.exit_code, 2) << shrunk.err;
+  EXPECT_NE(shrunk.err.find("never shrunk"), std::string::npos) << shrunk.err;
+  EXPECT_EQ(testing::read_text(out), bytes);
+  EXPECT_EQ(fs::last_write_time(partial_path(out)), written);
+  expect_resume_gives(out, reference);
+  EXPECT_FALSE(fs::exists(partial_path(out)));
+}
+
 // Family 2: a closed terminal stops the campaign as SIGTERM does.
 TEST_F(ProcessTest, SighupKeepsTheCompletedTrialsForAResume) {
   const fs::path reference = make_reference();
