@@ -217,6 +217,23 @@ TEST_F(CampaignRunTest, AGrownCampaignEqualsAFreshRun) {
   EXPECT_EQ(same_as("fresh90.h5", "grown.h5"), "");
 }
 
+TEST_F(CampaignRunTest, ASummaryStoreCampaignGrowsToo) {
+  CampaignOptions fresh = options("fresh.h5");
+  fresh.trials = 50;
+  fresh.store = StoreMode::summary;
+  ASSERT_EQ(run(fresh, synthetic_workers(config_)).status, CampaignStatus::completed);
+  CampaignOptions small = fresh;
+  small.trials = 20;
+  small.output = directory_ / "grown.h5";
+  ASSERT_EQ(run(small, synthetic_workers(config_)).status, CampaignStatus::completed);
+  CampaignOptions grow = growth("grown.h5", 50);
+  grow.store = StoreMode::summary;
+  const CampaignResult result = run(grow, synthetic_workers(config_));
+  ASSERT_EQ(result.status, CampaignStatus::completed) << result.message;
+  EXPECT_EQ(result.trials_run, 30);
+  EXPECT_EQ(same_as("fresh.h5", "grown.h5"), "");
+}
+
 TEST_F(CampaignRunTest, AnInterruptedCampaignGrowsFromItsPartialFile) {
   finish("fresh.h5", 80);
   StopAfterTrials stop(10);
@@ -311,6 +328,12 @@ TEST_F(CampaignRunTest, GrowingRefusesFewerTrialsAndAnotherCampaign) {
   CampaignOptions plain = growth("c.h5", 80);
   plain.resume = false;
   expect_refused(run(plain, synthetic_workers(config_)), "exists; --force replaces it");
+
+  // --force asks for the replacement that the refusal names.
+  CampaignOptions forced = growth("c.h5", 20);
+  forced.force = true;
+  ASSERT_EQ(run(forced, synthetic_workers(config_)).status, CampaignStatus::completed);
+  EXPECT_EQ(CampaignFile::open(out, false).header().trials, 20);
 }
 
 TEST_F(CampaignRunTest, ExistingOutputNeedsForce) {
