@@ -10,8 +10,9 @@
 namespace uavgeo {
 namespace {
 
-// A partial file of another campaign cannot be resumed; it is stale and
-// goes, as a stale final file does under --force.
+// A partial file of another campaign, or of more trials, cannot be resumed;
+// it is stale and goes, as a stale final file does under --force. One of
+// fewer trials is grown.
 void discard_stale_partial(const std::filesystem::path& output, const CampaignHeader& expected) {
   const std::filesystem::path partial = partial_path(output);
   std::error_code ec;
@@ -20,7 +21,8 @@ void discard_stale_partial(const std::filesystem::path& output, const CampaignHe
   if (!std::filesystem::exists(partial, ec) || !campaign_in_use(partial).empty()) return;
   bool stale = true;
   try {
-    stale = !resume_mismatch(CampaignFile::open(partial, false).header(), expected).empty();
+    const CampaignHeader stored = CampaignFile::open(partial, false).header();
+    stale = !campaign_mismatch(stored, expected).empty() || stored.trials > expected.trials;
   } catch (const std::exception&) {
     // Unreadable (e.g. killed mid-create): nothing in it can be resumed.
   }

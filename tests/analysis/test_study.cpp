@@ -215,6 +215,18 @@ TEST_F(StudyTest, ASecondRunReusesEveryPointFile) {
   EXPECT_EQ(testing::read_text(scratch_ / "out" / "study.csv"), table);
 }
 
+TEST_F(StudyTest, MoreTrialsGrowThePointFilesIntoAFreshRunsResult) {
+  const Study study = load();
+  ASSERT_EQ(run_study(study, options(scratch_ / "grown"), MpiSession()).status, CampaignStatus::completed);
+  StudyOptions more = options(scratch_ / "grown");
+  more.trials = 9;
+  ASSERT_EQ(run_study(study, more, MpiSession()).status, CampaignStatus::completed);
+  more.out_dir = scratch_ / "fresh";
+  ASSERT_EQ(run_study(study, more, MpiSession()).status, CampaignStatus::completed);
+  EXPECT_EQ(CampaignFile::open(point_path(scratch_ / "grown", study.points[0]), false).header().trials, 9);
+  EXPECT_EQ(testing::read_text(scratch_ / "grown" / "study.csv"), testing::read_text(scratch_ / "fresh" / "study.csv"));
+}
+
 TEST_F(StudyTest, AnInterruptedStudyGoesOnWhereItStoppedAndEqualsAnUninterruptedOne) {
   const auto whole = uavgeo({"study", study_file().string(), "--out", (scratch_ / "whole").string(), "--threads", "2"});
   ASSERT_EQ(whole.exit_code, 0) << whole.err;

@@ -10,9 +10,10 @@
 namespace uavgeo {
 
 // Runs `config` as a campaign into options.output, except that a finished
-// file of the same campaign (config, seed, trials, store) is reused and an
-// interrupted one finished; a file or partial file of any other campaign
-// (an older config, seed or trial count) is stale and replaced. Ignores
+// file of the same campaign (config, seed, trials, store) is reused, an
+// interrupted one finished and one of fewer trials grown (SPEC §8); a file
+// or partial file of any other campaign (an older config or seed, more
+// trials) is stale and replaced. Ignores
 // options.resume and options.force. Every rank calls it.
 CampaignResult run_cached_campaign(const MissionConfig& config, CampaignOptions options, const MpiSession& mpi);
 
