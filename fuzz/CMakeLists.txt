@@ -12,3 +12,5 @@ endfunction()
 
 uavgeo_add_fuzzer(fuzz_config SOURCES fuzz_config.cpp LIBS uavgeo::analysis)  # fuzz_targets.hpp names both
 uavgeo_add_fuzzer(fuzz_campaign SOURCES fuzz_campaign.cpp LIBS uavgeo::analysis)
+uavgeo_add_fuzzer(fuzz_study SOURCES fuzz_study.cpp LIBS uavgeo::analysis)
+target_compile_definitions(fuzz_study PRIVATE UAVGEO_CONFIGS_DIR="${PROJECT_SOURCE_DIR}/configs")

@@ -17,6 +17,7 @@
 
 #include "uavgeo/analysis/comparison.hpp"
 #include "uavgeo/core/config_yaml.hpp"
+#include "uavgeo/core/study.hpp"
 #include "uavgeo/montecarlo/campaign_file.hpp"
 #include "uavgeo/montecarlo/campaign_report.hpp"
 
@@ -59,6 +60,31 @@ inline ConfigLoadResult check_config_input(std::string_view data) {
   if (result.ok()) {
     const ConfigLoadResult again = parse_mission_config(to_yaml(*result.config), "fuzz");
     if (!again.ok() || !(*again.config == *result.config)) std::abort();
+  }
+  return result;
+}
+
+// Any study text (SPEC §16), read as if it were configs/studies/fuzz.yaml so
+// that `base: ../fig7a.yaml` finds a panel, gives a study or diagnostics,
+// never both or neither; an accepted one is the full grid of its factors,
+// its points named and filed apart, each config surviving to_yaml.
+inline StudyLoadResult check_study_input(std::string_view data, const std::filesystem::path& configs_dir) {
+  StudyLoadResult result = parse_study(data, (configs_dir / "studies" / "fuzz.yaml").string(), 1000);
+  if (result.study.has_value() == !result.errors.empty()) std::abort();
+  for (const ConfigDiagnostic& error : result.errors) {
+    if (error.message.empty()) std::abort();
+    (void)error.format();
+  }
+  if (!result.study) return result;
+  std::size_t grid = 1;
+  for (const StudyFactor& factor : result.study->factors) grid *= factor.levels.size();
+  const std::vector<StudyPoint>& points = result.study->points;
+  if (points.size() != grid || grid > kMaxStudyPoints) std::abort();
+  for (std::size_t p = 0; p < points.size(); ++p) {
+    for (std::size_t q = 0; q < p; ++q)
+      if (points[q].name == points[p].name || points[q].file_stem == points[p].file_stem) std::abort();
+    const ConfigLoadResult again = parse_mission_config(to_yaml(points[p].config), "fuzz");
+    if (!again.ok() || !(*again.config == points[p].config)) std::abort();
   }
   return result;
 }

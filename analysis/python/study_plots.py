@@ -14,6 +14,7 @@ import os
 import re
 
 import matplotlib.pyplot as plt
+from matplotlib import ticker
 
 METRICS = [
     ("final_rmse_m", "final RMSE (m)"),
@@ -120,8 +121,14 @@ def draw_factor(factor, factors, levels, table, phases, out_dir, formats, dpi):
                 ax.set_xticklabels(levels[factor], rotation=20, fontsize=7)
             elif logarithmic:
                 ax.set_xscale("log")
+                ax.set_xticks(xs)
+                ax.set_xticklabels(levels[factor], fontsize=7)
+                ax.xaxis.set_minor_formatter(ticker.NullFormatter())
                 if metric == "final_rmse_m":
                     ax.set_yscale("log")  # a power law is a straight line
+                    ax.yaxis.set_major_locator(ticker.LogLocator(subs=(1.0, 2.0, 5.0)))
+                    ax.yaxis.set_major_formatter(ticker.FormatStrFormatter("%g"))
+                    ax.yaxis.set_minor_formatter(ticker.NullFormatter())
             ax.set_xlabel(factor)
             ax.set_ylabel(label, fontsize=8)
             if len(phases) > 1:

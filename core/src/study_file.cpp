@@ -328,19 +328,29 @@ std::size_t grid_size(const std::vector<StudyFactor>& factors) {
 }  // namespace
 
 StudyLoadResult load_study(const std::string& path, std::int64_t max_trials) {
+  std::string text;
+  if (const std::string refusal = config_yaml::read_config_file(path, text); !refusal.empty()) {
+    StudyLoadResult result;
+    result.errors.push_back(ConfigDiagnostic{path, 0, 0, "", refusal});
+    return result;
+  }
+  return parse_study(text, path, max_trials);
+}
+
+StudyLoadResult parse_study(std::string_view text, const std::string& path, std::int64_t max_trials) {
   StudyLoadResult result;
   const auto fail = [&](Diagnostics& diagnostics) {
     merge_unique(result.errors, std::move(diagnostics).take_sorted(std::nullopt).errors);
     return result;
   };
   Diagnostics diagnostics;
-  std::string text;
-  if (const std::string refusal = config_yaml::read_config_file(path, text); !refusal.empty()) {
-    result.errors.push_back(ConfigDiagnostic{path, 0, 0, "", refusal});
+  if (text.size() > kMaxConfigBytes) {
+    result.errors.push_back(ConfigDiagnostic{path, 0, 0, "", "holds more than " + std::to_string(kMaxConfigBytes) +
+                                                                 " bytes (1 MiB), the most a study file may have"});
     return result;
   }
-  const std::optional<Node> root =
-      config_yaml::parse_document(text, config_yaml::TextOrigin{path, "", 0}, Location{path, 1, 1, ""}, diagnostics);
+  const std::optional<Node> root = config_yaml::parse_document(
+      std::string(text), config_yaml::TextOrigin{path, "", 0}, Location{path, 1, 1, ""}, diagnostics);
   if (!root) return fail(diagnostics);
   StudyReader reader(path, max_trials, diagnostics);
   std::optional<Study> study = reader.read(*root);

@@ -118,5 +118,22 @@ TEST(FuzzRegressions, CampaignSeedsReadAndCrashesAreRefused) {
   }
 }
 
+TEST(FuzzRegressions, StudySeedsKeepTheReaderContract) {
+  const std::vector<fs::path> seeds = files_in(kCorpus / "study");
+  ASSERT_GE(seeds.size(), 4U);
+  for (const fs::path& seed : seeds) {
+    SCOPED_TRACE(seed.filename().string());
+    const StudyLoadResult result = fuzz::check_study_input(testing::read_text(seed), UAVGEO_CONFIGS_DIR);
+    // The example studies load; errors.yaml is every kind of mistake at once.
+    EXPECT_EQ(result.study.has_value(), seed.filename() != "errors.yaml");
+  }
+  if (fs::exists(kRegressions / "study")) {
+    for (const fs::path& input : files_in(kRegressions / "study")) {
+      SCOPED_TRACE(input.filename().string());
+      (void)fuzz::check_study_input(testing::read_text(input), UAVGEO_CONFIGS_DIR);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace uavgeo

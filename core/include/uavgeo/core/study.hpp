@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "uavgeo/core/config.hpp"
@@ -65,5 +66,9 @@ struct StudyLoadResult {
 // Reads the study at `path` and resolves every point's config. `trials`
 // must lie in [1, max_trials] (the campaign's bound).
 StudyLoadResult load_study(const std::string& path, std::int64_t max_trials);
+
+// As load_study, from the study's text; `path` names it in diagnostics and
+// is where `base` is found relative to. Texts over kMaxConfigBytes are refused.
+StudyLoadResult parse_study(std::string_view text, const std::string& path, std::int64_t max_trials);
 
 }  // namespace uavgeo
