@@ -1,4 +1,5 @@
-// uavgeo study STUDY.yaml --out DIR [--trials N] [--seed S] [--threads T] [--formats png,pdf]   (SPEC §16)
+// uavgeo study STUDY.yaml --out DIR [--trials N] [--seed S] [--threads T] [--store summary|full]
+//   [--formats png,pdf]   (SPEC §16)
 // Wires the command line to core/study.hpp (the study file) and
 // analysis/study.hpp (running and reporting it).
 #include <cstdint>
@@ -23,6 +24,7 @@ struct StudyArguments {
   std::string seed;
   std::string threads = std::to_string(default_thread_count());
   std::string formats = "png";
+  std::string store = std::string(to_string(StudyOptions{}.store));
   std::string plotter = UAVGEO_DEFAULT_PLOTTER;
 };
 
@@ -50,6 +52,7 @@ int run_study_command(const StudyArguments& arguments) {
   options.trials = *trials;
   options.seed = *seed;
   options.threads = *threads;
+  options.store = store_mode_from_string(arguments.store).value_or(StudyOptions{}.store);
   options.out_dir = arguments.out_dir;
   options.plotter.script = arguments.plotter;
   options.formats = comma_separated(arguments.formats);
@@ -86,6 +89,10 @@ void register_study(CLI::App& app) {
       ->type_name("UINT64");
   command->add_option("--threads", arguments->threads, "OpenMP threads per process (1 to " + std::to_string(kMaxThreads) + ")")
       ->type_name("INT")
+      ->capture_default_str();
+  command->add_option("--store", arguments->store,
+                      "summary: the statistics' datasets; full: also trajectories and measurements (compare --paths)")
+      ->check(CLI::IsMember({"full", "summary"}))
       ->capture_default_str();
   command->add_option("--formats", arguments->formats, "Comma-separated plot formats: png, pdf")->capture_default_str();
   command->add_option("--plotter", arguments->plotter, "The plotting script")->capture_default_str();

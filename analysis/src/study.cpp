@@ -171,8 +171,7 @@ StudyResult run_study(const Study& study, const StudyOptions& options, const Mpi
     campaign.seed = options.seed;
     campaign.trials = options.trials;
     campaign.threads = options.threads;
-    // Full, so that compare --paths can draw any point's trajectories.
-    campaign.store = StoreMode::full;
+    campaign.store = options.store;
     campaign.output = point_path(options.out_dir, point);
     campaign.progress = options.progress;
     campaign.stop = options.stop;
