@@ -35,6 +35,7 @@ void TrialRecord::resize(int epochs, int uavs, int measurements_per_waypoint, in
   uav_positions.resize((k + 1) * u);
   estimates.resize(k);
   crlb.resize(k);
+  covariance.resize(k);
   measurements.resize(k * epoch_measurement_size(uavs, measurements_per_waypoint, measurement_slots));
   estimator_status.resize(k);
   estimator_iterations.resize(k);
@@ -128,12 +129,21 @@ bool MissionRunner::run(const TrialNoise& noise, TrialRecord& record, StopToken 
     const std::span<std::uint8_t> projected(record.projected.data() + static_cast<std::size_t>(k) * uavs,
                                             static_cast<std::size_t>(uavs));
     if (estimate.allFinite()) {
-      const Mat2 prior = config_.planner.fim == PlannerFim::cumulative
-                             ? cumulative_fim_at(estimate, record, phase_first_epoch, k)
-                             : Mat2::Zero();
+      // The estimate's own covariance is the inverse of exactly this sum, the
+      // SPEC §16 definition: every epoch of the phase, each weighted at p̂(k)
+      // with the FIM code of the CRLB, so that NEES against it and against
+      // the CRLB differ only in where the information is evaluated. Not the
+      // estimator's JᵀJ: that carries the weights of its last reweighting
+      // pass, at p̂(k) only to within the reweighting tolerance after a
+      // converged solve and anywhere after one that did not converge, and a
+      // failed solve, whose estimate is carried forward, has none.
+      const Mat2 fim = cumulative_fim_at(estimate, record, phase_first_epoch, k);
+      record.covariance[static_cast<std::size_t>(k)] = crlb_from_fim(fim);
+      const Mat2 prior = config_.planner.fim == PlannerFim::cumulative ? fim : Mat2::Zero();
       planner_.step(positions_, headings_, velocities_, estimate, schedule_.beta[static_cast<std::size_t>(k)], prior,
                     projected);
     } else {
+      record.covariance[static_cast<std::size_t>(k)] = Mat2::Constant(std::numeric_limits<double>::quiet_NaN());
       planner_.coast(positions_, headings_, projected);
     }
     for (std::size_t i = 0; i < positions_.size(); ++i) {

@@ -10,12 +10,15 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/LU>
 #include <gtest/gtest.h>
 
 #include "uavgeo/analysis/mission_metrics.hpp"
 #include "uavgeo/core/config_yaml.hpp"
+#include "uavgeo/core/fim.hpp"
 #include "uavgeo/core/mission.hpp"
 #include "uavgeo/core/stop.hpp"
+#include "uavgeo/estimators/emitter_cost.hpp"
 #include "uavgeo/estimators/mle_estimator.hpp"
 
 namespace uavgeo {
@@ -50,10 +53,98 @@ TEST(Mission, SameStreamGivesBitIdenticalRecords) {
   EXPECT_TRUE(same_bytes(a.uav_positions, b.uav_positions));
   EXPECT_TRUE(same_bytes(a.estimates, b.estimates));
   EXPECT_TRUE(same_bytes(a.crlb, b.crlb));
+  EXPECT_TRUE(same_bytes(a.covariance, b.covariance));
   EXPECT_TRUE(same_bytes(a.measurements, b.measurements));
   EXPECT_TRUE(same_bytes(a.estimator_status, b.estimator_status));
   EXPECT_TRUE(same_bytes(a.estimator_iterations, b.estimator_iterations));
   EXPECT_FALSE(same_bytes(a.measurements, other.measurements));
+}
+
+// SPEC §16: the stored covariance is the inverse of the phase's cumulative
+// FIM at the estimate, summed here from core's epoch FIM at the stored UAV
+// positions and the replayed velocities (mix-all-four's FDOA reads them),
+// at every epoch; NaN exactly where there is no estimate.
+TEST(Mission, TheCovarianceIsTheInverseOfTheCumulativeFimAtTheEstimate) {
+  for (const std::string panel : {"fig7a", "mix-all-four"}) {
+    SCOPED_TRACE(panel);
+    const MissionConfig config = load_panel(panel, {"emitters[0].waypoints=30", "emitters[1].waypoints=30"});
+    const TrialRecord record = fly(config, 1);
+    const SensorSuite suite = SensorSuite::from_config(config);
+    const std::vector<Vec2> velocities = replay_velocities(config, record);
+    const EpochSchedule schedule = EpochSchedule::from_config(config);
+    const auto uavs = static_cast<std::size_t>(record.num_uavs);
+    int phase_first = 0, compared = 0;
+    for (int k = 0; k < record.num_epochs; ++k) {
+      const auto e = static_cast<std::size_t>(k);
+      if (schedule.waypoint_in_phase[e] == 0) phase_first = k;
+      const Vec2& estimate = record.estimates[e];
+      const Mat2& covariance = record.covariance[e];
+      Mat2 fim = Mat2::Zero();
+      for (int j = phase_first; j <= k && estimate.allFinite(); ++j) {
+        const auto at = static_cast<std::size_t>(j) * uavs;
+        fim += epoch_fim(estimate, std::span<const Vec2>(&record.position(j, 0), uavs),
+                         std::span<const Vec2>(velocities).subspan(at, uavs), suite);
+      }
+      if (!estimate.allFinite() || is_singular_fim(fim)) {
+        EXPECT_TRUE(covariance.array().isNaN().all()) << "epoch " << k;
+        continue;
+      }
+      const Mat2 expected = fim.inverse();
+      EXPECT_LT((covariance - expected).norm(), 1e-12 * expected.norm())
+          << "epoch " << k << "\n" << covariance << "\nexpected\n" << expected;
+      ++compared;
+    }
+    EXPECT_GT(compared, 50);
+  }
+}
+
+// Why the mission computes the covariance rather than taking the
+// estimator's JᵀJ (mission.cpp): after a converged solve the two differ only
+// by the weights, taken at the last reweighting pass's start instead of at
+// p̂, which the reweighting tolerance (1e-6 of the range) puts within 2 ·
+// range_exponent · 1e-6 · (mean / least range) of each other, relatively:
+// below 1e-5 on fig7a, whose exponent is 1 and whose UAVs are within less
+// than 5 times each other's range (measured: 2e-6).
+TEST(Mission, AfterAConvergedSolveTheEstimatorsInformationAgreesWithTheCovariance) {
+  const MissionConfig config = load_panel("fig7a", {"emitters[0].waypoints=60", "emitters[1].waypoints=30"});
+  // Keeps the estimator's JᵀJ at each epoch's estimate, with its weights then.
+  class RecordingEstimator final : public EmitterEstimator {
+   public:
+    explicit RecordingEstimator(const MissionConfig& c) : inner_(EstimatorSetup::from_config(c)) {}
+    void reset() override { inner_.reset(); }
+    EstimateResult add_epoch(std::span<const Vec2> positions, std::span<const Vec2> velocities,
+                             const EpochMeasurementsView& measured) override {
+      const EstimateResult result = inner_.add_epoch(positions, velocities, measured);
+      EmitterCost cost = inner_.cost();
+      NormalEquations normal;
+      information.push_back(result.status == EstimatorStatus::converged && cost.evaluate(result.estimate, normal)
+                                ? normal.jtj
+                                : Mat2::Constant(std::numeric_limits<double>::quiet_NaN()));
+      return result;
+    }
+    std::vector<Mat2> information;
+
+   private:
+    MleEstimator inner_;
+  };
+  RecordingEstimator estimator(config);
+  MissionRunner runner(config, estimator);
+  TrialRecord record;
+  ASSERT_TRUE(runner.run(TrialNoise(kSeed, 5), record));
+  ASSERT_EQ(estimator.information.size(), static_cast<std::size_t>(record.num_epochs));
+  int compared = 0;
+  double largest = 0.0;
+  for (std::size_t k = 0; k < estimator.information.size(); ++k) {
+    const Mat2& information = estimator.information[k];
+    if (!information.allFinite() || !record.covariance[k].allFinite()) continue;
+    const Mat2 fim = record.covariance[k].inverse();
+    largest = std::max(largest, (information - fim).norm() / fim.norm());
+    ++compared;
+  }
+  RecordProperty("largest_relative_difference", std::to_string(largest));
+  EXPECT_GT(compared, 60);
+  EXPECT_LT(largest, 1e-5);
+  EXPECT_GT(largest, 0.0);  // they are not the same matrix
 }
 
 // A stop request ends a trial at the next epoch, not at its end: a trial of

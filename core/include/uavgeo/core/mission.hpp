@@ -39,6 +39,10 @@ struct TrialRecord {
   std::vector<Vec2> uav_positions;                 // [(K+1)·U]: s(0)…s(K)
   std::vector<Vec2> estimates;                     // [K] p̂(k), NaN where none
   std::vector<Mat2> crlb;                          // [K] CRLB(k) at the truth
+  // [K] the estimator's own covariance of p̂(k) (SPEC §16): the inverse of the
+  // phase's cumulative FIM through epoch k at p̂(k), weights at p̂(k); NaN
+  // where there is no estimate or that FIM is singular.
+  std::vector<Mat2> covariance;
   std::vector<double> measurements;                // [K·M·U·S] as EpochMeasurementsView
   std::vector<std::int8_t> estimator_status;       // [K] EstimatorStatus
   std::vector<std::int32_t> estimator_iterations;  // [K]
