@@ -57,6 +57,7 @@ struct PhaseAccumulator {
   Vec2 emitter = Vec2::Zero();
   RunningMoments final_error;
   RunningMoments crlb, paired_error;  // over the trials with an estimate and a finite CRLB
+  RunningMoments nees, nees_crlb;     // over the trials with an estimate and a positive definite P
   double cross_deviation = 0.0;  // Σ (c − c̄)(e − ē) over those, by Welford's co-moment update
   std::vector<double> error_sum, error_count;  // [kBootstrapResamples · waypoints] when bootstrapping
   std::vector<double> all_sum, all_count;      // [waypoints] of the whole sample
@@ -126,12 +127,14 @@ std::vector<PhaseConfidence> phase_confidence(const CampaignFile& file) {
   const std::vector<std::uint8_t> completed = file.completed();
   std::vector<Vec2> estimates;
   std::vector<Mat2> crlbs;
+  std::vector<Mat2> covariances;
   std::vector<std::int8_t> statuses;
   std::vector<double> errors;
   for (std::int64_t first = 0; first < header.trials; first += kTrialsPerBlock) {
     const std::int64_t count = std::min(kTrialsPerBlock, header.trials - first);
     file.read_estimates(first, count, estimates);
     file.read_crlbs(first, count, crlbs);
+    file.read_covariances(first, count, covariances);
     file.read_statuses(first, count, statuses);
     for (std::int64_t j = 0; j < count; ++j) {
       const std::int64_t trial = first + j;
@@ -178,6 +181,9 @@ std::vector<PhaseConfidence> phase_confidence(const CampaignFile& file) {
         if (!std::isfinite(final_error)) continue;
         out.final_squared_error[static_cast<std::size_t>(trial)] = final_error;
         phase.final_error.add(final_error);
+        const Vec2 deviation = estimates[last] - phase.emitter;
+        if (const double own = nees(deviation, covariances[last]); std::isfinite(own)) phase.nees.add(own);
+        if (const double bound = nees(deviation, crlbs[last]); std::isfinite(bound)) phase.nees_crlb.add(bound);
         const double crlb_trace = crlbs[last].trace();
         if (!std::isfinite(crlb_trace)) continue;
         // Welford's co-moment: the deviation of c from its old mean times
@@ -209,6 +215,10 @@ std::vector<PhaseConfidence> phase_confidence(const CampaignFile& file) {
                            (static_cast<double>(n) * e * e));
     }
     out.efficiency = {ratio, ratio_se, ratio - kNormalQuantile975 * ratio_se, ratio + kNormalQuantile975 * ratio_se};
+    out.nees = estimate_of(phase.nees);
+    out.nees_crlb = estimate_of(phase.nees_crlb);
+    out.trials_with_nees = phase.nees.count;
+    out.trials_with_nees_crlb = phase.nees_crlb.count;
     out.waypoints_to_1km = waypoint_estimate(phase, 1000.0);
     out.waypoints_to_100m = waypoint_estimate(phase, 100.0);
     results.push_back(std::move(out));

@@ -44,16 +44,17 @@ std::span<double> as_doubles(std::vector<Vec2>& values) {
   return {values.empty() ? nullptr : values.front().data(), 2 * values.size()};
 }
 
-// /trials/crlb stores each 2×2 row-major, as a reader in any language expects.
-void crlbs_to_row_major(std::span<const Mat2> crlbs, std::vector<double>& out) {
-  out.resize(4 * crlbs.size());
-  for (std::size_t k = 0; k < crlbs.size(); ++k) {
+// /trials/crlb and /trials/covariance store each 2×2 row-major, as a reader
+// in any language expects.
+void matrices_to_row_major(std::span<const Mat2> matrices, std::vector<double>& out) {
+  out.resize(4 * matrices.size());
+  for (std::size_t k = 0; k < matrices.size(); ++k) {
     for (int r = 0; r < 2; ++r) {
-      for (int c = 0; c < 2; ++c) out[4 * k + static_cast<std::size_t>(2 * r + c)] = crlbs[k](r, c);
+      for (int c = 0; c < 2; ++c) out[4 * k + static_cast<std::size_t>(2 * r + c)] = matrices[k](r, c);
     }
   }
 }
-void crlbs_from_row_major(std::span<const double> values, std::vector<Mat2>& out) {
+void matrices_from_row_major(std::span<const double> values, std::vector<Mat2>& out) {
   out.resize(values.size() / 4);
   for (std::size_t k = 0; k < out.size(); ++k) {
     for (int r = 0; r < 2; ++r) {
@@ -111,9 +112,18 @@ struct TrialDatasetSpec {
   Element element;
   double fill;      // what rows of trials not yet run read as
   bool full_only;   // dropped by --store summary
+  int first_format;  // the campaign format that added it: older files lack it
   std::vector<hsize_t> (*row_shape)(hsize_t epochs, hsize_t uavs, hsize_t repeats, hsize_t slots);
   std::span<const std::byte> (*row_bytes)(const TrialRecord& record, std::vector<double>& scratch);
 };
+
+// [K, 2, 2]: one 2×2 matrix per epoch.
+std::vector<hsize_t> matrix_row_shape(hsize_t epochs, hsize_t, hsize_t, hsize_t) { return {epochs, 2, 2}; }
+template <std::vector<Mat2> TrialRecord::*kMatrices>
+std::span<const std::byte> matrix_row_bytes(const TrialRecord& record, std::vector<double>& scratch) {
+  matrices_to_row_major(record.*kMatrices, scratch);
+  return bytes_of(scratch);
+}
 
 enum TrialDatasetId : std::size_t {
   kUavPositions,
@@ -121,40 +131,40 @@ enum TrialDatasetId : std::size_t {
   kProjected,
   kEstimate,
   kCrlb,
+  kCovariance,
   kEstimatorStatus,
   kEstimatorIterations,
   kTrialDatasetCount
 };
 
 const std::array<TrialDatasetSpec, kTrialDatasetCount> kTrialDatasets{{
-    {"uav_positions", Element::float64, kNaN, true,
+    {"uav_positions", Element::float64, kNaN, true, 1,
      [](hsize_t k, hsize_t u, hsize_t, hsize_t) { return std::vector<hsize_t>{k + 1, u, 2}; },
      [](const TrialRecord& r, std::vector<double>&) { return bytes_of(r.uav_positions); }},
-    {"measurements", Element::float64, kNaN, true,
+    {"measurements", Element::float64, kNaN, true, 1,
      [](hsize_t k, hsize_t u, hsize_t m, hsize_t s) { return std::vector<hsize_t>{k, m, u, s}; },
      [](const TrialRecord& r, std::vector<double>&) { return bytes_of(r.measurements); }},
-    {"projected", Element::uint8, 0.0, true,
+    {"projected", Element::uint8, 0.0, true, 1,
      [](hsize_t k, hsize_t u, hsize_t, hsize_t) { return std::vector<hsize_t>{k, u}; },
      [](const TrialRecord& r, std::vector<double>&) { return bytes_of(r.projected); }},
-    {"estimate", Element::float64, kNaN, false,
+    {"estimate", Element::float64, kNaN, false, 1,
      [](hsize_t k, hsize_t, hsize_t, hsize_t) { return std::vector<hsize_t>{k, 2}; },
      [](const TrialRecord& r, std::vector<double>&) { return bytes_of(r.estimates); }},
-    {"crlb", Element::float64, kNaN, false,
-     [](hsize_t k, hsize_t, hsize_t, hsize_t) { return std::vector<hsize_t>{k, 2, 2}; },
-     [](const TrialRecord& r, std::vector<double>& scratch) {
-       crlbs_to_row_major(r.crlb, scratch);
-       return bytes_of(scratch);
-     }},
+    {"crlb", Element::float64, kNaN, false, 1, matrix_row_shape, matrix_row_bytes<&TrialRecord::crlb>},
+    // Kept by --store summary like the CRLB: NEES against it is a statistic.
+    {"covariance", Element::float64, kNaN, false, 6, matrix_row_shape, matrix_row_bytes<&TrialRecord::covariance>},
     // -1 marks a trial not run: no estimator status has that code.
-    {"estimator_status", Element::int8, -1.0, false,
+    {"estimator_status", Element::int8, -1.0, false, 1,
      [](hsize_t k, hsize_t, hsize_t, hsize_t) { return std::vector<hsize_t>{k}; },
      [](const TrialRecord& r, std::vector<double>&) { return bytes_of(r.estimator_status); }},
-    {"estimator_iterations", Element::int32, 0.0, false,
+    {"estimator_iterations", Element::int32, 0.0, false, 1,
      [](hsize_t k, hsize_t, hsize_t, hsize_t) { return std::vector<hsize_t>{k}; },
      [](const TrialRecord& r, std::vector<double>&) { return bytes_of(r.estimator_iterations); }},
 }};
 
-bool is_stored(const TrialDatasetSpec& spec, StoreMode store) { return store == StoreMode::full || !spec.full_only; }
+bool is_stored(const TrialDatasetSpec& spec, StoreMode store, int format_version) {
+  return (store == StoreMode::full || !spec.full_only) && format_version >= spec.first_format;
+}
 
 // Format 3 stores one measurement slot per kind present (SPEC §13); 1 and 2
 // stored [aoa, scan] whatever the mission carried.
@@ -470,7 +480,7 @@ std::string resume_mismatch(const CampaignHeader& stored, const CampaignHeader& 
 struct TrialEncoder::Impl {
   explicit Impl(const CampaignHeader& header) : filter(kDeflateLevel) {
     for (std::size_t d = 0; d < kTrialDatasetCount; ++d) {
-      if (!is_stored(kTrialDatasets[d], header.store)) continue;
+      if (!is_stored(kTrialDatasets[d], header.store, kCampaignFormatVersion)) continue;
       stored.push_back(d);
       row_bytes.push_back(row_byte_count(kTrialDatasets[d], header));
     }
@@ -530,6 +540,8 @@ struct CampaignFile::Impl {
   void open_trial_datasets();
   void check_slot_attributes(const h5::Handle& measurements) const;
   void read_measurements(hsize_t row, std::vector<double>& out) const;
+  // Rows [first, first + count) of a [N,K,2,2] dataset, [count·K] matrices.
+  void read_matrices(TrialDatasetId dataset, std::int64_t first, std::int64_t count, std::vector<Mat2>& out) const;
   std::optional<EpochStatistics> read_statistics() const;
 };
 
@@ -595,7 +607,7 @@ void CampaignFile::Impl::create_trial_datasets() {
   h5::write_scalar_attribute<std::int32_t>(trials_group, "uavs", header.num_uavs);
   h5::write_scalar_attribute<std::int32_t>(trials_group, "measurements_per_waypoint", header.repeats);
   for (std::size_t d = 0; d < kTrialDatasetCount; ++d) {
-    if (is_stored(kTrialDatasets[d], header.store)) {
+    if (is_stored(kTrialDatasets[d], header.store, kCampaignFormatVersion)) {
       datasets[d] = create_trial_dataset(trials_group, kTrialDatasets[d], trial_dims(kTrialDatasets[d], header));
     }
   }
@@ -733,7 +745,12 @@ void CampaignFile::Impl::check_slot_attributes(const h5::Handle& measurements) c
 void CampaignFile::Impl::open_trial_datasets() {
   std::array<hsize_t, kTrialDatasetCount> chunks{};
   for (std::size_t d = 0; d < kTrialDatasetCount; ++d) {
-    if (!is_stored(kTrialDatasets[d], header.store)) continue;
+    if (!is_stored(kTrialDatasets[d], header.store, format_version)) continue;
+    if (!h5::exists(trials_group, kTrialDatasets[d].name)) {
+      refuse(path, std::string("/trials/") + kTrialDatasets[d].name + " is missing, but a campaign file of format " +
+                       std::to_string(format_version) + " and store " + std::string(to_string(header.store)) +
+                       " has it");
+    }
     datasets[d] = h5::open_dataset(trials_group, kTrialDatasets[d].name);
     const std::vector<hsize_t> dims = h5::dataset_dims(datasets[d]);
     const std::vector<hsize_t> expected = trial_dims(kTrialDatasets[d], header, stored_slots().size());
@@ -810,13 +827,25 @@ std::optional<EpochStatistics> CampaignFile::Impl::read_statistics() const {
     // statistic was over those, so the one count serves for both.
     statistics.trials_with_crlb = statistics.trials_with_estimate;
   }
-  for (std::size_t k = 0; k < statistics.trials_with_crlb.size(); ++k) {
-    if (statistics.trials_with_crlb[k] > statistics.trials_with_estimate[k]) {
-      refuse(path, "/summary/trials_with_crlb[" + std::to_string(k) + "] = " +
-                       std::to_string(statistics.trials_with_crlb[k]) + ", more than /summary/trials_with_estimate[" +
-                       std::to_string(k) + "] = " + std::to_string(statistics.trials_with_estimate[k]));
-    }
+  if (format_version >= 6) {
+    read("nees", statistics.nees);
+    read("nees_crlb", statistics.nees_crlb);
+    read_counts("trials_with_nees", statistics.trials_with_nees);
+    read_counts("trials_with_nees_crlb", statistics.trials_with_nees_crlb);
   }
+  // A subset's count is at most the count of what it is a subset of.
+  const auto require_at_most = [&](const char* name, const std::vector<std::int64_t>& subset) {
+    for (std::size_t k = 0; k < subset.size(); ++k) {
+      if (subset[k] > statistics.trials_with_estimate[k]) {
+        refuse(path, std::string("/summary/") + name + "[" + std::to_string(k) + "] = " + std::to_string(subset[k]) +
+                         ", more than /summary/trials_with_estimate[" + std::to_string(k) +
+                         "] = " + std::to_string(statistics.trials_with_estimate[k]));
+      }
+    }
+  };
+  require_at_most("trials_with_crlb", statistics.trials_with_crlb);
+  require_at_most("trials_with_nees", statistics.trials_with_nees);
+  require_at_most("trials_with_nees_crlb", statistics.trials_with_nees_crlb);
   return statistics;
 }
 
@@ -928,6 +957,32 @@ void CampaignFile::write_statistics(const EpochStatistics& statistics) {
               "completed trials with a finite estimate at epoch k");
   write_count("trials_with_crlb", statistics.trials_with_crlb,
               "of those, trials with a finite CRLB(k): the FIM at the truth is singular for the others");
+  write("nees", statistics.nees, "1",
+        "mean over the trials_with_nees of e' P^-1 e, e = estimate(k) - true emitter, P = /trials/covariance "
+        "(the estimator's own); 2 for a consistent estimator");
+  write("nees_crlb", statistics.nees_crlb, "1", "the same with P = CRLB(k), over the trials_with_nees_crlb");
+  write_count("trials_with_nees", statistics.trials_with_nees,
+              "completed trials with a finite estimate and a positive definite /trials/covariance at epoch k");
+  write_count("trials_with_nees_crlb", statistics.trials_with_nees_crlb,
+              "completed trials with a finite estimate and a positive definite CRLB(k)");
+  // The bands, for readers without chi-squared quantiles (the plots).
+  const auto write_band = [&](const char* name, const std::vector<std::int64_t>& counts, const char* meaning) {
+    std::vector<double> band;
+    for (const std::int64_t n : counts) {
+      const NeesBand b = nees_band(n);
+      band.insert(band.end(), {b.low, b.high});
+    }
+    const std::array<hsize_t, 2> band_dims{to_hsize(f.epochs()), 2};
+    h5::Handle dataset = h5::write_dataset<double>(group, name, band_dims, as_span(band));
+    h5::write_attribute(dataset, "units", "1");
+    h5::write_attribute(dataset, "columns", "low, high");
+    h5::write_attribute(dataset, "description", meaning);
+  };
+  write_band("nees_band", statistics.trials_with_nees,
+             "two-sided 95 % band of nees for a consistent estimator: "
+             "[chi2_2n(0.025) / n, chi2_2n(0.975) / n], n = trials_with_nees");
+  write_band("nees_crlb_band", statistics.trials_with_nees_crlb,
+             "the same for nees_crlb, n = trials_with_nees_crlb");
 }
 
 // Between flushes HDF5 writes chunks and, whenever its caches evict them,
@@ -1044,6 +1099,7 @@ void CampaignFile::read_trial(std::int64_t trial, TrialRecord& record) const {
   }
   read_estimates(trial, 1, record.estimates);
   read_crlbs(trial, 1, record.crlb);
+  read_covariances(trial, 1, record.covariance);
   read_rows_of(f.path, [&] {
     h5::read_rows<std::int8_t>(f.datasets[kEstimatorStatus], row, 1,
                                std::span<std::int8_t>(record.estimator_status));
@@ -1086,10 +1142,20 @@ void CampaignFile::read_statuses(std::int64_t first, std::int64_t count, std::ve
   }
 }
 
+void CampaignFile::Impl::read_matrices(TrialDatasetId dataset, std::int64_t first, std::int64_t count,
+                                       std::vector<Mat2>& out) const {
+  std::vector<double> values(static_cast<std::size_t>(4 * count * epochs()), kNaN);
+  // A dataset newer than the file's format reads as NaN, as rows not yet run do.
+  if (datasets[dataset]) read_trial_rows<double>(path, datasets[dataset], first, count, std::span<double>(values));
+  matrices_from_row_major(values, out);
+}
+
 void CampaignFile::read_crlbs(std::int64_t first, std::int64_t count, std::vector<Mat2>& crlbs) const {
-  std::vector<double> values(static_cast<std::size_t>(4 * count * impl_->epochs()));
-  read_trial_rows<double>(impl_->path, impl_->datasets[kCrlb], first, count, std::span<double>(values));
-  crlbs_from_row_major(values, crlbs);
+  impl_->read_matrices(kCrlb, first, count, crlbs);
+}
+
+void CampaignFile::read_covariances(std::int64_t first, std::int64_t count, std::vector<Mat2>& covariances) const {
+  impl_->read_matrices(kCovariance, first, count, covariances);
 }
 
 std::optional<EpochStatistics> CampaignFile::statistics() const { return impl_->read_statistics(); }

@@ -50,6 +50,32 @@ std::string final_outcomes(const StatusCounts& statuses) {
          std::to_string(statuses.final_without_estimate) + " without an estimate";
 }
 
+// Appended piece by piece: gcc 12 misreports `"[" + std::string` (-Wrestrict).
+std::string band_text(std::int64_t trials) {
+  const NeesBand band = nees_band(trials);
+  std::string text = "[";
+  text += format("%#.3g", band.low);
+  text += ", ";
+  text += format("%#.3g", band.high);
+  text += "]";
+  return text;
+}
+
+// One band where both means are over the same trials or one has none (a
+// file of format 5 or older has no own covariance); else one for each.
+std::string nees_text(const PhaseConfidence& c) {
+  const std::int64_t own = c.trials_with_nees;
+  const std::int64_t crlb = c.trials_with_nees_crlb;
+  const std::string text =
+      estimate_text(c.nees) + " (own covariance), " + estimate_text(c.nees_crlb) + " (CRLB); 95 % band ";
+  if (own == crlb || own == 0 || crlb == 0) {
+    const std::int64_t n = std::max(own, crlb);
+    return text + "for " + std::to_string(n) + " trials " + band_text(n);
+  }
+  return text + "for the " + std::to_string(own) + " trials with an own covariance " + band_text(own) +
+         ", for the " + std::to_string(crlb) + " with a CRLB " + band_text(crlb);
+}
+
 std::string solve_counts(const StatusCounts& statuses) {
   std::string text;
   for (const EstimatorStatus status : kEstimatorStatuses) {
@@ -99,6 +125,13 @@ std::string csv_number(double value) {
 
 Estimate count_estimate(std::int64_t count) { return {static_cast<double>(count), kNaN, kNaN, kNaN}; }
 
+// A consistent estimator's mean NEES, 2 (the dimension), with its 95 % band
+// as the interval; nothing without a trial.
+Estimate nees_band_estimate(std::int64_t trials) {
+  const NeesBand band = nees_band(trials);
+  return {trials > 0 ? 2.0 : kNaN, kNaN, band.low, band.high};
+}
+
 Estimate waypoint_estimate(const WaypointEstimate& waypoint) {
   const auto number = [](const std::optional<int>& w) { return w ? static_cast<double>(*w) : kNaN; };
   return {number(waypoint.value), kNaN, number(waypoint.low), number(waypoint.high)};
@@ -130,6 +163,10 @@ void write_confidence_csv(const std::string& campaign, const std::vector<PhaseCo
     write_csv_row(out, campaign, phase, "final_rmse_m", c.rmse);
     write_csv_row(out, campaign, phase, "final_crlb_trace_m2", c.crlb_trace);
     write_csv_row(out, campaign, phase, "efficiency", c.efficiency);
+    write_csv_row(out, campaign, phase, "final_nees", c.nees);
+    write_csv_row(out, campaign, phase, "final_nees_crlb", c.nees_crlb);
+    write_csv_row(out, campaign, phase, "final_nees_band", nees_band_estimate(c.trials_with_nees));
+    write_csv_row(out, campaign, phase, "final_nees_crlb_band", nees_band_estimate(c.trials_with_nees_crlb));
     write_csv_row(out, campaign, phase, "waypoints_to_rmse_1km", waypoint_estimate(c.waypoints_to_1km));
     write_csv_row(out, campaign, phase, "waypoints_to_rmse_100m", waypoint_estimate(c.waypoints_to_100m));
     for (const EstimatorStatus status : kEstimatorStatuses) {
@@ -219,6 +256,8 @@ void print_campaign_report(const CampaignFile& file, const std::vector<PhaseConf
   out << ", " << header.repeats << " measurement" << (header.repeats == 1 ? "" : "s") << " per waypoint\n";
   if (!stored) out << "unfinished campaign: statistics over the completed trials only\n";
   out << "efficiency = mean trace CRLB / MSE (1: efficient estimator; below 1: above the bound)\n";
+  out << "NEES = mean e' P^-1 e (2 for a consistent estimator; the band is where 95 % of such means fall), P the "
+         "estimator's own covariance or the CRLB\n";
   out << "+/- is a standard error; [a, b] a 95 % interval (mean +/- 1.96 SE; waypoints: " << kBootstrapResamples
       << " bootstrap resamples)\n";
   const std::vector<PhaseSummary> phases = summarize_phases(header, statistics);
@@ -231,6 +270,7 @@ void print_campaign_report(const CampaignFile& file, const std::vector<PhaseConf
     out << "    MSE " << estimate_text(c.mse) << " m^2, RMSE " << interval_text(c.rmse) << " m\n";
     out << "    mean trace CRLB " << estimate_text(c.crlb_trace) << " m^2, efficiency " << interval_text(c.efficiency)
         << crlb_subset(phase) << "\n";
+    out << "    NEES " << nees_text(c) << "\n";
     out << "  RMSE < 1 km " << time_to_accuracy(c.waypoints_to_1km, header, phase.first_epoch) << "\n";
     out << "  RMSE < 100 m " << time_to_accuracy(c.waypoints_to_100m, header, phase.first_epoch) << "\n";
     out << "  solves " << solve_counts(c.statuses) << "\n";

@@ -4,6 +4,9 @@
 #include <cmath>
 #include <limits>
 
+#include <Eigen/Cholesky>
+#include <boost/math/distributions/chi_squared.hpp>
+
 #include "uavgeo/montecarlo/campaign_file.hpp"
 
 namespace uavgeo {
@@ -27,17 +30,37 @@ double RunningMoments::variance() const {
   return count > 1 ? sum_squared_deviation / static_cast<double>(count - 1) : std::numeric_limits<double>::quiet_NaN();
 }
 
+double nees(const Vec2& error, const Mat2& covariance) {
+  if (!covariance.allFinite()) return kNaN;
+  const Eigen::LLT<Mat2> cholesky(covariance);
+  if (cholesky.info() != Eigen::Success) return kNaN;
+  return cholesky.matrixL().solve(error).squaredNorm();
+}
+
+NeesBand nees_band(std::int64_t trials) {
+  if (trials < 1) return {};
+  const auto n = static_cast<double>(trials);
+  const boost::math::chi_squared_distribution<double> chi_squared(2.0 * n);
+  return {boost::math::quantile(chi_squared, 0.025) / n, boost::math::quantile(chi_squared, 0.975) / n};
+}
+
 EpochStatisticsAccumulator::EpochStatisticsAccumulator(std::vector<Vec2> truth)
     : truth_(std::move(truth)),
       error_(truth_.size()),
       error_with_crlb_(truth_.size()),
-      crlb_trace_sum_(truth_.size(), 0.0) {}
+      crlb_trace_sum_(truth_.size(), 0.0),
+      nees_(truth_.size()),
+      nees_crlb_(truth_.size()) {}
 
-void EpochStatisticsAccumulator::add_trial(std::span<const Vec2> estimates, std::span<const Mat2> crlbs) {
+void EpochStatisticsAccumulator::add_trial(std::span<const Vec2> estimates, std::span<const Mat2> crlbs,
+                                           std::span<const Mat2> covariances) {
   for (std::size_t k = 0; k < truth_.size(); ++k) {
     if (!estimates[k].allFinite()) continue;
-    const double error = (estimates[k] - truth_[k]).squaredNorm();
+    const Vec2 deviation = estimates[k] - truth_[k];
+    const double error = deviation.squaredNorm();
     error_[k].add(error);
+    if (const double own = nees(deviation, covariances[k]); std::isfinite(own)) nees_[k].add(own);
+    if (const double bound = nees(deviation, crlbs[k]); std::isfinite(bound)) nees_crlb_[k].add(bound);
     const double crlb_trace = crlbs[k].trace();
     if (!std::isfinite(crlb_trace)) continue;
     // The same updates as error_[k] when every estimate has a CRLB, so the
@@ -57,7 +80,15 @@ EpochStatistics EpochStatisticsAccumulator::result() const {
   s.rmse.assign(epochs, kNaN);
   s.trials_with_estimate.assign(epochs, 0);
   s.trials_with_crlb.assign(epochs, 0);
+  s.nees.assign(epochs, kNaN);
+  s.nees_crlb.assign(epochs, kNaN);
+  s.trials_with_nees.assign(epochs, 0);
+  s.trials_with_nees_crlb.assign(epochs, 0);
   for (std::size_t k = 0; k < epochs; ++k) {
+    s.trials_with_nees[k] = nees_[k].count;
+    if (nees_[k].count > 0) s.nees[k] = nees_[k].mean;
+    s.trials_with_nees_crlb[k] = nees_crlb_[k].count;
+    if (nees_crlb_[k].count > 0) s.nees_crlb[k] = nees_crlb_[k].mean;
     const RunningMoments& all = error_[k];
     s.trials_with_estimate[k] = all.count;
     if (all.count == 0) continue;
@@ -86,15 +117,18 @@ EpochStatistics compute_epoch_statistics(const CampaignFile& file) {
   const std::vector<std::uint8_t> completed = file.completed();
   std::vector<Vec2> estimates;
   std::vector<Mat2> crlbs;
+  std::vector<Mat2> covariances;
   for (std::int64_t first = 0; first < header.trials; first += kTrialsPerBlock) {
     const std::int64_t count = std::min(kTrialsPerBlock, header.trials - first);
     file.read_estimates(first, count, estimates);
     file.read_crlbs(first, count, crlbs);
+    file.read_covariances(first, count, covariances);
     for (std::int64_t j = 0; j < count; ++j) {
       if (completed[static_cast<std::size_t>(first + j)] == 0) continue;
       const std::size_t offset = static_cast<std::size_t>(j) * epochs;
       accumulator.add_trial(std::span<const Vec2>(estimates).subspan(offset, epochs),
-                            std::span<const Mat2>(crlbs).subspan(offset, epochs));
+                            std::span<const Mat2>(crlbs).subspan(offset, epochs),
+                            std::span<const Mat2>(covariances).subspan(offset, epochs));
     }
   }
   return accumulator.result();

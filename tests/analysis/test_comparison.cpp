@@ -160,7 +160,7 @@ TEST_F(ComparisonTest, CsvHoldsEveryCampaignAndThePairedDifferences) {
   EXPECT_NE(csv.find(label + ",1,paired_p_value,1,,,\n"), std::string::npos) << csv;
   std::size_t rows = 0;
   for (const char c : csv) rows += c == '\n';
-  const std::size_t per_phase = 6 + kEstimatorStatuses.size() + 4;
+  const std::size_t per_phase = 10 + kEstimatorStatuses.size() + 4;
   EXPECT_EQ(rows, 1 + 2 * 2 * per_phase + 2 * 4);
 }
 

@@ -112,6 +112,11 @@ void replace_dataset(const fs::path& path, const char* dataset, const std::vecto
   H5Sclose(space);
 }
 
+void delete_object(const fs::path& path, const char* object) {
+  const RawFile file(path);
+  require(H5Ldelete(file.id(), object, H5P_DEFAULT), std::string("delete ") + object);
+}
+
 template <typename T>
 void set_attribute(const fs::path& path, const char* object, const char* name, T value) {
   const RawFile file(path);
@@ -282,6 +287,11 @@ const std::vector<Corruption>& corruptions() {
        "format version 0"},
       {"EstimateOfAnotherShape", [](auto& p) { replace_dataset<double>(p, "/trials/estimate", {3, 7, 3}, 0.0); },
        "/trials/estimate has shape [3, 7, 3]"},
+      {"CovarianceOfAnotherShape",
+       [](auto& p) { replace_dataset<double>(p, "/trials/covariance", {3, 7, 2}, 0.0); },
+       "/trials/covariance has shape [3, 7, 2]"},
+      {"CovarianceMissing", [](auto& p) { delete_object(p, "/trials/covariance"); },
+       "/trials/covariance is missing, but a campaign file of format 6"},
       {"CompletedLonger", [](auto& p) { replace_dataset<std::uint8_t>(p, "/trials/completed", {4}, 1); },
        "/trials/completed has shape [4]"},
       {"CompletedTwo", [](auto& p) { set_element<std::uint8_t>(p, "/trials/completed", {1}, 2); },
@@ -295,6 +305,13 @@ const std::vector<Corruption>& corruptions() {
        "/summary/trials_with_estimate[2] = 9"},
       {"SummaryCountNegative", [](auto& p) { set_element<std::int64_t>(p, "/summary/trials_with_crlb", {0}, -1); },
        "/summary/trials_with_crlb[0] = -1"},
+      {"SummaryNeesShort", [](auto& p) { replace_dataset<double>(p, "/summary/nees_crlb", {6}, 2.0); },
+       "/summary/nees_crlb has shape [6]"},
+      {"SummaryNeesCountAboveTheTrials",
+       [](auto& p) { set_element<std::int64_t>(p, "/summary/trials_with_nees", {4}, 9); },
+       "/summary/trials_with_nees[4] = 9"},
+      {"SummaryNeesMissing", [](auto& p) { delete_object(p, "/summary/trials_with_nees_crlb"); },
+       "trials_with_nees_crlb"},
       {"ConfigUnparsable", [](auto& p) { replace_config(p, "uavs: [oops\n"); }, "/config does not parse"},
       {"ConfigWithOtherWaypoints",
        [](auto& p) { replace_config(p, changed_config([](MissionConfig& c) { c.emitters[0].waypoints = 5; })); },

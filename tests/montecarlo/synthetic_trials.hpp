@@ -69,6 +69,14 @@ inline void fill_synthetic_trial(const MissionConfig& config, const TrialNoise& 
     record.estimator_iterations[e] = static_cast<std::int32_t>(50 * rng.uniform());
     for (int i = 0; i < uavs; ++i) record.projected[e * static_cast<std::size_t>(uavs) + static_cast<std::size_t>(i)] = rng.uniform() < 0.3;
   }
+  // Drawn after everything else, so that the other buffers are those of
+  // before there was a covariance: the CRLB scaled by a factor about 1, NaN
+  // where there is no estimate.
+  for (int k = 0; k < epochs; ++k) {
+    const auto e = static_cast<std::size_t>(k);
+    const double scale = 0.8 + 0.4 * rng.uniform();
+    record.covariance[e] = record.estimates[e].allFinite() ? Mat2(scale * record.crlb[e]) : Mat2::Constant(nan);
+  }
 }
 
 // Stops a campaign after a number of completed trials over all threads, as

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <hdf5.h>
 
 #include "montecarlo/h5_compare.hpp"
 #include "support/run_process.hpp"
@@ -234,7 +235,11 @@ TEST_F(CampaignCliTest, ExistingOutputNeedsForceAndResumeNeedsTheSameCampaign) {
 TEST_F(CampaignCliTest, SummaryStoreKeepsTheStatisticsOfTheFullStore) {
   const fs::path out = directory_ / "summary.h5";
   ASSERT_EQ(run(campaign_command(out, kTrials, 2, {"--store", "summary"})).exit_code, 0);
-  EXPECT_LT(fs::file_size(out), fs::file_size(reference()) / 2);
+  // It keeps 85 of the 184 bytes per trial and epoch of this mission (3
+  // UAVs, 1 measurement per waypoint, 2 slots): the estimate, the CRLB, the
+  // covariance, the status and the iterations, not the positions, the
+  // measurements or the projections.
+  EXPECT_LT(fs::file_size(out), 0.6 * static_cast<double>(fs::file_size(reference())));
   const std::optional<EpochStatistics> a = CampaignFile::open(reference(), false).statistics();
   const std::optional<EpochStatistics> b = CampaignFile::open(out, false).statistics();
   ASSERT_TRUE(a && b);
@@ -266,6 +271,73 @@ TEST_F(CampaignCliTest, StoredStatisticsEqualARecomputationFromTheTrials) {
     EXPECT_NEAR(stored->mse[e], sum / count, 1e-12 * sum / count);
     EXPECT_NEAR(stored->crlb_trace[e], trace / count, 1e-12 * trace / count);
   }
+}
+
+// One [K] or [K, 2] dataset of /summary as any HDF5 reader sees it.
+std::vector<double> summary_dataset(const fs::path& path, const char* name) {
+  const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  const hid_t dataset = H5Dopen2(file, (std::string("/summary/") + name).c_str(), H5P_DEFAULT);
+  const hid_t space = H5Dget_space(dataset);
+  std::vector<double> values(static_cast<std::size_t>(H5Sget_simple_extent_npoints(space)));
+  EXPECT_GE(H5Dread(dataset, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()), 0) << name;
+  H5Sclose(space);
+  H5Dclose(dataset);
+  H5Fclose(file);
+  return values;
+}
+
+// SPEC §16: /summary/nees and /summary/nees_crlb are the per-epoch means of
+// eᵀP⁻¹e over the trials with an estimate, recomputed here with the
+// closed-form inverse of /trials/covariance and /trials/crlb; the bands are
+// those of the trials counted.
+TEST_F(CampaignCliTest, StoredNeesEqualsARecomputationFromTheTrials) {
+  const CampaignFile file = CampaignFile::open(reference(), false);
+  const CampaignHeader& header = file.header();
+  const auto epochs = static_cast<std::size_t>(header.num_epochs());
+  std::vector<TrialRecord> records(static_cast<std::size_t>(header.trials));
+  for (std::int64_t n = 0; n < header.trials; ++n) file.read_trial(n, records[static_cast<std::size_t>(n)]);
+  const std::vector<double> nees = summary_dataset(reference(), "nees");
+  const std::vector<double> nees_crlb = summary_dataset(reference(), "nees_crlb");
+  const std::vector<double> band = summary_dataset(reference(), "nees_band");
+  ASSERT_EQ(nees.size(), epochs);
+  ASSERT_EQ(band.size(), 2 * epochs);
+  const auto closed_form = [](const Vec2& e, const Mat2& p) {
+    return (p(1, 1) * e.x() * e.x() - 2.0 * p(0, 1) * e.x() * e.y() + p(0, 0) * e.y() * e.y()) /
+           (p(0, 0) * p(1, 1) - p(0, 1) * p(1, 0));
+  };
+  int final_epochs_checked = 0;
+  for (std::size_t k = 0; k < epochs; ++k) {
+    SCOPED_TRACE(k);
+    const Vec2& truth = header.emitters[static_cast<std::size_t>(header.epochs.phase[k])];
+    double own = 0.0, bound = 0.0;
+    int own_count = 0, bound_count = 0;
+    for (const TrialRecord& record : records) {
+      if (!record.estimates[k].allFinite()) continue;
+      const Vec2 e = record.estimates[k] - truth;
+      if (record.covariance[k].allFinite()) {
+        own += closed_form(e, record.covariance[k]);
+        ++own_count;
+      }
+      if (record.crlb[k].allFinite()) {
+        bound += closed_form(e, record.crlb[k]);
+        ++bound_count;
+      }
+    }
+    if (own_count == 0) {
+      EXPECT_TRUE(std::isnan(nees[k]));
+      continue;
+    }
+    EXPECT_NEAR(nees[k], own / own_count, 1e-9 * own / own_count);
+    EXPECT_NEAR(nees_crlb[k], bound / bound_count, 1e-9 * bound / bound_count);
+    EXPECT_EQ(band[2 * k], nees_band(own_count).low);
+    EXPECT_EQ(band[2 * k + 1], nees_band(own_count).high);
+    if (k + 1 == epochs || header.epochs.phase[k + 1] != header.epochs.phase[k]) {
+      // Every trial has an estimate and a covariance at the end of a phase.
+      EXPECT_EQ(own_count, header.trials);
+      ++final_epochs_checked;
+    }
+  }
+  EXPECT_EQ(final_epochs_checked, 2);
 }
 
 TEST_F(CampaignCliTest, EveryTrialReplaysFromItsStoredMeasurements) {
@@ -308,7 +380,8 @@ TEST_F(CampaignCliTest, SummaryCommandReportsEachPhase) {
   const ProcessResult result = run({UAVGEO_EXECUTABLE, "summary", reference().string()});
   ASSERT_EQ(result.exit_code, 0) << result.err;
   for (const char* text : {"phase 0: emitter (0, 0) m, 20 waypoints", "phase 1: emitter (-10000, 50000) m, 20 waypoints",
-                           "final epoch, ", "MSE ", "efficiency", "RMSE < 1 km", "RMSE < 100 m", "24 of 24 trials"}) {
+                           "final epoch, ", "MSE ", "efficiency", "RMSE < 1 km", "RMSE < 100 m", "24 of 24 trials",
+                           " (own covariance), ", " (CRLB); 95 % band for 24 trials [1.28, 2.88]"}) {
     EXPECT_NE(result.out.find(text), std::string::npos) << text << "\n" << result.out;
   }
   const ProcessResult missing = run({UAVGEO_EXECUTABLE, "summary", (directory_ / "absent.h5").string()});
@@ -328,7 +401,7 @@ TEST_F(CampaignCliTest, SummaryCsvHoldsTheReportsNumbers) {
   EXPECT_EQ(line, "campaign,phase,metric,value,standard_error,ci95_low,ci95_high");
   const std::vector<PhaseConfidence> phases = phase_confidence(CampaignFile::open(reference(), false));
   int rows = 0;
-  bool found_mse = false;
+  bool found_mse = false, found_nees = false;
   while (std::getline(in, line)) {
     ++rows;
     std::vector<std::string> fields;
@@ -343,9 +416,20 @@ TEST_F(CampaignCliTest, SummaryCsvHoldsTheReportsNumbers) {
       EXPECT_EQ(std::stod(fields[4]), phases[1].mse.standard_error);
       EXPECT_EQ(std::stod(fields[6]), phases[1].mse.high);
     }
+    if (fields[1] == "0" && fields[2] == "final_nees") {
+      found_nees = true;
+      EXPECT_EQ(std::stod(fields[3]), phases[0].nees.value);
+      EXPECT_EQ(std::stod(fields[4]), phases[0].nees.standard_error);
+    }
+    if (fields[1] == "0" && fields[2] == "final_nees_band") {
+      EXPECT_EQ(std::stod(fields[3]), 2.0);
+      EXPECT_TRUE(fields[4].empty());
+      EXPECT_EQ(std::stod(fields[5]), nees_band(phases[0].trials_with_nees).low);
+    }
   }
   EXPECT_TRUE(found_mse);
-  EXPECT_EQ(rows, 2 * (6 + static_cast<int>(kEstimatorStatuses.size()) + 4));
+  EXPECT_TRUE(found_nees);
+  EXPECT_EQ(rows, 2 * (10 + static_cast<int>(kEstimatorStatuses.size()) + 4));
   EXPECT_FALSE(fs::exists(directory_ / "summary.csv.partial"));
 
   const ProcessResult refused =

@@ -14,6 +14,7 @@
 
 #include <unistd.h>
 
+#include <Eigen/LU>
 #include <gtest/gtest.h>
 #include <hdf5.h>
 
@@ -126,6 +127,7 @@ TEST_F(CampaignFileTest, EveryDatasetRoundTrips) {
     EXPECT_TRUE(same_bytes(record.uav_positions, written.uav_positions));
     EXPECT_TRUE(same_bytes(record.estimates, written.estimates));
     EXPECT_TRUE(same_bytes(record.crlb, written.crlb));
+    EXPECT_TRUE(same_bytes(record.covariance, written.covariance));
     EXPECT_TRUE(same_bytes(record.measurements, written.measurements));
     EXPECT_EQ(record.estimator_status, written.estimator_status);
     EXPECT_EQ(record.estimator_iterations, written.estimator_iterations);
@@ -135,6 +137,7 @@ TEST_F(CampaignFileTest, EveryDatasetRoundTrips) {
   TrialRecord missing;
   in.read_trial(1, missing);
   for (const Vec2& estimate : missing.estimates) EXPECT_TRUE(estimate.array().isNaN().all());
+  for (const Mat2& covariance : missing.covariance) EXPECT_TRUE(covariance.array().isNaN().all());
   for (const Vec2& position : missing.uav_positions) EXPECT_TRUE(position.array().isNaN().all());
   for (std::int8_t status : missing.estimator_status) EXPECT_EQ(status, -1);
   EXPECT_FALSE(in.statistics().has_value());
@@ -189,6 +192,7 @@ TEST_F(CampaignFileTest, SummaryStoreDropsTrajectoriesAndMeasurements) {
   EXPECT_FALSE(h5_has(file("s.h5"), "/trials/measurements"));
   EXPECT_TRUE(h5_has(file("s.h5"), "/trials/estimate"));
   EXPECT_TRUE(h5_has(file("s.h5"), "/trials/crlb"));
+  EXPECT_TRUE(h5_has(file("s.h5"), "/trials/covariance"));  // NEES needs it
   const CampaignFile in = CampaignFile::open(file("s.h5"), false);
   EXPECT_EQ(in.header().store, StoreMode::summary);
   TrialRecord record;
@@ -196,6 +200,7 @@ TEST_F(CampaignFileTest, SummaryStoreDropsTrajectoriesAndMeasurements) {
   const TrialRecord written = synthetic_trial(1);
   EXPECT_TRUE(same_bytes(record.estimates, written.estimates));
   EXPECT_TRUE(same_bytes(record.crlb, written.crlb));
+  EXPECT_TRUE(same_bytes(record.covariance, written.covariance));
   EXPECT_EQ(record.estimator_status, written.estimator_status);
   for (const Vec2& position : record.uav_positions) EXPECT_TRUE(position.array().isNaN().all());
 }
@@ -258,14 +263,24 @@ double mean(const std::vector<double>& values) {
   return sum / static_cast<double>(values.size());
 }
 
+// eᵀP⁻¹e by the closed-form inverse of a symmetric 2×2, NaN unless P is
+// positive definite (p00 > 0 and det P > 0).
+double closed_form_nees(const Vec2& e, const Mat2& p) {
+  const double det = p(0, 0) * p(1, 1) - p(0, 1) * p(1, 0);
+  if (!(p(0, 0) > 0.0 && det > 0.0)) return std::numeric_limits<double>::quiet_NaN();
+  return (p(1, 1) * e.x() * e.x() - 2.0 * p(0, 1) * e.x() * e.y() + p(0, 0) * e.y() * e.y()) / det;
+}
+
 // MSE and its standard error by the textbook two-pass formulas over the
 // trials with a finite estimate at each epoch; the mean CRLB trace and the
-// efficiency over those of them with a finite CRLB too.
+// efficiency over those of them with a finite CRLB too; the mean NEES
+// against each P over the trials whose P is positive definite.
 EpochStatistics recompute(const CampaignFile& file) {
   const CampaignHeader& header = file.header();
   const auto epochs = static_cast<std::size_t>(header.num_epochs());
   const std::vector<std::uint8_t> completed = file.completed();
   std::vector<std::vector<double>> errors(epochs), errors_with_crlb(epochs), traces(epochs);
+  std::vector<std::vector<double>> nees(epochs), nees_crlb(epochs);
   for (std::int64_t n = 0; n < header.trials; ++n) {
     if (completed[static_cast<std::size_t>(n)] == 0) continue;
     TrialRecord record;
@@ -274,6 +289,9 @@ EpochStatistics recompute(const CampaignFile& file) {
       const Vec2& truth = header.emitters[static_cast<std::size_t>(header.epochs.phase[k])];
       if (!record.estimates[k].allFinite()) continue;
       errors[k].push_back((record.estimates[k] - truth).squaredNorm());
+      const Vec2 e = record.estimates[k] - truth;
+      if (const double own = closed_form_nees(e, record.covariance[k]); std::isfinite(own)) nees[k].push_back(own);
+      if (const double bound = closed_form_nees(e, record.crlb[k]); std::isfinite(bound)) nees_crlb[k].push_back(bound);
       if (!std::isfinite(record.crlb[k].trace())) continue;
       errors_with_crlb[k].push_back(errors[k].back());
       traces[k].push_back(record.crlb[k].trace());
@@ -291,6 +309,10 @@ EpochStatistics recompute(const CampaignFile& file) {
     s.efficiency.push_back(mean(traces[k]) / mean(errors_with_crlb[k]));
     s.trials_with_estimate.push_back(static_cast<std::int64_t>(errors[k].size()));
     s.trials_with_crlb.push_back(static_cast<std::int64_t>(traces[k].size()));
+    s.nees.push_back(mean(nees[k]));
+    s.nees_crlb.push_back(mean(nees_crlb[k]));
+    s.trials_with_nees.push_back(static_cast<std::int64_t>(nees[k].size()));
+    s.trials_with_nees_crlb.push_back(static_cast<std::int64_t>(nees_crlb[k].size()));
   }
   return s;
 }
@@ -304,6 +326,9 @@ TEST_F(CampaignFileTest, StatisticsEqualARecomputationFromTheTrials) {
     // Degenerate geometry in some trials: the FIM at the truth is singular
     // at epochs that have an estimate.
     if (n % 4 == 1) record.crlb[2] = record.crlb[5] = Mat2::Constant(std::numeric_limits<double>::quiet_NaN());
+    // An own covariance that is singular, or (from a damaged file) indefinite.
+    if (n % 5 == 2) record.covariance[3] = Mat2::Constant(std::numeric_limits<double>::quiet_NaN());
+    if (n % 7 == 3) record.covariance[6] << 1.0, 2.0, 2.0, 1.0;
     if (n % 9 != 5) out.write_trial(n, record);  // some trials never ran
   }
   const EpochStatistics computed = compute_epoch_statistics(out);
@@ -325,6 +350,10 @@ TEST_F(CampaignFileTest, StatisticsEqualARecomputationFromTheTrials) {
     EXPECT_NEAR(stored->crlb_trace[e], expected.crlb_trace[e], 1e-12 * expected.crlb_trace[e]);
     EXPECT_NEAR(stored->efficiency[e], expected.efficiency[e], 1e-12 * expected.efficiency[e]);
     EXPECT_DOUBLE_EQ(stored->rmse[e], std::sqrt(stored->mse[e]));
+    EXPECT_EQ(stored->trials_with_nees[e], expected.trials_with_nees[e]);
+    EXPECT_EQ(stored->trials_with_nees_crlb[e], expected.trials_with_nees_crlb[e]);
+    EXPECT_NEAR(stored->nees[e], expected.nees[e], 1e-12 * expected.nees[e]);
+    EXPECT_NEAR(stored->nees_crlb[e], expected.nees_crlb[e], 1e-12 * expected.nees_crlb[e]);
     // Where every estimate has a CRLB, as in a campaign of sound geometry,
     // the statistics are those of the MSE and CRLB over one set, to the bit.
     if (stored->trials_with_crlb[e] == stored->trials_with_estimate[e]) {
@@ -338,6 +367,11 @@ TEST_F(CampaignFileTest, StatisticsEqualARecomputationFromTheTrials) {
   // Trials 1, 9, 13, ..., 37 (not 5: it never ran) have no CRLB at epoch 2.
   EXPECT_EQ(stored->trials_with_estimate[2], kTrials - 4);
   EXPECT_EQ(stored->trials_with_crlb[2], kTrials - 4 - 9);
+  EXPECT_EQ(stored->trials_with_nees_crlb[2], kTrials - 4 - 9);
+  // Trials 2, 7, ..., 37 (not 32: it never ran) have a singular own
+  // covariance at epoch 3, trials 3, 10, 17, 24, 31, 38 an indefinite one at 6.
+  EXPECT_EQ(stored->trials_with_nees[3], kTrials - 4 - 7);
+  EXPECT_EQ(stored->trials_with_nees[6], kTrials - 4 - 6);
 }
 
 TEST(EpochStatistics, ASingularFimHidesNoEstimate) {
@@ -347,9 +381,14 @@ TEST(EpochStatistics, ASingularFimHidesNoEstimate) {
   const Mat2 bound = Vec2(10.0, 20.0).asDiagonal();
   // Errors 25, 25 and 100 m² at both epochs; a CRLB only for the last trial
   // at epoch 0, for none at epoch 1.
-  accumulator.add_trial(std::vector<Vec2>{{3.0, 4.0}, {3.0, 4.0}}, std::vector<Mat2>{singular, singular});
-  accumulator.add_trial(std::vector<Vec2>{{0.0, 5.0}, {0.0, 5.0}}, std::vector<Mat2>{singular, singular});
-  accumulator.add_trial(std::vector<Vec2>{{6.0, 8.0}, {6.0, 8.0}}, std::vector<Mat2>{bound, singular});
+  // The estimator's own covariance is singular where the CRLB is not, and
+  // the other way round.
+  accumulator.add_trial(std::vector<Vec2>{{3.0, 4.0}, {3.0, 4.0}}, std::vector<Mat2>{singular, singular},
+                        std::vector<Mat2>{singular, bound});
+  accumulator.add_trial(std::vector<Vec2>{{0.0, 5.0}, {0.0, 5.0}}, std::vector<Mat2>{singular, singular},
+                        std::vector<Mat2>{singular, bound});
+  accumulator.add_trial(std::vector<Vec2>{{6.0, 8.0}, {6.0, 8.0}}, std::vector<Mat2>{bound, singular},
+                        std::vector<Mat2>{singular, singular});
   const EpochStatistics s = accumulator.result();
   for (std::size_t k = 0; k < 2; ++k) {
     SCOPED_TRACE(k);
@@ -364,6 +403,50 @@ TEST(EpochStatistics, ASingularFimHidesNoEstimate) {
   EXPECT_EQ(s.trials_with_crlb[1], 0);
   EXPECT_TRUE(std::isnan(s.crlb_trace[1]));
   EXPECT_TRUE(std::isnan(s.efficiency[1]));
+  // NEES: 6²/10 + 8²/20 against the one CRLB at epoch 0; (3²/10 + 4²/20 +
+  // 5²/20) / 2 against the two own covariances at epoch 1.
+  EXPECT_EQ(s.trials_with_nees_crlb[0], 1);
+  EXPECT_DOUBLE_EQ(s.nees_crlb[0], 6.8);
+  EXPECT_EQ(s.trials_with_nees[0], 0);
+  EXPECT_TRUE(std::isnan(s.nees[0]));
+  EXPECT_EQ(s.trials_with_nees[1], 2);
+  EXPECT_DOUBLE_EQ(s.nees[1], (0.9 + 0.8 + 1.25) / 2.0);
+  EXPECT_EQ(s.trials_with_nees_crlb[1], 0);
+  EXPECT_TRUE(std::isnan(s.nees_crlb[1]));
+}
+
+// The χ² quantiles against table values to their six digits: χ²₂ has the
+// closed form −2 ln(1 − q); χ²₁₀ and χ²₂₀₀ as statistics tables print them.
+TEST(NeesBand, IsTheChiSquaredQuantilesOverTheTrials) {
+  const NeesBand one = nees_band(1);  // χ²₂
+  EXPECT_NEAR(one.low, 0.0506356, 1e-7);
+  EXPECT_NEAR(one.high, 7.37776, 1e-5);
+  const NeesBand hundred = nees_band(100);  // χ²₂₀₀ / 100
+  EXPECT_NEAR(hundred.low, 162.728 / 100, 1e-3 / 100);
+  EXPECT_NEAR(hundred.high, 241.058 / 100, 1e-3 / 100);
+  const NeesBand five = nees_band(5);  // χ²₁₀ / 5
+  EXPECT_NEAR(five.low, 3.24697 / 5, 1e-5 / 5);
+  EXPECT_NEAR(five.high, 20.4832 / 5, 1e-4 / 5);
+  // Narrowing about 2 as 1/√n: ±1.96·2/√n for large n.
+  const NeesBand many = nees_band(100000);
+  EXPECT_NEAR(many.low, 2.0 - 1.96 * 2.0 / std::sqrt(100000.0), 1e-3);
+  EXPECT_NEAR(many.high, 2.0 + 1.96 * 2.0 / std::sqrt(100000.0), 1e-3);
+  EXPECT_TRUE(std::isnan(nees_band(0).low));
+  EXPECT_TRUE(std::isnan(nees_band(0).high));
+}
+
+TEST(Nees, IsTheMahalanobisNormAndNaNWithoutAPositiveDefiniteCovariance) {
+  Mat2 p;
+  p << 4.0, 1.0, 1.0, 2.0;
+  const Vec2 e(1.0, -2.0);
+  EXPECT_NEAR(nees(e, p), e.dot(p.inverse() * e), 1e-14);
+  EXPECT_DOUBLE_EQ(nees(e, Mat2::Identity()), 5.0);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_TRUE(std::isnan(nees(e, Mat2::Constant(nan))));
+  EXPECT_TRUE(std::isnan(nees(e, Mat2::Zero())));
+  Mat2 indefinite;
+  indefinite << 1.0, 2.0, 2.0, 1.0;
+  EXPECT_TRUE(std::isnan(nees(e, indefinite)));
 }
 
 TEST_F(CampaignFileTest, ReportSaysHowManyEstimatesHaveACrlb) {
@@ -606,6 +689,60 @@ TEST_F(CampaignFileTest, PlannerFlagsAndTheNoiseAreDocumentedInTheFile) {
     EXPECT_NE(std::string(error.what()).find("/trials/projected[0, 0, 0] = 6"), std::string::npos) << error.what();
     EXPECT_NE(std::string(error.what()).find("a flag of campaign format 1 to 3 is 0 or 1"), std::string::npos)
         << error.what();
+  }
+}
+
+// Format 6 (SPEC §16) added /trials/covariance and /summary's NEES. A file
+// of format 5 is read with its covariance NaN: NEES against the estimator's
+// own covariance is then "n/a", NEES against the CRLB is still there. A file
+// that claims format 6 without them is damaged.
+TEST_F(CampaignFileTest, FormatVersion5FilesWithoutCovarianceAreRead) {
+  constexpr std::int64_t kTrials = 6;
+  const CampaignHeader header = CampaignHeader::from_config(config_, 3, kTrials, StoreMode::summary);
+  const auto as_format_5 = [&](const std::string& name, std::int32_t version) {
+    CampaignFile out = CampaignFile::create(file(name), header, false);
+    for (std::int64_t n = 0; n < kTrials; ++n) out.write_trial(n, synthetic_trial(n));
+    out.write_statistics(compute_epoch_statistics(out));
+    out.close();
+    const hid_t h5file = H5Fopen(file(name).c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    for (const char* dataset : {"/trials/covariance", "/summary/nees", "/summary/nees_crlb", "/summary/trials_with_nees",
+                                "/summary/trials_with_nees_crlb", "/summary/nees_band", "/summary/nees_crlb_band"}) {
+      EXPECT_GE(H5Ldelete(h5file, dataset, H5P_DEFAULT), 0) << dataset;
+    }
+    H5Fclose(h5file);
+    set_format_version(file(name), version);
+    return file(name);
+  };
+  const CampaignFile old = CampaignFile::open(as_format_5("five.h5", 5), false);
+  EXPECT_EQ(old.header().format_version, 5);
+  TrialRecord record;
+  old.read_trial(2, record);
+  for (const Mat2& covariance : record.covariance) EXPECT_TRUE(covariance.array().isNaN().all());
+  EXPECT_TRUE(same_bytes(record.crlb, synthetic_trial(2).crlb));
+  const std::optional<EpochStatistics> stored = old.statistics();
+  ASSERT_TRUE(stored.has_value());
+  EXPECT_TRUE(stored->nees.empty());
+  EXPECT_TRUE(stored->trials_with_nees.empty());
+  EXPECT_EQ(stored->mse.size(), static_cast<std::size_t>(header.num_epochs()));
+
+  const std::vector<PhaseConfidence> phases = phase_confidence(old);
+  ASSERT_EQ(phases.size(), 2u);
+  for (const PhaseConfidence& phase : phases) {
+    EXPECT_TRUE(std::isnan(phase.nees.value));
+    EXPECT_EQ(phase.trials_with_nees, 0);
+    EXPECT_TRUE(std::isfinite(phase.nees_crlb.value));
+    EXPECT_EQ(phase.trials_with_nees_crlb, kTrials);
+  }
+  std::ostringstream report;
+  print_campaign_report(old, phases, report);
+  EXPECT_NE(report.str().find("NEES n/a (own covariance), "), std::string::npos) << report.str();
+  EXPECT_NE(report.str().find(" (CRLB); 95 % band for 6 trials ["), std::string::npos) << report.str();
+
+  try {
+    CampaignFile::open(as_format_5("six.h5", kCampaignFormatVersion), false);
+    ADD_FAILURE() << "a format-6 file without /trials/covariance was read";
+  } catch (const std::runtime_error& error) {
+    EXPECT_NE(std::string(error.what()).find("/trials/covariance"), std::string::npos) << error.what();
   }
 }
 

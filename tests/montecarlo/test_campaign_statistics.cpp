@@ -1,6 +1,7 @@
-// The statistical check of SPEC §8 on the paper's figure 7(a) mission: over
-// the last 20 epochs of each phase, where hundreds of epochs have made the
-// MLE asymptotically efficient, the MSE must match the mean trace CRLB.
+// The statistical checks of SPEC §8 and §16 on the paper's figure 7(a)
+// mission: over the last 20 epochs of each phase, where hundreds of epochs
+// have made the MLE asymptotically efficient, the MSE must match the mean
+// trace CRLB, and at the last epoch the mean NEES must be 2.
 //
 // Per trial n, a_n = mean over those epochs of ‖p̂_n(k) − p‖² and c_n = mean
 // of trace CRLB_n(k) (the CRLB varies between trials: the paths adapt to the
@@ -8,9 +9,20 @@
 // error sqrt(var(a_n − r c_n) / N) / mean(c_n); we require |r − 1| < 4 of them.
 // Epochs of one trial are strongly correlated, which the per-trial averaging
 // accounts for; trials are independent.
+//
+// Consistency (SPEC §16) at each phase's final epoch: for an efficient,
+// consistent estimator the NEES eᵀP⁻¹e of a trial is χ²₂, mean 2, against
+// the CRLB and, as the estimate nears the truth, against its own covariance.
+// The trials are independent, so the mean over them has the standard error
+// s/√N of the per-trial values; we require |mean − 2| < 4 of them, and the
+// mean to equal /summary's.
 #include <cmath>
 #include <filesystem>
 #include <iostream>
+#include <optional>
+#include <tuple>
+
+#include <Eigen/LU>
 
 #include <gtest/gtest.h>
 
@@ -25,7 +37,7 @@ namespace fs = std::filesystem;
 constexpr int kTrials = 500;
 constexpr int kLastEpochs = 20;
 
-TEST(CampaignStatistics, Fig7aMseMatchesTheCrlbAtTheEndOfEachPhase) {
+TEST(CampaignStatistics, Fig7aMseMatchesTheCrlbAndNeesIsTwoAtTheEndOfEachPhase) {
   const fs::path directory = fs::temp_directory_path() / ("uavgeo_statistics_" + std::to_string(getpid()));
   fs::remove_all(directory);
   fs::create_directories(directory);
@@ -40,9 +52,12 @@ TEST(CampaignStatistics, Fig7aMseMatchesTheCrlbAtTheEndOfEachPhase) {
   const CampaignFile file = CampaignFile::open(out, false);
   const CampaignHeader& header = file.header();
   std::vector<Vec2> estimates;
-  std::vector<Mat2> crlbs;
+  std::vector<Mat2> crlbs, covariances;
   file.read_estimates(0, header.trials, estimates);
   file.read_crlbs(0, header.trials, crlbs);
+  file.read_covariances(0, header.trials, covariances);
+  const std::optional<EpochStatistics> stored = file.statistics();
+  ASSERT_TRUE(stored.has_value());
   const auto epochs = static_cast<std::size_t>(header.num_epochs());
 
   for (std::size_t phase = 0; phase < header.emitters.size(); ++phase) {
@@ -77,6 +92,25 @@ TEST(CampaignStatistics, Fig7aMseMatchesTheCrlbAtTheEndOfEachPhase) {
               << " +/- " << stderr_ratio << " (MSE " << sum_a / kTrials << " m^2, mean trace CRLB " << mean_c
               << " m^2, " << (ratio - 1.0) / stderr_ratio << " standard errors from 1)\n";
     EXPECT_LT(std::abs(ratio - 1.0), 4.0 * stderr_ratio);
+
+    const std::size_t last = end - 1;
+    for (const auto& [name, matrices, summary] :
+         {std::tuple{"own covariance", &covariances, &stored->nees}, std::tuple{"CRLB", &crlbs, &stored->nees_crlb}}) {
+      SCOPED_TRACE(name);
+      double sum = 0.0, squares = 0.0;
+      for (std::size_t n = 0; n < static_cast<std::size_t>(kTrials); ++n) {
+        const Vec2 e = estimates[n * epochs + last] - truth;
+        const double value = e.dot((*matrices)[n * epochs + last].inverse() * e);
+        sum += value;
+        squares += value * value;
+      }
+      const double mean = sum / kTrials;
+      const double stderr_mean = std::sqrt((squares - kTrials * mean * mean) / (kTrials - 1) / kTrials);
+      std::cout << "phase " << phase << ": final NEES against the " << name << " = " << mean << " +/- "
+                << stderr_mean << " (" << (mean - 2.0) / stderr_mean << " standard errors from 2)\n";
+      EXPECT_LT(std::abs(mean - 2.0), 4.0 * stderr_mean);
+      EXPECT_NEAR((*summary)[last], mean, 1e-9 * mean);
+    }
   }
   fs::remove_all(directory);
 }

@@ -1,8 +1,10 @@
 // The statistics of `summary` and `compare` with their uncertainty (SPEC
 // §16), from the per-trial datasets rather than /summary: each phase's final
-// MSE, RMSE, mean trace CRLB and efficiency with a standard error and a 95 %
-// interval, the time to accuracy with a bootstrap interval, the estimator's
-// status counts, and paired differences between campaigns of one seed.
+// MSE, RMSE, mean trace CRLB, efficiency and mean NEES (against the
+// estimator's own covariance and against the CRLB) with a standard error and
+// a 95 % interval, the time to accuracy with a bootstrap interval, the
+// estimator's status counts, and paired differences between campaigns of one
+// seed.
 //
 // Intervals are large-sample: mean ± 1.96 standard errors (the RMSE's is the
 // square root of the MSE's; the efficiency's comes from the delta method for
@@ -64,6 +66,13 @@ struct PhaseConfidence {
   Estimate rmse;            // m; its standard error by the delta method, SE(MSE) / (2 RMSE)
   Estimate crlb_trace;      // m², over the trials with an estimate and a finite CRLB
   Estimate efficiency;      // mean CRLB trace / MSE over those trials
+  // Mean NEES (campaign_statistics.hpp) with P the estimator's own
+  // covariance and with P the CRLB, over the trials with an estimate whose P
+  // is positive definite; nees_band() of each count is its consistency band.
+  Estimate nees;
+  Estimate nees_crlb;
+  std::int64_t trials_with_nees = 0;
+  std::int64_t trials_with_nees_crlb = 0;
   WaypointEstimate waypoints_to_1km;
   WaypointEstimate waypoints_to_100m;
   StatusCounts statuses;

@@ -4,7 +4,7 @@
 //
 // Layout (N trials, K epochs, U UAVs, M measurements per waypoint, S sensor kinds, E emitters,
 // T threats); "full" marks datasets that only --store full keeps:
-//   /                      attributes format="uavgeo-campaign", format_version=5, version,
+//   /                      attributes format="uavgeo-campaign", format_version=6, version,
 //                          git_revision, created (ISO 8601 UTC), seed (uint64), noise (SPEC §15),
 //                          trials (int64), store
 //   /config                string, the resolved YAML of the mission
@@ -14,6 +14,8 @@
 //   /trials/uav_positions  [N,K+1,U,2] float64 m (full)
 //   /trials/estimate       [N,K,2] float64 m, NaN where no estimate
 //   /trials/crlb           [N,K,2,2] float64 m²
+//   /trials/covariance     [N,K,2,2] float64 m², the estimator's own covariance of p̂(k) (SPEC §16),
+//                          NaN where no estimate or its FIM is singular
 //   /trials/measurements   [N,K,M,U,S] float64, one slot per sensor kind present, attributes
 //                          slots and slot_units (e.g. [aoa, tdoa], [rad, s]) (full)
 //   /trials/projected      [N,K,U] uint8, PlannerFlag bits of UAV i's move planning from epoch k,
@@ -52,13 +54,16 @@ inline constexpr std::string_view kCampaignFormat = "uavgeo-campaign";
 // flag_meanings and flags; 1 to 3 stored 0 or 1, which is bit 1 of it.
 // 5: the noise is counter-based (SPEC §15, root attribute noise), so a seed
 // gives other draws than in 1 to 4, whose trials drew from sequential
-// mt19937_64 streams; the layout is 4's. Every version is still read, and
-// only the current one resumed.
-inline constexpr int kCampaignFormatVersion = 5;
+// mt19937_64 streams; the layout is 4's. 6: /trials/covariance, the
+// estimator's own covariance (SPEC §16), and /summary's NEES against it and
+// against the CRLB; an older file reads its covariance as NaN and has no NEES
+// in /summary. Every version is still read, and only the current one resumed.
+inline constexpr int kCampaignFormatVersion = 6;
 
 // --store: `full` keeps everything; `summary` drops the bulky trajectories,
 // measurements and projections but keeps what the statistics and a resume
-// need (estimates, CRLBs, estimator status and iterations, completion flags).
+// need (estimates, CRLBs, covariances, estimator status and iterations,
+// completion flags).
 enum class StoreMode { full, summary };
 std::string_view to_string(StoreMode);
 std::optional<StoreMode> store_mode_from_string(std::string_view);
@@ -170,16 +175,19 @@ class CampaignFile {
   // std::runtime_error, naming the dataset and element, on a status code that
   // is none, a flag that is not 0 or 1, or a negative iteration count.
   void read_trial(std::int64_t trial, TrialRecord& record) const;
-  // Rows [first, first + count) of /trials/estimate ([count·K]) and
-  // /trials/crlb ([count·K], each row-major 2×2 read into a Mat2).
+  // Rows [first, first + count) of /trials/estimate ([count·K]), /trials/crlb
+  // and /trials/covariance ([count·K], each row-major 2×2 read into a Mat2;
+  // all NaN from a file of format 5 or older, which has no covariance).
   void read_estimates(std::int64_t first, std::int64_t count, std::vector<Vec2>& estimates) const;
   void read_crlbs(std::int64_t first, std::int64_t count, std::vector<Mat2>& crlbs) const;
+  void read_covariances(std::int64_t first, std::int64_t count, std::vector<Mat2>& covariances) const;
   // [count·K] EstimatorStatus codes, -1 for trials not run; each row checked
   // against the documented codes (status 2 naming the element otherwise).
   void read_statuses(std::int64_t first, std::int64_t count, std::vector<std::int8_t>& statuses) const;
   // /summary, if the campaign has finished. A file without
   // /summary/trials_with_crlb (written before it was added) gives
-  // trials_with_crlb = trials_with_estimate, which is what its statistics counted.
+  // trials_with_crlb = trials_with_estimate, which is what its statistics
+  // counted; one of format 5 or older, without NEES, gives empty NEES series.
   std::optional<EpochStatistics> statistics() const;
 
  private:

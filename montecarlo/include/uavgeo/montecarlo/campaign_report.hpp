@@ -1,5 +1,5 @@
 // What `uavgeo summary` prints (SPEC §10, §16): per phase, the final-epoch
-// MSE, RMSE, mean trace CRLB and efficiency (CRLB/MSE), and the time to
+// MSE, RMSE, mean trace CRLB, efficiency (CRLB/MSE) and NEES, and the time to
 // accuracy, each with its standard error or 95 % interval, and the
 // estimator's status counts. The texts of an estimate are shared with
 // `compare`.
@@ -56,8 +56,10 @@ std::string waypoint_interval(const WaypointEstimate& waypoint);
 //   campaign,phase,metric,value,standard_error,ci95_low,ci95_high
 // with full precision, and an empty field where a number does not exist
 // (no standard error for a count, a waypoint never reached). Metrics:
-// final_mse_m2, final_rmse_m, final_crlb_trace_m2, efficiency,
-// waypoints_to_rmse_1km, waypoints_to_rmse_100m, solves_<status> for every
+// final_mse_m2, final_rmse_m, final_crlb_trace_m2, efficiency, final_nees,
+// final_nees_crlb, final_nees_band and final_nees_crlb_band (2, a consistent
+// estimator's mean NEES, with the χ² band of the trials that mean is over as
+// its interval), waypoints_to_rmse_1km, waypoints_to_rmse_100m, solves_<status> for every
 // EstimatorStatus, solves_carried_forward, final_converged,
 // final_carried_forward, final_without_estimate.
 void write_csv_header(std::ostream& out);

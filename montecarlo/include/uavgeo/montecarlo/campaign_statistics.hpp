@@ -13,12 +13,21 @@
 // there were, which shows when failures thin them out (at the first epochs of
 // a phase, for instance). A statistic with no trial to count is NaN.
 //
+// Consistency (SPEC §16): the NEES of trial n at epoch k is eᵀP⁻¹e, e =
+// p̂_n(k) − p_e, not divided by the dimension, so 2 on average for a
+// consistent estimator; P is the estimator's own covariance
+// (/trials/covariance) for `nees` and the CRLB for `nees_crlb`. Each is the
+// mean over the trials with an estimate whose P is positive definite, and
+// n·mean is χ²₂ₙ for a consistent estimator of n independent trials, whence
+// nees_band().
+//
 // The result depends only on the per-trial data, never on the thread or rank
 // count or on the order trials finished: trials are accumulated in index order
 // after all are written.
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <vector>
 
@@ -38,9 +47,29 @@ struct EpochStatistics {
   std::vector<double> rmse;                        // [K] sqrt(mse), m
   std::vector<std::int64_t> trials_with_estimate;  // [K] trials with a finite p̂(k)
   std::vector<std::int64_t> trials_with_crlb;      // [K] of those, trials with a finite CRLB(k) too
+  // [K] mean NEES against the estimator's own covariance and against the
+  // CRLB, and the trials each is over. Empty when read from a file of
+  // format 5 or older, which stored none.
+  std::vector<double> nees;
+  std::vector<double> nees_crlb;
+  std::vector<std::int64_t> trials_with_nees;
+  std::vector<std::int64_t> trials_with_nees_crlb;
 
   int num_epochs() const { return static_cast<int>(mse.size()); }
 };
+
+// eᵀP⁻¹e; NaN unless P is finite and positive definite (its Cholesky
+// factor exists).
+double nees(const Vec2& error, const Mat2& covariance);
+
+// The two-sided 95 % band of the mean NEES of `trials` independent trials
+// of a consistent 2-D estimator, [χ²₂ₙ(0.025)/n, χ²₂ₙ(0.975)/n] (Boost.Math's
+// quantiles); NaN without a trial.
+struct NeesBand {
+  double low = std::numeric_limits<double>::quiet_NaN();
+  double high = std::numeric_limits<double>::quiet_NaN();
+};
+NeesBand nees_band(std::int64_t trials);
 
 // Welford's running mean and sum of squared deviations, one value at a time
 // (one pass, no stored squares); `summary`'s per-epoch statistics and
@@ -61,8 +90,9 @@ class EpochStatisticsAccumulator {
   // truth[k]: the true emitter of epoch k's phase.
   explicit EpochStatisticsAccumulator(std::vector<Vec2> truth);
 
-  // One completed trial: [K] estimates (NaN where none) and CRLBs.
-  void add_trial(std::span<const Vec2> estimates, std::span<const Mat2> crlbs);
+  // One completed trial: [K] estimates (NaN where none), CRLBs and the
+  // estimator's own covariances.
+  void add_trial(std::span<const Vec2> estimates, std::span<const Mat2> crlbs, std::span<const Mat2> covariances);
   EpochStatistics result() const;
 
  private:
@@ -71,6 +101,8 @@ class EpochStatisticsAccumulator {
   std::vector<RunningMoments> error_;            // [K] over the trials with an estimate
   std::vector<RunningMoments> error_with_crlb_;  // [K] over those with a finite CRLB too
   std::vector<double> crlb_trace_sum_;         // [K] over the latter
+  std::vector<RunningMoments> nees_;           // [K] over the trials with an estimate and a usable own covariance
+  std::vector<RunningMoments> nees_crlb_;      // [K] over those with an estimate and a usable CRLB
 };
 
 // The statistics of every completed trial in `file`, read in blocks of trials.
