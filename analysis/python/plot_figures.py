@@ -1,8 +1,8 @@
 #!/usr/bin/python3
 """Draws the paper's figures 4-7 from uavgeo campaign files (SPEC §11-12).
 
-It only draws: every statistic it shows (MSE, its standard error, mean CRLB)
-was computed by uavgeo and stored in the files. A file that is not a uavgeo
+It only draws: every statistic it shows (MSE, its standard error, mean CRLB,
+NEES and its 95 % band) was computed by uavgeo and stored in the files. A file that is not a uavgeo
 campaign, or lacks a dataset a figure needs, stops it with a message naming
 the file and the dataset, and a non-zero exit status.
 """
@@ -16,6 +16,7 @@ import matplotlib
 matplotlib.use("Agg")
 import h5py  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.ticker as ticker  # noqa: E402
 import numpy as np  # noqa: E402
 import yaml  # noqa: E402
 
@@ -68,6 +69,10 @@ def read_campaign(path, trial=None):
             "mse_stderr": dataset(h5, "/summary/mse_stderr", path),
             "crlb_trace": dataset(h5, "/summary/crlb_trace", path),
         }
+        # Campaign format 6 added the NEES (SPEC §16); older files draw without it.
+        if "/summary/nees" in h5:
+            for name in ("nees", "nees_crlb", "nees_band", "nees_crlb_band"):
+                data[name] = dataset(h5, f"/summary/{name}", path)
         config = dataset(h5, "/config", path)
         try:
             resolved = yaml.safe_load(config.decode() if isinstance(config, bytes) else str(config))
@@ -87,9 +92,11 @@ def read_campaign(path, trial=None):
         else:
             data["paths"] = None
     k = len(data["phase"])
-    for name in ("mse", "mse_stderr", "crlb_trace"):
-        if data[name].shape != (k,):
-            raise BadCampaignFile(f"{path}: /summary/{name} has shape {data[name].shape}, expected ({k},)")
+    shapes = {"mse": (k,), "mse_stderr": (k,), "crlb_trace": (k,), "nees": (k,), "nees_crlb": (k,),
+              "nees_band": (k, 2), "nees_crlb_band": (k, 2)}
+    for name, shape in shapes.items():
+        if name in data and data[name].shape != shape:
+            raise BadCampaignFile(f"{path}: /summary/{name} has shape {data[name].shape}, expected {shape}")
     if data["emitters"].ndim != 2 or data["emitters"].shape[1] != 2:
         raise BadCampaignFile(f"{path}: /truth/emitters must be [E,2]")
     return data
@@ -151,19 +158,48 @@ def mark_phases(ax, phase):
 
 
 def mse_panel(name, data, out_dir, formats):
+    """MSE and mean CRLB per waypoint and, below them where the file has it,
+    the NEES panel of SPEC §16."""
     k = np.arange(len(data["phase"]))
-    fig, ax = plt.subplots(figsize=(3.5, 2.6), constrained_layout=True)
+    if "nees" in data:
+        fig, (ax, nees_ax) = plt.subplots(2, 1, figsize=(3.5, 4.2), sharex=True, constrained_layout=True,
+                                          gridspec_kw={"height_ratios": [2.6, 1.6]})
+        nees_panel(nees_ax, k, data)
+    else:
+        fig, ax = plt.subplots(figsize=(3.5, 2.6), constrained_layout=True)
+        ax.set_xlabel("waypoint")
     ax.semilogy(k, data["mse"], label="MSE", linewidth=1.0)
     ax.fill_between(k, np.maximum(data["mse"] - 2 * data["mse_stderr"], 1e-12), data["mse"] + 2 * data["mse_stderr"],
                     alpha=0.25, linewidth=0)
     ax.semilogy(k, data["crlb_trace"], label="mean trace CRLB", linewidth=1.0, linestyle="--")
     mark_phases(ax, data["phase"])
-    ax.set_xlabel("waypoint")
     ax.set_ylabel("MSE (m$^2$)")
     ax.set_title(TITLES.get(name, name), fontsize=9)
     ax.grid(True, which="both", linewidth=0.3)
     ax.legend(fontsize=7)
     save(fig, out_dir, f"{name}_mse", formats)
+
+
+def nees_panel(ax, k, data):
+    """Mean NEES against the estimator's own covariance and against the CRLB,
+    over the 95 % band of a consistent estimator (that of the own covariance's
+    trials; the CRLB's, where it differs, in thin lines)."""
+    ax.fill_between(k, data["nees_band"][:, 0], data["nees_band"][:, 1], color="gray", alpha=0.3, linewidth=0,
+                    label="95 % band")
+    if not np.array_equal(data["nees_band"], data["nees_crlb_band"], equal_nan=True):
+        ax.plot(k, data["nees_crlb_band"], color="gray", linewidth=0.4)
+    ax.semilogy(k, data["nees"], label="NEES, own covariance", linewidth=1.0)
+    ax.semilogy(k, data["nees_crlb"], label="NEES, CRLB", linewidth=1.0, linestyle="--")
+    ax.axhline(2.0, color="k", linewidth=0.5, linestyle=":")
+    # Plain numbers (2, not 2 x 10^0), between the decades too when the axis
+    # spans less than two: late in a phase the values sit close to 2.
+    ax.yaxis.set_major_formatter(ticker.LogFormatter())
+    ax.yaxis.set_minor_formatter(ticker.LogFormatter(labelOnlyBase=False, minor_thresholds=(2, 0.5)))
+    mark_phases(ax, data["phase"])
+    ax.set_xlabel("waypoint")
+    ax.set_ylabel("NEES")
+    ax.grid(True, which="both", linewidth=0.3)
+    ax.legend(fontsize=7)
 
 
 def fig4c(beta0, beta20, out_dir, formats):
