@@ -120,6 +120,10 @@ EpochStatistics compute_epoch_statistics(const CampaignFile& file) {
   std::vector<Mat2> covariances;
   for (std::int64_t first = 0; first < header.trials; first += kTrialsPerBlock) {
     const std::int64_t count = std::min(kTrialsPerBlock, header.trials - first);
+    // Rows of trials not run are fill values: a barely started campaign of
+    // many trials reads only its first blocks.
+    const auto block = completed.begin() + first;
+    if (std::none_of(block, block + count, [](std::uint8_t done) { return done != 0; })) continue;
     file.read_estimates(first, count, estimates);
     file.read_crlbs(first, count, crlbs);
     file.read_covariances(first, count, covariances);
