@@ -1,5 +1,5 @@
 // What `uavgeo summary` prints (SPEC §10, §16): per phase, the final-epoch
-// MSE, RMSE, mean trace CRLB and efficiency (CRLB/MSE), and the time to
+// MSE, RMSE, mean trace CRLB, efficiency (CRLB/MSE) and NEES, and the time to
 // accuracy, each with its standard error or 95 % interval, and the
 // estimator's status counts. The texts of an estimate are shared with
 // `compare`.
@@ -61,7 +61,10 @@ std::string waypoint_interval_text(const WaypointEstimate& waypoint);
 // say what a row is of: the campaign for summary and compare; the point,
 // its factors' levels and the point a difference is against for a study.
 // Metrics: final_mse_m2, final_rmse_m, final_crlb_trace_m2, efficiency,
-// waypoints_to_rmse_1km, waypoints_to_rmse_100m, solves_<status> for every
+// final_nees, final_nees_crlb, final_nees_band and final_nees_crlb_band (2,
+// a consistent estimator's mean NEES, with the χ² band of the trials that
+// mean is over as its interval), waypoints_to_rmse_1km,
+// waypoints_to_rmse_100m, solves_<status> for every
 // EstimatorStatus, solves_carried_forward, final_converged,
 // final_carried_forward, final_without_estimate; and for a paired
 // difference paired_diff_final_sq_error_m2 (other − first), paired_p_value,
