@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cassert>
 #include <limits>
+#include <stdexcept>
 
 namespace uavgeo {
 
@@ -76,6 +77,30 @@ Mat2 MissionRunner::cumulative_fim_at(const Vec2& point, const TrialRecord& reco
   return fim;
 }
 
+void MissionRunner::estimate_epoch(int epoch, std::span<const Vec2> positions, std::span<const Vec2> velocities,
+                                   std::span<const double> measured, PhaseEstimation& phase, TrialRecord& record) {
+  const auto k = static_cast<std::size_t>(epoch);
+  if (schedule_.waypoint_in_phase[k] == 0) {
+    estimator_.reset();
+    phase.truth_fim.reset();
+    phase.estimate = Vec2::Constant(std::numeric_limits<double>::quiet_NaN());
+    phase.first_epoch = epoch;
+  }
+  const SensorSuite& sensors = simulator_.suite();
+  const Vec2& truth = config_.emitters[static_cast<std::size_t>(schedule_.phase[k])].position;
+  phase.truth_fim.add_epoch(epoch_fim(truth, positions, velocities, sensors));
+  record.crlb[k] = phase.truth_fim.crlb();
+
+  const int uavs = static_cast<int>(positions.size());
+  const EstimateResult result =
+      estimator_.add_epoch(positions, velocities, EpochMeasurementsView(measured, uavs, sensors.num_slots()));
+  record.estimator_status[k] = static_cast<std::int8_t>(result.status);
+  record.estimator_iterations[k] = result.iterations;
+  // A failed epoch keeps the previous estimate (SPEC §5); the status records it.
+  if (has_estimate(result.status)) phase.estimate = result.estimate;
+  record.estimates[k] = phase.estimate;
+}
+
 bool MissionRunner::run(const TrialNoise& noise, TrialRecord& record, StopToken stop) {
   const int uavs = static_cast<int>(config_.uavs.size());
   const int epochs = schedule_.num_epochs();
@@ -93,43 +118,26 @@ bool MissionRunner::run(const TrialNoise& noise, TrialRecord& record, StopToken 
   velocity_history_.resize(static_cast<std::size_t>(epochs) * config_.uavs.size());
 
   const std::size_t epoch_size = simulator_.epoch_size();
-  const Vec2 no_estimate = Vec2::Constant(std::numeric_limits<double>::quiet_NaN());
-  CumulativeFim truth_fim;
-  Vec2 estimate = no_estimate;
-  int phase_first_epoch = 0;
+  PhaseEstimation estimation;
 
   for (int k = 0; k < epochs; ++k) {
     if (stop.stop_requested()) return false;
     const int phase = schedule_.phase[static_cast<std::size_t>(k)];
     const int waypoint = schedule_.waypoint_in_phase[static_cast<std::size_t>(k)];
-    if (waypoint == 0) {
-      estimator_.reset();
-      truth_fim.reset();
-      estimate = no_estimate;
-      phase_first_epoch = k;
-    }
     std::copy(positions_.begin(), positions_.end(), record.uav_positions.begin() + static_cast<std::ptrdiff_t>(k) * uavs);
     std::copy(velocities_.begin(), velocities_.end(), velocity_history_.begin() + static_cast<std::ptrdiff_t>(k) * uavs);
 
     const Vec2& truth = config_.emitters[static_cast<std::size_t>(phase)].position;
     const std::span<double> measured(record.measurements.data() + k * epoch_size, epoch_size);
     simulator_.draw(truth, positions_, velocities_, noise.epoch(phase, waypoint), measured);
-    truth_fim.add_epoch(epoch_fim(truth, positions_, velocities_, sensors));
-    record.crlb[static_cast<std::size_t>(k)] = truth_fim.crlb();
-
-    const EstimateResult result =
-        estimator_.add_epoch(positions_, velocities_, EpochMeasurementsView(measured, uavs, sensors.num_slots()));
-    record.estimator_status[static_cast<std::size_t>(k)] = static_cast<std::int8_t>(result.status);
-    record.estimator_iterations[static_cast<std::size_t>(k)] = result.iterations;
-    // A failed epoch keeps the previous estimate (SPEC §5); the status records it.
-    if (has_estimate(result.status)) estimate = result.estimate;
-    record.estimates[static_cast<std::size_t>(k)] = estimate;
+    estimate_epoch(k, positions_, velocities_, measured, estimation, record);
+    const Vec2& estimate = estimation.estimate;
 
     const std::span<std::uint8_t> projected(record.projected.data() + static_cast<std::size_t>(k) * uavs,
                                             static_cast<std::size_t>(uavs));
     if (estimate.allFinite()) {
       const Mat2 prior = config_.planner.fim == PlannerFim::cumulative
-                             ? cumulative_fim_at(estimate, record, phase_first_epoch, k)
+                             ? cumulative_fim_at(estimate, record, estimation.first_epoch, k)
                              : Mat2::Zero();
       planner_.step(positions_, headings_, velocities_, estimate, schedule_.beta[static_cast<std::size_t>(k)], prior,
                     projected);
@@ -144,6 +152,32 @@ bool MissionRunner::run(const TrialNoise& noise, TrialRecord& record, StopToken 
   std::copy(positions_.begin(), positions_.end(),
             record.uav_positions.begin() + static_cast<std::ptrdiff_t>(epochs) * uavs);
   return true;
+}
+
+void MissionRunner::reestimate(const TrialRecord& stored, TrialRecord& record) {
+  const int epochs = schedule_.num_epochs();
+  const int uavs = static_cast<int>(config_.uavs.size());
+  const int slots = simulator_.suite().num_slots();
+  if (stored.num_epochs != epochs || stored.num_uavs != uavs || stored.repeats != config_.measurements_per_waypoint ||
+      stored.slots != slots) {
+    throw std::logic_error("MissionRunner::reestimate: the record is not of this mission");
+  }
+  record.resize(epochs, uavs, stored.repeats, slots);
+  record.uav_positions = stored.uav_positions;
+  record.measurements = stored.measurements;
+  record.projected = stored.projected;
+  // As run() keeps it, so that the phase's cumulative FIM is at hand here too.
+  velocity_history_ = replay_velocities(config_, stored);
+  const std::size_t epoch_size = simulator_.epoch_size();
+  const auto u = static_cast<std::size_t>(uavs);
+  PhaseEstimation estimation;
+  for (int k = 0; k < epochs; ++k) {
+    const auto at = static_cast<std::size_t>(k);
+    estimate_epoch(k, std::span<const Vec2>(&stored.position(k, 0), u),
+                   std::span<const Vec2>(velocity_history_).subspan(at * u, u),
+                   std::span<const double>(stored.measurements).subspan(at * epoch_size, epoch_size), estimation,
+                   record);
+  }
 }
 
 }  // namespace uavgeo

@@ -4,6 +4,8 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
+#include <span>
 #include <vector>
 
 #include "uavgeo/core/config.hpp"
@@ -66,9 +68,30 @@ class MissionRunner {
   // wait for it.
   bool run(const TrialNoise& noise, TrialRecord& record, StopToken stop = {});
 
+  // Re-estimates a stored trial (SPEC §11): flies `stored`'s UAV positions
+  // (with replay_velocities) through its measurements, epoch by epoch, and
+  // fills `record` with them and with what run() computes from them alone:
+  // the CRLBs, the estimator's statuses, iterations and estimates.
+  // `projected`, the planner's, is copied from `stored` too. On a trial that
+  // run() wrote, `record` equals `stored` bit for bit.
+  void reestimate(const TrialRecord& stored, TrialRecord& record);
+
   const EpochSchedule& schedule() const { return schedule_; }
 
  private:
+  // What estimation carries from one epoch of a phase to the next.
+  struct PhaseEstimation {
+    CumulativeFim truth_fim;  // at the true emitter, for CRLB(k)
+    // p̂(k); after a failed solve the phase's last one, NaN before any
+    Vec2 estimate = Vec2::Constant(std::numeric_limits<double>::quiet_NaN());
+    int first_epoch = 0;      // of the phase
+  };
+  // The part of epoch k that follows from the UAVs' positions, velocities
+  // and measurements alone, shared by run() and reestimate() so that they
+  // compute the same: CRLB(k) and the estimator's solve into `record`,
+  // p̂(k) into `phase` (reset at a phase's first waypoint).
+  void estimate_epoch(int epoch, std::span<const Vec2> positions, std::span<const Vec2> velocities,
+                      std::span<const double> measured, PhaseEstimation& phase, TrialRecord& record);
   Mat2 cumulative_fim_at(const Vec2& point, const TrialRecord& record, int phase_first_epoch, int epoch) const;
 
   const MissionConfig& config_;
