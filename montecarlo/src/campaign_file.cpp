@@ -4,11 +4,13 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <ctime>
 #include <functional>
 #include <limits>
 #include <numeric>
 #include <sstream>
+#include <stdexcept>
 #include <system_error>
 #include <utility>
 
@@ -113,6 +115,8 @@ struct TrialDatasetSpec {
   bool full_only;   // dropped by --store summary
   std::vector<hsize_t> (*row_shape)(hsize_t epochs, hsize_t uavs, hsize_t repeats, hsize_t slots);
   std::span<const std::byte> (*row_bytes)(const TrialRecord& record, std::vector<double>& scratch);
+  // The names of row_shape's dimensions (SPEC §17), as many as it has.
+  std::array<std::string_view, 4> dims;
 };
 
 enum TrialDatasetId : std::size_t {
@@ -129,32 +133,41 @@ enum TrialDatasetId : std::size_t {
 const std::array<TrialDatasetSpec, kTrialDatasetCount> kTrialDatasets{{
     {"uav_positions", Element::float64, kNaN, true,
      [](hsize_t k, hsize_t u, hsize_t, hsize_t) { return std::vector<hsize_t>{k + 1, u, 2}; },
-     [](const TrialRecord& r, std::vector<double>&) { return bytes_of(r.uav_positions); }},
+     [](const TrialRecord& r, std::vector<double>&) { return bytes_of(r.uav_positions); },
+     {"position_epoch", "uav", "axis"}},
     {"measurements", Element::float64, kNaN, true,
      [](hsize_t k, hsize_t u, hsize_t m, hsize_t s) { return std::vector<hsize_t>{k, m, u, s}; },
-     [](const TrialRecord& r, std::vector<double>&) { return bytes_of(r.measurements); }},
+     [](const TrialRecord& r, std::vector<double>&) { return bytes_of(r.measurements); },
+     {"epoch", "repeat", "uav", "slot"}},
     {"projected", Element::uint8, 0.0, true,
      [](hsize_t k, hsize_t u, hsize_t, hsize_t) { return std::vector<hsize_t>{k, u}; },
-     [](const TrialRecord& r, std::vector<double>&) { return bytes_of(r.projected); }},
+     [](const TrialRecord& r, std::vector<double>&) { return bytes_of(r.projected); },
+     {"epoch", "uav"}},
     {"estimate", Element::float64, kNaN, false,
      [](hsize_t k, hsize_t, hsize_t, hsize_t) { return std::vector<hsize_t>{k, 2}; },
-     [](const TrialRecord& r, std::vector<double>&) { return bytes_of(r.estimates); }},
+     [](const TrialRecord& r, std::vector<double>&) { return bytes_of(r.estimates); },
+     {"epoch", "axis"}},
     {"crlb", Element::float64, kNaN, false,
      [](hsize_t k, hsize_t, hsize_t, hsize_t) { return std::vector<hsize_t>{k, 2, 2}; },
      [](const TrialRecord& r, std::vector<double>& scratch) {
        crlbs_to_row_major(r.crlb, scratch);
        return bytes_of(scratch);
-     }},
+     },
+     {"epoch", "axis", "axis_col"}},
     // -1 marks a trial not run: no estimator status has that code.
     {"estimator_status", Element::int8, -1.0, false,
      [](hsize_t k, hsize_t, hsize_t, hsize_t) { return std::vector<hsize_t>{k}; },
-     [](const TrialRecord& r, std::vector<double>&) { return bytes_of(r.estimator_status); }},
+     [](const TrialRecord& r, std::vector<double>&) { return bytes_of(r.estimator_status); },
+     {"epoch"}},
     {"estimator_iterations", Element::int32, 0.0, false,
      [](hsize_t k, hsize_t, hsize_t, hsize_t) { return std::vector<hsize_t>{k}; },
-     [](const TrialRecord& r, std::vector<double>&) { return bytes_of(r.estimator_iterations); }},
+     [](const TrialRecord& r, std::vector<double>&) { return bytes_of(r.estimator_iterations); },
+     {"epoch"}},
 }};
 
 bool is_stored(const TrialDatasetSpec& spec, StoreMode store) { return store == StoreMode::full || !spec.full_only; }
+
+std::string dataset_path(const TrialDatasetSpec& spec) { return std::string("/trials/") + spec.name; }
 
 // Format 3 stores one measurement slot per kind present (SPEC §13); 1 and 2
 // stored [aoa, scan] whatever the mission carried.
@@ -380,6 +393,18 @@ std::vector<SensorKind> check_config(const std::filesystem::path& path, const Ca
   return config.sensor_kinds_present();
 }
 
+// The index in a per-trial dataset of element `offset` of trial `trial`'s
+// row (shaped `row_dims`, row-major).
+std::vector<hsize_t> element_index(std::span<const hsize_t> row_dims, std::int64_t trial, hsize_t offset) {
+  std::vector<hsize_t> index(row_dims.size() + 1);
+  index[0] = to_hsize(trial);
+  for (std::size_t d = row_dims.size(); d-- > 0;) {
+    index[d + 1] = offset % row_dims[d];
+    offset /= row_dims[d];
+  }
+  return index;
+}
+
 // Refuses the first value of trial `trial`'s row of `spec` (shaped `row_dims`)
 // that is not `valid`, naming its index in the dataset.
 template <typename T, typename Valid>
@@ -387,13 +412,7 @@ void check_row(const std::filesystem::path& path, const TrialDatasetSpec& spec, 
                std::int64_t trial, std::span<const T> row, Valid valid, std::string_view rule) {
   const auto bad = std::find_if_not(row.begin(), row.end(), valid);
   if (bad == row.end()) return;
-  std::vector<hsize_t> index(row_dims.size() + 1);
-  index[0] = to_hsize(trial);
-  auto offset = static_cast<hsize_t>(bad - row.begin());
-  for (std::size_t d = row_dims.size(); d-- > 0;) {
-    index[d + 1] = offset % row_dims[d];
-    offset /= row_dims[d];
-  }
+  const std::vector<hsize_t> index = element_index(row_dims, trial, static_cast<hsize_t>(bad - row.begin()));
   refuse(path, std::string("/trials/") + spec.name + "[" + list_text(index) + "] = " +
                    std::to_string(static_cast<long long>(*bad)) + ", but " + std::string(rule));
 }
@@ -470,6 +489,120 @@ std::string resume_mismatch(const CampaignHeader& stored, const CampaignHeader& 
            std::to_string(expected.trials);
   }
   return {};
+}
+
+std::vector<std::string> stored_trial_datasets(const CampaignHeader& header) {
+  std::vector<std::string> paths;
+  for (const TrialDatasetSpec& spec : kTrialDatasets)
+    if (is_stored(spec, header.store)) paths.push_back(dataset_path(spec));
+  return paths;
+}
+
+namespace {
+
+// One element of a per-trial row, in full precision. Two doubles that print
+// alike (NaNs of other payloads) are told apart by their bits.
+std::string element_text(Element element, const std::byte* at, const std::byte* other) {
+  const auto integer = [at]<typename T>(T) {
+    T value;
+    std::memcpy(&value, at, sizeof value);
+    return std::to_string(static_cast<long long>(value));
+  };
+  switch (element) {
+    case Element::float64: {
+      const auto text = [](const std::byte* bytes) {
+        double value;
+        std::memcpy(&value, bytes, sizeof value);
+        std::array<char, 40> digits{};
+        std::snprintf(digits.data(), digits.size(), "%.17g", value);
+        return std::string(digits.data());
+      };
+      std::string value = text(at);
+      if (value != text(other)) return value;
+      std::uint64_t bits;
+      std::memcpy(&bits, at, sizeof bits);
+      std::array<char, 32> hex{};
+      std::snprintf(hex.data(), hex.size(), " (bits 0x%016llx)", static_cast<unsigned long long>(bits));
+      return value + hex.data();
+    }
+    case Element::int8:
+      return integer(std::int8_t{});
+    case Element::int32:
+      return integer(std::int32_t{});
+    case Element::uint8:
+      return integer(std::uint8_t{});
+  }
+  return {};
+}
+
+// "trial 3, epoch 17, x": an element's index by the names of its dimensions;
+// a 2×2 matrix's element reads "xy".
+std::string element_words(const TrialDatasetSpec& spec, const CampaignHeader& header, std::span<const hsize_t> index) {
+  constexpr std::array<const char*, 2> kAxes{"x", "y"};
+  std::string words = "trial ";
+  words += std::to_string(index[0]);
+  for (std::size_t d = 1; d < index.size(); ++d) {
+    const std::string_view dim = spec.dims[d - 1];
+    const hsize_t at = index[d];
+    if (dim == "axis") {
+      words += ", ";
+      words += kAxes.at(at);
+    } else if (dim == "axis_col") {
+      words += kAxes.at(at);
+    } else if (dim == "slot") {
+      words += ", ";
+      words += info(header.slots.at(at)).name;
+    } else if (dim == "position_epoch") {
+      words += ", s(";
+      words += std::to_string(at);
+      words += ')';
+    } else {
+      words += ", ";
+      words += dim;
+      words += ' ';
+      words += std::to_string(at);
+    }
+  }
+  return words;
+}
+
+}  // namespace
+
+TrialComparison compare_trial_rows(const CampaignHeader& header, std::int64_t trial, const TrialRecord& a,
+                                   const TrialRecord& b, std::span<const std::string> datasets) {
+  for (const std::string& path : datasets) {
+    const auto names = [&](const TrialDatasetSpec& spec) { return path == dataset_path(spec); };
+    if (std::ranges::none_of(kTrialDatasets, names)) {
+      throw std::invalid_argument("compare_trial_rows: " + path + " is no per-trial dataset");
+    }
+  }
+  TrialComparison comparison;
+  std::vector<double> scratch_a, scratch_b;
+  for (const TrialDatasetSpec& spec : kTrialDatasets) {
+    const std::string path = dataset_path(spec);
+    if (std::ranges::find(datasets, path) == datasets.end()) continue;
+    const std::span<const std::byte> row_a = spec.row_bytes(a, scratch_a);
+    const std::span<const std::byte> row_b = spec.row_bytes(b, scratch_b);
+    const std::size_t bytes = row_byte_count(spec, header);
+    if (row_a.size() != bytes || row_b.size() != bytes) {
+      throw std::logic_error("compare_trial_rows: a trial record does not match the campaign's sizes (" + path + ")");
+    }
+    const std::size_t size = element_size(spec.element);
+    std::size_t at = 0;
+    while (at < bytes && std::memcmp(row_a.data() + at, row_b.data() + at, size) == 0) at += size;
+    if (at == bytes) continue;
+    comparison.differing.push_back(path);
+    const std::vector<hsize_t> dims = trial_dims(spec, header);
+    const std::vector<hsize_t> index =
+        element_index(std::span<const hsize_t>(dims).subspan(1), trial, static_cast<hsize_t>(at / size));
+    if (comparison.first && comparison.first->index[1] <= index[1]) continue;
+    comparison.first = TrialDifference{.dataset = path,
+                                       .index = std::vector<std::uint64_t>(index.begin(), index.end()),
+                                       .element = element_words(spec, header, index),
+                                       .a_value = element_text(spec.element, row_a.data() + at, row_b.data() + at),
+                                       .b_value = element_text(spec.element, row_b.data() + at, row_a.data() + at)};
+  }
+  return comparison;
 }
 
 struct TrialEncoder::Impl {

@@ -31,6 +31,7 @@
 #include <filesystem>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -55,6 +56,9 @@ inline constexpr std::string_view kCampaignFormat = "uavgeo-campaign";
 // mt19937_64 streams; the layout is 4's. Every version is still read, and
 // only the current one resumed.
 inline constexpr int kCampaignFormatVersion = 5;
+// The first format whose trials drew SPEC §15's counter-based noise, the
+// noise this program draws: trials of older files cannot be run again.
+inline constexpr int kCounterNoiseFormatVersion = 5;
 
 // --store: `full` keeps everything; `summary` drops the bulky trajectories,
 // measurements and projections but keeps what the statistics and a resume
@@ -124,6 +128,37 @@ std::string campaign_mismatch(const CampaignHeader& stored, const CampaignHeader
 // Why an existing file cannot continue `expected`; empty when it can: what
 // campaign_mismatch compares, and the trial count.
 std::string resume_mismatch(const CampaignHeader& stored, const CampaignHeader& expected);
+
+// The per-trial datasets `header`'s store mode keeps, in file order, by path
+// ("/trials/uav_positions", ...).
+std::vector<std::string> stored_trial_datasets(const CampaignHeader& header);
+
+// Where two records of one campaign differ, as its file would store them.
+struct TrialDifference {
+  std::string dataset;               // its path, e.g. "/trials/estimate"
+  std::vector<std::uint64_t> index;  // of the element in the dataset, trial first
+  std::string element;               // the index in words, e.g. "trial 3, epoch 17, x"
+  std::string a_value;               // the two values, in full precision
+  std::string b_value;
+};
+
+struct TrialComparison {
+  // The difference of the earliest epoch (s(k) counting as epoch k), the
+  // first in file order among those of that epoch: in a re-run the cause,
+  // where later datasets and epochs only carry it on. None when equal.
+  std::optional<TrialDifference> first;
+  std::vector<std::string> differing;  // every dataset compared that differs, in file order
+};
+
+// Compares records `a` and `b` of trial `trial` (of `header`'s sizes) in each
+// of `datasets` (paths as stored_trial_datasets gives them), element by
+// element and bit for bit, so that a NaN equals a NaN of the same bits and
+// nothing else, and 0 differs from -0. Every dataset of the table is
+// compared the same way: one added to the file is compared once named.
+// Throws std::invalid_argument for a path that is no per-trial dataset and
+// std::logic_error for a record of other sizes.
+TrialComparison compare_trial_rows(const CampaignHeader& header, std::int64_t trial, const TrialRecord& a,
+                                   const TrialRecord& b, std::span<const std::string> datasets);
 
 class CampaignFile {
  public:
