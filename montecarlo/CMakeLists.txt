@@ -10,6 +10,7 @@ add_library(uavgeo_montecarlo
   src/campaign.cpp
   src/campaign_lock.cpp
   src/trial_worker.cpp
+  src/replay.cpp
   src/trial_codec.cpp
   src/chunk_filter.cpp
   src/progress.cpp

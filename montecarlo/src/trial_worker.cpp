@@ -15,12 +15,18 @@ class MissionTrialWorker final : public TrialWorker {
     return runner_.run(noise, record, stop);
   }
 
+  void reestimate(const TrialRecord& stored, TrialRecord& record) { runner_.reestimate(stored, record); }
+
  private:
   MleEstimator estimator_;
   MissionRunner runner_;
 };
 
 }  // namespace
+
+void reestimate_mission_trial(const MissionConfig& config, const TrialRecord& stored, TrialRecord& record) {
+  MissionTrialWorker(config).reestimate(stored, record);
+}
 
 TrialWorkerFactory mission_trial_workers(const MissionConfig& config) {
   return [&config]() -> std::unique_ptr<TrialWorker> { return std::make_unique<MissionTrialWorker>(config); };

@@ -30,4 +30,8 @@ using TrialWorkerFactory = std::function<std::unique_ptr<TrialWorker>()>;
 // trials). `config` must outlive every worker.
 TrialWorkerFactory mission_trial_workers(const MissionConfig& config);
 
+// Re-estimates a stored trial of `config`'s mission with the estimator its
+// workers use (MissionRunner::reestimate): the replay of SPEC §11.
+void reestimate_mission_trial(const MissionConfig& config, const TrialRecord& stored, TrialRecord& record);
+
 }  // namespace uavgeo
