@@ -114,5 +114,6 @@ void register_summary(CLI::App& app);
 void register_compare(CLI::App& app);
 void register_figures(CLI::App& app);
 void register_study(CLI::App& app);
+void register_replay(CLI::App& app);
 
 }  // namespace uavgeo::cli

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   cli::register_compare(app);
   cli::register_figures(app);
   cli::register_study(app);
+  cli::register_replay(app);
 
   try {
     app.parse(argc, argv);
