@@ -36,11 +36,14 @@ uavgeo_add_test(test_montecarlo_run SOURCES montecarlo/test_campaign_run.cpp LIB
 uavgeo_add_test(test_mission SOURCES mission/test_mission.cpp LIBS uavgeo::analysis uavgeo::estimators)
 uavgeo_add_test(test_mission_sensor_mixes SOURCES mission/test_sensor_mix_efficiency.cpp
   LIBS uavgeo::analysis uavgeo::estimators LABELS slow)
-uavgeo_add_test(test_montecarlo_cli SOURCES montecarlo/test_campaign_cli.cpp LIBS uavgeo::montecarlo uavgeo::estimators HDF5::HDF5)
+uavgeo_add_test(test_montecarlo_cli SOURCES montecarlo/test_campaign_cli.cpp LIBS uavgeo::montecarlo HDF5::HDF5)
 add_dependencies(test_montecarlo_cli uavgeo)  # runs the executable
 if(UAVGEO_WITH_MPI)
   target_compile_definitions(test_montecarlo_cli PRIVATE UAVGEO_WITH_MPI UAVGEO_MPIEXEC="${MPIEXEC_EXECUTABLE}")
 endif()
+# Issue 15 item 4: `uavgeo replay` of real campaigns, and of damaged copies.
+uavgeo_add_test(test_montecarlo_replay SOURCES montecarlo/test_replay.cpp LIBS uavgeo::montecarlo HDF5::HDF5)
+add_dependencies(test_montecarlo_replay uavgeo)  # runs the executable
 uavgeo_add_test(test_montecarlo_sensor_mixes SOURCES montecarlo/test_sensor_mix_cli.cpp
   LIBS uavgeo::montecarlo uavgeo::estimators HDF5::HDF5)
 add_dependencies(test_montecarlo_sensor_mixes uavgeo)  # runs the executable

@@ -15,11 +15,10 @@
 
 #include "montecarlo/h5_compare.hpp"
 #include "support/run_process.hpp"
-#include "uavgeo/core/config_yaml.hpp"
-#include "uavgeo/estimators/mle_estimator.hpp"
 #include "uavgeo/montecarlo/campaign_confidence.hpp"
 #include "uavgeo/montecarlo/campaign_file.hpp"
 #include "uavgeo/montecarlo/campaign_statistics.hpp"
+#include "uavgeo/montecarlo/replay.hpp"
 
 namespace uavgeo {
 namespace {
@@ -312,37 +311,12 @@ TEST_F(CampaignCliTest, StoredStatisticsEqualARecomputationFromTheTrials) {
 
 TEST_F(CampaignCliTest, EveryTrialReplaysFromItsStoredMeasurements) {
   // SPEC §11: re-estimating from /trials/measurements at the stored UAV
-  // positions gives the stored estimates.
+  // positions gives the stored estimates (montecarlo/replay.hpp).
   const CampaignFile file = CampaignFile::open(reference(), false);
-  const CampaignHeader& header = file.header();
-  const ConfigLoadResult config = parse_mission_config(header.config_yaml, "/config");
-  ASSERT_TRUE(config.ok());
-  const EstimatorSetup setup = EstimatorSetup::from_config(*config.config);
-  // fig7a carries no FDOA: the velocities, which the file does not store, are not needed.
-  ASSERT_FALSE(setup.sensors.needs_velocities());
-  MleEstimator estimator(setup);
-  const int slots = setup.sensors.num_slots();
-  const std::size_t epoch_size = epoch_measurement_size(header.num_uavs, header.repeats, slots);
-  for (std::int64_t n : {0, kTrials - 1}) {
-    TrialRecord record;
-    file.read_trial(n, record);
-    Vec2 estimate = Vec2::Constant(std::nan(""));
-    for (int k = 0; k < header.num_epochs(); ++k) {
-      const auto e = static_cast<std::size_t>(k);
-      if (header.epochs.waypoint_in_phase[e] == 0) {
-        estimator.reset();
-        estimate = Vec2::Constant(std::nan(""));
-      }
-      const EstimateResult result = estimator.add_epoch(
-          std::span<const Vec2>(&record.position(k, 0), static_cast<std::size_t>(header.num_uavs)), {},
-          EpochMeasurementsView(std::span<const double>(record.measurements).subspan(e * epoch_size, epoch_size),
-                                header.num_uavs, slots));
-      if (has_estimate(result.status)) estimate = result.estimate;
-      EXPECT_EQ(static_cast<int>(result.status), record.estimator_status[e]) << "trial " << n << " epoch " << k;
-      EXPECT_EQ(0, std::memcmp(estimate.data(), record.estimates[e].data(), sizeof(Vec2)))
-          << "trial " << n << " epoch " << k << ": " << estimate.transpose() << " vs "
-          << record.estimates[e].transpose();
-    }
+  for (std::int64_t n = 0; n < kTrials; ++n) {
+    const ReplayResult result = replay_trial(file, {.trial = n, .mode = ReplayMode::re_estimate});
+    EXPECT_TRUE(result.equal()) << "trial " << n << ": " << result.comparison.first->dataset << " "
+                                << result.comparison.first->element;
   }
 }
 

@@ -1,0 +1,341 @@
+// `uavgeo replay` (SPEC §17): every trial of real campaigns, run at one and
+// two threads and with every sensor kind, re-runs and re-estimates equal to
+// what was stored; a copy with one stored value changed is caught, naming
+// the dataset and element, by the mode that checks that dataset; files and
+// trials that cannot be replayed are refused with status 2.
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include "support/h5_edit.hpp"
+#include "support/run_process.hpp"
+#include "uavgeo/montecarlo/campaign_file.hpp"
+#include "uavgeo/montecarlo/replay.hpp"
+
+namespace uavgeo {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::ProcessResult;
+using testing::run_process;
+using testing::set_element;
+
+constexpr int kTrials = 4;
+const std::vector<std::string> kAllDatasets{
+    "/trials/uav_positions", "/trials/measurements",     "/trials/projected",           "/trials/estimate",
+    "/trials/crlb",          "/trials/estimator_status", "/trials/estimator_iterations"};
+const std::vector<std::string> kEstimatorDatasets{"/trials/estimate", "/trials/crlb", "/trials/estimator_status",
+                                                  "/trials/estimator_iterations"};
+
+std::string text_of(double value) {
+  std::array<char, 40> digits{};
+  std::snprintf(digits.data(), digits.size(), "%.17g", value);
+  return digits.data();
+}
+
+std::string file_bytes(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// Short missions (10 + 10 waypoints), so that replaying every trial is quick.
+class ReplayTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    shared_ = fs::temp_directory_path() / ("uavgeo_replay_shared_" + std::to_string(getpid()));
+    fs::remove_all(shared_);
+    fs::create_directories(shared_);
+    const auto campaign = [](const char* config, const fs::path& out, int threads, std::vector<std::string> extra) {
+      std::vector<std::string> argv{UAVGEO_EXECUTABLE, "campaign", std::string(UAVGEO_CONFIGS_DIR) + "/" + config,
+                                    "--trials", std::to_string(kTrials), "--seed", "11", "--out", out.string(),
+                                    "--threads", std::to_string(threads), "--set", "emitters[0].waypoints=10",
+                                    "--set", "emitters[1].waypoints=10"};
+      argv.insert(argv.end(), extra.begin(), extra.end());
+      const ProcessResult result = run_process(argv, shared_);
+      if (result.exit_code != 0) setup_error_ += out.string() + ": " + result.err;
+    };
+    campaign("fig7a.yaml", one_thread(), 1, {});
+    campaign("fig7a.yaml", two_threads(), 2, {});
+    // Every kind, FDOA's velocities among them, and the cumulative-FIM planner.
+    campaign("mix-all-four.yaml", mix(), 2, {"--set", "planner.fim=cumulative"});
+    campaign("fig7a.yaml", summary_store(), 2, {"--store", "summary"});
+  }
+  static void TearDownTestSuite() { fs::remove_all(shared_); }
+  static fs::path one_thread() { return shared_ / "fig7a-1.h5"; }
+  static fs::path two_threads() { return shared_ / "fig7a-2.h5"; }
+  static fs::path mix() { return shared_ / "mix.h5"; }
+  static fs::path summary_store() { return shared_ / "summary.h5"; }
+
+  void SetUp() override {
+    ASSERT_EQ(setup_error_, "");
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    directory_ = fs::temp_directory_path() / (std::string("uavgeo_replay_") + info->name() + "_" +
+                                              std::to_string(getpid()));
+    fs::remove_all(directory_);
+    fs::create_directories(directory_);
+  }
+  void TearDown() override { fs::remove_all(directory_); }
+
+  ProcessResult replay(const fs::path& file, const std::string& trial, std::vector<std::string> extra = {}) {
+    std::vector<std::string> argv{UAVGEO_EXECUTABLE, "replay", file.string(), "--trial", trial};
+    argv.insert(argv.end(), extra.begin(), extra.end());
+    return run_process(argv, directory_);
+  }
+
+  // A copy of the two-thread campaign in this test's directory.
+  fs::path copy_of_campaign(const char* name) {
+    const fs::path copy = directory_ / name;
+    fs::copy_file(two_threads(), copy);
+    return copy;
+  }
+
+  inline static fs::path shared_;
+  inline static std::string setup_error_;
+  fs::path directory_;
+};
+
+TEST_F(ReplayTest, EveryTrialRerunsAndReestimatesEqual) {
+  for (const fs::path& path : {one_thread(), two_threads(), mix()}) {
+    const CampaignFile file = CampaignFile::open(path, false);
+    for (std::int64_t n = 0; n < kTrials; ++n) {
+      const ReplayResult rerun = replay_trial(file, {.trial = n, .mode = ReplayMode::rerun});
+      EXPECT_TRUE(rerun.equal()) << path << " trial " << n << ": " << rerun.comparison.first->dataset << " "
+                                 << rerun.comparison.first->element;
+      EXPECT_EQ(rerun.compared, kAllDatasets);
+      EXPECT_TRUE(rerun.taken.empty());
+      const ReplayResult reestimated = replay_trial(file, {.trial = n, .mode = ReplayMode::re_estimate});
+      EXPECT_TRUE(reestimated.equal()) << path << " trial " << n << ": " << reestimated.comparison.first->dataset
+                                       << " " << reestimated.comparison.first->element;
+      EXPECT_EQ(reestimated.compared, kEstimatorDatasets);
+      EXPECT_EQ(reestimated.taken,
+                (std::vector<std::string>{"/trials/uav_positions", "/trials/measurements", "/trials/projected"}));
+    }
+  }
+}
+
+TEST_F(ReplayTest, ASummaryStoreFileRerunsEqualOnTheDatasetsItKeeps) {
+  const CampaignFile file = CampaignFile::open(summary_store(), false);
+  for (std::int64_t n = 0; n < kTrials; ++n) {
+    const ReplayResult result = replay_trial(file, {.trial = n});
+    EXPECT_TRUE(result.equal()) << "trial " << n;
+    EXPECT_EQ(result.compared, kEstimatorDatasets);
+  }
+}
+
+TEST_F(ReplayTest, TheCommandReportsEqualityWithStatus0AndWritesNothing) {
+  const std::string before = file_bytes(two_threads());
+  const ProcessResult rerun = replay(two_threads(), "3");
+  EXPECT_EQ(rerun.exit_code, 0) << rerun.err;
+  EXPECT_NE(rerun.out.find("trial 3 of " + two_threads().string() +
+                           " re-run from its config and seed 11: equal to the stored datasets, bit for bit"),
+            std::string::npos)
+      << rerun.out;
+  EXPECT_NE(rerun.out.find("compared: /trials/uav_positions, /trials/measurements, /trials/projected, "
+                           "/trials/estimate, /trials/crlb, /trials/estimator_status, /trials/estimator_iterations"),
+            std::string::npos)
+      << rerun.out;
+  const ProcessResult reestimated = replay(mix(), "1", {"--re-estimate"});
+  EXPECT_EQ(reestimated.exit_code, 0) << reestimated.err;
+  EXPECT_NE(reestimated.out.find("re-estimated from its stored measurements and UAV positions: equal"),
+            std::string::npos)
+      << reestimated.out;
+  EXPECT_NE(reestimated.out.find("taken from the file: /trials/uav_positions, /trials/measurements, "
+                                 "/trials/projected"),
+            std::string::npos)
+      << reestimated.out;
+  EXPECT_EQ(file_bytes(two_threads()), before);
+  EXPECT_TRUE(fs::is_empty(directory_));
+}
+
+// The epoch of trial `trial` whose estimate is the solve's own (converged),
+// late in phase 0, so that a changed measurement there changes it.
+int converged_epoch(const fs::path& path, std::int64_t trial) {
+  TrialRecord record;
+  CampaignFile::open(path, false).read_trial(trial, record);
+  for (int k = 8; k > 0; --k)
+    if (record.estimator_status[static_cast<std::size_t>(k)] == static_cast<std::int8_t>(EstimatorStatus::converged))
+      return k;
+  return -1;
+}
+
+TEST_F(ReplayTest, AChangedEstimateIsCaughtByBothModesNamingTheElement) {
+  const fs::path copy = copy_of_campaign("estimate.h5");
+  TrialRecord record;
+  CampaignFile::open(copy, false).read_trial(2, record);
+  const int k = 17;
+  const double stored = record.estimates[k].x();
+  ASSERT_TRUE(std::isfinite(stored));
+  const double changed = std::nextafter(stored, std::numeric_limits<double>::infinity());  // one ulp
+  set_element<double>(copy, "/trials/estimate", {2, static_cast<hsize_t>(k), 0}, changed);
+  const std::string expected = "first difference: /trials/estimate[2, 17, 0] (trial 2, epoch 17, x): stored " +
+                               text_of(changed) + ", replayed " + text_of(stored) + "\n";
+  for (const std::vector<std::string>& mode : {std::vector<std::string>{}, std::vector<std::string>{"--re-estimate"}}) {
+    const ProcessResult result = replay(copy, "2", mode);
+    EXPECT_EQ(result.exit_code, 1) << result.err;
+    EXPECT_NE(result.out.find("differs from the stored datasets"), std::string::npos) << result.out;
+    EXPECT_NE(result.out.find(expected), std::string::npos) << result.out;
+    EXPECT_NE(result.out.find("datasets that differ: /trials/estimate\n"), std::string::npos) << result.out;
+  }
+  EXPECT_EQ(replay(copy, "1").exit_code, 0);  // the other trials are untouched
+}
+
+TEST_F(ReplayTest, AChangedMeasurementIsCaughtByTheRerunAndShowsInTheReestimate) {
+  const fs::path copy = copy_of_campaign("measurement.h5");
+  const int k = converged_epoch(copy, 1);
+  ASSERT_GT(k, 0);
+  TrialRecord record;
+  CampaignFile::open(copy, false).read_trial(1, record);
+  // Epoch k, repeat 0, UAV 2, slot 0 (aoa), 1 mrad off.
+  const std::size_t at = (static_cast<std::size_t>(k) * 3 + 2) * 2;
+  set_element<double>(copy, "/trials/measurements", {1, static_cast<hsize_t>(k), 0, 2, 0},
+                      record.measurements[at] + 1e-3);
+  const std::string epoch = std::to_string(k);
+
+  const ProcessResult rerun = replay(copy, "1");
+  EXPECT_EQ(rerun.exit_code, 1) << rerun.err;
+  EXPECT_NE(rerun.out.find("first difference: /trials/measurements[1, " + epoch + ", 0, 2, 0] (trial 1, epoch " +
+                           epoch + ", repeat 0, uav 2, aoa): stored "),
+            std::string::npos)
+      << rerun.out;
+  // The re-estimate takes the measurement as stored: the estimate it gives
+  // at that epoch is what differs.
+  const ProcessResult reestimated = replay(copy, "1", {"--re-estimate"});
+  EXPECT_EQ(reestimated.exit_code, 1) << reestimated.err;
+  EXPECT_NE(reestimated.out.find("first difference: /trials/estimate[1, " + epoch + ", 0] (trial 1, epoch " + epoch +
+                                 ", x): stored "),
+            std::string::npos)
+      << reestimated.out;
+}
+
+TEST_F(ReplayTest, EachModeCatchesTheDatasetsItChecks) {
+  struct Case {
+    const char* dataset;
+    std::vector<hsize_t> element;
+    const char* words;
+    bool reestimate_catches;  // as a difference of its own or in the estimates
+  };
+  const std::vector<Case> cases{
+      {"/trials/uav_positions", {0, 6, 1, 0}, "(trial 0, s(6), uav 1, x)", true},
+      {"/trials/projected", {0, 4, 2}, "(trial 0, epoch 4, uav 2)", false},
+      {"/trials/crlb", {0, 12, 0, 1}, "(trial 0, epoch 12, xy)", true},
+      {"/trials/estimator_status", {0, 3}, "(trial 0, epoch 3)", true},
+      {"/trials/estimator_iterations", {0, 9}, "(trial 0, epoch 9)", true},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.dataset);
+    const fs::path copy = copy_of_campaign((fs::path(c.dataset).filename().string() + ".h5").c_str());
+    const std::string dataset = c.dataset;
+    if (dataset == "/trials/uav_positions" || dataset == "/trials/crlb") {
+      set_element<double>(copy, c.dataset, c.element, 1.5e4);
+    } else if (dataset == "/trials/projected") {
+      set_element<std::uint8_t>(copy, c.dataset, c.element, 4);
+    } else if (dataset == "/trials/estimator_status") {
+      set_element<std::int8_t>(copy, c.dataset, c.element, static_cast<std::int8_t>(EstimatorStatus::solver_failure));
+    } else {
+      set_element<std::int32_t>(copy, c.dataset, c.element, 123456);
+    }
+    const ProcessResult rerun = replay(copy, "0");
+    EXPECT_EQ(rerun.exit_code, 1) << rerun.out;
+    EXPECT_NE(rerun.out.find("first difference: " + dataset), std::string::npos) << rerun.out;
+    EXPECT_NE(rerun.out.find(c.words), std::string::npos) << rerun.out;
+    const ProcessResult reestimated = replay(copy, "0", {"--re-estimate"});
+    EXPECT_EQ(reestimated.exit_code, c.reestimate_catches ? 1 : 0) << reestimated.out;
+  }
+}
+
+TEST_F(ReplayTest, ComparisonIsBitForBitAndReportsTheEarliestEpoch) {
+  const CampaignFile file = CampaignFile::open(two_threads(), false);
+  const CampaignHeader& header = file.header();
+  TrialRecord a;
+  file.read_trial(0, a);
+  TrialRecord b = a;
+  EXPECT_FALSE(compare_trial_rows(header, 0, a, b, kAllDatasets).first);
+
+  // A NaN of other bits is another value; the texts alike, the bits tell them apart.
+  a.estimates[0].x() = std::numeric_limits<double>::quiet_NaN();
+  b.estimates[0].x() = std::bit_cast<double>(std::bit_cast<std::uint64_t>(a.estimates[0].x()) | 1);
+  TrialComparison comparison = compare_trial_rows(header, 0, a, b, kAllDatasets);
+  ASSERT_TRUE(comparison.first);
+  EXPECT_EQ(comparison.first->dataset, "/trials/estimate");
+  EXPECT_EQ(comparison.first->index, (std::vector<std::uint64_t>{0, 0, 0}));
+  EXPECT_NE(comparison.first->a_value, comparison.first->b_value);
+  EXPECT_NE(comparison.first->a_value.find("bits 0x7ff8"), std::string::npos) << comparison.first->a_value;
+  b.estimates[0] = a.estimates[0];
+
+  // 0 and -0 differ; the earlier epoch is reported though its dataset comes later in the file.
+  a.crlb[2](1, 0) = 0.0;
+  b.crlb[2](1, 0) = -0.0;
+  b.uav_positions[3 * 5].y() += 1.0;  // s(5), UAV 0
+  comparison = compare_trial_rows(header, 0, a, b, kAllDatasets);
+  ASSERT_TRUE(comparison.first);
+  EXPECT_EQ(comparison.first->dataset, "/trials/crlb");
+  EXPECT_EQ(comparison.first->element, "trial 0, epoch 2, yx");
+  EXPECT_EQ(comparison.differing, (std::vector<std::string>{"/trials/uav_positions", "/trials/crlb"}));
+  // Only the datasets named are compared.
+  comparison = compare_trial_rows(header, 0, a, b, std::vector<std::string>{"/trials/uav_positions"});
+  ASSERT_TRUE(comparison.first);
+  EXPECT_EQ(comparison.first->element, "trial 0, s(5), uav 0, y");
+  EXPECT_THROW(compare_trial_rows(header, 0, a, b, std::vector<std::string>{"/trials/nothing"}),
+               std::invalid_argument);
+}
+
+TEST_F(ReplayTest, ATrialThatCannotBeReplayedIsRefusedWithStatus2) {
+  // An interrupted campaign: trial 0 written and marked, trial 1 not.
+  const fs::path partial = directory_ / "cut.h5.partial";
+  {
+    const CampaignFile source = CampaignFile::open(two_threads(), false);
+    TrialRecord record;
+    source.read_trial(0, record);
+    CampaignFile cut = CampaignFile::create(partial, source.header(), false);
+    cut.write_trial(0, record);
+    cut.close();
+  }
+  const fs::path text = directory_ / "notes.h5";
+  std::ofstream(text) << "not a campaign\n";
+  const fs::path missing = directory_ / "missing.h5";
+
+  struct Refusal {
+    fs::path file;
+    std::string trial;
+    std::vector<std::string> extra;
+    std::string message;
+  };
+  const std::vector<Refusal> refusals{
+      {two_threads(), "4", {}, two_threads().string() + " has no trial 4: it holds 4 trials, 0 to 3"},
+      {two_threads(), "-1", {}, "--trial: expected a whole number from 0"},
+      {two_threads(), "two", {}, "--trial: expected a whole number from 0"},
+      {partial, "1", {}, partial.string() + ": trial 1 is not completed (/trials/completed[1] = 0; 1 of 4 trials are)"},
+      {summary_store(), "0", {"--re-estimate"},
+       summary_store().string() + " was stored with --store summary, without /trials/measurements and "
+                                  "/trials/uav_positions: --re-estimate needs a --store full campaign"},
+      {text, "0", {}, text.string()},
+      {missing, "0", {}, missing.string() + ": no such file"},
+  };
+  for (const Refusal& refusal : refusals) {
+    const ProcessResult result = replay(refusal.file, refusal.trial, refusal.extra);
+    EXPECT_EQ(result.exit_code, 2) << refusal.file << " --trial " << refusal.trial << ": " << result.err;
+    EXPECT_NE(result.err.find("uavgeo replay: error: "), std::string::npos) << result.err;
+    EXPECT_NE(result.err.find(refusal.message), std::string::npos) << result.err;
+    EXPECT_EQ(result.out, "");
+  }
+  const ProcessResult no_trial = run_process({UAVGEO_EXECUTABLE, "replay", two_threads().string()}, directory_);
+  EXPECT_EQ(no_trial.exit_code, 2);
+  // The completed trial of the interrupted campaign replays.
+  EXPECT_EQ(replay(partial, "0").exit_code, 0);
+}
+
+}  // namespace
+}  // namespace uavgeo
