@@ -47,8 +47,8 @@ void register_replay(CLI::App& app) {
   auto arguments = std::make_shared<ReplayArguments>();
   CLI::App* replay = app.add_subcommand(
       "replay",
-      "Run one trial of a campaign file again from its config and seed and compare it with the stored datasets, "
-      "bit for bit: exit 0 when equal, 1 with the first difference, 2 when the trial cannot be replayed");
+      "Run one trial of a campaign file again and compare it with the stored datasets, bit for bit: exit 0 equal, "
+      "1 different, 2 not replayable");
   replay->add_option("file", arguments->file, "Campaign file (HDF5), finished or partial")->required();
   replay->add_option("--trial", arguments->trial, "The trial to replay, from 0; a completed one")
       ->type_name("INT")
