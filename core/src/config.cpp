@@ -87,6 +87,8 @@ constexpr NameTable<PlannerFim> kPlannerFimNames{
     {{PlannerFim::instantaneous, "instantaneous"}, {PlannerFim::cumulative, "cumulative"}}};
 constexpr NameTable<GradientMethod> kGradientMethodNames{
     {{GradientMethod::analytic, "analytic"}, {GradientMethod::finite_difference, "finite_difference"}}};
+constexpr NameTable<EstimatorMode> kEstimatorModeNames{
+    {{EstimatorMode::exact, "exact"}, {EstimatorMode::incremental, "incremental"}}};
 
 template <typename Enum>
 std::string_view name_of(const NameTable<Enum>& table, Enum value) {
@@ -108,6 +110,7 @@ std::string_view to_string(PlannerKind value) { return name_of(kPlannerKindNames
 std::string_view to_string(PlannerCriterion value) { return name_of(kPlannerCriterionNames, value); }
 std::string_view to_string(PlannerFim value) { return name_of(kPlannerFimNames, value); }
 std::string_view to_string(GradientMethod value) { return name_of(kGradientMethodNames, value); }
+std::string_view to_string(EstimatorMode value) { return name_of(kEstimatorModeNames, value); }
 
 std::optional<BeamDirection> beam_direction_from_string(std::string_view name) {
   return value_of(kBeamDirectionNames, name);
@@ -119,6 +122,9 @@ std::optional<PlannerCriterion> planner_criterion_from_string(std::string_view n
 std::optional<PlannerFim> planner_fim_from_string(std::string_view name) { return value_of(kPlannerFimNames, name); }
 std::optional<GradientMethod> gradient_method_from_string(std::string_view name) {
   return value_of(kGradientMethodNames, name);
+}
+std::optional<EstimatorMode> estimator_mode_from_string(std::string_view name) {
+  return value_of(kEstimatorModeNames, name);
 }
 
 }  // namespace uavgeo

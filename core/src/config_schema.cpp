@@ -271,6 +271,7 @@ const auto kCriterionChoices = enum_choices(kPlannerCriteria);
 const auto kFimChoices = enum_choices(std::array{PlannerFim::instantaneous, PlannerFim::cumulative});
 const auto kGradientChoices = enum_choices(std::array{GradientMethod::analytic, GradientMethod::finite_difference});
 const auto kSensorChoices = enum_choices(kSensorKinds);
+const auto kEstimatorModeChoices = enum_choices(kEstimatorModes);
 
 class Reader {
  public:
@@ -571,8 +572,9 @@ void read_noise(const Section& sensors, const SensorKindInfo& kind, RangeNoiseCo
   section.number("range_exponent", noise.range_exponent);
 }
 
-void read_search_region(Reader& reader, const Section& top, EstimatorConfig& estimator) {
-  const Section section = top.section("estimator", {"search_region"});
+void read_estimator(Reader& reader, const Section& top, EstimatorConfig& estimator) {
+  const Section section = top.section("estimator", {"search_region", "mode"});
+  section.choice("mode", estimator.mode, kEstimatorModeChoices);
   const Node* node = section.find("search_region");
   if (node == nullptr) return;
   const std::string key = section.key_path("search_region");
@@ -809,7 +811,7 @@ std::optional<MissionConfig> read_mission(const Node& root, Diagnostics& diagnos
   planner.choice("gradient", config.planner.gradient, kGradientChoices);
 
   read_threats(reader, top, config.threats);
-  read_search_region(reader, top, config.estimator);
+  read_estimator(reader, top, config.estimator);
 
   if (sensors_ok) check_sensor_counts(reader, top, planner, config, fim_ok);
   // These weigh values against each other, so only values read as given.

@@ -161,11 +161,14 @@ std::string to_yaml(const MissionConfig& config) {
   if (config.estimator.search_region) {
     key(out, "estimator") << YAML::BeginMap;
     region(key(out, "search_region"), *config.estimator.search_region);
+    word(key(out, "mode"), to_string(config.estimator.mode));
     out << YAML::EndMap;
   } else {
     YAML::Emitter resolved;
     region(resolved, config.resolved_search_region());
-    key(out, "estimator") << YAML::Flow << YAML::BeginMap << YAML::EndMap
+    key(out, "estimator") << YAML::Flow << YAML::BeginMap;
+    word(key(out, "mode"), to_string(config.estimator.mode));
+    out << YAML::EndMap
                           << YAML::Comment("search_region unset: " + std::string(resolved.c_str()) +
                                            " about the UAVs' centroid");
   }

@@ -175,6 +175,7 @@ TEST(ConfigDefaults, MinimalConfigGetsThePaperDefaults) {
   EXPECT_EQ(config.platform.max_turn_deg, 180.0);
   EXPECT_FALSE(config.planner.beta_ramp_waypoints.has_value());
   EXPECT_FALSE(config.estimator.search_region.has_value());
+  EXPECT_EQ(config.estimator.mode, EstimatorMode::exact);
   EXPECT_TRUE(config.threats.empty());
 }
 
@@ -226,6 +227,8 @@ TEST(ConfigEnums, NamesRoundTripAndUnknownNamesAreRejected) {
   for (const PlannerKind value : kPlannerKinds) EXPECT_EQ(planner_kind_from_string(to_string(value)), value);
   EXPECT_EQ(to_string(PlannerKind::orbit), "orbit");
   EXPECT_FALSE(planner_kind_from_string("Orbit").has_value());
+  for (const EstimatorMode value : kEstimatorModes) EXPECT_EQ(estimator_mode_from_string(to_string(value)), value);
+  EXPECT_EQ(to_string(EstimatorMode::incremental), "incremental");
   for (const PlannerFim value : {PlannerFim::instantaneous, PlannerFim::cumulative}) {
     EXPECT_EQ(planner_fim_from_string(to_string(value)), value);
   }
@@ -414,6 +417,8 @@ const std::vector<ErrorCase>& error_cases() {
        "expected one of d_optimal, a_optimal, got \"e_optimal\""},
       {"UnknownPlannerKind", kMinimal + "planner: {kind: spiral}\n", 6, 17, "planner.kind",
        "expected one of gradient, orbit, got \"spiral\""},
+      {"UnknownEstimatorMode", kMinimal + "estimator: {mode: approximate}\n", 6, 18, "estimator.mode",
+       "expected one of exact, incremental, got \"approximate\""},
       // SPEC §14's hard constraints, which a start can break.
       {"StartCloserThanTheSeparation", kMinimal + "planner: {min_separation: 1500}\n", 3, 16, "uavs[1].position",
        "starts 1000 m from uavs[0], closer than planner.min_separation (1500 m)"},
@@ -575,6 +580,15 @@ TEST(ConfigToYaml, RoundTripsEveryFieldBitForBit) {
   EXPECT_TRUE(*result.config == config) << yaml;
 }
 
+TEST(ConfigToYaml, TheIncrementalEstimatorRoundTrips) {
+  for (const std::string estimator :
+       {"estimator: {mode: incremental}\n", "estimator: {search_region: [-1, 2, -3, 4], mode: incremental}\n"}) {
+    const MissionConfig config = parse_ok(kMinimal + estimator);
+    ASSERT_EQ(config.estimator.mode, EstimatorMode::incremental);
+    EXPECT_TRUE(parse_ok(to_yaml(config)) == config) << to_yaml(config);
+  }
+}
+
 TEST(ConfigToYaml, TheOrbitBaselineRoundTrips) {
   const MissionConfig config = parse_ok(kMinimal + "planner: {kind: orbit}\n");
   ASSERT_EQ(config.planner.kind, PlannerKind::orbit);
@@ -624,7 +638,7 @@ TEST(ConfigToYaml, WritesEveryKeyWithReadableNumbers) {
         "platform: {speed: 30, update_interval: 30, max_turn_deg: 180}", "  beta_max: 10",
         "  beta_ramp_waypoints: 150", "  min_range: 5000", "  min_separation: 0", "  kind: gradient",
         "  criterion: d_optimal", "  fim: instantaneous", "  gradient: analytic",
-        "  - {position: [-19000, 18000], kappa: 1000}", "estimator: {}"}) {
+        "  - {position: [-19000, 18000], kappa: 1000}", "estimator: {mode: exact}"}) {
     EXPECT_NE(yaml.find(expected), std::string::npos) << "missing '" << expected << "' in\n" << yaml;
   }
 }

@@ -89,9 +89,15 @@ struct SearchRegion {
   friend bool operator==(const SearchRegion&, const SearchRegion&) = default;
 };
 
+// How the MLE treats past epochs (SPEC §18): every one exactly at every
+// epoch, or the older ones summarized by their Gauss–Newton quadratic.
+enum class EstimatorMode { exact, incremental };
+inline constexpr std::array kEstimatorModes{EstimatorMode::exact, EstimatorMode::incremental};
+
 struct EstimatorConfig {
   // Unset: a 400 km x 400 km box centred on the UAVs' centroid at s(0).
   std::optional<SearchRegion> search_region;
+  EstimatorMode mode = EstimatorMode::exact;
   friend bool operator==(const EstimatorConfig&, const EstimatorConfig&) = default;
 };
 
@@ -141,10 +147,12 @@ std::string_view to_string(PlannerKind);
 std::string_view to_string(PlannerCriterion);
 std::string_view to_string(PlannerFim);
 std::string_view to_string(GradientMethod);
+std::string_view to_string(EstimatorMode);
 std::optional<BeamDirection> beam_direction_from_string(std::string_view);
 std::optional<PlannerKind> planner_kind_from_string(std::string_view);
 std::optional<PlannerCriterion> planner_criterion_from_string(std::string_view);
 std::optional<PlannerFim> planner_fim_from_string(std::string_view);
 std::optional<GradientMethod> gradient_method_from_string(std::string_view);
+std::optional<EstimatorMode> estimator_mode_from_string(std::string_view);
 
 }  // namespace uavgeo

@@ -54,6 +54,7 @@ struct EstimateResult {
 struct EstimatorSetup {
   SensorSuite sensors;
   SearchRegion search_region;
+  EstimatorMode mode = EstimatorMode::exact;
 
   static EstimatorSetup from_config(const MissionConfig& config);
 };
