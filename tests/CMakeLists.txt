@@ -36,6 +36,7 @@ uavgeo_add_test(test_montecarlo_run SOURCES montecarlo/test_campaign_run.cpp LIB
 uavgeo_add_test(test_mission SOURCES mission/test_mission.cpp LIBS uavgeo::analysis uavgeo::estimators)
 uavgeo_add_test(test_mission_sensor_mixes SOURCES mission/test_sensor_mix_efficiency.cpp
   LIBS uavgeo::analysis uavgeo::estimators LABELS slow)
+uavgeo_add_test(test_mission_incremental SOURCES mission/test_incremental_estimator.cpp LIBS uavgeo::estimators)
 uavgeo_add_test(test_montecarlo_cli SOURCES montecarlo/test_campaign_cli.cpp LIBS uavgeo::montecarlo uavgeo::estimators HDF5::HDF5)
 add_dependencies(test_montecarlo_cli uavgeo)  # runs the executable
 if(UAVGEO_WITH_MPI)

@@ -69,6 +69,8 @@ void EmitterCost::clear() {
   cached_epochs_ = 0;
   cached_turns_ = 0;
   resumable_epochs_ = 0;
+  summarized_epochs_ = 0;
+  summary_ = NormalEquations{};
 }
 
 void EmitterCost::reserve(int epochs) {
@@ -126,14 +128,63 @@ void EmitterCost::set_reference(const Vec2& reference) {
   resumable_epochs_ = 0;
   reference_is_point_ = true;
   reference_ = reference;
-  weigh_epochs(0, epochs_);
+  weigh_epochs(summarized_epochs_, epochs_);
 }
 
 void EmitterCost::set_reference_range(double range) {
   resumable_epochs_ = 0;
   reference_is_point_ = false;
   reference_range_ = range;
-  weigh_epochs(0, epochs_);
+  weigh_epochs(summarized_epochs_, epochs_);
+}
+
+// Each epoch's linearized residuals r + J(p − q) about its own point q give
+// ‖r‖² + 2(Jᵀr)ᵀ(p − q) + (p − q)ᵀJᵀJ(p − q); re-expanded about the anchor
+// (p − q = Δ + δ, δ = anchor − q) they add up to one quadratic in Δ. The
+// points lie within the relinearization tolerance of the anchor, so δ is small
+// and the re-expansion loses nothing to cancellation.
+bool EmitterCost::summarize(int end, const Vec2& at) {
+  assert(summarized_epochs_ <= end && end <= epochs_);
+  if (end == summarized_epochs_) return true;
+  NormalEquations folded;
+  auto sink = [&](double r, double dr_x, double dr_y) {
+    folded.jtj(0, 0) += dr_x * dr_x;
+    folded.jtj(0, 1) += dr_x * dr_y;
+    folded.jtj(1, 1) += dr_y * dr_y;
+    folded.jtr += Vec2(dr_x * r, dr_y * r);
+    folded.squared_norm += r * r;
+  };
+  if (!accumulate<true>(at, summarized_epochs_, end, sink)) return false;
+  folded.jtj(1, 0) = folded.jtj(0, 1);
+  if (summarized_epochs_ == 0) {
+    summary_ = NormalEquations{};
+    summary_anchor_ = at;
+  }
+  const Vec2 offset = summary_anchor_ - at;
+  const Vec2 jtj_offset = folded.jtj * offset;
+  summary_.squared_norm += folded.squared_norm + 2.0 * folded.jtr.dot(offset) + offset.dot(jtj_offset);
+  summary_.jtr += folded.jtr + jtj_offset;
+  summary_.jtj += folded.jtj;
+  summarized_epochs_ = end;
+  return true;
+}
+
+void EmitterCost::drop_summary() {
+  const int summarized = summarized_epochs_;
+  if (summarized == 0) return;  // leaves the caches, and so exact mode's bits, alone
+  summarized_epochs_ = 0;
+  summary_ = NormalEquations{};
+  cached_epochs_ = 0;  // the cache never held the summarized epochs' bearings
+  resumable_epochs_ = 0;
+  weigh_epochs(0, summarized);
+}
+
+void EmitterCost::add_summary(const Vec2& emitter, NormalEquations& out) const {
+  const Vec2 offset = emitter - summary_anchor_;
+  const Vec2 jtj_offset = summary_.jtj * offset;
+  out.squared_norm += summary_.squared_norm + 2.0 * summary_.jtr.dot(offset) + offset.dot(jtj_offset);
+  out.jtr += summary_.jtr + jtj_offset;
+  out.jtj += summary_.jtj;
 }
 
 // A difference kind's residuals whiten u = (u_1 … u_{M−1}) by L⁻¹ with
@@ -293,10 +344,12 @@ void EmitterCost::predict_epoch(const Vec2& p, std::size_t epoch) {
 // series to t⁹ is exact to 2e-18 rad (next term t¹¹/11), at a fraction of the
 // cost of an atan2.
 //
-// A pass from first_epoch > 0 continues one that ended at this very point
-// (cached bearings) over the epochs before it; the caller holds its sums.
+// A pass from first_epoch past the summarized epochs continues one that
+// ended at this very point (cached bearings) over the epochs before it; the
+// caller holds its sums. A pass that stops short of the latest epoch (a fold
+// into the summary) neither uses nor keeps the cache.
 template <bool kWithJacobian, typename Sink>
-bool EmitterCost::accumulate(const Vec2& emitter, int first_epoch, Sink& sink) {
+bool EmitterCost::accumulate(const Vec2& emitter, int first_epoch, int end_epoch, Sink& sink) {
   enum class Source { cached, turned, computed };
   // Locals throughout: the stores below go through double pointers, which
   // could otherwise alias `emitter` and the members and force reloads.
@@ -304,15 +357,16 @@ bool EmitterCost::accumulate(const Vec2& emitter, int first_epoch, Sink& sink) {
   const std::size_t uavs = static_cast<std::size_t>(num_uavs_);
   const std::size_t aoa = aoa_uavs_.size();
   const int repeats = repeats_;
-  const int epochs = epochs_;
+  const int epochs = end_epoch;
+  const bool full = end_epoch == epochs_;
   const bool needs_bearings = needs_bearings_;
   const Source cached_source = p == cached_point_               ? Source::cached
                                : cached_turns_ < kMaxBearingTurns ? Source::turned
                                                                   : Source::computed;
-  const int cached_epochs = cached_epochs_;
+  const int cached_epochs = full ? cached_epochs_ : 0;
   const double step_x = p.x() - cached_point_.x();
   const double step_y = p.y() - cached_point_.y();
-  assert(first_epoch == 0 || (p == cached_point_ && first_epoch <= cached_epochs));
+  assert(first_epoch == summarized_epochs_ || (p == cached_point_ && first_epoch <= cached_epochs));
   cached_epochs_ = 0;  // until the pass completes
   resumable_epochs_ = 0;
   double* __restrict gradient_x = gradient_scratch_.data();
@@ -423,6 +477,7 @@ bool EmitterCost::accumulate(const Vec2& emitter, int first_epoch, Sink& sink) {
       }
     }
   }
+  if (!full) return true;
   cached_turns_ = cached_source == Source::cached                        ? cached_turns_
                   : cached_source == Source::turned && cached_epochs > 0 ? cached_turns_ + 1
                                                                          : 0;
@@ -434,8 +489,13 @@ bool EmitterCost::accumulate(const Vec2& emitter, int first_epoch, Sink& sink) {
 double EmitterCost::cost(const Vec2& emitter) {
   double squared_norm = 0.0;
   auto sink = [&](double r, double, double) { squared_norm += r * r; };
-  const bool valid = accumulate<false>(emitter, 0, sink);
-  return valid ? 0.5 * squared_norm : kInfinity;
+  if (!accumulate<false>(emitter, summarized_epochs_, epochs_, sink)) return kInfinity;
+  if (summarized_epochs_ > 0) {
+    NormalEquations summary;
+    add_summary(emitter, summary);
+    squared_norm += summary.squared_norm;
+  }
+  return 0.5 * squared_norm;
 }
 
 namespace {
@@ -463,7 +523,7 @@ void batch_bearings(const double* x, const double* y, std::size_t count, const V
 }  // namespace
 
 void EmitterCost::set_batch(std::span<const Vec2> points, int max_epochs) {
-  assert(epochs_ > 0 && max_epochs >= 1);
+  assert(epochs_ > 0 && max_epochs >= 1 && summarized_epochs_ == 0);
   const int stride = std::max(1, (epochs_ + max_epochs - 1) / max_epochs);
   batch_epochs_.clear();
   // Evenly spaced, ending on the latest epoch.
@@ -598,7 +658,7 @@ void EmitterCost::batch_costs(std::span<double> costs) {
 // this one's, so only the new epochs are added, to the same bits.
 bool EmitterCost::evaluate(const Vec2& emitter, NormalEquations& out) {
   double h00 = 0.0, h01 = 0.0, h11 = 0.0, g0 = 0.0, g1 = 0.0, squared_norm = 0.0;
-  int first_epoch = 0;
+  int first_epoch = summarized_epochs_;
   if (resumable_epochs_ > 0 && emitter == cached_point_) {
     h00 = resumable_.jtj(0, 0);
     h01 = resumable_.jtj(0, 1);
@@ -616,12 +676,13 @@ bool EmitterCost::evaluate(const Vec2& emitter, NormalEquations& out) {
     g1 += dr_y * r;
     squared_norm += r * r;
   };
-  if (!accumulate<true>(emitter, first_epoch, sink)) return false;
+  if (!accumulate<true>(emitter, first_epoch, epochs_, sink)) return false;
   out.jtj << h00, h01, h01, h11;
   out.jtr << g0, g1;
   out.squared_norm = squared_norm;
   resumable_ = out;
   resumable_epochs_ = epochs_;
+  if (summarized_epochs_ > 0) add_summary(emitter, out);
   return std::isfinite(squared_norm) && out.jtj.allFinite();
 }
 
@@ -635,7 +696,8 @@ void EmitterCost::residuals(const Vec2& emitter, Eigen::VectorXd& residuals,
     if (jacobian) jacobian->row(row) << dr_x, dr_y;
     ++row;
   };
-  if (!accumulate<true>(emitter, 0, sink)) {
+  assert(summarized_epochs_ == 0);
+  if (!accumulate<true>(emitter, 0, epochs_, sink)) {
     residuals.setConstant(std::numeric_limits<double>::quiet_NaN());
     if (jacobian) jacobian->setConstant(std::numeric_limits<double>::quiet_NaN());
   }
@@ -656,6 +718,7 @@ Vec2 EmitterCost::latest_centroid() const {
 }
 
 bool EmitterCost::pseudo_linear_aoa(Vec2& estimate) const {
+  assert(summarized_epochs_ == 0);
   Mat2 normal = Mat2::Zero();
   Vec2 rhs = Vec2::Zero();
   const double* measured = aoa_measured_.data();

@@ -77,6 +77,11 @@ bool MleOptions::is_valid(std::string* error) const {
   if (grid_max_epochs < 1) return fail("grid_max_epochs must be >= 1");
   if (grid_seeds < 1) return fail("grid_seeds must be >= 1");
   if (max_global_rounds < 1) return fail("max_global_rounds must be >= 1");
+  if (incremental_exact_epochs < 1) return fail("incremental_exact_epochs must be >= 1");
+  if (!(relinearize_deviations > 0.0 && relinearize_deviations <= 1.0))
+    return fail("relinearize_deviations must be in (0, 1]");
+  if (!(relinearize_range_fraction > 0.0 && relinearize_range_fraction <= 0.01))
+    return fail("relinearize_range_fraction must be in (0, 0.01]");
   if (reserve_epochs < 0) return fail("reserve_epochs must be >= 0");
   return true;
 }
@@ -306,6 +311,8 @@ void MleEstimator::grid_seeds() {
 // standard deviation, has nearly its cost (kAmbiguousCost).
 MleEstimator::FixedPoint MleEstimator::global_search() {
   info_.global_search = true;
+  // Over every epoch exactly, as in exact mode.
+  cost_.drop_summary();
   if (has_estimate_) {
     cost_.set_reference(estimate_);
   } else {
@@ -398,7 +405,8 @@ EstimateResult MleEstimator::finish(const FixedPoint& fixed_point) {
   const Vec2& estimate = solution.estimate;
   // JᵀJ at p̂ with the weights at (within tolerance) p̂ is the cumulative FIM
   // at p̂ (SPEC §4), so this is the estimate's own CRLB.
-  info_.relative_uncertainty = std::sqrt(solution.normal.jtj.inverse().trace()) / cost_.mean_range(estimate);
+  deviation_ = std::sqrt(solution.normal.jtj.inverse().trace());
+  info_.relative_uncertainty = deviation_ / cost_.mean_range(estimate);
   well_conditioned_ = fixed_point.converged && !fixed_point.ambiguous &&
                       info_.relative_uncertainty < options_.warm_start_max_relative_uncertainty;
   has_estimate_ = true;
@@ -406,6 +414,44 @@ EstimateResult MleEstimator::finish(const FixedPoint& fixed_point) {
   result.status = fixed_point.converged ? EstimatorStatus::converged : EstimatorStatus::not_converged;
   result.estimate = estimate;
   return result;
+}
+
+bool MleEstimator::near_summary_anchor(const Vec2& point, double deviation) const {
+  const double moved = (point - cost_.summary_anchor()).norm();
+  return moved <= std::min(options_.relinearize_deviations * deviation,
+                           options_.relinearize_range_fraction * cost_.mean_range(point));
+}
+
+void MleEstimator::update_summary(const Vec2& at, double deviation) {
+  const int end = cost_.num_epochs() - options_.incremental_exact_epochs;
+  if (end <= 0) return;
+  if (cost_.summarized_epochs() > 0 && !near_summary_anchor(at, deviation)) cost_.drop_summary();
+  // A well-conditioned estimate never sits on a UAV position; should one,
+  // its epochs simply stay exact.
+  static_cast<void>(cost_.summarize(end, at));
+}
+
+// The estimate must end near the summary's anchor, whose quadratic is only
+// accurate there: when the new epoch moves it farther (early on, one epoch
+// moves it by a good part of its deviation), the summary is relinearized at
+// the new estimate and the fixed point sought again from there, as iSAM2
+// relinearizes the variables whose update exceeded its threshold. Within a
+// few rounds the estimate stays; otherwise every epoch is taken exactly.
+MleEstimator::FixedPoint MleEstimator::incremental_reweight() {
+  constexpr int kMaxRelinearizations = 3;
+  Vec2 at = estimate_;
+  double deviation = deviation_;
+  for (int round = 0; round <= kMaxRelinearizations; ++round) {
+    update_summary(at, deviation);
+    FixedPoint fixed_point = reweight(at, round == 0);
+    const Solution& solution = fixed_point.solution;
+    if (!solution.valid || cost_.summarized_epochs() == 0 || is_singular_fim(solution.normal.jtj)) return fixed_point;
+    deviation = std::sqrt(solution.normal.jtj.inverse().trace());
+    if (near_summary_anchor(solution.estimate, deviation)) return fixed_point;
+    at = solution.estimate;
+    cost_.drop_summary();
+  }
+  return reweight(at, false);
 }
 
 EstimateResult MleEstimator::add_epoch(std::span<const Vec2> uav_positions, std::span<const Vec2> uav_velocities,
@@ -422,7 +468,8 @@ EstimateResult MleEstimator::add_epoch(std::span<const Vec2> uav_positions, std:
   if (has_estimate_ && well_conditioned_) {
     // Warm start: the weights stay at the last fixed point's reference, where
     // the new epoch was weighed too, so the first pass rebuilds nothing.
-    const FixedPoint fixed_point = reweight(estimate_, true);
+    const FixedPoint fixed_point =
+        setup_.mode == EstimatorMode::incremental ? incremental_reweight() : reweight(estimate_, true);
     if (fixed_point.solution.valid && !is_singular_fim(fixed_point.solution.normal.jtj)) {
       const EstimateResult result = finish(fixed_point);
       if (well_conditioned_) return result;

@@ -12,6 +12,7 @@
 #include <new>
 #include <numeric>
 #include <string>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -554,6 +555,66 @@ TEST(EmitterCost, EvaluationAfterANewEpochEqualsAWholePassExactly) {
   EXPECT_EQ(normal.jtj, whole.jtj);
 }
 
+// SPEC §18: the summarized epochs enter as the Gauss–Newton quadratic of
+// their residuals linearized where they were folded, ‖r₀ + J₀(p − q)‖², each
+// fold at its own point q and with the weights of its time; the epochs kept
+// exact are evaluated as ever, and dropping the summary restores the exact
+// cost to the bit.
+TEST(EmitterCost, SummaryIsTheGaussNewtonQuadraticOfTheFoldedEpochs) {
+  for (const bool every_kind : {false, true}) {
+    const CostFixture fixture(every_kind);
+    const Vec2 first_fold(-8000.0, 12000.0), second_fold(-7990.0, 12015.0), p(-7900.0, 11950.0);
+    // The reference: the linearized residuals of epoch 0 at first_fold and of
+    // epoch 1 at second_fold, from one-epoch costs at the same weights.
+    const auto linearized = [&](int epoch, const Vec2& at) {
+      EmitterCost single(fixture.setup.sensors);
+      single.add_epoch(fixture.trial.positions[static_cast<std::size_t>(epoch)], fixture.trial.velocities_at(epoch),
+                       fixture.trial.view(epoch));
+      single.set_reference(fixture.weight_point);
+      Eigen::VectorXd r;
+      Eigen::Matrix<double, Eigen::Dynamic, 2> j;
+      single.residuals(at, r, &j);
+      const Eigen::VectorXd at_p = r + j * (p - at);
+      return NormalEquations{.jtj = j.transpose() * j, .jtr = j.transpose() * at_p, .squared_norm = at_p.squaredNorm()};
+    };
+    const NormalEquations zero = linearized(0, first_fold), one = linearized(1, second_fold);
+    EmitterCost last(fixture.setup.sensors);
+    last.add_epoch(fixture.trial.positions[2], fixture.trial.velocities_at(2), fixture.trial.view(2));
+    const Vec2 later_weights(-20e3, 35e3);
+    last.set_reference(later_weights);
+    NormalEquations exact_part;
+    ASSERT_TRUE(last.evaluate(p, exact_part));
+
+    EmitterCost cost = fixture.make_cost();
+    NormalEquations before;
+    ASSERT_TRUE(cost.evaluate(p, before));
+    ASSERT_TRUE(cost.summarize(1, first_fold));
+    ASSERT_TRUE(cost.summarize(2, second_fold));
+    EXPECT_EQ(cost.summarized_epochs(), 2);
+    EXPECT_EQ(cost.summary_anchor(), first_fold);
+    // New weights reach only the exact epoch.
+    cost.set_reference(later_weights);
+    NormalEquations normal;
+    ASSERT_TRUE(cost.evaluate(p, normal));
+    const Mat2 jtj = zero.jtj + one.jtj + exact_part.jtj;
+    const Vec2 jtr = zero.jtr + one.jtr + exact_part.jtr;
+    const double squared_norm = zero.squared_norm + one.squared_norm + exact_part.squared_norm;
+    EXPECT_LT((normal.jtj - jtj).norm(), 1e-12 * jtj.norm()) << every_kind;
+    EXPECT_LT((normal.jtr - jtr).norm(), 1e-9 * jtr.norm()) << every_kind;
+    EXPECT_NEAR(normal.squared_norm, squared_norm, 1e-10 * squared_norm) << every_kind;
+    EXPECT_NEAR(cost.cost(p), 0.5 * squared_norm, 1e-10 * squared_norm) << every_kind;
+
+    cost.set_reference(fixture.weight_point);
+    cost.drop_summary();
+    EXPECT_EQ(cost.summarized_epochs(), 0);
+    NormalEquations after;
+    ASSERT_TRUE(cost.evaluate(p, after));
+    EXPECT_EQ(after.squared_norm, before.squared_norm);
+    EXPECT_EQ(after.jtr, before.jtr);
+    EXPECT_EQ(after.jtj, before.jtj);
+  }
+}
+
 TEST(EmitterCost, UavPositionHasNoCost) {
   const CostFixture fixture;
   EmitterCost cost = fixture.make_cost();
@@ -711,10 +772,31 @@ TEST(SquareRootProblem, TinySolverFollowsTheFullProblem) {
 // ---------------------------------------------------------------------------
 // The estimator.
 
-class EveryMix : public ::testing::TestWithParam<Mix> {};
+// Every mix in both modes of SPEC §18. Incremental mode keeps a single epoch
+// exact, so that the summary carries all the others in these short trials.
+class EveryMix : public ::testing::TestWithParam<std::tuple<Mix, EstimatorMode>> {
+ protected:
+  static Mix mix() { return std::get<0>(GetParam()); }
+  static EstimatorSetup setup(const Vec2& centre = Vec2::Zero()) {
+    EstimatorSetup setup = setup_for(mix(), centre);
+    setup.mode = std::get<1>(GetParam());
+    return setup;
+  }
+};
 INSTANTIATE_TEST_SUITE_P(Mixes, EveryMix,
-                         ::testing::Values(Mix::aoa, Mix::scan, Mix::hybrid, Mix::tdoa, Mix::aoa_fdoa, Mix::all_four),
-                         [](const auto& info) { return name_of(info.param); });
+                         ::testing::Combine(::testing::Values(Mix::aoa, Mix::scan, Mix::hybrid, Mix::tdoa,
+                                                              Mix::aoa_fdoa, Mix::all_four),
+                                            ::testing::Values(EstimatorMode::exact, EstimatorMode::incremental)),
+                         [](const auto& info) {
+                           return name_of(std::get<0>(info.param)) + "_" +
+                                  std::string(to_string(std::get<1>(info.param)));
+                         });
+
+MleOptions options_for(const EstimatorSetup& setup) {
+  MleOptions options;
+  if (setup.mode == EstimatorMode::incremental) options.incremental_exact_epochs = 1;
+  return options;
+}
 
 // Exact measurements: the cost is zero at the truth and only there, so the
 // global minimizer is the truth, from the first epoch on and at any range.
@@ -724,13 +806,13 @@ INSTANTIATE_TEST_SUITE_P(Mixes, EveryMix,
 // (it would warm-start from the wrong one ever after): the next epoch, which
 // tells them apart, searches globally again and finds the truth.
 TEST_P(EveryMix, NoiselessMeasurementsGiveTheTruth) {
-  testing::TestRandom rng(11, static_cast<std::uint64_t>(GetParam()));
-  const EstimatorSetup setup = setup_for(GetParam());
-  MleEstimator estimator(setup);
+  testing::TestRandom rng(11, static_cast<std::uint64_t>(mix()));
+  const EstimatorSetup setup = EveryMix::setup();
+  MleEstimator estimator(setup, options_for(setup));
   int other_crossings = 0;
   for (int geometry = 0; geometry < 40; ++geometry) {
     Trial trial = random_geometry(rng, 5e3, 100e3, 1e3, 20e3, 3);
-    measure(trial, noiseless(layout_of(GetParam())), TrialNoise(11, static_cast<std::uint64_t>(geometry)));
+    measure(trial, noiseless(layout_of(mix())), TrialNoise(11, static_cast<std::uint64_t>(geometry)));
     estimator.reset();
     bool at_other_crossing = false;
     for (int k = 0; k < trial.epochs(); ++k) {
@@ -741,7 +823,7 @@ TEST_P(EveryMix, NoiselessMeasurementsGiveTheTruth) {
       const double range = mean_range(result.estimate, trial.positions[static_cast<std::size_t>(k)]);
       const double error = (result.estimate - trial.emitter).norm();
       const std::string where = "geometry " + std::to_string(geometry) + " epoch " + std::to_string(k);
-      if (GetParam() == Mix::tdoa && k == 0) {
+      if (mix() == Mix::tdoa && k == 0) {
         const ReferenceCost reference(setup, trial, 1, result.estimate);
         // A crossing fits exactly, to the solver's tolerance (residuals of
         // 1e-4 σ and below); any other stationary point costs of order 1.
@@ -758,7 +840,7 @@ TEST_P(EveryMix, NoiselessMeasurementsGiveTheTruth) {
     }
   }
   // Otherwise the geometries would not show the two crossings.
-  if (GetParam() == Mix::tdoa) {
+  if (mix() == Mix::tdoa) {
     EXPECT_GT(other_crossings, 0);
   }
 }
@@ -836,7 +918,7 @@ bool check_global_minimum(const EstimatorSetup& setup, const Trial& trial, const
                           int& trapped_local_solves) {
   const SearchRegion& region = setup.search_region;
   const int epochs = trial.epochs();
-  MleEstimator estimator(setup);
+  MleEstimator estimator(setup, options_for(setup));
   EstimateResult result;
   for (int k = 0; k < epochs; ++k)
     result = estimator.add_epoch(trial.positions[static_cast<std::size_t>(k)], trial.velocities_at(k), trial.view(k));
@@ -850,7 +932,16 @@ bool check_global_minimum(const EstimatorSetup& setup, const Trial& trial, const
     // brute-force minimum itself, to within what the reweighting resolves
     // (SPEC §5: 1e-6 of the range). TDOA's cost is so steep across its
     // valley that a fraction of a millimetre there is more than 1e-9 of it.
-    const double resolution = MleOptions{}.reweighting_tolerance * mean_range(result.estimate, trial.positions.back());
+    // Incremental mode stands in for the exact estimate to within SPEC §18's
+    // 1e-3 · sqrt(trace CRLB), here that of the epochs at the estimate.
+    double resolution = MleOptions{}.reweighting_tolerance * mean_range(result.estimate, trial.positions.back());
+    if (setup.mode == EstimatorMode::incremental) {
+      Mat2 fim = Mat2::Zero();
+      for (int k = 0; k < epochs; ++k)
+        fim += epoch_fim(result.estimate, trial.positions[static_cast<std::size_t>(k)], trial.velocities_at(k),
+                         setup.sensors);
+      resolution += 1e-3 * std::sqrt(crlb_from_fim(fim).trace());
+    }
     const double distance = (result.estimate - best.point).norm();
     EXPECT_TRUE(estimate_cost <= best.cost + 1e-9 * std::max(best.cost, 0.5 * reference.NumResiduals()) ||
                 distance <= resolution)
@@ -887,12 +978,12 @@ bool check_global_minimum(const EstimatorSetup& setup, const Trial& trial, const
 // 17 of the TDOA mix's far family ended at the wrong one, warm-started from
 // it, when the estimator took such an estimate for well conditioned).
 TEST_P(EveryMix, EstimateIsTheGlobalMinimum) {
-  const bool part_one = GetParam() == Mix::aoa || GetParam() == Mix::scan || GetParam() == Mix::hybrid;
+  const bool part_one = mix() == Mix::aoa || mix() == Mix::scan || mix() == Mix::hybrid;
   const int geometries = part_one ? 8 : 20;
-  const EstimatorSetup setup = setup_for(GetParam());
+  const EstimatorSetup setup = EveryMix::setup();
   int without_estimate = 0, trapped_local_solves = 0;
   for (std::size_t f = 0; f < kFamilies.size(); ++f) {
-    FamilyGeometries family(f, GetParam(), setup.sensors);
+    FamilyGeometries family(f, mix(), setup.sensors);
     for (int geometry = 0; geometry < geometries; ++geometry) {
       const Trial trial = family.next();
       const std::string where = "family " + std::to_string(f) + ", geometry " + std::to_string(geometry) + ", " +
@@ -902,7 +993,7 @@ TEST_P(EveryMix, EstimateIsTheGlobalMinimum) {
   }
   EXPECT_LT(without_estimate, geometries);
   // Otherwise these geometries would not tell a global estimator from a local one.
-  if (GetParam() == Mix::hybrid) {
+  if (mix() == Mix::hybrid) {
     EXPECT_GT(trapped_local_solves, 0);
   }
 }
@@ -940,11 +1031,11 @@ TEST_P(EveryMix, MseMatchesCrlbOnAFixedCircle) {
     circle.push_back(emitter + 20e3 * radial);
     velocities.push_back(30.0 * Vec2(-radial.y(), radial.x()));
   }
-  const EstimatorSetup setup = setup_for(GetParam(), (circle[0] + circle[1] + circle[2]) / 3.0);
+  const EstimatorSetup setup = EveryMix::setup((circle[0] + circle[1] + circle[2]) / 3.0);
   const Mat2 crlb = crlb_from_fim(kEpochs * epoch_fim(emitter, circle, velocities, setup.sensors));
   const MeasurementSimulator simulator(setup.sensors);
   std::vector<double> measured(simulator.epoch_size());
-  MleEstimator estimator(setup);
+  MleEstimator estimator(setup, options_for(setup));
   std::vector<double> squared_errors;
   for (int n = 0; n < kTrials; ++n) {
     const TrialNoise noise(13, static_cast<std::uint64_t>(n));
@@ -969,12 +1060,12 @@ TEST_P(EveryMix, MseMatchesCrlbOnAFixedCircle) {
 // to its fixed point and allocates nothing.
 TEST_P(EveryMix, SteadyStateWarmStartsWithoutAllocating) {
   const Vec2 emitter(5000.0, 3000.0);
-  const EstimatorSetup setup = setup_for(GetParam());
+  const EstimatorSetup setup = EveryMix::setup();
   const MeasurementSimulator simulator(setup.sensors);
   std::vector<double> measured(simulator.epoch_size());
   std::vector<Vec2> positions(3), velocities(3);
   const TrialNoise noise(14, 0);
-  MleEstimator estimator(setup);
+  MleEstimator estimator(setup, options_for(setup));
   int warm_epochs = 0;
   for (int k = 0; k < 200; ++k) {
     for (std::size_t i = 0; i < 3; ++i) {

@@ -12,6 +12,11 @@
 // measurements are appended once; one pass over them yields the cost, the
 // gradient and the Gauss–Newton matrix JᵀJ from the models' Jacobians.
 //
+// Incremental mode (SPEC §18): the epochs before summarized_epochs() enter
+// through the sum of their Gauss–Newton quadratics instead, each linearized at
+// the point and with the weights it was folded at; set_reference() then
+// reweighs only the epochs kept exactly.
+//
 // Optimization layer: the angle kinds (AOA, scan) share one bearing per UAV,
 // which the pass keeps cached and turns incrementally between iterates, and
 // the seeding grid takes in batches with a vectorized atan2; the other kinds
@@ -54,12 +59,22 @@ class EmitterCost {
   void add_epoch(std::span<const Vec2> uav_positions, std::span<const Vec2> uav_velocities,
                  const EpochMeasurementsView& measurements);
 
-  // Fixes the noise weights of every epoch at σ(d_i(reference)).
+  // Fixes the noise weights of every epoch kept exactly at σ(d_i(reference)).
   void set_reference(const Vec2& reference);
   // Fixes every weight at σ(range) (all UAVs at the same range), for when no
   // estimate exists yet: at a short baseline every UAV is at nearly the same
   // range from a far emitter, so this barely changes the shape of the cost.
   void set_reference_range(double range);
+
+  // Folds epochs [summarized_epochs(), end) into the summary, linearized at
+  // `at` with their current weights: from then on they cost O(1) per
+  // evaluation. False (nothing folded) when `at` sits on a UAV position.
+  bool summarize(int end, const Vec2& at);
+  // Every epoch exact again, weighed at the current reference.
+  void drop_summary();
+  int summarized_epochs() const { return summarized_epochs_; }
+  // The point the summary is expanded about: its first fold's.
+  const Vec2& summary_anchor() const { return summary_anchor_; }
 
   bool has_reference_point() const { return reference_is_point_; }
   const Vec2& reference_point() const { return reference_; }
@@ -88,7 +103,7 @@ class EmitterCost {
   // bearings from the sampled epochs, vectorized; batch_costs() then weighs
   // them under the current weights, as often as the weights change, without
   // trigonometry. The batch lasts until the next add_epoch() or clear().
-  // max_epochs >= 1.
+  // max_epochs >= 1; without a summary.
   void set_batch(std::span<const Vec2> points, int max_epochs);
   // One sampled cost per point of the batch, in its order; +∞ at a UAV position.
   void batch_costs(std::span<double> costs);
@@ -99,7 +114,7 @@ class EmitterCost {
 
   // Every residual and, if jacobian is not null, ∂r/∂p (N × 2), in the order
   // epoch, repeat, AOA UAVs, then each difference kind's differences in list
-  // order; NaN at a UAV position.
+  // order; NaN at a UAV position. Without a summary.
   // For tests and diagnostics.
   void residuals(const Vec2& emitter, Eigen::VectorXd& residuals, Eigen::Matrix<double, Eigen::Dynamic, 2>* jacobian);
 
@@ -107,7 +122,7 @@ class EmitterCost {
   // AOA measurements alone: minimizes Σ w_i (n_iᵀ(p − r_i))², n_i ⟂ θ̃_i, whose
   // terms are d_i sin(θ_i − θ̃_i) ≈ d_i e_i, so w_i = 1/(σ_i d_i)² with the
   // distances of the reference (1 when weights are uniform). False without two
-  // independent bearings.
+  // independent bearings. Without a summary.
   bool pseudo_linear_aoa(Vec2& estimate) const;
 
  private:
@@ -133,8 +148,11 @@ class EmitterCost {
   void weigh_aoa(int first, int end, const Ranges& range_squared);
   template <RangeNoise::Law kLaw, typename Ranges>
   void weigh_differences(DifferenceGroup& group, int first, int end, const Ranges& range_squared);
+  // Over epochs [first_epoch, end_epoch).
   template <bool kWithJacobian, typename Sink>
-  bool accumulate(const Vec2& emitter, int first_epoch, Sink& sink);
+  bool accumulate(const Vec2& emitter, int first_epoch, int end_epoch, Sink& sink);
+  // Adds the summary's quadratic at p to `out`.
+  void add_summary(const Vec2& emitter, NormalEquations& out) const;
   // The raw values (and Jacobians) of the non-angle kinds at p for one epoch,
   // into the group's rows of value_scratch_ and gradient_scratch_.
   template <bool kWithJacobian>
@@ -159,8 +177,14 @@ class EmitterCost {
   Vec2 reference_ = Vec2::Zero();
   double reference_range_ = 0.0;
 
-  // Bearings θ_i of the last evaluation, [epoch][uav], valid for the first
-  // cached_epochs_ epochs at cached_point_; cached_turns_ of the last passes
+  // The summary: ‖r‖² ≈ s + 2gᵀΔ + ΔᵀHΔ over the summarized epochs, with
+  // Δ = p − summary_anchor_, held as {H, g, s} (zero without a summary).
+  int summarized_epochs_ = 0;
+  NormalEquations summary_;
+  Vec2 summary_anchor_ = Vec2::Zero();
+
+  // Bearings θ_i of the last evaluation, [epoch][uav], valid for epochs
+  // [summarized_epochs_, cached_epochs_) at cached_point_; cached_turns_ of the last passes
   // updated them incrementally instead of by atan2.
   static constexpr int kMaxBearingTurns = 64;
   std::vector<double> bearing_cache_;
@@ -171,8 +195,8 @@ class EmitterCost {
   // one row per group; each row [uav] x, then [uav] y.
   std::vector<double> gradient_scratch_;
   std::vector<double> value_scratch_;  // [group][uav] h_i(p) of the non-angle groups
-  // The sums of the last evaluate() over its first resumable_epochs_ epochs,
-  // at cached_point_ with the current weights (0: none).
+  // The sums of the last evaluate() over epochs [summarized_epochs_,
+  // resumable_epochs_), at cached_point_ with the current weights (0: none).
   NormalEquations resumable_;
   int resumable_epochs_ = 0;
 

@@ -56,6 +56,21 @@ struct MleOptions {
   // a fresh grid under its own weights. >= 1.
   int max_global_rounds = 3;
 
+  // Incremental mode (SPEC §18): once the estimate is well conditioned, every
+  // epoch but the last incremental_exact_epochs is summarized by its
+  // Gauss–Newton quadratic about the estimate when it was folded. >= 1.
+  int incremental_exact_epochs = 32;
+  // The summary is rebuilt about the estimate (relinearized, as iSAM2 does
+  // once a variable's update exceeds its threshold) whenever the estimate
+  // lies farther from the summary's anchor than either bound: this many of
+  // its standard deviations sqrt(trace CRLB), which bounds the error of the
+  // dropped curvature of the Jacobians (∝ Δ²/range), or this fraction of its
+  // range, which bounds that of the weights frozen at the fold and of the
+  // dropped second derivatives of the residuals (∝ Δ/range, relative to the
+  // deviation). (0, 1] and (0, 0.01].
+  double relinearize_deviations = 0.1;
+  double relinearize_range_fraction = 1e-4;
+
   // Epochs whose buffers are reserved up front (more grow geometrically). >= 0.
   int reserve_epochs = 256;
 
@@ -72,8 +87,8 @@ struct MleEpochInfo {
   double relative_uncertainty = 0.0;  // sqrt(trace CRLB(p̂))/range; +∞ without an estimate
 };
 
-// One estimator per trial and thread. It keeps every epoch since reset() and
-// the buffers for them: add_epoch() appends that epoch's residual data and,
+// One estimator per trial and thread, in the setup's mode (SPEC §18). It
+// keeps every epoch since reset() and the buffers for them: add_epoch() appends that epoch's residual data and,
 // once the estimate is well conditioned, reweights from p̂(k−1) without
 // rebuilding or allocating anything; before that, every epoch runs the global
 // search. Statuses: insufficient_data below two scalar measurements;
@@ -134,6 +149,15 @@ class MleEstimator final : public EmitterEstimator {
   void build_grid();
   void grid_seeds();
   EstimateResult finish(const FixedPoint& fixed_point);
+  // Incremental mode's warm start: reweight() from p̂(k−1) with the epochs
+  // older than the exact window summarized, ending near the summary's anchor.
+  FixedPoint incremental_reweight();
+  // Folds the epochs older than the exact window into the cost's summary at
+  // `at`, relinearizing it there first unless `at` is near its anchor.
+  void update_summary(const Vec2& at, double deviation);
+  // Within MleOptions' relinearization tolerance of the anchor, for a point
+  // of standard deviation `deviation` (m).
+  bool near_summary_anchor(const Vec2& point, double deviation) const;
 
   EstimatorSetup setup_;
   MleOptions options_;
@@ -142,6 +166,7 @@ class MleEstimator final : public EmitterEstimator {
   bool has_estimate_ = false;  // estimate_ holds the last valid estimate since reset()
   Vec2 estimate_ = Vec2::Zero();
   bool well_conditioned_ = false;  // the next epoch may warm-start from estimate_
+  double deviation_ = 0.0;  // sqrt(trace CRLB(estimate_)), m
   MleEpochInfo info_;
   int iterations_ = 0;  // solver iterations of the epoch in hand
 
