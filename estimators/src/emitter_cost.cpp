@@ -154,7 +154,10 @@ bool EmitterCost::summarize(int end, const Vec2& at) {
     folded.jtr += Vec2(dr_x * r, dr_y * r);
     folded.squared_norm += r * r;
   };
-  if (!accumulate<true>(at, summarized_epochs_, end, sink)) return false;
+  if (!accumulate<true>(at, summarized_epochs_, end, sink)) {
+    cached_epochs_ = 0;  // the pass overwrote some of the bearings it holds
+    return false;
+  }
   folded.jtj(1, 0) = folded.jtj(0, 1);
   if (summarized_epochs_ == 0) {
     summary_ = NormalEquations{};
@@ -347,7 +350,8 @@ void EmitterCost::predict_epoch(const Vec2& p, std::size_t epoch) {
 // A pass from first_epoch past the summarized epochs continues one that
 // ended at this very point (cached bearings) over the epochs before it; the
 // caller holds its sums. A pass that stops short of the latest epoch (a fold
-// into the summary) neither uses nor keeps the cache.
+// into the summary) does not use the cache and leaves it valid for the epochs
+// after its own, which its caller then summarizes.
 template <bool kWithJacobian, typename Sink>
 bool EmitterCost::accumulate(const Vec2& emitter, int first_epoch, int end_epoch, Sink& sink) {
   enum class Source { cached, turned, computed };
@@ -367,7 +371,7 @@ bool EmitterCost::accumulate(const Vec2& emitter, int first_epoch, int end_epoch
   const double step_x = p.x() - cached_point_.x();
   const double step_y = p.y() - cached_point_.y();
   assert(first_epoch == summarized_epochs_ || (p == cached_point_ && first_epoch <= cached_epochs));
-  cached_epochs_ = 0;  // until the pass completes
+  if (full) cached_epochs_ = 0;  // until the pass completes
   resumable_epochs_ = 0;
   double* __restrict gradient_x = gradient_scratch_.data();
   double* __restrict gradient_y = gradient_scratch_.data() + uavs;
