@@ -417,7 +417,7 @@ const std::vector<ErrorCase>& error_cases() {
        "expected one of d_optimal, a_optimal, got \"e_optimal\""},
       {"UnknownPlannerKind", kMinimal + "planner: {kind: spiral}\n", 6, 17, "planner.kind",
        "expected one of gradient, orbit, got \"spiral\""},
-      {"UnknownEstimatorMode", kMinimal + "estimator: {mode: approximate}\n", 6, 18, "estimator.mode",
+      {"UnknownEstimatorMode", kMinimal + "estimator: {mode: approximate}\n", 6, 19, "estimator.mode",
        "expected one of exact, incremental, got \"approximate\""},
       // SPEC §14's hard constraints, which a start can break.
       {"StartCloserThanTheSeparation", kMinimal + "planner: {min_separation: 1500}\n", 3, 16, "uavs[1].position",
