@@ -78,6 +78,37 @@ Mat2 MissionRunner::cumulative_fim_at(const Vec2& point, const TrialRecord& reco
   return fim;
 }
 
+namespace {
+
+// An epoch's FIM changes by about 2|Δp|/d relatively when the point moves
+// by Δp at range d, so the folded epochs' information is within a few 1e-4
+// of its value at p̂(k). The window, the incremental estimator's
+// (estimators/mle_estimator.hpp), keeps the newest epochs exact: with 4
+// the deviation doubles (2.7e-4 on fig7a) and nothing is faster, as the
+// cost is in the refolds.
+constexpr int kFoldedFimWindow = 32;
+constexpr double kFoldedFimTolerance = 1e-4;
+
+}  // namespace
+
+Mat2 MissionRunner::folded_fim_at_estimate(PhaseEstimation& phase, const TrialRecord& record, int epoch) const {
+  const Vec2& point = phase.estimate;
+  const int window_start = std::max(phase.first_epoch, epoch - kFoldedFimWindow + 1);
+  double range = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < record.num_uavs; ++i) range = std::min(range, (record.position(epoch, i) - point).norm());
+  const bool moved = !((phase.anchor - point).norm() <= kFoldedFimTolerance * range);
+  if (moved) {
+    phase.anchor = point;
+    phase.folded_end = phase.first_epoch;
+    phase.folded_fim = Mat2::Zero();
+  }
+  if (phase.folded_end < window_start) {
+    phase.folded_fim += cumulative_fim_at(phase.anchor, record, phase.folded_end, window_start - 1);
+    phase.folded_end = window_start;
+  }
+  return phase.folded_fim + cumulative_fim_at(point, record, window_start, epoch);
+}
+
 void MissionRunner::estimate_epoch(int epoch, std::span<const Vec2> positions, std::span<const Vec2> velocities,
                                    std::span<const double> measured, PhaseEstimation& phase, TrialRecord& record) {
   const auto k = static_cast<std::size_t>(epoch);
@@ -86,6 +117,9 @@ void MissionRunner::estimate_epoch(int epoch, std::span<const Vec2> positions, s
     phase.truth_fim.reset();
     phase.estimate = Vec2::Constant(std::numeric_limits<double>::quiet_NaN());
     phase.first_epoch = epoch;
+    phase.anchor = Vec2::Constant(std::numeric_limits<double>::quiet_NaN());
+    phase.folded_end = epoch;
+    phase.folded_fim = Mat2::Zero();
   }
   const SensorSuite& sensors = simulator_.suite();
   const Vec2& truth = config_.emitters[static_cast<std::size_t>(schedule_.phase[k])].position;
@@ -111,8 +145,11 @@ void MissionRunner::estimate_epoch(int epoch, std::span<const Vec2> positions, s
   // estimator's JᵀJ: that carries the weights of its last reweighting
   // pass, at p̂(k) only to within the reweighting tolerance after a
   // converged solve and anywhere after one that did not converge, and a
-  // failed solve, whose estimate is carried forward, has none.
-  phase.estimate_fim = cumulative_fim_at(phase.estimate, record, phase.first_epoch, epoch);
+  // failed solve, whose estimate is carried forward, has none. The older
+  // epochs' information is evaluated near p̂(k) rather than at it: summed
+  // exactly at every epoch, it cost a third of an exact mission and undid
+  // the incremental estimator's linear cost (SPEC §18).
+  phase.estimate_fim = folded_fim_at_estimate(phase, record, epoch);
   record.covariance[k] = crlb_from_fim(phase.estimate_fim);
 }
 
@@ -151,7 +188,14 @@ bool MissionRunner::run(const TrialNoise& noise, TrialRecord& record, StopToken 
     const std::span<std::uint8_t> projected(record.projected.data() + static_cast<std::size_t>(k) * uavs,
                                             static_cast<std::size_t>(uavs));
     if (estimate.allFinite()) {
-      const Mat2 prior = config_.planner.fim == PlannerFim::cumulative ? estimation.estimate_fim : Mat2::Zero();
+      // The planner's prior stays exact in exact mode, as it was before the
+      // covariance was kept.
+      Mat2 prior = Mat2::Zero();
+      if (config_.planner.fim == PlannerFim::cumulative) {
+        prior = config_.estimator.mode == EstimatorMode::exact
+                    ? cumulative_fim_at(estimate, record, estimation.first_epoch, k)
+                    : estimation.estimate_fim;
+      }
       planner_.step(positions_, headings_, velocities_, estimate, schedule_.beta[static_cast<std::size_t>(k)], prior,
                     projected);
     } else {

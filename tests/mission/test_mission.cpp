@@ -8,6 +8,7 @@
 #include <limits>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/LU>
@@ -64,16 +65,35 @@ TEST(Mission, SameStreamGivesBitIdenticalRecords) {
 // FIM at the estimate, summed here from core's epoch FIM at the stored UAV
 // positions and the replayed velocities (mix-all-four's FDOA reads them),
 // at every epoch; NaN exactly where there is no estimate.
+// Within the folded epochs' relinearization tolerance (mission.cpp), in
+// either estimator mode, over phases long enough that most epochs are
+// folded; exactly while a phase is within the window.
 TEST(Mission, TheCovarianceIsTheInverseOfTheCumulativeFimAtTheEstimate) {
-  for (const std::string panel : {"fig7a", "mix-all-four"}) {
-    SCOPED_TRACE(panel);
-    const MissionConfig config = load_panel(panel, {"emitters[0].waypoints=30", "emitters[1].waypoints=30"});
+  struct Mode {
+    const char* mode;
+    const char* waypoints;
+    double tolerance;  // relative, in the Frobenius norm
+  };
+  const std::vector<std::pair<Mode, std::string>> cases{
+      {{"exact", "30", 1e-12}, "fig7a"},
+      {{"exact", "150", 1e-3}, "fig7a"},
+      {{"exact", "150", 1e-3}, "mix-all-four"},
+      {{"incremental", "150", 1e-3}, "fig7a"},
+      {{"incremental", "150", 1e-3}, "mix-all-four"},
+  };
+  for (const auto& [m, panel] : cases) {
+    SCOPED_TRACE(panel + " " + m.mode);
+    const MissionConfig config =
+        load_panel(panel, {std::string("emitters[0].waypoints=") + m.waypoints,
+                           std::string("emitters[1].waypoints=") + m.waypoints,
+                           std::string("estimator.mode=") + m.mode});
     const TrialRecord record = fly(config, 1);
     const SensorSuite suite = SensorSuite::from_config(config);
     const std::vector<Vec2> velocities = replay_velocities(config, record);
     const EpochSchedule schedule = EpochSchedule::from_config(config);
     const auto uavs = static_cast<std::size_t>(record.num_uavs);
     int phase_first = 0, compared = 0;
+    double worst = 0.0;
     for (int k = 0; k < record.num_epochs; ++k) {
       const auto e = static_cast<std::size_t>(k);
       if (schedule.waypoint_in_phase[e] == 0) phase_first = k;
@@ -90,11 +110,13 @@ TEST(Mission, TheCovarianceIsTheInverseOfTheCumulativeFimAtTheEstimate) {
         continue;
       }
       const Mat2 expected = fim.inverse();
-      EXPECT_LT((covariance - expected).norm(), 1e-12 * expected.norm())
+      worst = std::max(worst, (covariance - expected).norm() / expected.norm());
+      EXPECT_LT((covariance - expected).norm(), m.tolerance * expected.norm())
           << "epoch " << k << "\n" << covariance << "\nexpected\n" << expected;
       ++compared;
     }
     EXPECT_GT(compared, 50);
+    RecordProperty(panel + "_" + m.mode + "_worst_relative_deviation", std::to_string(worst));
   }
 }
 

@@ -88,10 +88,15 @@ class MissionRunner {
     CumulativeFim truth_fim;  // at the true emitter, for CRLB(k)
     // p̂(k); after a failed solve the phase's last one, NaN before any
     Vec2 estimate = Vec2::Constant(std::numeric_limits<double>::quiet_NaN());
-    // The phase's cumulative FIM at p̂(k), whose inverse is its covariance;
-    // unset without an estimate.
+    // The phase's cumulative FIM at p̂(k) (folded_fim_at_estimate), whose
+    // inverse is its covariance; unset without an estimate.
     Mat2 estimate_fim = Mat2::Zero();
     int first_epoch = 0;      // of the phase
+    // The FIM of the phase's epochs before `folded_end`, at `anchor`, so
+    // that estimate_fim costs O(kFoldedFimWindow) per epoch rather than O(k).
+    Mat2 folded_fim = Mat2::Zero();
+    Vec2 anchor = Vec2::Constant(std::numeric_limits<double>::quiet_NaN());
+    int folded_end = 0;
   };
   // The part of epoch k that follows from the UAVs' positions, velocities
   // and measurements alone, shared by run() and reestimate() so that they
@@ -101,6 +106,10 @@ class MissionRunner {
   void estimate_epoch(int epoch, std::span<const Vec2> positions, std::span<const Vec2> velocities,
                       std::span<const double> measured, PhaseEstimation& phase, TrialRecord& record);
   Mat2 cumulative_fim_at(const Vec2& point, const TrialRecord& record, int phase_first_epoch, int epoch) const;
+  // The phase's cumulative FIM at p̂(k) through epoch k in O(window): the
+  // epochs older than the window at the anchor, moved to p̂(k) whenever p̂(k)
+  // leaves it by more than kFoldedFimTolerance of the range to the nearest UAV.
+  Mat2 folded_fim_at_estimate(PhaseEstimation& phase, const TrialRecord& record, int epoch) const;
 
   const MissionConfig& config_;
   EmitterEstimator& estimator_;
