@@ -32,7 +32,7 @@ struct StudyOptions {
   std::uint64_t seed = 1;
   int threads = 1;
   // Summary by default: a study reads only what it keeps, and a point of
-  // 300 fig7a trials is 15 MB with the trajectories, 1.5 MB without.
+  // 300 fig7a trials is 15 MB with the trajectories, 10 MB without.
   StoreMode store = StoreMode::summary;
   std::vector<std::string> formats{"png"};  // png and/or pdf
   Plotter plotter;
