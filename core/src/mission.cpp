@@ -138,8 +138,8 @@ void MissionRunner::estimate_epoch(int epoch, std::span<const Vec2> positions, s
     record.covariance[k] = Mat2::Constant(std::numeric_limits<double>::quiet_NaN());
     return;
   }
-  // The estimate's own covariance is the inverse of exactly this sum, the
-  // SPEC §16 definition: every epoch of the phase, each weighted at p̂(k)
+  // The estimate's own covariance is the inverse of this sum, the SPEC §16
+  // definition: every epoch of the phase, each weighted at p̂(k)
   // with the FIM code of the CRLB, so that NEES against it and against
   // the CRLB differ only in where the information is evaluated. Not the
   // estimator's JᵀJ: that carries the weights of its last reweighting
