@@ -40,14 +40,24 @@ find_package(MPI COMPONENTS CXX)
 include(CMakeDependentOption)
 cmake_dependent_option(UAVGEO_WITH_MPI "Distribute campaigns over MPI ranks" ON "MPI_FOUND" OFF)
 
-# One place for the flags every uavgeo target shares.
-add_library(uavgeo_build_flags INTERFACE)
-target_compile_options(uavgeo_build_flags INTERFACE -Wall -Wextra -Wpedantic
+# One place for the flags every uavgeo target shares: uavgeo_test_flags for
+# the test drivers, uavgeo_build_flags for the code they test (libraries,
+# app, benchmarks, fuzz targets), which adds the sanitizers' instrumentation.
+# The test drivers only link the sanitizer runtimes: what they check is the
+# libraries and the app, instrumented either way, and instrumenting the
+# GoogleTest-heavy test files more than doubled their compile time (26 s
+# against 12 s of CPU for test_measurement.cpp), most of the sanitized
+# build's.
+add_library(uavgeo_test_flags INTERFACE)
+target_compile_options(uavgeo_test_flags INTERFACE -Wall -Wextra -Wpedantic
   $<$<BOOL:${UAVGEO_WARNINGS_AS_ERRORS}>:-Werror>)
+add_library(uavgeo_build_flags INTERFACE)
+target_link_libraries(uavgeo_build_flags INTERFACE uavgeo_test_flags)
 if(UAVGEO_SANITIZERS)
   list(JOIN UAVGEO_SANITIZERS "," _uavgeo_sanitizers)
-  target_compile_options(uavgeo_build_flags INTERFACE -fsanitize=${_uavgeo_sanitizers} -fno-omit-frame-pointer -fno-sanitize-recover=all)
-  target_link_options(uavgeo_build_flags INTERFACE -fsanitize=${_uavgeo_sanitizers})
+  target_compile_options(uavgeo_test_flags INTERFACE -fno-omit-frame-pointer)
+  target_link_options(uavgeo_test_flags INTERFACE -fsanitize=${_uavgeo_sanitizers})
+  target_compile_options(uavgeo_build_flags INTERFACE -fsanitize=${_uavgeo_sanitizers} -fno-sanitize-recover=all)
 endif()
 
 # Version and git revision end up in every campaign file's provenance.
