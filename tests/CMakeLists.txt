@@ -54,6 +54,11 @@ uavgeo_add_test(test_analysis SOURCES analysis/test_comparison.cpp analysis/test
   analysis/test_mission_metrics.cpp analysis/test_study.cpp LIBS uavgeo::analysis uavgeo::estimators HDF5::HDF5)
 target_compile_definitions(test_analysis PRIVATE UAVGEO_PLOTTER="${PROJECT_SOURCE_DIR}/analysis/python/plot_figures.py")
 add_dependencies(test_analysis uavgeo)
+# Issue 15 item 6: the Python reader against the files and statistics of the app.
+uavgeo_add_test(test_python_reader SOURCES analysis/test_python_reader.cpp LIBS uavgeo::montecarlo HDF5::HDF5)
+target_compile_definitions(test_python_reader PRIVATE
+  UAVGEO_PYTHON_READER_TEST="${CMAKE_CURRENT_SOURCE_DIR}/analysis/test_uavgeo_io.py")
+add_dependencies(test_python_reader uavgeo)  # runs the executable
 # Issue #7: fault injection on the executable's files, numerical edge cases,
 # and the fuzzers' findings replayed.
 uavgeo_add_test(test_hardening_faults SOURCES hardening/test_fault_injection.cpp LIBS uavgeo::montecarlo HDF5::HDF5)
