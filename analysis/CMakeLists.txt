@@ -1,6 +1,9 @@
-# uavgeo::analysis — what the figures and `uavgeo compare` report, computed
-# from campaign files; and the figures pipeline.
+# uavgeo::analysis — what `uavgeo summary`, `compare`, the figures and
+# studies report, computed from campaign files, with its uncertainty; and the
+# figures pipeline.
 add_library(uavgeo_analysis
+  src/campaign_report.cpp
+  src/campaign_confidence.cpp
   src/campaign_cache.cpp
   src/comparison.cpp
   src/figures.cpp

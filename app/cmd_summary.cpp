@@ -1,5 +1,5 @@
 // uavgeo summary FILE.h5: per-phase MSE, CRLB, efficiency and time to
-// accuracy of a campaign (SPEC §10), from montecarlo/campaign_report.hpp.
+// accuracy of a campaign (SPEC §10), from analysis/campaign_report.hpp.
 #include <exception>
 #include <filesystem>
 #include <iostream>
@@ -8,8 +8,8 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "uavgeo/analysis/campaign_report.hpp"
 #include "uavgeo/montecarlo/campaign_file.hpp"
-#include "uavgeo/montecarlo/campaign_report.hpp"
 
 namespace uavgeo::cli {
 

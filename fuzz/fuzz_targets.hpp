@@ -15,11 +15,11 @@
 #include <string_view>
 #include <vector>
 
+#include "uavgeo/analysis/campaign_report.hpp"
 #include "uavgeo/analysis/comparison.hpp"
 #include "uavgeo/core/config_yaml.hpp"
 #include "uavgeo/core/study.hpp"
 #include "uavgeo/montecarlo/campaign_file.hpp"
-#include "uavgeo/montecarlo/campaign_report.hpp"
 
 namespace uavgeo::fuzz {
 

@@ -7,8 +7,6 @@ add_library(uavgeo_montecarlo
   src/h5.cpp
   src/campaign_file.cpp
   src/campaign_statistics.cpp
-  src/campaign_report.cpp
-  src/campaign_confidence.cpp
   src/campaign.cpp
   src/campaign_lock.cpp
   src/trial_worker.cpp

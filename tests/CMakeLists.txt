@@ -30,14 +30,14 @@ uavgeo_add_test(test_core_config SOURCES core/test_config.cpp core/test_config_l
 add_dependencies(test_core_config uavgeo)  # its end-to-end tests run the executable
 uavgeo_add_test(test_core_planner SOURCES core/test_planner.cpp core/test_planner_constraints.cpp LIBS uavgeo::core)
 uavgeo_add_test(test_estimators SOURCES estimators/test_mle_estimator.cpp LIBS uavgeo::estimators)
-uavgeo_add_test(test_montecarlo_file SOURCES montecarlo/test_campaign_file.cpp montecarlo/test_campaign_confidence.cpp
-                LIBS uavgeo::montecarlo HDF5::HDF5)
+# Its report tests print what `summary` does, which analysis/ holds.
+uavgeo_add_test(test_montecarlo_file SOURCES montecarlo/test_campaign_file.cpp LIBS uavgeo::analysis HDF5::HDF5)
 uavgeo_add_test(test_montecarlo_run SOURCES montecarlo/test_campaign_run.cpp LIBS uavgeo::montecarlo HDF5::HDF5)
 uavgeo_add_test(test_mission SOURCES mission/test_mission.cpp LIBS uavgeo::analysis uavgeo::estimators)
 uavgeo_add_test(test_mission_sensor_mixes SOURCES mission/test_sensor_mix_efficiency.cpp
   LIBS uavgeo::analysis uavgeo::estimators LABELS slow)
 uavgeo_add_test(test_mission_incremental SOURCES mission/test_incremental_estimator.cpp LIBS uavgeo::estimators)
-uavgeo_add_test(test_montecarlo_cli SOURCES montecarlo/test_campaign_cli.cpp LIBS uavgeo::montecarlo HDF5::HDF5)
+uavgeo_add_test(test_montecarlo_cli SOURCES montecarlo/test_campaign_cli.cpp LIBS uavgeo::analysis HDF5::HDF5)
 add_dependencies(test_montecarlo_cli uavgeo)  # runs the executable
 if(UAVGEO_WITH_MPI)
   target_compile_definitions(test_montecarlo_cli PRIVATE UAVGEO_WITH_MPI UAVGEO_MPIEXEC="${MPIEXEC_EXECUTABLE}")
@@ -50,7 +50,7 @@ uavgeo_add_test(test_montecarlo_sensor_mixes SOURCES montecarlo/test_sensor_mix_
 add_dependencies(test_montecarlo_sensor_mixes uavgeo)  # runs the executable
 uavgeo_add_test(test_montecarlo_statistics SOURCES montecarlo/test_campaign_statistics.cpp LIBS uavgeo::montecarlo LABELS slow)
 add_dependencies(test_montecarlo_statistics uavgeo)  # runs the executable
-uavgeo_add_test(test_analysis SOURCES analysis/test_comparison.cpp analysis/test_figures.cpp
+uavgeo_add_test(test_analysis SOURCES analysis/test_campaign_confidence.cpp analysis/test_comparison.cpp analysis/test_figures.cpp
   analysis/test_mission_metrics.cpp analysis/test_study.cpp LIBS uavgeo::analysis uavgeo::estimators HDF5::HDF5)
 target_compile_definitions(test_analysis PRIVATE UAVGEO_PLOTTER="${PROJECT_SOURCE_DIR}/analysis/python/plot_figures.py")
 add_dependencies(test_analysis uavgeo)

@@ -5,8 +5,8 @@
 #include <system_error>
 
 #include "uavgeo/analysis/campaign_cache.hpp"
+#include "uavgeo/analysis/campaign_report.hpp"
 #include "uavgeo/montecarlo/campaign_file.hpp"
-#include "uavgeo/montecarlo/campaign_report.hpp"
 
 namespace uavgeo {
 

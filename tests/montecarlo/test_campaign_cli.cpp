@@ -16,7 +16,7 @@
 
 #include "montecarlo/h5_compare.hpp"
 #include "support/run_process.hpp"
-#include "uavgeo/montecarlo/campaign_confidence.hpp"
+#include "uavgeo/analysis/campaign_confidence.hpp"
 #include "uavgeo/montecarlo/campaign_file.hpp"
 #include "uavgeo/montecarlo/campaign_statistics.hpp"
 #include "uavgeo/montecarlo/replay.hpp"

@@ -20,9 +20,9 @@
 
 #include "montecarlo/synthetic_trials.hpp"
 #include "support/run_process.hpp"
+#include "uavgeo/analysis/campaign_report.hpp"
 #include "uavgeo/montecarlo/campaign.hpp"
 #include "uavgeo/montecarlo/campaign_file.hpp"
-#include "uavgeo/montecarlo/campaign_report.hpp"
 #include "uavgeo/montecarlo/campaign_statistics.hpp"
 
 namespace uavgeo {

@@ -12,10 +12,10 @@
 #include <string>
 #include <vector>
 
+#include "uavgeo/analysis/campaign_confidence.hpp"
+#include "uavgeo/analysis/campaign_report.hpp"
 #include "uavgeo/analysis/mission_metrics.hpp"
-#include "uavgeo/montecarlo/campaign_confidence.hpp"
 #include "uavgeo/montecarlo/campaign_file.hpp"
-#include "uavgeo/montecarlo/campaign_report.hpp"
 
 namespace uavgeo {
 

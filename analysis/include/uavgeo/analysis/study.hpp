@@ -16,11 +16,11 @@
 #include <string>
 #include <vector>
 
+#include "uavgeo/analysis/campaign_confidence.hpp"
 #include "uavgeo/analysis/plotter.hpp"
 #include "uavgeo/core/stop.hpp"
 #include "uavgeo/core/study.hpp"
 #include "uavgeo/montecarlo/campaign.hpp"
-#include "uavgeo/montecarlo/campaign_confidence.hpp"
 #include "uavgeo/montecarlo/mpi_session.hpp"
 
 namespace uavgeo {

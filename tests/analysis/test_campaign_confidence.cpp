@@ -13,8 +13,8 @@
 #include <gtest/gtest.h>
 
 #include "montecarlo/synthetic_trials.hpp"
-#include "uavgeo/montecarlo/campaign_confidence.hpp"
-#include "uavgeo/montecarlo/campaign_report.hpp"
+#include "uavgeo/analysis/campaign_confidence.hpp"
+#include "uavgeo/analysis/campaign_report.hpp"
 #include "uavgeo/montecarlo/campaign_statistics.hpp"
 
 namespace uavgeo {

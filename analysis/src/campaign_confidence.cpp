@@ -1,11 +1,11 @@
-#include "uavgeo/montecarlo/campaign_confidence.hpp"
+#include "uavgeo/analysis/campaign_confidence.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
 
-#include "uavgeo/montecarlo/campaign_report.hpp"
+#include "uavgeo/analysis/campaign_report.hpp"
 #include "uavgeo/montecarlo/campaign_statistics.hpp"
 
 namespace uavgeo {

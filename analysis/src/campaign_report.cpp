@@ -1,4 +1,4 @@
-#include "uavgeo/montecarlo/campaign_report.hpp"
+#include "uavgeo/analysis/campaign_report.hpp"
 
 #include <algorithm>
 #include <cerrno>

@@ -14,8 +14,8 @@
 #include <string_view>
 #include <vector>
 
+#include "uavgeo/analysis/campaign_confidence.hpp"
 #include "uavgeo/core/geometry.hpp"
-#include "uavgeo/montecarlo/campaign_confidence.hpp"
 #include "uavgeo/montecarlo/campaign_file.hpp"
 #include "uavgeo/montecarlo/campaign_statistics.hpp"
 
