@@ -12,7 +12,6 @@ namespace uavgeo {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr std::int64_t kTrialsPerBlock = 256;
 // Beyond this many bootstrap sums (resamples × waypoints of a phase, 160 MB)
 // the time to accuracy is given without its interval.
 constexpr std::size_t kMaxBootstrapCells = 20'000'000;
@@ -57,7 +56,7 @@ struct PhaseAccumulator {
   Vec2 emitter = Vec2::Zero();
   RunningMoments final_error;
   RunningMoments crlb, paired_error;  // over the trials with an estimate and a finite CRLB
-  RunningMoments nees, nees_crlb;     // over the trials with an estimate and a positive definite P
+  NeesMoments nees;                   // over the trials with an estimate
   double cross_deviation = 0.0;  // Σ (c − c̄)(e − ē) over those, by Welford's co-moment update
   std::vector<double> error_sum, error_count;  // [kBootstrapResamples · waypoints] when bootstrapping
   std::vector<double> all_sum, all_count;      // [waypoints] of the whole sample
@@ -102,7 +101,6 @@ Estimate mean_estimate(const std::vector<double>& values) {
 
 std::vector<PhaseConfidence> phase_confidence(const CampaignFile& file) {
   const CampaignHeader& header = file.header();
-  const auto epochs = static_cast<std::size_t>(header.num_epochs());
   std::vector<PhaseAccumulator> phases;
   for (int k = 0; k < header.num_epochs();) {
     PhaseAccumulator phase;
@@ -124,81 +122,60 @@ std::vector<PhaseConfidence> phase_confidence(const CampaignFile& file) {
 
   std::mt19937_64 engine(kBootstrapSeed);
   std::vector<int> weights(kBootstrapResamples);
-  const std::vector<std::uint8_t> completed = file.completed();
-  std::vector<Vec2> estimates;
-  std::vector<Mat2> crlbs;
-  std::vector<Mat2> covariances;
-  std::vector<std::int8_t> statuses;
   std::vector<double> errors;
-  for (std::int64_t first = 0; first < header.trials; first += kTrialsPerBlock) {
-    const std::int64_t count = std::min(kTrialsPerBlock, header.trials - first);
-    // Rows of trials not run are fill values: a barely started campaign of
-    // many trials reads only its first blocks.
-    const auto block = completed.begin() + first;
-    if (std::none_of(block, block + count, [](std::uint8_t done) { return done != 0; })) continue;
-    file.read_estimates(first, count, estimates);
-    file.read_crlbs(first, count, crlbs);
-    file.read_covariances(first, count, covariances);
-    file.read_statuses(first, count, statuses);
-    for (std::int64_t j = 0; j < count; ++j) {
-      const std::int64_t trial = first + j;
-      if (completed[static_cast<std::size_t>(trial)] == 0) continue;
-      const std::size_t row = static_cast<std::size_t>(j) * epochs;
-      for (PhaseAccumulator& phase : phases) {
-        if (phase.bootstrapping()) {
-          for (int& w : weights) w = poisson_one(engine);
-        }
-        PhaseConfidence& out = phase.result;
-        ++out.trials;
-        errors.assign(static_cast<std::size_t>(phase.waypoints), kNaN);
-        for (int w = 0; w < phase.waypoints; ++w) {
-          const std::size_t at = row + static_cast<std::size_t>(phase.first_epoch + w);
-          const bool has_estimate = estimates[at].allFinite();
-          // -1 (not run) in a completed trial is a damaged file the reader let
-          // through: counted as no solve, never as an index.
-          if (statuses[at] < 0) continue;
-          const auto status = static_cast<std::size_t>(statuses[at]);
-          ++out.statuses.solves[status];
-          if (status != 0 && has_estimate) ++out.statuses.carried_forward;
-          if (!has_estimate) continue;
-          const double error = (estimates[at] - phase.emitter).squaredNorm();
-          errors[static_cast<std::size_t>(w)] = error;
-          phase.all_sum[static_cast<std::size_t>(w)] += error;
-          phase.all_count[static_cast<std::size_t>(w)] += 1.0;
-          if (!phase.bootstrapping()) continue;
-          for (int b = 0; b < kBootstrapResamples; ++b) {
-            const std::size_t cell = static_cast<std::size_t>(b) * static_cast<std::size_t>(phase.waypoints) +
-                                     static_cast<std::size_t>(w);
-            phase.error_sum[cell] += weights[static_cast<std::size_t>(b)] * error;
-            phase.error_count[cell] += weights[static_cast<std::size_t>(b)];
-          }
-        }
-        const std::size_t last = row + static_cast<std::size_t>(phase.first_epoch + phase.waypoints - 1);
-        const double final_error = errors.back();
-        if (statuses[last] == 0) {
-          ++out.statuses.final_converged;
-        } else if (std::isfinite(final_error)) {
-          ++out.statuses.final_carried_forward;
-        } else {
-          ++out.statuses.final_without_estimate;
-        }
-        if (!std::isfinite(final_error)) continue;
-        out.final_squared_error[static_cast<std::size_t>(trial)] = final_error;
-        phase.final_error.add(final_error);
-        const Vec2 deviation = estimates[last] - phase.emitter;
-        if (const double own = nees(deviation, covariances[last]); std::isfinite(own)) phase.nees.add(own);
-        if (const double bound = nees(deviation, crlbs[last]); std::isfinite(bound)) phase.nees_crlb.add(bound);
-        const double crlb_trace = crlbs[last].trace();
-        if (!std::isfinite(crlb_trace)) continue;
-        // Welford's co-moment: the deviation of c from its old mean times
-        // that of e from its new one.
-        const double crlb_delta = crlb_trace - phase.crlb.mean;
-        phase.crlb.add(crlb_trace);
-        phase.paired_error.add(final_error);
-        phase.cross_deviation += crlb_delta * (final_error - phase.paired_error.mean);
+  for_each_completed_trial(file, true, [&](const CompletedTrial& t) {
+    for (PhaseAccumulator& phase : phases) {
+      if (phase.bootstrapping()) {
+        for (int& w : weights) w = poisson_one(engine);
       }
+      PhaseConfidence& out = phase.result;
+      ++out.trials;
+      errors.assign(static_cast<std::size_t>(phase.waypoints), kNaN);
+      for (int w = 0; w < phase.waypoints; ++w) {
+        const auto at = static_cast<std::size_t>(phase.first_epoch + w);
+        const bool has_estimate = t.estimates[at].allFinite();
+        // -1 (not run) in a completed trial is a damaged file the reader let
+        // through: counted as no solve, never as an index.
+        if (t.statuses[at] < 0) continue;
+        const auto status = static_cast<std::size_t>(t.statuses[at]);
+        ++out.statuses.solves[status];
+        if (status != 0 && has_estimate) ++out.statuses.carried_forward;
+        if (!has_estimate) continue;
+        const double error = (t.estimates[at] - phase.emitter).squaredNorm();
+        errors[static_cast<std::size_t>(w)] = error;
+        phase.all_sum[static_cast<std::size_t>(w)] += error;
+        phase.all_count[static_cast<std::size_t>(w)] += 1.0;
+        if (!phase.bootstrapping()) continue;
+        for (int b = 0; b < kBootstrapResamples; ++b) {
+          const std::size_t cell = static_cast<std::size_t>(b) * static_cast<std::size_t>(phase.waypoints) +
+                                   static_cast<std::size_t>(w);
+          phase.error_sum[cell] += weights[static_cast<std::size_t>(b)] * error;
+          phase.error_count[cell] += weights[static_cast<std::size_t>(b)];
+        }
+      }
+      const auto last = static_cast<std::size_t>(phase.first_epoch + phase.waypoints - 1);
+      const double final_error = errors.back();
+      if (t.statuses[last] == 0) {
+        ++out.statuses.final_converged;
+      } else if (std::isfinite(final_error)) {
+        ++out.statuses.final_carried_forward;
+      } else {
+        ++out.statuses.final_without_estimate;
+      }
+      if (!std::isfinite(final_error)) continue;
+      out.final_squared_error[static_cast<std::size_t>(t.trial)] = final_error;
+      phase.final_error.add(final_error);
+      phase.nees.add(t.estimates[last] - phase.emitter, t.covariances[last], t.crlbs[last]);
+      const double crlb_trace = t.crlbs[last].trace();
+      if (!std::isfinite(crlb_trace)) continue;
+      // Welford's co-moment: the deviation of c from its old mean times
+      // that of e from its new one.
+      const double crlb_delta = crlb_trace - phase.crlb.mean;
+      phase.crlb.add(crlb_trace);
+      phase.paired_error.add(final_error);
+      phase.cross_deviation += crlb_delta * (final_error - phase.paired_error.mean);
     }
-  }
+  });
 
   std::vector<PhaseConfidence> results;
   for (PhaseAccumulator& phase : phases) {
@@ -219,10 +196,10 @@ std::vector<PhaseConfidence> phase_confidence(const CampaignFile& file) {
                            (static_cast<double>(n) * e * e));
     }
     out.efficiency = {ratio, ratio_se, ratio - kNormalQuantile975 * ratio_se, ratio + kNormalQuantile975 * ratio_se};
-    out.nees = estimate_of(phase.nees);
-    out.nees_crlb = estimate_of(phase.nees_crlb);
-    out.trials_with_nees = phase.nees.count;
-    out.trials_with_nees_crlb = phase.nees_crlb.count;
+    out.nees = estimate_of(phase.nees.own);
+    out.nees_crlb = estimate_of(phase.nees.crlb);
+    out.trials_with_nees = phase.nees.own.count;
+    out.trials_with_nees_crlb = phase.nees.crlb.count;
     out.waypoints_to_1km = waypoint_estimate(phase, 1000.0);
     out.waypoints_to_100m = waypoint_estimate(phase, 100.0);
     results.push_back(std::move(out));

@@ -37,6 +37,11 @@ double nees(const Vec2& error, const Mat2& covariance) {
   return cholesky.matrixL().solve(error).squaredNorm();
 }
 
+void NeesMoments::add(const Vec2& error, const Mat2& own_covariance, const Mat2& crlb_covariance) {
+  if (const double value = nees(error, own_covariance); std::isfinite(value)) own.add(value);
+  if (const double value = nees(error, crlb_covariance); std::isfinite(value)) crlb.add(value);
+}
+
 NeesBand nees_band(std::int64_t trials) {
   if (trials < 1) return {};
   const auto n = static_cast<double>(trials);
@@ -49,8 +54,7 @@ EpochStatisticsAccumulator::EpochStatisticsAccumulator(std::vector<Vec2> truth)
       error_(truth_.size()),
       error_with_crlb_(truth_.size()),
       crlb_trace_sum_(truth_.size(), 0.0),
-      nees_(truth_.size()),
-      nees_crlb_(truth_.size()) {}
+      nees_(truth_.size()) {}
 
 void EpochStatisticsAccumulator::add_trial(std::span<const Vec2> estimates, std::span<const Mat2> crlbs,
                                            std::span<const Mat2> covariances) {
@@ -59,8 +63,7 @@ void EpochStatisticsAccumulator::add_trial(std::span<const Vec2> estimates, std:
     const Vec2 deviation = estimates[k] - truth_[k];
     const double error = deviation.squaredNorm();
     error_[k].add(error);
-    if (const double own = nees(deviation, covariances[k]); std::isfinite(own)) nees_[k].add(own);
-    if (const double bound = nees(deviation, crlbs[k]); std::isfinite(bound)) nees_crlb_[k].add(bound);
+    nees_[k].add(deviation, covariances[k], crlbs[k]);
     const double crlb_trace = crlbs[k].trace();
     if (!std::isfinite(crlb_trace)) continue;
     // The same updates as error_[k] when every estimate has a CRLB, so the
@@ -85,10 +88,10 @@ EpochStatistics EpochStatisticsAccumulator::result() const {
   s.trials_with_nees.assign(epochs, 0);
   s.trials_with_nees_crlb.assign(epochs, 0);
   for (std::size_t k = 0; k < epochs; ++k) {
-    s.trials_with_nees[k] = nees_[k].count;
-    if (nees_[k].count > 0) s.nees[k] = nees_[k].mean;
-    s.trials_with_nees_crlb[k] = nees_crlb_[k].count;
-    if (nees_crlb_[k].count > 0) s.nees_crlb[k] = nees_crlb_[k].mean;
+    s.trials_with_nees[k] = nees_[k].own.count;
+    if (nees_[k].own.count > 0) s.nees[k] = nees_[k].own.mean;
+    s.trials_with_nees_crlb[k] = nees_[k].crlb.count;
+    if (nees_[k].crlb.count > 0) s.nees_crlb[k] = nees_[k].crlb.mean;
     const RunningMoments& all = error_[k];
     s.trials_with_estimate[k] = all.count;
     if (all.count == 0) continue;
@@ -113,11 +116,21 @@ EpochStatistics compute_epoch_statistics(const CampaignFile& file) {
     truth[k] = header.emitters.at(static_cast<std::size_t>(header.epochs.phase.at(k)));
   }
   EpochStatisticsAccumulator accumulator(std::move(truth));
+  for_each_completed_trial(file, false, [&](const CompletedTrial& t) {
+    accumulator.add_trial(t.estimates, t.crlbs, t.covariances);
+  });
+  return accumulator.result();
+}
 
+void for_each_completed_trial(const CampaignFile& file, bool with_statuses,
+                              const std::function<void(const CompletedTrial&)>& visit) {
+  const CampaignHeader& header = file.header();
+  const auto epochs = static_cast<std::size_t>(header.num_epochs());
   const std::vector<std::uint8_t> completed = file.completed();
   std::vector<Vec2> estimates;
   std::vector<Mat2> crlbs;
   std::vector<Mat2> covariances;
+  std::vector<std::int8_t> statuses;
   for (std::int64_t first = 0; first < header.trials; first += kTrialsPerBlock) {
     const std::int64_t count = std::min(kTrialsPerBlock, header.trials - first);
     // Rows of trials not run are fill values: a barely started campaign of
@@ -127,15 +140,17 @@ EpochStatistics compute_epoch_statistics(const CampaignFile& file) {
     file.read_estimates(first, count, estimates);
     file.read_crlbs(first, count, crlbs);
     file.read_covariances(first, count, covariances);
+    if (with_statuses) file.read_statuses(first, count, statuses);
     for (std::int64_t j = 0; j < count; ++j) {
       if (completed[static_cast<std::size_t>(first + j)] == 0) continue;
       const std::size_t offset = static_cast<std::size_t>(j) * epochs;
-      accumulator.add_trial(std::span<const Vec2>(estimates).subspan(offset, epochs),
-                            std::span<const Mat2>(crlbs).subspan(offset, epochs),
-                            std::span<const Mat2>(covariances).subspan(offset, epochs));
+      CompletedTrial trial{first + j, std::span<const Vec2>(estimates).subspan(offset, epochs),
+                           std::span<const Mat2>(crlbs).subspan(offset, epochs),
+                           std::span<const Mat2>(covariances).subspan(offset, epochs), {}};
+      if (with_statuses) trial.statuses = std::span<const std::int8_t>(statuses).subspan(offset, epochs);
+      visit(trial);
     }
   }
-  return accumulator.result();
 }
 
 }  // namespace uavgeo

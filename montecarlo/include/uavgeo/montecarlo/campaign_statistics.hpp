@@ -27,6 +27,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <span>
 #include <vector>
@@ -83,6 +84,16 @@ struct RunningMoments {
   double variance() const;
 };
 
+// The mean NEES against the estimator's own covariance and against the
+// CRLB, each over the estimates whose P is positive definite: what /summary
+// keeps per epoch and `summary` at each phase's end.
+struct NeesMoments {
+  RunningMoments own;
+  RunningMoments crlb;
+  // `error` = p̂ − p of one estimate.
+  void add(const Vec2& error, const Mat2& own_covariance, const Mat2& crlb_covariance);
+};
+
 // Adds trials one at a time, in trial order (Welford's update, so the
 // standard error needs one pass and no stored squares).
 class EpochStatisticsAccumulator {
@@ -101,9 +112,22 @@ class EpochStatisticsAccumulator {
   std::vector<RunningMoments> error_;            // [K] over the trials with an estimate
   std::vector<RunningMoments> error_with_crlb_;  // [K] over those with a finite CRLB too
   std::vector<double> crlb_trace_sum_;         // [K] over the latter
-  std::vector<RunningMoments> nees_;           // [K] over the trials with an estimate and a usable own covariance
-  std::vector<RunningMoments> nees_crlb_;      // [K] over those with an estimate and a usable CRLB
+  std::vector<NeesMoments> nees_;              // [K] over the trials with an estimate
 };
+
+// One completed trial's [K] rows, as for_each_completed_trial reads them.
+struct CompletedTrial {
+  std::int64_t trial = 0;
+  std::span<const Vec2> estimates;
+  std::span<const Mat2> crlbs;
+  std::span<const Mat2> covariances;
+  std::span<const std::int8_t> statuses;  // empty unless asked for
+};
+
+// Visits the completed trials of `file` in trial order, reading their rows
+// in blocks of trials: bounded memory over any N.
+void for_each_completed_trial(const CampaignFile& file, bool with_statuses,
+                              const std::function<void(const CompletedTrial&)>& visit);
 
 // The statistics of every completed trial in `file`, read in blocks of trials.
 EpochStatistics compute_epoch_statistics(const CampaignFile& file);
