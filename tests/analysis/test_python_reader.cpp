@@ -87,8 +87,8 @@ class PythonReader : public ::testing::Test {
     const testing::ProcessResult run = testing::run_process(arguments, scratch_);
     ASSERT_EQ(run.exit_code, 0) << run.err;
   }
-  // Six trials of two 10-waypoint phases: the first epochs of each phase have
-  // no estimate yet, later ones do.
+  // Six trials of two 10-waypoint phases; every epoch of these has an
+  // estimate and a finite CRLB, hence punch_holes().
   void campaign(const std::string& config, const std::string& out, const std::vector<std::string>& extra) {
     std::vector<std::string> arguments{"campaign", std::string(UAVGEO_CONFIGS_DIR) + "/" + config + ".yaml",
                                        "--trials", "6", "--seed", "3", "--out", (scratch_ / out).string(), "--set",
