@@ -1,6 +1,6 @@
 // uavgeo campaign CONFIG --trials N --seed S --out FILE.h5 [--threads T]
 //   [--set k=v]... [--resume] [--store full|summary] [--force]   (SPEC §10)
-//   [--flush-interval SECONDS]
+//   [--flush-interval SECONDS] [--shard I/N]
 // Wires the command line to montecarlo/campaign.hpp, which does the work.
 #include <cstdint>
 #include <cstdio>
@@ -28,6 +28,7 @@ struct CampaignArguments {
   std::string output;
   std::string threads = std::to_string(default_thread_count());
   std::string store = "full";
+  std::string shard;  // empty: the whole campaign
   bool resume = false;
   bool force = false;
   double flush_interval_s = CampaignOptions{}.flush_interval_s;
@@ -41,6 +42,17 @@ int run_campaign_command(const CampaignArguments& arguments) {
                                                         std::numeric_limits<std::uint64_t>::max());
   const auto threads = parse_integer_option<int>("campaign", "--threads", arguments.threads, 1, kMaxThreads);
   if (!trials || !seed || !threads) return kExitBadInput;
+  std::optional<Shard> shard;
+  if (!arguments.shard.empty()) {
+    shard = Shard::parse(arguments.shard);
+    if (!shard) {
+      if (mpi.is_root()) {
+        std::cerr << "uavgeo campaign: error: --shard: expected I/N, whole numbers with 0 <= I < N, got \""
+                  << arguments.shard << "\"\n";
+      }
+      return kExitBadInput;
+    }
+  }
   std::optional<MissionConfig> config;
   if (mpi.is_root()) {
     config = load_config_or_report(arguments.config, arguments.overrides);
@@ -53,6 +65,7 @@ int run_campaign_command(const CampaignArguments& arguments) {
   options.threads = *threads;
   options.inputs = {arguments.config};
   options.store = store_mode_from_string(arguments.store).value_or(StoreMode::full);
+  options.shard = shard;
   options.output = arguments.output;
   options.resume = arguments.resume;
   options.force = arguments.force;
@@ -91,6 +104,10 @@ void register_campaign(CLI::App& app) {
       ->type_name("INT")
       ->capture_default_str();
   add_set_option(*campaign, arguments->overrides);
+  campaign->add_option("--shard", arguments->shard,
+                       "Run only shard I of N: trials floor(I*T/N) to floor((I+1)*T/N)-1 of the --trials T campaign, "
+                       "into a shard file that uavgeo merge joins with the others (0 <= I < N <= T)")
+      ->type_name("I/N");
   campaign->add_flag("--resume", arguments->resume,
                      "Finish an interrupted campaign: run only its missing trials; with a larger --trials, grow a "
                      "finished or interrupted one to that many (the result equals a fresh run)");

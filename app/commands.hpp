@@ -115,5 +115,6 @@ void register_compare(CLI::App& app);
 void register_figures(CLI::App& app);
 void register_study(CLI::App& app);
 void register_replay(CLI::App& app);
+void register_merge(CLI::App& app);
 
 }  // namespace uavgeo::cli

@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   cli::register_figures(app);
   cli::register_study(app);
   cli::register_replay(app);
+  cli::register_merge(app);
 
   try {
     app.parse(argc, argv);

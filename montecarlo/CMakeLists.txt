@@ -13,6 +13,7 @@ add_library(uavgeo_montecarlo
   src/campaign_lock.cpp
   src/trial_worker.cpp
   src/replay.cpp
+  src/merge.cpp
   src/trial_codec.cpp
   src/chunk_filter.cpp
   src/progress.cpp

@@ -42,6 +42,12 @@ add_dependencies(test_montecarlo_cli uavgeo)  # runs the executable
 if(UAVGEO_WITH_MPI)
   target_compile_definitions(test_montecarlo_cli PRIVATE UAVGEO_WITH_MPI UAVGEO_MPIEXEC="${MPIEXEC_EXECUTABLE}")
 endif()
+# Issue 15 item 1: campaign --shard, uavgeo merge, and the Slurm array script.
+uavgeo_add_test(test_montecarlo_shards SOURCES montecarlo/test_shards_cli.cpp LIBS uavgeo::montecarlo HDF5::HDF5)
+add_dependencies(test_montecarlo_shards uavgeo)  # runs the executable
+if(UAVGEO_WITH_MPI)
+  target_compile_definitions(test_montecarlo_shards PRIVATE UAVGEO_WITH_MPI UAVGEO_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+endif()
 # Issue 15 item 4: `uavgeo replay` of real campaigns, and of damaged copies.
 uavgeo_add_test(test_montecarlo_replay SOURCES montecarlo/test_replay.cpp LIBS uavgeo::montecarlo HDF5::HDF5)
 add_dependencies(test_montecarlo_replay uavgeo)  # runs the executable

@@ -23,6 +23,7 @@
 #include "uavgeo/core/random.hpp"
 #include "uavgeo/montecarlo/campaign_statistics.hpp"
 #include "uavgeo/montecarlo/campaign_lock.hpp"
+#include "uavgeo/montecarlo/interrupt.hpp"
 #include "uavgeo/montecarlo/progress.hpp"
 #include "trial_codec.hpp"
 
@@ -39,13 +40,6 @@ constexpr double kRoundSeconds = 2.0;
 // small (counted uncompressed, an upper bound of what travels).
 constexpr std::size_t kMaxRoundBytesPerRank = std::size_t{256} << 20;
 
-std::string signal_name(int signal) {
-  if (signal == SIGINT) return "SIGINT";
-  if (signal == SIGTERM) return "SIGTERM";
-  if (signal == SIGHUP) return "SIGHUP";
-  return "signal " + std::to_string(signal);
-}
-
 std::size_t record_bytes(const CampaignHeader& header) {
   const auto k = static_cast<std::size_t>(header.num_epochs());
   const auto u = static_cast<std::size_t>(header.num_uavs);
@@ -54,12 +48,43 @@ std::size_t record_bytes(const CampaignHeader& header) {
          (sizeof(std::int8_t) + sizeof(std::int32_t) + u) * k;
 }
 
-std::vector<std::int64_t> missing_trials(const std::vector<std::uint8_t>& completed) {
+// The trials of `header`'s range (a shard's, else all) not yet completed.
+std::vector<std::int64_t> missing_trials(const CampaignHeader& header, const std::vector<std::uint8_t>& completed) {
   std::vector<std::int64_t> missing;
-  for (std::size_t n = 0; n < completed.size(); ++n) {
-    if (completed[n] == 0) missing.push_back(static_cast<std::int64_t>(n));
+  const TrialRange range = header.trial_range();
+  for (std::int64_t n = range.first; n < range.end; ++n) {
+    if (completed[static_cast<std::size_t>(n)] == 0) missing.push_back(n);
   }
   return missing;
+}
+
+// A shard's file is finished without /summary, which is the merged file's.
+bool is_finished(const CampaignFile& file) {
+  return (file.header().shard || file.statistics()) && missing_trials(file.header(), file.completed()).empty();
+}
+
+// "25 trials", or "shard 1/4's 25 trials (25 to 49 of 100)".
+std::string trials_text(const CampaignHeader& header) {
+  const TrialRange range = header.trial_range();
+  const std::string count = std::to_string(range.size()) + " trial" + (range.size() == 1 ? "" : "s");
+  if (!header.shard) return count;
+  return "shard " + header.shard->text() + "'s " + count + " (" + std::to_string(range.first) + " to " +
+         std::to_string(range.end - 1) + " of " + std::to_string(header.trials) + ")";
+}
+
+std::string shard_text(const CampaignHeader& header) {
+  if (!header.shard) return "a whole campaign";
+  return "shard " + header.shard->text() + " of a " + std::to_string(header.trials) + "-trial campaign";
+}
+
+// Why an existing file is not the output `expected` continues: another
+// campaign, or another shard. A shard is one range of one trial count, so it
+// is neither grown nor continued as another.
+std::string output_mismatch(const CampaignHeader& stored, const CampaignHeader& expected) {
+  if (std::string mismatch = campaign_mismatch(stored, expected); !mismatch.empty()) return mismatch;
+  if (!stored.shard && !expected.shard) return {};
+  if (stored.shard == expected.shard && stored.trials == expected.trials) return {};
+  return "it is " + shard_text(stored) + ", not " + shard_text(expected);
 }
 
 // A resume never writes into the file that a stopped process left: killed in
@@ -145,8 +170,9 @@ std::string_view file_kind(std::filesystem::file_type type) {
   }
 }
 
-// Why `path` may not be written (replaced or renamed over), or empty.
-std::string unwritable_output(const std::filesystem::path& path, const CampaignOptions& options) {
+}  // namespace
+
+std::string unwritable_output(const std::filesystem::path& path, std::span<const std::filesystem::path> inputs) {
   std::error_code ec;
   const std::filesystem::file_status status = std::filesystem::status(path, ec);
   if (!std::filesystem::exists(status)) return {};
@@ -154,13 +180,15 @@ std::string unwritable_output(const std::filesystem::path& path, const CampaignO
     return path.string() + " is " + std::string(file_kind(status.type())) +
            "; --out takes the name of a regular file, and " + path.string() + " is not replaced, even with --force";
   }
-  for (const std::filesystem::path& input : options.inputs) {
+  for (const std::filesystem::path& input : inputs) {
     if (std::filesystem::equivalent(input, path, ec)) {
-      return path.string() + " is the input " + input.string() + "; the campaign would overwrite it: choose another --out";
+      return path.string() + " is the input " + input.string() + "; writing it would overwrite it: choose another output";
     }
   }
   return {};
 }
+
+namespace {
 
 // Memory the writing process needs whatever the trials do: HDF5 keeps the
 // chunk index of every trial in its metadata cache until the file is closed
@@ -185,12 +213,14 @@ std::string gigabytes(double bytes) {
 }
 
 std::string exceeds_memory(const CampaignHeader& header, int requested_threads) {
-  const auto threads = std::min<std::int64_t>(requested_threads, header.trials);
-  const double index = static_cast<double>(header.trials) * static_cast<double>(kIndexBytesPerTrial);
+  // Chunks of trials outside a shard's range are never allocated.
+  const std::int64_t trials = header.trial_range().size();
+  const auto threads = std::min<std::int64_t>(requested_threads, trials);
+  const double index = static_cast<double>(trials) * static_cast<double>(kIndexBytesPerTrial);
   const double buffers = 3.0 * static_cast<double>(threads) * static_cast<double>(record_bytes(header));
   const auto available = static_cast<double>(physical_memory_bytes());
   if (index + buffers <= available) return {};
-  return "a campaign of " + std::to_string(header.trials) + " trials with " + std::to_string(threads) +
+  return "a campaign of " + std::to_string(trials) + " trials with " + std::to_string(threads) +
          " threads needs about " + gigabytes(index + buffers) + " of memory (the file's index, about " +
          std::to_string(kIndexBytesPerTrial) + " bytes per trial, and " + gigabytes(buffers) +
          " of trial buffers), more than this machine's " + gigabytes(available) +
@@ -261,7 +291,7 @@ FinalVerdict judge_final(const CampaignHeader& header, const OutputRule& rule, c
   try {
     CampaignFile existing = CampaignFile::open(final_path, false);
     const std::int64_t stored_trials = existing.header().trials;
-    if (std::string mismatch = campaign_mismatch(existing.header(), header); !mismatch.empty()) {
+    if (std::string mismatch = output_mismatch(existing.header(), header); !mismatch.empty()) {
       refusal = not_this_campaign(mismatch);
     } else if (stored_trials < header.trials) {
       verdict.smaller = std::move(existing);
@@ -269,7 +299,7 @@ FinalVerdict judge_final(const CampaignHeader& header, const OutputRule& rule, c
     } else if (stored_trials > header.trials) {
       refusal = final_path.string() + " exists: " + more_trials_than_asked(stored_trials, header.trials) +
                 "; --force replaces it";
-    } else if (existing.statistics() && missing_trials(existing.completed()).empty()) {
+    } else if (is_finished(existing)) {
       verdict.decided.emplace().plan.already_complete = 1;
       return verdict;
     } else {
@@ -287,7 +317,7 @@ FinalVerdict judge_final(const CampaignHeader& header, const OutputRule& rule, c
 void carry_into(const CampaignFile& source, const CampaignHeader& header, const std::filesystem::path& partial,
                 PreparedOutput& out) {
   out.file = carry_over(source, header.trials, partial);
-  out.plan.missing = missing_trials(out.file->completed());
+  out.plan.missing = missing_trials(header, out.file->completed());
   const std::int64_t stored_trials = source.header().trials;
   if (stored_trials < header.trials) {
     out.note = growth_note(source.path(), stored_trials, header.trials, out.plan.missing.size());
@@ -299,7 +329,7 @@ void resume_partial(const CampaignHeader& header, const std::filesystem::path& p
   try {
     // Read-only until it is replaced: a refused resume leaves the file untouched.
     const CampaignFile stopped = CampaignFile::open(partial, false);
-    std::string mismatch = campaign_mismatch(stopped.header(), header);
+    std::string mismatch = output_mismatch(stopped.header(), header);
     if (mismatch.empty() && stopped.header().trials > header.trials) {
       mismatch = more_trials_than_asked(stopped.header().trials, header.trials);
     }
@@ -328,15 +358,16 @@ void start_new(const CampaignHeader& header, const std::filesystem::path& partia
                 "); check that its directory exists and is writable";
     return;
   }
-  out.plan.missing.resize(static_cast<std::size_t>(header.trials));
-  std::iota(out.plan.missing.begin(), out.plan.missing.end(), std::int64_t{0});
+  const TrialRange range = header.trial_range();
+  out.plan.missing.resize(static_cast<std::size_t>(range.size()));
+  std::iota(out.plan.missing.begin(), out.plan.missing.end(), range.first);
 }
 
 PreparedOutput prepare_output(const CampaignHeader& header, const CampaignOptions& options) {
   const std::filesystem::path& final_path = options.output;
   const std::filesystem::path partial = partial_path(final_path);
   for (const std::filesystem::path& path : {final_path, partial}) {
-    if (std::string why = unwritable_output(path, options); !why.empty()) return refused(std::move(why));
+    if (std::string why = unwritable_output(path, options.inputs); !why.empty()) return refused(std::move(why));
   }
   if (std::string why = exceeds_memory(header, options.threads); !why.empty()) return refused(std::move(why));
   std::variant<CampaignLock, std::string> lock = CampaignLock::acquire(final_path);
@@ -576,16 +607,19 @@ CampaignResult finish_on_root(const CampaignOptions& options, CampaignFile& file
       result.status = CampaignStatus::interrupted;
       progress.finish("interrupted", run_detail);
       cause = "interrupted by " + signal_name(outcome.stop_reason);
-      kept = std::to_string(done) + " of " + std::to_string(options.trials) + " trials are kept in " + partial.string();
+      kept = std::to_string(done) + " of " + trials_text(file.header()) + " are kept in " + partial.string();
       next = "run the same command with --resume to finish the campaign";
     } else {
       // A partial file already has them when only the rename failed last
       // time (a read-only directory); they are a function of the trials.
-      if (!file.statistics()) file.write_statistics(compute_epoch_statistics(file));
+      // A shard's are the merged file's (SPEC §17).
+      const std::optional<Shard> shard = file.header().shard;
+      if (!shard && !file.statistics()) file.write_statistics(compute_epoch_statistics(file));
       file.close();
       std::filesystem::rename(partial, options.output);
       result.status = CampaignStatus::completed;
-      progress.finish("campaign", run_detail + ", wrote " + options.output.string());
+      progress.finish("campaign", run_detail + ", wrote " + options.output.string() +
+                                      (shard ? " (" + trials_text(file.header()) + "; uavgeo merge joins the shards)" : ""));
       return result;
     }
   } catch (const std::exception& e) {
@@ -623,6 +657,10 @@ std::string CampaignOptions::validate() const {
   if (threads < 1 || threads > kMaxThreads) {
     return "--threads must be from 1 to " + std::to_string(kMaxThreads) + " (got " + std::to_string(threads) + ")";
   }
+  if (shard && !shard->fits(trials)) {
+    return "--shard " + shard->text() + ": a shard I/N has 0 <= I < N, and N at most --trials " +
+           std::to_string(trials) + " (a shard of no trials would only make an empty file)";
+  }
   if (output.empty()) return "--out needs a file name";
   if (!(flush_interval_s > 0.0) || !std::isfinite(flush_interval_s)) {
     return "--flush-interval must be a positive, finite number of seconds";
@@ -656,7 +694,9 @@ CampaignResult run_campaign(const MissionConfig& config, const CampaignOptions& 
                             const TrialWorkerFactory& workers, const MpiSession& mpi) {
   if (std::string problem = options.validate(); !problem.empty()) return bad_input(std::move(problem));
   if (!mpi.configuration_error().empty()) return bad_input(mpi.configuration_error());
-  const CampaignHeader header = CampaignHeader::from_config(config, options.seed, options.trials, options.store);
+  CampaignHeader header = CampaignHeader::from_config(config, options.seed, options.trials, options.store);
+  header.shard = options.shard;
+  const std::int64_t to_hold = header.trial_range().size();
 
   PreparedOutput prepared;
   if (mpi.is_root()) prepared = prepare_output(header, options);
@@ -665,7 +705,7 @@ CampaignResult run_campaign(const MissionConfig& config, const CampaignOptions& 
   if (plan.already_complete != 0) {
     CampaignResult result;
     result.status = CampaignStatus::completed;
-    result.trials_done = options.trials;
+    result.trials_done = to_hold;
     result.message = options.output.string() + " is already complete; nothing to do";
     return result;
   }
@@ -683,13 +723,13 @@ CampaignResult run_campaign(const MissionConfig& config, const CampaignOptions& 
                  options.threads);
   }
 
-  const std::int64_t already_done = options.trials - static_cast<std::int64_t>(plan.missing.size());
+  const std::int64_t already_done = to_hold - static_cast<std::int64_t>(plan.missing.size());
   if (notes != nullptr) {
-    std::fprintf(notes, "running %zu of %lld trials on %d thread%s x %zu rank%s into %s\n", plan.missing.size(),
-                 static_cast<long long>(options.trials), threads, threads == 1 ? "" : "s", ranks, ranks == 1 ? "" : "s",
+    std::fprintf(notes, "running %zu of %s on %d thread%s x %zu rank%s into %s\n", plan.missing.size(),
+                 trials_text(header).c_str(), threads, threads == 1 ? "" : "s", ranks, ranks == 1 ? "" : "s",
                  partial_path(options.output).c_str());
   }
-  ProgressReporter progress(notes, options.trials, already_done);
+  ProgressReporter progress(notes, to_hold, already_done);
   std::optional<Writer> writer;
   if (mpi.is_root()) writer.emplace(*prepared.file, progress, options.flush_interval_s, already_done);
   ThreadPool pool(threads, workers, header);

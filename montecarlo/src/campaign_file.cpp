@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -445,6 +446,22 @@ bool is_status_code(std::int8_t code) {
 
 std::string_view to_string(StoreMode mode) { return mode == StoreMode::full ? "full" : "summary"; }
 
+std::optional<Shard> Shard::parse(std::string_view text) {
+  const std::size_t slash = text.find('/');
+  if (slash == std::string_view::npos) return std::nullopt;
+  const auto integer = [](std::string_view digits) -> std::optional<std::int64_t> {
+    std::int64_t value = 0;
+    const char* const end = digits.data() + digits.size();
+    const auto [stop, error] = std::from_chars(digits.data(), end, value);
+    if (digits.empty() || digits.front() == '-' || error != std::errc{} || stop != end) return std::nullopt;
+    return value;
+  };
+  const std::optional<std::int64_t> index = integer(text.substr(0, slash));
+  const std::optional<std::int64_t> count = integer(text.substr(slash + 1));
+  if (!index || !count || *index >= *count) return std::nullopt;
+  return Shard{.index = *index, .count = *count};
+}
+
 std::optional<StoreMode> store_mode_from_string(std::string_view text) {
   if (text == "full") return StoreMode::full;
   if (text == "summary") return StoreMode::summary;
@@ -675,6 +692,7 @@ struct CampaignFile::Impl {
   }
 
   void read_header();
+  void read_shard();
   void check_header();
   void open_trial_datasets();
   void check_slot_attributes(const h5::Handle& measurements) const;
@@ -694,6 +712,14 @@ void CampaignFile::Impl::write_header() {
   h5::write_attribute(file, "noise", kNoiseDescription);
   h5::write_scalar_attribute<std::int64_t>(file, "trials", header.trials);
   h5::write_attribute(file, "store", to_string(header.store));
+  if (header.shard) {
+    // The range as well as I/N, for a reader that does not know the rule.
+    const TrialRange range = header.trial_range();
+    h5::write_scalar_attribute<std::int64_t>(file, "shard_index", header.shard->index);
+    h5::write_scalar_attribute<std::int64_t>(file, "shard_count", header.shard->count);
+    h5::write_scalar_attribute<std::int64_t>(file, "shard_first_trial", range.first);
+    h5::write_scalar_attribute<std::int64_t>(file, "shard_end_trial", range.end);
+  }
   h5::write_attribute(file, "name", header.mission_name);
   h5::write_string_dataset(file, "config", header.config_yaml);
 
@@ -799,6 +825,7 @@ void CampaignFile::Impl::read_header() {
   const std::optional<StoreMode> store = store_mode_from_string(h5::read_string_attribute(file, "store"));
   if (!store) throw std::runtime_error(path.string() + " has an unknown store mode");
   header.store = *store;
+  if (h5::has_attribute(file, "shard_index")) read_shard();
   header.mission_name = h5::read_string_attribute(file, "name");
   header.config_yaml = h5::read_string_dataset(file, "config");
 
@@ -848,6 +875,27 @@ void CampaignFile::Impl::read_header() {
   if (header.repeats < 1) {
     refuse(path, "the attribute measurements_per_waypoint of /trials = " + std::to_string(header.repeats) +
                      ", but a waypoint has a measurement at least");
+  }
+}
+
+void CampaignFile::Impl::read_shard() {
+  const auto read = [&](const char* name) { return h5::read_scalar_attribute<std::int64_t>(file, name); };
+  const Shard shard{.index = read("shard_index"), .count = read("shard_count")};
+  const std::string what = "the attributes shard_index, shard_count of / = " + std::to_string(shard.index) + ", " +
+                           std::to_string(shard.count);
+  // A damaged count must not overflow index · trials in trial_range().
+  if (!shard.fits(header.trials) || header.trials > std::numeric_limits<std::int64_t>::max() / shard.count) {
+    refuse(path, what + ", but a shard I/N of a campaign of T = " + std::to_string(header.trials) +
+                     " trials has 0 <= I < N <= T");
+  }
+  header.shard = shard;
+  const TrialRange range = header.trial_range();
+  const std::int64_t first = read("shard_first_trial");
+  const std::int64_t end = read("shard_end_trial");
+  if (first != range.first || end != range.end) {
+    refuse(path, "the attributes shard_first_trial, shard_end_trial of / = " + std::to_string(first) + ", " +
+                     std::to_string(end) + ", but shard " + shard.text() + " of " + std::to_string(header.trials) +
+                     " trials is trials " + std::to_string(range.first) + " to " + std::to_string(range.end - 1));
   }
 }
 

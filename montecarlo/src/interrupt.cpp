@@ -3,6 +3,7 @@
 #include <array>
 #include <csignal>
 #include <cstring>
+#include <string>
 
 #include <unistd.h>
 
@@ -32,6 +33,13 @@ extern "C" void request_stop_on_signal(int signal_number) {
 }
 
 }  // namespace
+
+std::string signal_name(int signal) {
+  if (signal == SIGINT) return "SIGINT";
+  if (signal == SIGTERM) return "SIGTERM";
+  if (signal == SIGHUP) return "SIGHUP";
+  return "signal " + std::to_string(signal);
+}
 
 InterruptScope::InterruptScope() {
   g_stop.reset();

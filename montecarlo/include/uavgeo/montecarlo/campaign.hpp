@@ -31,6 +31,8 @@
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -59,6 +61,10 @@ struct CampaignOptions {
   // threads than it has trials to run, and says so.
   int threads = 1;
   StoreMode store = StoreMode::full;
+  // --shard I/N: run only trials [⌊I·T/N⌋, ⌊(I+1)·T/N⌋) of the T = `trials`
+  // campaign into a shard's file (campaign_file.hpp, Shard), 0 <= I < N <= T;
+  // `merge_shards` joins the shards. Resumed as one; never grown.
+  std::optional<Shard> shard;
   // The final file name; the campaign writes to `output` + ".partial" first.
   std::filesystem::path output;
   // Files the campaign reads (its config): the output may not be one of them.
@@ -84,6 +90,10 @@ struct CampaignOptions {
 };
 
 std::filesystem::path partial_path(const std::filesystem::path& output);
+
+// Why `path` may not be written (replaced or renamed over), or empty: it is
+// not a regular file, or it is one of `inputs`; --force changes neither.
+std::string unwritable_output(const std::filesystem::path& path, std::span<const std::filesystem::path> inputs);
 
 enum class CampaignStatus {
   completed,        // every trial and the statistics are in `output`

@@ -6,7 +6,8 @@
 // T threats); "full" marks datasets that only --store full keeps:
 //   /                      attributes format="uavgeo-campaign", format_version=6, version,
 //                          git_revision, created (ISO 8601 UTC), seed (uint64), noise (SPEC §15),
-//                          trials (int64), store
+//                          trials (int64), store; a shard's file also shard_index, shard_count,
+//                          shard_first_trial, shard_end_trial (int64, SPEC §17)
 //   /config                string, the resolved YAML of the mission
 //   /epochs/phase          [K] int32          /epochs/waypoint_in_phase [K] int32
 //   /epochs/time           [K] float64 s      /epochs/beta              [K] float64
@@ -72,6 +73,32 @@ enum class StoreMode { full, summary };
 std::string_view to_string(StoreMode);
 std::optional<StoreMode> store_mode_from_string(std::string_view);
 
+// `campaign --shard I/N` (SPEC §17): trials [⌊I·T/N⌋, ⌊(I+1)·T/N⌋) of a
+// T-trial campaign. A shard's file is that campaign's file, all T rows, with
+// only its range run and marked, so that `merge` copies each trial's chunks
+// to the same row and a shard of another campaign is told apart by the same
+// header comparison as a resume; it has no /summary, which is over all T.
+struct Shard {
+  std::int64_t index = 0;  // I, in [0, count)
+  std::int64_t count = 1;  // N, in [1, T]: every shard runs a trial at least
+
+  std::int64_t first_trial(std::int64_t trials) const { return index * trials / count; }
+  std::int64_t end_trial(std::int64_t trials) const { return (index + 1) * trials / count; }
+  std::string text() const { return std::to_string(index) + "/" + std::to_string(count); }
+  // A shard of a `trials`-trial campaign: 0 <= I < N <= T.
+  bool fits(std::int64_t trials) const { return index >= 0 && index < count && count <= trials; }
+  bool operator==(const Shard&) const = default;
+  // "I/N" exactly (no sign, no spaces), with 0 <= I < N; nullopt otherwise.
+  static std::optional<Shard> parse(std::string_view text);
+};
+
+// Trials [first, end) of a campaign file: the ones it runs and holds.
+struct TrialRange {
+  std::int64_t first = 0;
+  std::int64_t end = 0;
+  std::int64_t size() const { return end - first; }
+};
+
 // Everything in a campaign file except the per-trial rows.
 struct CampaignHeader {
   int format_version = kCampaignFormatVersion;  // of the file read; a new one is in the current format
@@ -92,8 +119,14 @@ struct CampaignHeader {
   std::string version;       // program version that created the file
   std::string git_revision;  // of the source it was built from
   std::string created;       // ISO 8601 UTC, when the campaign started
+  std::optional<Shard> shard;  // set in a shard's file; `trials` is then the whole campaign's T
 
   int num_epochs() const { return epochs.num_epochs(); }
+  // The shard's trials, else all of them.
+  TrialRange trial_range() const {
+    if (!shard) return {0, trials};
+    return {shard->first_trial(trials), shard->end_trial(trials)};
+  }
 
   // The header of a new campaign of `config`, stamped with this build and now.
   static CampaignHeader from_config(const MissionConfig& config, std::uint64_t seed, std::int64_t trials,

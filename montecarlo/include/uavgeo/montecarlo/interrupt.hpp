@@ -13,6 +13,8 @@
 // The previous dispositions come back on destruction.
 #pragma once
 
+#include <string>
+
 #include "uavgeo/core/stop.hpp"
 
 namespace uavgeo {
@@ -27,5 +29,8 @@ class InterruptScope {
   // Stops once one of the signals has arrived; its reason is the signal number.
   StopToken token() const;
 };
+
+// "SIGINT", "SIGTERM", "SIGHUP", else "signal N": a stop's reason in words.
+std::string signal_name(int signal);
 
 }  // namespace uavgeo
