@@ -20,4 +20,5 @@ target_compile_definitions(uavgeo PRIVATE
 # by default: the source tree this binary was built from.
 target_compile_definitions(uavgeo PRIVATE
   UAVGEO_DEFAULT_CONFIGS_DIR="${PROJECT_SOURCE_DIR}/configs"
-  UAVGEO_DEFAULT_PLOTTER="${PROJECT_SOURCE_DIR}/analysis/python/plot_figures.py")
+  UAVGEO_DEFAULT_PLOTTER="${PROJECT_SOURCE_DIR}/analysis/python/plot_figures.py"
+  UAVGEO_SLURM_SCRIPT="${PROJECT_SOURCE_DIR}/scripts/slurm-array.sh")

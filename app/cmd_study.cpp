@@ -1,8 +1,10 @@
 // uavgeo study STUDY.yaml --out DIR [--trials N] [--seed S] [--threads T] [--store summary|full]
-//   [--formats png,pdf]   (SPEC §16)
+//   [--formats png,pdf] [--slurm SHARDS]   (SPEC §16, §17)
 // Wires the command line to core/study.hpp (the study file) and
 // analysis/study.hpp (running and reporting it).
 #include <cstdint>
+#include <exception>
+#include <filesystem>
 #include <iostream>
 #include <limits>
 #include <memory>
@@ -26,7 +28,36 @@ struct StudyArguments {
   std::string formats = "png";
   std::string store = std::string(to_string(StudyOptions{}.store));
   std::string plotter = UAVGEO_DEFAULT_PLOTTER;
+  std::string slurm;  // shards per point; empty: run the study here
 };
+
+// `--slurm N`: the job array's files instead of a run (analysis/study.hpp).
+int write_slurm_command(const Study& study, const StudyOptions& options, const std::string& shards_text) {
+  const auto shards = parse_integer_option<std::int64_t>("study", "--slurm", shards_text, 1, kMaxTrials);
+  if (!shards) return kExitBadInput;
+  if (!Shard{.index = 0, .count = *shards}.fits(options.trials)) {
+    std::cerr << "uavgeo study: error: --slurm " << *shards << ": a point's shards are at most its --trials "
+              << options.trials << '\n';
+    return kExitBadInput;
+  }
+  if (std::string problem = options.validate(); !problem.empty()) {
+    std::cerr << "uavgeo study: error: " << problem << '\n';
+    return kExitBadInput;
+  }
+  try {
+    // The jobs run this very executable.
+    const SlurmArrayOptions slurm{.shards = *shards, .executable = std::filesystem::read_symlink("/proc/self/exe")};
+    const std::filesystem::path settings = write_slurm_array(study, options, slurm);
+    std::cout << "uavgeo study " << study.name << ": a Slurm array of " << study.points.size() << " points x "
+              << *shards << " shards = " << static_cast<std::int64_t>(study.points.size()) * *shards
+              << " tasks, then a merge job that writes the study; submit it with\n  " << UAVGEO_SLURM_SCRIPT
+              << " --settings " << settings.string() << " submit\n";
+  } catch (const std::exception& e) {
+    std::cerr << "uavgeo study: error: " << e.what() << '\n';
+    return kExitFailure;
+  }
+  return kExitSuccess;
+}
 
 int run_study_command(const StudyArguments& arguments) {
   const MpiSession mpi;
@@ -57,6 +88,7 @@ int run_study_command(const StudyArguments& arguments) {
   options.plotter.script = arguments.plotter;
   options.formats = comma_separated(arguments.formats);
   options.progress = mpi.is_root() ? stderr : nullptr;
+  if (!arguments.slurm.empty()) return mpi.is_root() ? write_slurm_command(study, options, arguments.slurm) : kExitSuccess;
   if (mpi.is_root()) {
     std::cerr << "uavgeo study " << study.name << ": " << study.points.size() << " points of " << study.base.string()
               << ", " << options.trials << " trials each, seed " << options.seed << '\n';
@@ -96,6 +128,10 @@ void register_study(CLI::App& app) {
       ->capture_default_str();
   command->add_option("--formats", arguments->formats, "Comma-separated plot formats: png, pdf")->capture_default_str();
   command->add_option("--plotter", arguments->plotter, "The plotting script")->capture_default_str();
+  command->add_option("--slurm", arguments->slurm,
+                      "Instead of running, write DIR/slurm/: a Slurm job array of every point in this many shards "
+                      "(scripts/slurm-array.sh), whose last job writes the study")
+      ->type_name("SHARDS");
   on_run(*command, [arguments] { return run_study_command(*arguments); });
 }
 

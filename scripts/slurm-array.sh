@@ -120,7 +120,7 @@ submit() {
   local wrap_task wrap_merge
   wrap_task=$(printf '%q ' "${again[@]}" task)
   wrap_merge=$(printf '%q ' "${again[@]}" merge)
-  local common=(--export=ALL)
+  local common=(--export=ALL) extra
   read -r -a extra <<<"${SBATCH_ARGS:-}"
   common+=("${extra[@]}")
   if ((print)); then

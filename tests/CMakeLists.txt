@@ -43,8 +43,10 @@ if(UAVGEO_WITH_MPI)
   target_compile_definitions(test_montecarlo_cli PRIVATE UAVGEO_WITH_MPI UAVGEO_MPIEXEC="${MPIEXEC_EXECUTABLE}")
 endif()
 # Issue 15 item 1: campaign --shard, uavgeo merge, and the Slurm array script.
-uavgeo_add_test(test_montecarlo_shards SOURCES montecarlo/test_shards_cli.cpp LIBS uavgeo::montecarlo HDF5::HDF5)
+uavgeo_add_test(test_montecarlo_shards SOURCES montecarlo/test_shards_cli.cpp montecarlo/test_slurm_array.cpp
+  LIBS uavgeo::montecarlo HDF5::HDF5)
 add_dependencies(test_montecarlo_shards uavgeo)  # runs the executable
+target_compile_definitions(test_montecarlo_shards PRIVATE UAVGEO_SLURM_SCRIPT="${PROJECT_SOURCE_DIR}/scripts/slurm-array.sh")
 if(UAVGEO_WITH_MPI)
   target_compile_definitions(test_montecarlo_shards PRIVATE UAVGEO_WITH_MPI UAVGEO_MPIEXEC="${MPIEXEC_EXECUTABLE}")
 endif()

@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <cinttypes>
+#include <ostream>
 #include <system_error>
 
 #include "uavgeo/analysis/campaign_cache.hpp"
+#include "uavgeo/core/config_yaml.hpp"
 #include "uavgeo/montecarlo/campaign_file.hpp"
 #include "uavgeo/montecarlo/campaign_report.hpp"
 
@@ -215,6 +217,55 @@ StudyResult run_study(const Study& study, const StudyOptions& options, const Mpi
   result.status = CampaignStatus::completed;
   result.message = "study.csv, report.txt and plots/ in " + options.out_dir.string();
   return result;
+}
+
+namespace {
+
+// `text` as one bash word.
+std::string shell_quoted(const std::string& text) {
+  std::string quoted = "'";
+  for (const char c : text) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return quoted + "'";
+}
+
+std::string shell_quoted(const std::filesystem::path& path) {
+  return shell_quoted(std::filesystem::absolute(path).lexically_normal().string());
+}
+
+}  // namespace
+
+std::filesystem::path write_slurm_array(const Study& study, const StudyOptions& options,
+                                        const SlurmArrayOptions& slurm) {
+  const std::filesystem::path dir = options.out_dir / "slurm";
+  std::filesystem::create_directories(dir / "configs");
+  for (const StudyPoint& point : study.points) {
+    write_file_atomically(dir / "configs" / (point.file_stem + ".yaml"),
+                          [&](std::ostream& out) { out << to_yaml(point.config); });
+  }
+  write_file_atomically(dir / "points.tsv", [&](std::ostream& out) {
+    for (const StudyPoint& point : study.points) {
+      out << point.file_stem << '\t'
+          << std::filesystem::absolute(dir / "configs" / (point.file_stem + ".yaml")).lexically_normal().string()
+          << '\n';
+    }
+  });
+  const std::filesystem::path settings = std::filesystem::absolute(dir / "settings.sh").lexically_normal();
+  write_file_atomically(settings, [&](std::ostream& out) {
+    out << "# The variables of scripts/slurm-array.sh for study " << study.name << " (" << study.points.size()
+        << " points x " << slurm.shards << " shards), written by uavgeo study --slurm.\n"
+        << "UAVGEO=" << shell_quoted(slurm.executable) << "\n"
+        << "POINTS=" << shell_quoted(dir / "points.tsv") << "\n"
+        << "TRIALS=" << options.trials << "\nSHARDS=" << slurm.shards << "\nSEED=" << options.seed
+        << "\nSTORE=" << to_string(options.store) << "\n"
+        << "OUT_DIR=" << shell_quoted(options.out_dir / "points") << "\n"
+        << "CPUS_PER_TASK=" << options.threads << "\n"
+        << "# The study itself, once every point is merged: it reuses them and writes its tables and plots.\n"
+        << "AFTER_MERGE=(" << shell_quoted(slurm.executable) << " study " << shell_quoted(study.file) << " --out "
+        << shell_quoted(options.out_dir) << " --trials " << options.trials << " --seed " << options.seed
+        << " --store " << to_string(options.store) << " --formats " << comma_joined(options.formats)
+        << " --plotter " << shell_quoted(options.plotter.script) << ")\n";
+  });
+  return settings;
 }
 
 }  // namespace uavgeo

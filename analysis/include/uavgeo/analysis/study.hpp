@@ -76,4 +76,20 @@ void print_study_report(const Study& study, const std::vector<PointStatistics>& 
 // Runs every point (every rank calls it; rank 0 writes the tables and draws).
 StudyResult run_study(const Study& study, const StudyOptions& options, const MpiSession& mpi);
 
+// `study --slurm N` (SPEC §17): the study as one Slurm job array of points ×
+// shards for scripts/slurm-array.sh, instead of running it here. Writes
+// DIR/slurm/configs/NAME.yaml (each point's resolved config, whose campaign
+// is the point's: to_yaml round-trips), DIR/slurm/points.tsv ("NAME<tab>
+// CONFIG" per point) and DIR/slurm/settings.sh, which sets the script's
+// variables so that the merge job writes every point's file where run_study
+// looks for it, DIR/points/NAME.h5, and then runs this study, which reuses
+// them and writes study.csv, report.txt and the plots. Returns the settings
+// file; throws std::runtime_error when a file cannot be written.
+struct SlurmArrayOptions {
+  std::int64_t shards = 4;           // per point, 1 <= shards <= trials
+  std::filesystem::path executable;  // the uavgeo the jobs run
+};
+std::filesystem::path write_slurm_array(const Study& study, const StudyOptions& options,
+                                        const SlurmArrayOptions& slurm);
+
 }  // namespace uavgeo
