@@ -274,7 +274,13 @@ void print_campaign_report(const CampaignFile& file, const std::vector<PhaseConf
   out << header.num_uavs << " UAVs measuring";
   for (const SensorKind kind : header.slots) out << " " << to_string(kind);
   out << ", " << header.repeats << " measurement" << (header.repeats == 1 ? "" : "s") << " per waypoint\n";
-  if (!stored) out << "unfinished campaign: statistics over the completed trials only\n";
+  if (header.shard) {
+    const TrialRange range = header.trial_range();
+    out << "shard " << header.shard->text() << " (trials " << range.first << " to " << range.end - 1
+        << "): statistics over its completed trials only; uavgeo merge joins the shards\n";
+  } else if (!stored) {
+    out << "unfinished campaign: statistics over the completed trials only\n";
+  }
   out << "efficiency = mean trace CRLB / MSE (1: efficient estimator; below 1: above the bound)\n";
   out << "NEES = mean e' P^-1 e (2 for a consistent estimator; the band is where 95 % of such means fall), P the "
          "estimator's own covariance or the CRLB\n";

@@ -117,6 +117,12 @@ TEST_F(ShardsCliTest, AShardFileHoldsItsRangeAndSaysWhichShardItIs) {
   const std::vector<std::uint8_t> completed = file.completed();
   for (int n = 0; n < kTrials; ++n) EXPECT_EQ(completed[static_cast<std::size_t>(n)], n >= 5 && n < 11) << n;
   EXPECT_FALSE(file.statistics().has_value()) << "a shard's /summary would be of its trials only";
+  const ProcessResult summary = run({UAVGEO_EXECUTABLE, "summary", shard(1).string()});
+  EXPECT_EQ(summary.exit_code, 0) << summary.err;
+  EXPECT_NE(summary.out.find(", 6 of 23 trials, seed 2024"), std::string::npos) << summary.out;
+  EXPECT_NE(summary.out.find("shard 1/4 (trials 5 to 10): statistics over its completed trials only"),
+            std::string::npos)
+      << summary.out;
   // Each of its trials is the single run's, bit for bit.
   const CampaignFile whole = CampaignFile::open(reference(), false);
   TrialRecord a, b;
