@@ -47,8 +47,9 @@ namespace uavgeo {
 // Bounds of the command-line integers, so that a typo is refused rather than
 // run: more threads than this per process only adds scheduling overhead (and
 // each thread holds a mission's buffers); more trials than this would keep
-// more bookkeeping in memory than a file of one machine should (issue 15's
-// shards are the way past it).
+// more bookkeeping in memory than a file of one machine should. It bounds a
+// sharded campaign's T too: each shard's file has T completion flags, while
+// the chunk index, the larger part, is its range's only.
 inline constexpr int kMaxThreads = 4096;
 inline constexpr std::int64_t kMaxTrials = 100'000'000;
 
