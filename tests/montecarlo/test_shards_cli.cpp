@@ -298,6 +298,24 @@ TEST_F(ShardsCliTest, AnInterruptedShardResumesToTheUninterruptedShard) {
   EXPECT_NE(again.err.find("already complete"), std::string::npos) << again.err;
 }
 
+// Ctrl-C during a merge leaves neither OUT nor OUT.partial: a merge is
+// quick to run again, and a half-written file would only need --force.
+TEST_F(ShardsCliTest, AnInterruptedMergeLeavesNothing) {
+  std::vector<fs::path> halves;
+  for (int i = 0; i < 2; ++i) {
+    halves.push_back(directory_ / ("half-" + std::to_string(i) + ".h5"));
+    std::vector<std::string> command = campaign_command(halves.back(), 1000, {"--shard", std::to_string(i) + "/2"});
+    ASSERT_EQ(run(command).exit_code, 0);
+  }
+  const std::vector<std::string> before = listing(directory_);
+  const ProcessResult result = run(merge_command(directory_ / "merged.h5", halves), SignalWhen{SIGINT, "progress: "});
+  ASSERT_TRUE(result.signal_sent);
+  EXPECT_EQ(result.exit_code, 130) << result.err;
+  EXPECT_NE(result.err.find("uavgeo merge: interrupted by SIGINT: nothing was written"), std::string::npos)
+      << result.err;
+  EXPECT_EQ(listing(directory_), before);
+}
+
 #ifdef UAVGEO_WITH_MPI
 TEST_F(ShardsCliTest, AShardOnTwoMpiRanksEqualsOneOnOneProcess) {
   const fs::path out = directory_ / "mpi.h5";
