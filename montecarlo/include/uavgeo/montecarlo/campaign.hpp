@@ -31,6 +31,8 @@
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -45,8 +47,9 @@ namespace uavgeo {
 // Bounds of the command-line integers, so that a typo is refused rather than
 // run: more threads than this per process only adds scheduling overhead (and
 // each thread holds a mission's buffers); more trials than this would keep
-// more bookkeeping in memory than a file of one machine should (issue 15's
-// shards are the way past it).
+// more bookkeeping in memory than a file of one machine should. It bounds a
+// sharded campaign's T too: each shard's file has T completion flags, while
+// the chunk index, the larger part, is its range's only.
 inline constexpr int kMaxThreads = 4096;
 inline constexpr std::int64_t kMaxTrials = 100'000'000;
 
@@ -59,6 +62,10 @@ struct CampaignOptions {
   // threads than it has trials to run, and says so.
   int threads = 1;
   StoreMode store = StoreMode::full;
+  // --shard I/N: run only trials [⌊I·T/N⌋, ⌊(I+1)·T/N⌋) of the T = `trials`
+  // campaign into a shard's file (campaign_file.hpp, Shard), 0 <= I < N <= T;
+  // `merge_shards` joins the shards. Resumed as one; never grown.
+  std::optional<Shard> shard;
   // The final file name; the campaign writes to `output` + ".partial" first.
   std::filesystem::path output;
   // Files the campaign reads (its config): the output may not be one of them.
@@ -84,6 +91,10 @@ struct CampaignOptions {
 };
 
 std::filesystem::path partial_path(const std::filesystem::path& output);
+
+// Why `path` may not be written (replaced or renamed over), or empty: it is
+// not a regular file, or it is one of `inputs`; --force changes neither.
+std::string unwritable_output(const std::filesystem::path& path, std::span<const std::filesystem::path> inputs);
 
 enum class CampaignStatus {
   completed,        // every trial and the statistics are in `output`
