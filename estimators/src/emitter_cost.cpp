@@ -26,11 +26,13 @@ EmitterCost::EmitterCost(const SensorSuite& sensors)
       needs_bearings_(std::ranges::any_of(kSensorKinds, [&](SensorKind kind) {
         return sensors.measures(kind) && visit_model(kind, [](auto model) { return decltype(model)::kAngle; });
       })),
+      needs_velocities_(sensors.needs_velocities()),
       num_uavs_(sensors.num_uavs()),
       repeats_(sensors.repeats()),
       aoa_noise_(sensors.parameters().of(SensorKind::aoa)) {
   const std::span<const int> aoa = sensors.uavs_with(SensorKind::aoa);
   aoa_uavs_.assign(aoa.begin(), aoa.end());
+  const auto repeats = static_cast<std::size_t>(repeats_);
   int differences = 0;
   for_each_model([&](auto model) {
     using Model = decltype(model);
@@ -38,34 +40,64 @@ EmitterCost::EmitterCost(const SensorSuite& sensors)
       const std::span<const int> uavs = sensors.uavs_with(Model::kKind);
       if (uavs.empty()) return;  // fewer than two UAVs measure nothing
       const double scale = Model::noise_scale(parameters_);
-      groups_.push_back(DifferenceGroup{.kind = Model::kKind,
-                                        .angle = Model::kAngle,
-                                        .slot = sensors.slot_of(Model::kKind),
-                                        .uavs = {uavs.begin(), uavs.end()},
-                                        .noise = RangeNoise(parameters_.of(Model::kKind)),
-                                        .scale_squared = scale * scale,
-                                        .measured = {},
-                                        .whitening = {}});
+      DifferenceGroup& group = groups_.emplace_back(DifferenceGroup{.kind = Model::kKind,
+                                                                    .angle = Model::kAngle,
+                                                                    .slot = sensors.slot_of(Model::kKind),
+                                                                    .uavs = {uavs.begin(), uavs.end()},
+                                                                    .noise = RangeNoise(parameters_.of(Model::kKind)),
+                                                                    .scale_squared = scale * scale,
+                                                                    .measured = {},
+                                                                    .whitening = {}});
+      group.measured.set_columns(repeats * group.differences());
+      group.whitening.set_columns(3 * group.differences());
       differences += static_cast<int>(uavs.size()) - 1;
     }
   });
   const auto uavs = static_cast<std::size_t>(num_uavs_);
-  gradient_scratch_.assign(2 * uavs * (1 + groups_.size()), 0.0);
-  value_scratch_.assign(uavs * groups_.size(), 0.0);
+  uav_columns_.set_columns(2 * uavs);
+  velocity_columns_.set_columns(needs_velocities_ ? 2 * uavs : 0);
+  bearing_cache_.set_columns(needs_bearings_ ? uavs : 0);
+  aoa_measured_.set_columns(repeats * aoa_uavs_.size());
+  aoa_weight_.set_columns(aoa_uavs_.size());
+  block_scratch_.assign((1 + groups_.size()) * uavs * 3 * kLanes, 0.0);
   residuals_per_epoch_ = repeats_ * (static_cast<int>(aoa_uavs_.size()) + differences);
+}
+
+void EmitterCost::EpochColumns::set_columns(std::size_t columns) {
+  columns_ = columns;
+  capacity_ = 0;
+  size_ = 0;
+  data_.clear();
+}
+
+void EmitterCost::EpochColumns::relayout(std::size_t capacity) {
+  std::vector<double> moved(columns_ * capacity, 0.0);
+  for (std::size_t c = 0; c < columns_; ++c)
+    std::copy_n(data_.data() + c * capacity_, size_, moved.data() + c * capacity);
+  data_.swap(moved);
+  capacity_ = capacity;
+}
+
+void EmitterCost::EpochColumns::reserve(std::size_t epochs) {
+  const std::size_t blocks = (epochs + kLanes - 1) / kLanes * kLanes;
+  if (blocks > capacity_) relayout(blocks);
+}
+
+void EmitterCost::EpochColumns::resize(std::size_t epochs) {
+  const std::size_t blocks = (epochs + kLanes - 1) / kLanes * kLanes;
+  if (blocks > capacity_) relayout(std::max(blocks, 2 * capacity_));
+  size_ = blocks;
 }
 
 void EmitterCost::clear() {
   epochs_ = 0;
   positions_.clear();
-  velocities_.clear();
-  aoa_measured_.clear();
-  aoa_weight_.clear();
+  for (EpochColumns* columns : {&uav_columns_, &velocity_columns_, &aoa_measured_, &aoa_weight_, &bearing_cache_})
+    columns->clear();
   for (DifferenceGroup& group : groups_) {
     group.measured.clear();
     group.whitening.clear();
   }
-  bearing_cache_.clear();
   cached_epochs_ = 0;
   cached_turns_ = 0;
   resumable_epochs_ = 0;
@@ -75,16 +107,12 @@ void EmitterCost::clear() {
 
 void EmitterCost::reserve(int epochs) {
   const auto k = static_cast<std::size_t>(epochs);
-  const std::size_t aoa = aoa_uavs_.size();
-  const auto repeats = static_cast<std::size_t>(repeats_);
   positions_.reserve(k * static_cast<std::size_t>(num_uavs_));
-  velocities_.reserve(k * static_cast<std::size_t>(num_uavs_));
-  bearing_cache_.reserve(k * static_cast<std::size_t>(num_uavs_));
-  aoa_measured_.reserve(k * repeats * aoa);
-  aoa_weight_.reserve(k * aoa);
+  for (EpochColumns* columns : {&uav_columns_, &velocity_columns_, &aoa_measured_, &aoa_weight_, &bearing_cache_})
+    columns->reserve(k);
   for (DifferenceGroup& group : groups_) {
-    group.measured.reserve(k * repeats * group.differences());
-    group.whitening.reserve(k * 3 * group.differences());
+    group.measured.reserve(k);
+    group.whitening.reserve(k);
   }
   common_variance_scratch_.reserve(k);
 }
@@ -96,29 +124,40 @@ std::span<const Vec2> EmitterCost::epoch_positions(int epoch) const {
 void EmitterCost::add_epoch(std::span<const Vec2> uav_positions, std::span<const Vec2> uav_velocities,
                             const EpochMeasurementsView& measurements) {
   assert(static_cast<int>(uav_positions.size()) == num_uavs_ && measurements.repeats() == repeats_);
+  const auto epoch = static_cast<std::size_t>(epochs_);
   positions_.insert(positions_.end(), uav_positions.begin(), uav_positions.end());
-  if (uav_velocities.empty()) {
-    velocities_.resize(positions_.size(), Vec2::Zero());
-  } else {
-    assert(uav_velocities.size() == uav_positions.size());
-    velocities_.insert(velocities_.end(), uav_velocities.begin(), uav_velocities.end());
+  for (EpochColumns* columns : {&uav_columns_, &velocity_columns_, &aoa_measured_, &aoa_weight_, &bearing_cache_})
+    columns->resize(epoch + 1);
+  for (std::size_t i = 0; i < uav_positions.size(); ++i) {
+    uav_columns_[2 * i][epoch] = uav_positions[i].x();
+    uav_columns_[2 * i + 1][epoch] = uav_positions[i].y();
   }
-  bearing_cache_.resize(positions_.size());
+  if (needs_velocities_) {
+    assert(uav_velocities.size() == uav_positions.size());
+    for (std::size_t i = 0; i < uav_velocities.size(); ++i) {
+      velocity_columns_[2 * i][epoch] = uav_velocities[i].x();
+      velocity_columns_[2 * i + 1][epoch] = uav_velocities[i].y();
+    }
+  }
+  const std::size_t aoa = aoa_uavs_.size();
+  for (DifferenceGroup& group : groups_) {
+    group.measured.resize(epoch + 1);
+    group.whitening.resize(epoch + 1);
+  }
   // AOA is the first kind of the list, so its slot is 0 whenever it is measured.
   for (int repeat = 0; repeat < repeats_; ++repeat) {
-    for (const int i : aoa_uavs_) aoa_measured_.push_back(measurements.value(repeat, i, 0));
+    const auto r = static_cast<std::size_t>(repeat);
+    for (std::size_t k = 0; k < aoa; ++k) aoa_measured_[r * aoa + k][epoch] = measurements.value(repeat, aoa_uavs_[k], 0);
     for (DifferenceGroup& group : groups_) {
       // z̃_0j = z̃_j − z̃_0: the kind's unknown common offset (the beam's start
       // angle, the emission time, the carrier offset) cancels; angles wrap.
       const double reference = measurements.value(repeat, group.uavs.front(), group.slot);
       for (std::size_t j = 1; j < group.uavs.size(); ++j) {
         const double difference = measurements.value(repeat, group.uavs[j], group.slot) - reference;
-        group.measured.push_back(group.angle ? wrap_angle(difference) : difference);
+        group.measured[r * group.differences() + j - 1][epoch] = group.angle ? wrap_angle(difference) : difference;
       }
     }
   }
-  aoa_weight_.resize(aoa_weight_.size() + aoa_uavs_.size());
-  for (DifferenceGroup& group : groups_) group.whitening.resize(group.whitening.size() + 3 * group.differences());
   ++epochs_;
   common_variance_scratch_.resize(static_cast<std::size_t>(epochs_));
   weigh_epochs(epochs_ - 1, epochs_);
@@ -146,19 +185,12 @@ void EmitterCost::set_reference_range(double range) {
 bool EmitterCost::summarize(int end, const Vec2& at) {
   assert(summarized_epochs_ <= end && end <= epochs_);
   if (end == summarized_epochs_) return true;
-  NormalEquations folded;
-  auto sink = [&](double r, double dr_x, double dr_y) {
-    folded.jtj(0, 0) += dr_x * dr_x;
-    folded.jtj(0, 1) += dr_x * dr_y;
-    folded.jtj(1, 1) += dr_y * dr_y;
-    folded.jtr += Vec2(dr_x * r, dr_y * r);
-    folded.squared_norm += r * r;
-  };
-  if (!accumulate<true>(at, summarized_epochs_, end, sink)) {
+  LaneSums sums;
+  if (!accumulate_sums<true>(at, summarized_epochs_, end, sums)) {
     cached_epochs_ = 0;  // the pass overwrote some of the bearings it holds
     return false;
   }
-  folded.jtj(1, 0) = folded.jtj(0, 1);
+  const NormalEquations folded = sums.total();
   if (summarized_epochs_ == 0) {
     summary_ = NormalEquations{};
     summary_anchor_ = at;
@@ -211,13 +243,12 @@ namespace {
 // Squared distances from the reference (or the fixed range) to one UAV over
 // epochs, as a select rather than a branch.
 struct ReferenceRanges {
-  const Vec2* positions;
-  std::size_t uavs;
+  const double* x;  // the UAV's column of positions
+  const double* y;
   bool at_point;
-  double x, y, fixed_squared;
-  double operator()(std::size_t epoch, int uav) const {
-    const Vec2& position = positions[epoch * uavs + static_cast<std::size_t>(uav)];
-    const double dx = x - position.x(), dy = y - position.y();
+  double reference_x, reference_y, fixed_squared;
+  double operator()(std::size_t epoch) const {
+    const double dx = reference_x - x[epoch], dy = reference_y - y[epoch];
     const double squared = dx * dx + dy * dy;
     return at_point ? squared : fixed_squared;
   }
@@ -226,45 +257,48 @@ struct ReferenceRanges {
 }  // namespace
 
 void EmitterCost::weigh_epochs(int first, int end) {
-  const ReferenceRanges range_squared{positions_.data(), static_cast<std::size_t>(num_uavs_), reference_is_point_,
-                                      reference_.x(), reference_.y(), reference_range_ * reference_range_};
-  with_law(aoa_noise_.law(), [&](auto law) { weigh_aoa<decltype(law)::value>(first, end, range_squared); });
+  const auto ranges_to = [&](int uav) {
+    const auto i = static_cast<std::size_t>(uav);
+    return ReferenceRanges{uav_columns_[2 * i],  uav_columns_[2 * i + 1], reference_is_point_,
+                           reference_.x(),       reference_.y(),          reference_range_ * reference_range_};
+  };
+  with_law(aoa_noise_.law(), [&](auto law) { weigh_aoa<decltype(law)::value>(first, end, ranges_to); });
   for (DifferenceGroup& group : groups_) {
     with_law(group.noise.law(),
-             [&](auto law) { weigh_differences<decltype(law)::value>(group, first, end, range_squared); });
+             [&](auto law) { weigh_differences<decltype(law)::value>(group, first, end, ranges_to); });
   }
 }
 
 template <RangeNoise::Law kLaw, typename Ranges>
-void EmitterCost::weigh_aoa(int first, int end, const Ranges& range_squared) {
-  const std::size_t aoa = aoa_uavs_.size();
-  double* __restrict weight = aoa_weight_.data();
-  for (std::size_t k = 0; k < aoa; ++k) {
-    const int uav = aoa_uavs_[k];
+void EmitterCost::weigh_aoa(int first, int end, const Ranges& ranges_to) {
+  for (std::size_t k = 0; k < aoa_uavs_.size(); ++k) {
+    const ReferenceRanges range_squared = ranges_to(aoa_uavs_[k]);
+    double* __restrict weight = aoa_weight_[k];
     for (auto e = static_cast<std::size_t>(first); e < static_cast<std::size_t>(end); ++e)
-      weight[e * aoa + k] = 1.0 / std::sqrt(aoa_noise_.variance_at_squared_range<kLaw>(range_squared(e, uav)));
+      weight[e] = 1.0 / std::sqrt(aoa_noise_.variance_at_squared_range<kLaw>(range_squared(e)));
   }
 }
 
 template <RangeNoise::Law kLaw, typename Ranges>
-void EmitterCost::weigh_differences(DifferenceGroup& group, int first, int end, const Ranges& range_squared) {
-  const std::size_t differences = group.differences();
+void EmitterCost::weigh_differences(DifferenceGroup& group, int first, int end, const Ranges& ranges_to) {
   const double scale_squared = group.scale_squared;
   const RangeNoise& law = group.noise;
-  double* __restrict whitening = group.whitening.data();
   double* __restrict common_variance = common_variance_scratch_.data();
   const auto begin = static_cast<std::size_t>(first), stop = static_cast<std::size_t>(end);
+  const ReferenceRanges reference_squared = ranges_to(group.uavs.front());
   for (std::size_t e = begin; e < stop; ++e)
-    common_variance[e] = scale_squared * law.variance_at_squared_range<kLaw>(range_squared(e, group.uavs.front()));
-  for (std::size_t j = 1; j <= differences; ++j) {
-    const int uav = group.uavs[j];
+    common_variance[e] = scale_squared * law.variance_at_squared_range<kLaw>(reference_squared(e));
+  for (std::size_t j = 1; j <= group.differences(); ++j) {
+    const ReferenceRanges range_squared = ranges_to(group.uavs[j]);
+    double* __restrict a = group.whitening[3 * (j - 1)];
+    double* __restrict b = group.whitening[3 * (j - 1) + 1];
+    double* __restrict q = group.whitening[3 * (j - 1) + 2];
     for (std::size_t e = begin; e < stop; ++e) {
-      const double variance = scale_squared * law.variance_at_squared_range<kLaw>(range_squared(e, uav));
+      const double variance = scale_squared * law.variance_at_squared_range<kLaw>(range_squared(e));
       const double inv_sqrt_innovation = 1.0 / std::sqrt(variance + common_variance[e]);
-      double* w = whitening + (e * differences + (j - 1)) * 3;
-      w[0] = inv_sqrt_innovation;
-      w[1] = inv_sqrt_innovation * common_variance[e];
-      w[2] = 1.0 / variance;
+      a[e] = inv_sqrt_innovation;
+      b[e] = inv_sqrt_innovation * common_variance[e];
+      q[e] = 1.0 / variance;
       common_variance[e] *= variance * inv_sqrt_innovation * inv_sqrt_innovation;
     }
   }
@@ -274,235 +308,6 @@ namespace {
 
 // Above this |tan| of a bearing's turn the series in accumulate() is not exact.
 constexpr double kSeriesLimit = 0.03;
-
-
-}  // namespace
-
-namespace {
-
-// One repeat of one difference kind: the whitened residuals r_j = a_j u_j −
-// b_j s_{j−1} of its M−1 differences and their Jacobians, with values[i] and
-// (gradient_x, gradient_y)[i] its model's raw value and Jacobian at UAV i.
-template <bool kAngle, bool kWithJacobian, typename Sink>
-void whiten_differences(const int* uavs, std::size_t differences, const double* values, const double* gradient_x,
-                        const double* gradient_y, const double*& measured, const double* w, Sink& sink) {
-  const auto reference = static_cast<std::size_t>(uavs[0]);
-  double sum = 0.0, sum_x = 0.0, sum_y = 0.0;
-  for (std::size_t j = 1; j <= differences; ++j, w += 3) {
-    const auto i = static_cast<std::size_t>(uavs[j]);
-    // For scan φ = θ ± π, so φ_j − φ_0 ≡ θ_j − θ_0 (mod 2π) and wrap() makes them equal.
-    const double raw = *measured++ - (values[i] - values[reference]);
-    const double difference = kAngle ? wrap_angle_near(raw) : raw;
-    const double residual = w[0] * difference - w[1] * sum;
-    sum += w[2] * difference;
-    if constexpr (kWithJacobian) {
-      const double difference_x = gradient_x[reference] - gradient_x[i];
-      const double difference_y = gradient_y[reference] - gradient_y[i];
-      sink(residual, w[0] * difference_x - w[1] * sum_x, w[0] * difference_y - w[1] * sum_y);
-      sum_x += w[2] * difference_x;
-      sum_y += w[2] * difference_y;
-    } else {
-      sink(residual, 0.0, 0.0);
-    }
-  }
-}
-
-}  // namespace
-
-template <bool kWithJacobian>
-void EmitterCost::predict_epoch(const Vec2& p, std::size_t epoch) {
-  const std::size_t uavs = static_cast<std::size_t>(num_uavs_);
-  const Vec2* positions = positions_.data() + epoch * uavs;
-  const Vec2* velocities = velocities_.data() + epoch * uavs;
-  for (std::size_t g = 0; g < groups_.size(); ++g) {
-    const DifferenceGroup& group = groups_[g];
-    if (group.angle) continue;
-    double* values = value_scratch_.data() + g * uavs;
-    double* gradient_x = gradient_scratch_.data() + 2 * (g + 1) * uavs;
-    double* gradient_y = gradient_x + uavs;
-    visit_model(group.kind, [&](auto model) {
-      for (const int uav : group.uavs) {
-        const auto i = static_cast<std::size_t>(uav);
-        Vec2 jacobian;
-        values[i] = model.template predict<double>(p, positions[i], velocities[i], parameters_,
-                                                   kWithJacobian ? &jacobian : nullptr);
-        if constexpr (kWithJacobian) {
-          gradient_x[i] = jacobian.x();
-          gradient_y[i] = jacobian.y();
-        }
-      }
-    });
-  }
-}
-
-// One pass over every residual at `emitter`, handing each (r, ∂r/∂p) to the
-// sink. The bearings θ_i(p) come from the cache: as they are when it holds
-// this very point, turned when it holds a nearby one (at most
-// kMaxBearingTurns times in a row, so that round-off cannot build up), and
-// from atan2 otherwise. The cache then holds `emitter`.
-//
-// The turn: for v = p − r_i and a step Δ, θ(p + Δ) − θ(p) is the angle from v
-// to v + Δ, whose tangent is t = (v × Δ)/(v·(v + Δ)). Successive solver
-// iterates turn every bearing by far less than kSeriesLimit, where atan's odd
-// series to t⁹ is exact to 2e-18 rad (next term t¹¹/11), at a fraction of the
-// cost of an atan2.
-//
-// A pass from first_epoch past the summarized epochs continues one that
-// ended at this very point (cached bearings) over the epochs before it; the
-// caller holds its sums. A pass that stops short of the latest epoch (a fold
-// into the summary) does not use the cache and leaves it valid for the epochs
-// after its own, which its caller then summarizes.
-template <bool kWithJacobian, typename Sink>
-bool EmitterCost::accumulate(const Vec2& emitter, int first_epoch, int end_epoch, Sink& sink) {
-  enum class Source { cached, turned, computed };
-  // Locals throughout: the stores below go through double pointers, which
-  // could otherwise alias `emitter` and the members and force reloads.
-  const Vec2 p = emitter;
-  const std::size_t uavs = static_cast<std::size_t>(num_uavs_);
-  const std::size_t aoa = aoa_uavs_.size();
-  const int repeats = repeats_;
-  const int epochs = end_epoch;
-  const bool full = end_epoch == epochs_;
-  const bool needs_bearings = needs_bearings_;
-  const Source cached_source = p == cached_point_               ? Source::cached
-                               : cached_turns_ < kMaxBearingTurns ? Source::turned
-                                                                  : Source::computed;
-  const int cached_epochs = full ? cached_epochs_ : 0;
-  const double step_x = p.x() - cached_point_.x();
-  const double step_y = p.y() - cached_point_.y();
-  assert(first_epoch == summarized_epochs_ || (p == cached_point_ && first_epoch <= cached_epochs));
-  if (full) cached_epochs_ = 0;  // until the pass completes
-  resumable_epochs_ = 0;
-  double* __restrict gradient_x = gradient_scratch_.data();
-  double* __restrict gradient_y = gradient_scratch_.data() + uavs;
-  const int* aoa_uavs = aoa_uavs_.data();
-  // Each group's data as locals, walked in storage order (epoch, repeat,
-  // difference) by cursors, for the same reason. The one angle group (scan),
-  // whose values are the bearings, first, as in the list; the others, whose
-  // values their models give, in a loop that Part I's mixes never enter.
-  struct GroupCursor {
-    const int* uavs = nullptr;
-    std::size_t differences = 0;
-    const double* values = nullptr;
-    const double* gradient_x = nullptr;
-    const double* gradient_y = nullptr;
-    const double* measured = nullptr;
-    const double* whitening = nullptr;  // of epoch 0: each epoch's are 3·differences further
-  };
-  const auto cursor_of = [&](const DifferenceGroup& group, const double* values, const double* group_x,
-                             const double* group_y) {
-    const std::size_t differences = group.differences();
-    return GroupCursor{
-        .uavs = group.uavs.data(),
-        .differences = differences,
-        .values = values,
-        .gradient_x = group_x,
-        .gradient_y = group_y,
-        .measured = group.measured.data() + static_cast<std::size_t>(first_epoch) * repeats * differences,
-        .whitening = group.whitening.data()};
-  };
-  GroupCursor angle;  // differences == 0: none
-  std::array<GroupCursor, kNumSensorKinds> valued;
-  std::size_t valued_groups = 0;
-  for (std::size_t g = 0; g < groups_.size(); ++g) {
-    const DifferenceGroup& group = groups_[g];
-    if (group.angle) {
-      assert(g == 0);  // the list has one angle difference kind, scan, before the others
-      angle = cursor_of(group, nullptr, gradient_x, gradient_y);
-    } else {
-      const double* group_x = gradient_scratch_.data() + 2 * (g + 1) * uavs;
-      valued[valued_groups++] = cursor_of(group, value_scratch_.data() + g * uavs, group_x, group_x + uavs);
-    }
-  }
-  for (int e = first_epoch; e < epochs; ++e) {
-    const auto epoch = static_cast<std::size_t>(e);
-    const Vec2* __restrict positions = positions_.data() + epoch * uavs;
-    double* __restrict bearings = bearing_cache_.data() + epoch * uavs;
-    const double* aoa_measured = aoa_measured_.data() + epoch * static_cast<std::size_t>(repeats) * aoa;
-    const double* aoa_weight = aoa_weight_.data() + epoch * aoa;
-    const Source source = e < cached_epochs ? cached_source : Source::computed;
-    // Without an angle kind only the UAV positions are checked (see below).
-    for (std::size_t i = 0; i < (needs_bearings ? uavs : 0); ++i) {
-      const double dx = p.x() - positions[i].x();
-      const double dy = p.y() - positions[i].y();
-      // Also false for a non-finite emitter: no bearing, no residual.
-      if (!(dx * dx + dy * dy > 0.0)) return false;
-      if (source == Source::turned) {
-        const double old_x = dx - step_x, old_y = dy - step_y;
-        const double cross = old_x * step_y - old_y * step_x;
-        const double dot = old_x * dx + old_y * dy;
-        if (dot > 0.0 && std::abs(cross) < kSeriesLimit * dot) {
-          const double t = cross / dot;
-          const double t2 = t * t;
-          const double turned =
-              bearings[i] + t * (1.0 - t2 * (1.0 / 3.0 - t2 * (1.0 / 5.0 - t2 * (1.0 / 7.0 - t2 * (1.0 / 9.0)))));
-          bearings[i] = turned > kPi ? turned - kTwoPi : turned < -kPi ? turned + kTwoPi : turned;
-        } else {
-          bearings[i] = aoa_bearing<double>(p, positions[i]);
-        }
-      } else if (source == Source::computed) {
-        bearings[i] = aoa_bearing<double>(p, positions[i]);
-      }
-      if constexpr (kWithJacobian) {
-        const Vec2 gradient = bearing_gradient<double>(p, positions[i]);
-        gradient_x[i] = gradient.x();
-        gradient_y[i] = gradient.y();
-      }
-    }
-    if (!needs_bearings) {
-      for (std::size_t i = 0; i < uavs; ++i) {
-        const double dx = p.x() - positions[i].x();
-        const double dy = p.y() - positions[i].y();
-        // A range or range rate is undefined there too.
-        if (!(dx * dx + dy * dy > 0.0)) return false;
-      }
-    }
-    if (valued_groups > 0) predict_epoch<kWithJacobian>(p, epoch);
-    for (int repeat = 0; repeat < repeats; ++repeat) {
-      for (std::size_t k = 0; k < aoa; ++k) {
-        const auto i = static_cast<std::size_t>(aoa_uavs[k]);
-        const double weight = aoa_weight[k];
-        const double residual = weight * wrap_angle_near(*aoa_measured++ - bearings[i]);
-        if constexpr (kWithJacobian) {
-          sink(residual, -weight * gradient_x[i], -weight * gradient_y[i]);
-        } else {
-          sink(residual, 0.0, 0.0);
-        }
-      }
-      if (angle.differences > 0) {
-        whiten_differences<true, kWithJacobian>(angle.uavs, angle.differences, bearings, angle.gradient_x,
-                                                angle.gradient_y, angle.measured,
-                                                angle.whitening + epoch * 3 * angle.differences, sink);
-      }
-      for (std::size_t g = 0; g < valued_groups; ++g) {
-        GroupCursor& c = valued[g];
-        whiten_differences<false, kWithJacobian>(c.uavs, c.differences, c.values, c.gradient_x, c.gradient_y,
-                                                 c.measured, c.whitening + epoch * 3 * c.differences, sink);
-      }
-    }
-  }
-  if (!full) return true;
-  cached_turns_ = cached_source == Source::cached                        ? cached_turns_
-                  : cached_source == Source::turned && cached_epochs > 0 ? cached_turns_ + 1
-                                                                         : 0;
-  cached_point_ = p;
-  cached_epochs_ = epochs;
-  return true;
-}
-
-double EmitterCost::cost(const Vec2& emitter) {
-  double squared_norm = 0.0;
-  auto sink = [&](double r, double, double) { squared_norm += r * r; };
-  if (!accumulate<false>(emitter, summarized_epochs_, epochs_, sink)) return kInfinity;
-  if (summarized_epochs_ > 0) {
-    NormalEquations summary;
-    add_summary(emitter, summary);
-    squared_norm += summary.squared_norm;
-  }
-  return 0.5 * squared_norm;
-}
-
-namespace {
 
 // atan2(y − from.y, x − from.x) for `count` points (an even count), two at a
 // time with SLEEF's SSE2 atan2 (3.5 ulp): the seeding grid takes thousands of
@@ -523,8 +328,313 @@ void batch_bearings(const double* x, const double* y, std::size_t count, const V
 #endif
 }
 
+// wrap_angle_near() lane by lane, and a turned bearing (which may leave
+// [−π, π] on either side) back into it: with SSE2 the shifts by 2π are
+// masked constants, two lanes at a time and without a branch, where GCC
+// compiles the scalar selects to compares and jumps.
+template <typename Lanes>
+Lanes wrapped_near(const Lanes& angle) {
+  Lanes out;
+#if defined(__SSE2__)
+  const __m128d pi = _mm_set1_pd(kPi), minus_pi = _mm_set1_pd(-kPi), two_pi = _mm_set1_pd(kTwoPi);
+  for (Eigen::Index l = 0; l < angle.size(); l += 2) {
+    __m128d a = _mm_loadu_pd(angle.data() + l);
+    a = _mm_sub_pd(a, _mm_and_pd(_mm_cmpgt_pd(a, pi), two_pi));
+    _mm_storeu_pd(out.data() + l, _mm_add_pd(a, _mm_and_pd(_mm_cmple_pd(a, minus_pi), two_pi)));
+  }
+#else
+  for (Eigen::Index l = 0; l < angle.size(); ++l) out[l] = wrap_angle_near(angle[l]);
+#endif
+  return out;
+}
+
+template <typename Lanes>
+Lanes wrapped_turn(const Lanes& turned) {
+  Lanes out;
+#if defined(__SSE2__)
+  const __m128d pi = _mm_set1_pd(kPi), minus_pi = _mm_set1_pd(-kPi), two_pi = _mm_set1_pd(kTwoPi);
+  for (Eigen::Index l = 0; l < turned.size(); l += 2) {
+    const __m128d t = _mm_loadu_pd(turned.data() + l);
+    const __m128d down = _mm_and_pd(_mm_cmpgt_pd(t, pi), two_pi);
+    const __m128d up = _mm_and_pd(_mm_cmplt_pd(t, minus_pi), two_pi);
+    _mm_storeu_pd(out.data() + l, _mm_add_pd(_mm_sub_pd(t, down), up));
+  }
+#else
+  for (Eigen::Index l = 0; l < turned.size(); ++l)
+    out[l] = turned[l] > kPi ? turned[l] - kTwoPi : turned[l] < -kPi ? turned[l] + kTwoPi : turned[l];
+#endif
+  return out;
+}
+
+// Bit l set where lane l is positive (not for NaN): SSE2 compares two lanes
+// at a time and gathers their sign bits, with no branch per lane.
+template <typename Lanes>
+unsigned positive_lanes(const Lanes& a) {
+  unsigned bits = 0;
+#if defined(__SSE2__)
+  static_assert(Lanes::SizeAtCompileTime % 2 == 0);
+  for (Eigen::Index l = 0; l < a.size(); l += 2)
+    bits |= static_cast<unsigned>(_mm_movemask_pd(_mm_cmpgt_pd(_mm_loadu_pd(a.data() + l), _mm_setzero_pd()))) << l;
+#else
+  for (Eigen::Index l = 0; l < a.size(); ++l) bits |= (a[l] > 0.0 ? 1u : 0u) << l;
+#endif
+  return bits;
+}
 
 }  // namespace
+
+NormalEquations EmitterCost::LaneSums::total() const {
+  // A fixed order, the same for every pass.
+  const auto sum = [](const std::array<double, kLanes>& lanes) { return (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]); };
+  static_assert(kLanes == 4);
+  NormalEquations out;
+  out.jtj << sum(h00), sum(h01), sum(h01), sum(h11);
+  out.jtr << sum(g0), sum(g1);
+  out.squared_norm = sum(squared_norm);
+  return out;
+}
+
+// One pass over every residual at `emitter`, kLanes epochs at a time: the
+// sink takes each residual's lanes r and, with kWithJacobian, ∂r/∂p as
+// (jx, jy), with the block's first epoch and the residual's row within its
+// epoch (repeat, AOA UAVs, then each difference kind's differences), every
+// lane outside [first_epoch, end_epoch) zero. The bearings θ_i(p) come from
+// the cache: as they are when it holds this very point, turned when it holds
+// a nearby one (at most kMaxBearingTurns times in a row, so that round-off
+// cannot build up), and from atan2 otherwise. The cache then holds `emitter`.
+//
+// The turn: for v = p − r_i and a step Δ, θ(p + Δ) − θ(p) is the angle from v
+// to v + Δ, whose tangent is t = (v × Δ)/(v·(v + Δ)). Successive solver
+// iterates turn every bearing by far less than kSeriesLimit, where atan's odd
+// series to t⁹ is exact to 2e-18 rad (next term t¹¹/11), at a fraction of the
+// cost of an atan2; a lane that turns farther takes an atan2.
+//
+// A pass from first_epoch past the summarized epochs continues one that
+// ended at this very point (cached bearings) over the epochs before it; the
+// caller holds its sums. A pass that stops short of the latest epoch (a fold
+// into the summary) does not use the cache and leaves it valid for the epochs
+// after its own, which its caller then summarizes.
+template <bool kWithJacobian, typename Sink>
+bool EmitterCost::accumulate(const Vec2& emitter, int first_epoch, int end_epoch, Sink& sink) {
+  using Lanes = Eigen::Array<double, kLanes, 1>;
+  using Loaded = Eigen::Map<const Lanes>;
+  using Stored = Eigen::Map<Lanes>;
+  enum class Source { cached, turned, computed };
+  // Locals throughout: the stores below go through double pointers, which
+  // could otherwise alias `emitter` and the members and force reloads.
+  const Vec2 p = emitter;
+  const std::size_t uavs = static_cast<std::size_t>(num_uavs_);
+  const std::size_t aoa = aoa_uavs_.size();
+  const auto repeats = static_cast<std::size_t>(repeats_);
+  const bool full = end_epoch == epochs_;
+  const bool needs_bearings = needs_bearings_;
+  const Source cached_source = p == cached_point_               ? Source::cached
+                               : cached_turns_ < kMaxBearingTurns ? Source::turned
+                                                                  : Source::computed;
+  const int cached_epochs = full ? cached_epochs_ : 0;
+  const double step_x = p.x() - cached_point_.x();
+  const double step_y = p.y() - cached_point_.y();
+  assert(first_epoch == summarized_epochs_ || (p == cached_point_ && first_epoch <= cached_epochs));
+  if (full) cached_epochs_ = 0;  // until the pass completes
+  resumable_epochs_ = 0;
+  // A UAV's lanes in block_scratch_: value set 0 the bearings, 1 + g group g's
+  // raw values; what 0 the value, 1 and 2 its gradient.
+  double* const scratch = block_scratch_.data();
+  const auto lanes_of = [&](std::size_t set, std::size_t uav, std::size_t what) {
+    return scratch + ((set * uavs + uav) * 3 + what) * kLanes;
+  };
+  const Lanes zero = Lanes::Zero();
+
+  // kPartial: a block with lanes outside [first_epoch, end_epoch), which
+  // neither count nor touch the cache.
+  constexpr unsigned kAllLanes = (1u << kLanes) - 1;
+  const auto pass_block = [&]<bool kPartial>(int block) {
+    const auto e0 = static_cast<std::size_t>(block);
+    // Bit l: epoch block + l is in the pass.
+    unsigned in_pass = kAllLanes;
+    if constexpr (kPartial) {
+      for (int l = 0; l < kLanes; ++l)
+        if (block + l < first_epoch || block + l >= end_epoch) in_pass &= ~(1u << l);
+    }
+    // Lanes whose bearing takes an atan2: those the cache does not hold.
+    const int cached_lanes = std::clamp(cached_epochs - block, 0, kLanes);
+    const unsigned uncached = cached_source == Source::computed ? kAllLanes : kAllLanes & ~((1u << cached_lanes) - 1);
+    for (std::size_t i = 0; i < uavs; ++i) {
+      const Lanes dx = p.x() - Loaded(uav_columns_[2 * i] + e0);
+      const Lanes dy = p.y() - Loaded(uav_columns_[2 * i + 1] + e0);
+      const Lanes squared = dx * dx + dy * dy;
+      // Also for a non-finite emitter: no bearing, no range, no residual.
+      if ((positive_lanes(squared) & in_pass) != in_pass) return false;
+      if (!needs_bearings) continue;
+      double* const cache = bearing_cache_[i] + e0;
+      Lanes theta = Loaded(cache);
+      unsigned direct = uncached;
+      if (cached_source == Source::turned && direct != kAllLanes) {
+        const Lanes old_x = dx - step_x, old_y = dy - step_y;
+        const Lanes cross = old_x * step_y - old_y * step_x;
+        const Lanes dot = old_x * dx + old_y * dy;
+        const Lanes t = cross / dot;
+        const Lanes t2 = t * t;
+        theta = wrapped_turn(
+            Lanes(theta + t * (1.0 - t2 * (1.0 / 3.0 - t2 * (1.0 / 5.0 - t2 * (1.0 / 7.0 - t2 * (1.0 / 9.0)))))));
+        // dot > 0 and |cross| < kSeriesLimit · dot, where the series holds.
+        direct |= kAllLanes & ~(positive_lanes(dot) & positive_lanes(Lanes(kSeriesLimit * dot - cross.abs())));
+      }
+      if (direct != 0) {
+        Lanes computed;
+        batch_bearings(dx.data(), dy.data(), kLanes, Vec2::Zero(), computed.data());
+        for (int l = 0; l < kLanes; ++l)
+          if (direct & (1u << l)) theta[l] = computed[l];
+      }
+      if constexpr (kPartial) {
+        for (int l = 0; l < kLanes; ++l)
+          if (in_pass & (1u << l)) cache[l] = theta[l];
+      } else {
+        Stored{cache} = theta;
+      }
+      Stored(lanes_of(0, i, 0)) = theta;
+      if constexpr (kWithJacobian) {
+        // bearing_gradient(): (1/d²)[−(p_y − r_y), p_x − r_x].
+        const Lanes inv_squared = 1.0 / squared;
+        Stored(lanes_of(0, i, 1)) = -dy * inv_squared;
+        Stored(lanes_of(0, i, 2)) = dx * inv_squared;
+      }
+    }
+    for (std::size_t g = 0; g < groups_.size(); ++g) {
+      const DifferenceGroup& group = groups_[g];
+      if (group.angle) continue;
+      visit_model(group.kind, [&](auto model) {
+        for (const int uav : group.uavs) {
+          const auto i = static_cast<std::size_t>(uav);
+          const double* x = uav_columns_[2 * i] + e0;
+          const double* y = uav_columns_[2 * i + 1] + e0;
+          double* value = lanes_of(1 + g, i, 0);
+          double* gradient_x = lanes_of(1 + g, i, 1);
+          double* gradient_y = lanes_of(1 + g, i, 2);
+          for (std::size_t l = 0; l < kLanes; ++l) {
+            const Vec2 velocity = needs_velocities_ ? Vec2(velocity_columns_[2 * i][e0 + l],
+                                                           velocity_columns_[2 * i + 1][e0 + l])
+                                                    : Vec2::Zero();
+            Vec2 jacobian;
+            value[l] = model.template predict<double>(p, Vec2(x[l], y[l]), velocity, parameters_,
+                                                      kWithJacobian ? &jacobian : nullptr);
+            if constexpr (kWithJacobian) {
+              gradient_x[l] = jacobian.x();
+              gradient_y[l] = jacobian.y();
+            }
+          }
+        }
+      });
+    }
+    int row = 0;
+    const auto emit = [&](Lanes residual, Lanes jx, Lanes jy) {
+      if constexpr (kPartial) {
+        for (int l = 0; l < kLanes; ++l) {
+          if (in_pass & (1u << l)) continue;
+          residual[l] = jx[l] = jy[l] = 0.0;
+        }
+      }
+      sink(block, row++, residual, jx, jy);
+    };
+    for (std::size_t repeat = 0; repeat < repeats; ++repeat) {
+      for (std::size_t k = 0; k < aoa; ++k) {
+        const auto i = static_cast<std::size_t>(aoa_uavs_[k]);
+        const Lanes weight = Loaded(aoa_weight_[k] + e0);
+        const Lanes residual =
+            weight * wrapped_near(Lanes(Loaded(aoa_measured_[repeat * aoa + k] + e0) - Loaded(lanes_of(0, i, 0))));
+        if constexpr (kWithJacobian) {
+          emit(residual, -weight * Loaded(lanes_of(0, i, 1)), -weight * Loaded(lanes_of(0, i, 2)));
+        } else {
+          emit(residual, zero, zero);
+        }
+      }
+      // The whitened residuals r_j = a_j u_j − b_j s_{j−1} of each kind's M−1
+      // differences, and their Jacobians by the same recursion.
+      for (std::size_t g = 0; g < groups_.size(); ++g) {
+        const DifferenceGroup& group = groups_[g];
+        const std::size_t set = group.angle ? 0 : 1 + g;
+        const std::size_t differences = group.differences();
+        const auto reference = static_cast<std::size_t>(group.uavs.front());
+        const Lanes reference_value = Loaded(lanes_of(set, reference, 0));
+        Lanes sum = zero, sum_x = zero, sum_y = zero;
+        for (std::size_t j = 1; j <= differences; ++j) {
+          const auto i = static_cast<std::size_t>(group.uavs[j]);
+          // For scan φ = θ ± π, so φ_j − φ_0 ≡ θ_j − θ_0 (mod 2π) and wrap() makes them equal.
+          const Lanes raw = Loaded(group.measured[repeat * differences + j - 1] + e0) -
+                            (Loaded(lanes_of(set, i, 0)) - reference_value);
+          const Lanes difference = group.angle ? wrapped_near(raw) : raw;
+          const Lanes a = Loaded(group.whitening[3 * (j - 1)] + e0);
+          const Lanes b = Loaded(group.whitening[3 * (j - 1) + 1] + e0);
+          const Lanes q = Loaded(group.whitening[3 * (j - 1) + 2] + e0);
+          const Lanes residual = a * difference - b * sum;
+          sum += q * difference;
+          if constexpr (kWithJacobian) {
+            const Lanes difference_x = Loaded(lanes_of(set, reference, 1)) - Loaded(lanes_of(set, i, 1));
+            const Lanes difference_y = Loaded(lanes_of(set, reference, 2)) - Loaded(lanes_of(set, i, 2));
+            emit(residual, a * difference_x - b * sum_x, a * difference_y - b * sum_y);
+            sum_x += q * difference_x;
+            sum_y += q * difference_y;
+          } else {
+            emit(residual, zero, zero);
+          }
+        }
+      }
+    }
+    return true;
+  };
+  for (int block = first_epoch - first_epoch % kLanes; block < end_epoch; block += kLanes) {
+    const bool partial = block < first_epoch || block + kLanes > end_epoch;
+    if (!(partial ? pass_block.template operator()<true>(block) : pass_block.template operator()<false>(block)))
+      return false;
+  }
+  if (!full) return true;
+  cached_turns_ = cached_source == Source::cached                        ? cached_turns_
+                  : cached_source == Source::turned && cached_epochs > 0 ? cached_turns_ + 1
+                                                                         : 0;
+  cached_point_ = p;
+  cached_epochs_ = epochs_;
+  return true;
+}
+
+template <bool kWithJacobian>
+bool EmitterCost::accumulate_sums(const Vec2& emitter, int first_epoch, int end_epoch, LaneSums& sums) {
+  using Lanes = Eigen::Array<double, kLanes, 1>;
+  using Loaded = Eigen::Map<const Lanes>;
+  Lanes h00 = Loaded(sums.h00.data()), h01 = Loaded(sums.h01.data()), h11 = Loaded(sums.h11.data());
+  Lanes g0 = Loaded(sums.g0.data()), g1 = Loaded(sums.g1.data()), squared_norm = Loaded(sums.squared_norm.data());
+  auto sink = [&](int, int, const Lanes& r, const Lanes& jx, const Lanes& jy) {
+    if constexpr (kWithJacobian) {
+      h00 += jx * jx;
+      h01 += jx * jy;
+      h11 += jy * jy;
+      g0 += jx * r;
+      g1 += jy * r;
+    }
+    squared_norm += r * r;
+  };
+  if (!accumulate<kWithJacobian>(emitter, first_epoch, end_epoch, sink)) return false;
+  using Stored = Eigen::Map<Lanes>;
+  Stored(sums.h00.data()) = h00;
+  Stored(sums.h01.data()) = h01;
+  Stored(sums.h11.data()) = h11;
+  Stored(sums.g0.data()) = g0;
+  Stored(sums.g1.data()) = g1;
+  Stored(sums.squared_norm.data()) = squared_norm;
+  return true;
+}
+
+double EmitterCost::cost(const Vec2& emitter) {
+  LaneSums sums;
+  if (!accumulate_sums<false>(emitter, summarized_epochs_, epochs_, sums)) return kInfinity;
+  double squared_norm = sums.total().squared_norm;
+  if (summarized_epochs_ > 0) {
+    NormalEquations summary;
+    add_summary(emitter, summary);
+    squared_norm += summary.squared_norm;
+  }
+  return 0.5 * squared_norm;
+}
+
 
 void EmitterCost::set_batch(std::span<const Vec2> points, int max_epochs) {
   assert(epochs_ > 0 && max_epochs >= 1 && summarized_epochs_ == 0);
@@ -563,7 +673,7 @@ void EmitterCost::set_batch(std::span<const Vec2> points, int max_epochs) {
       for (std::size_t g = 0; g < padded; ++g)
         if (batch_x_[g] == uav.x() && batch_y_[g] == uav.y()) batch_blocked_[g] = kInfinity;
     }
-    const Vec2* velocities = velocities_.data() + static_cast<std::size_t>(batch_epochs_[s]) * uavs;
+    const auto epoch = static_cast<std::size_t>(batch_epochs_[s]);
     for (std::size_t k = 0; k < groups_.size(); ++k) {
       const DifferenceGroup& group = groups_[k];
       if (group.angle) continue;
@@ -571,9 +681,12 @@ void EmitterCost::set_batch(std::span<const Vec2> points, int max_epochs) {
         for (const int uav : group.uavs) {
           const auto i = static_cast<std::size_t>(uav);
           double* values = batch_values_.data() + ((k * sampled + s) * uavs + i) * padded;
+          const Vec2 velocity = needs_velocities_
+                                    ? Vec2(velocity_columns_[2 * i][epoch], velocity_columns_[2 * i + 1][epoch])
+                                    : Vec2::Zero();
           // A blocked point's value is never used: it costs +∞.
           for (std::size_t g = 0; g < padded; ++g) {
-            values[g] = model.template predict<double>(Vec2(batch_x_[g], batch_y_[g]), positions[i], velocities[i],
+            values[g] = model.template predict<double>(Vec2(batch_x_[g], batch_y_[g]), positions[i], velocity,
                                                        parameters_, nullptr);
           }
         }
@@ -585,17 +698,17 @@ void EmitterCost::set_batch(std::span<const Vec2> points, int max_epochs) {
 namespace {
 
 // batch_costs() for one repeat of one difference kind: values[i·padded + g]
-// is its model's raw value at point g for UAV i.
-template <bool kAngle>
+// is its model's raw value at point g for UAV i, coefficients(j) the
+// difference's {z̃_0j, a_j, b_j, q_j}.
+template <bool kAngle, typename Coefficients>
 void add_batch_differences(const int* uavs, std::size_t differences, const double* values, std::size_t padded,
-                           std::size_t count, const double*& measured, const double* w, double* __restrict sum,
+                           std::size_t count, const Coefficients& coefficients, double* __restrict sum,
                            double* __restrict squared_norm) {
   const double* __restrict reference = values + static_cast<std::size_t>(uavs[0]) * padded;
   std::fill_n(sum, count, 0.0);
-  for (std::size_t j = 1; j <= differences; ++j, w += 3) {
+  for (std::size_t j = 1; j <= differences; ++j) {
     const double* __restrict value = values + static_cast<std::size_t>(uavs[j]) * padded;
-    const double z = *measured++;
-    const double a = w[0], b = w[1], q = w[2];
+    const auto [z, a, b, q] = coefficients(j);
     for (std::size_t g = 0; g < count; ++g) {
       const double raw = z - (value[g] - reference[g]);
       const double difference = kAngle ? wrap_angle_near(raw) : raw;
@@ -623,13 +736,11 @@ void EmitterCost::batch_costs(std::span<double> costs) {
   for (std::size_t s = 0; s < sampled; ++s) {
     const auto epoch = static_cast<std::size_t>(batch_epochs_[s]);
     const double* epoch_bearings = needs_bearings_ ? batch_bearings_.data() + s * uavs * padded : nullptr;
-    const double* aoa_measured = aoa_measured_.data() + epoch * static_cast<std::size_t>(repeats_) * aoa;
-    const double* aoa_weight = aoa_weight_.data() + epoch * aoa;
-    for (int repeat = 0; repeat < repeats_; ++repeat) {
+    for (std::size_t repeat = 0; repeat < static_cast<std::size_t>(repeats_); ++repeat) {
       for (std::size_t k = 0; k < aoa; ++k) {
         const double* __restrict theta = epoch_bearings + static_cast<std::size_t>(aoa_uavs_[k]) * padded;
-        const double weight = aoa_weight[k];
-        const double measured = *aoa_measured++;
+        const double weight = aoa_weight_[k][epoch];
+        const double measured = aoa_measured_[repeat * aoa + k][epoch];
         for (std::size_t g = 0; g < count; ++g) {
           const double residual = weight * wrap_angle_near(measured - theta[g]);
           squared_norm[g] += residual * residual;
@@ -638,17 +749,18 @@ void EmitterCost::batch_costs(std::span<double> costs) {
       for (std::size_t k = 0; k < groups_.size(); ++k) {
         const DifferenceGroup& group = groups_[k];
         const std::size_t differences = group.differences();
-        const double* measured =
-            group.measured.data() +
-            (epoch * static_cast<std::size_t>(repeats_) + static_cast<std::size_t>(repeat)) * differences;
-        const double* whitening = group.whitening.data() + epoch * 3 * differences;
+        const auto coefficients = [&](std::size_t j) {
+          const std::size_t w = 3 * (j - 1);
+          return std::array{group.measured[repeat * differences + j - 1][epoch], group.whitening[w][epoch],
+                            group.whitening[w + 1][epoch], group.whitening[w + 2][epoch]};
+        };
         if (group.angle) {
-          add_batch_differences<true>(group.uavs.data(), differences, epoch_bearings, padded, count, measured,
-                                      whitening, sum, squared_norm);
+          add_batch_differences<true>(group.uavs.data(), differences, epoch_bearings, padded, count, coefficients,
+                                      sum, squared_norm);
         } else {
           const double* values = batch_values_.data() + (k * sampled + s) * uavs * padded;
-          add_batch_differences<false>(group.uavs.data(), differences, values, padded, count, measured, whitening,
-                                       sum, squared_norm);
+          add_batch_differences<false>(group.uavs.data(), differences, values, padded, count, coefficients, sum,
+                                       squared_norm);
         }
       }
     }
@@ -658,47 +770,35 @@ void EmitterCost::batch_costs(std::span<double> costs) {
 }
 
 // The warm start evaluates where the previous epoch's last pass ended, with
-// the same weights: that pass's sums, in epoch order, are the first terms of
-// this one's, so only the new epochs are added, to the same bits.
+// the same weights: that pass's lane sums, in epoch order, are the first
+// terms of this one's, so only the new epochs are added, to the same bits.
 bool EmitterCost::evaluate(const Vec2& emitter, NormalEquations& out) {
-  double h00 = 0.0, h01 = 0.0, h11 = 0.0, g0 = 0.0, g1 = 0.0, squared_norm = 0.0;
+  LaneSums sums;
   int first_epoch = summarized_epochs_;
   if (resumable_epochs_ > 0 && emitter == cached_point_) {
-    h00 = resumable_.jtj(0, 0);
-    h01 = resumable_.jtj(0, 1);
-    h11 = resumable_.jtj(1, 1);
-    g0 = resumable_.jtr.x();
-    g1 = resumable_.jtr.y();
-    squared_norm = resumable_.squared_norm;
+    sums = resumable_;
     first_epoch = resumable_epochs_;
   }
-  auto sink = [&](double r, double dr_x, double dr_y) {
-    h00 += dr_x * dr_x;
-    h01 += dr_x * dr_y;
-    h11 += dr_y * dr_y;
-    g0 += dr_x * r;
-    g1 += dr_y * r;
-    squared_norm += r * r;
-  };
-  if (!accumulate<true>(emitter, first_epoch, epochs_, sink)) return false;
-  out.jtj << h00, h01, h01, h11;
-  out.jtr << g0, g1;
-  out.squared_norm = squared_norm;
-  resumable_ = out;
+  if (!accumulate_sums<true>(emitter, first_epoch, epochs_, sums)) return false;
+  resumable_ = sums;
   resumable_epochs_ = epochs_;
+  out = sums.total();
+  const bool finite = std::isfinite(out.squared_norm);
   if (summarized_epochs_ > 0) add_summary(emitter, out);
-  return std::isfinite(squared_norm) && out.jtj.allFinite();
+  return finite && out.jtj.allFinite();
 }
 
 void EmitterCost::residuals(const Vec2& emitter, Eigen::VectorXd& residuals,
                             Eigen::Matrix<double, Eigen::Dynamic, 2>* jacobian) {
+  using Lanes = Eigen::Array<double, kLanes, 1>;
   residuals.resize(num_residuals());
   if (jacobian) jacobian->resize(num_residuals(), 2);
-  Eigen::Index row = 0;
-  auto sink = [&](double r, double dr_x, double dr_y) {
-    residuals[row] = r;
-    if (jacobian) jacobian->row(row) << dr_x, dr_y;
-    ++row;
+  auto sink = [&](int block, int row, const Lanes& r, const Lanes& jx, const Lanes& jy) {
+    for (int l = 0; l < kLanes && block + l < epochs_; ++l) {
+      const Eigen::Index at = static_cast<Eigen::Index>(block + l) * residuals_per_epoch_ + row;
+      residuals[at] = r[l];
+      if (jacobian) jacobian->row(at) << jx[l], jy[l];
+    }
   };
   assert(summarized_epochs_ == 0);
   if (!accumulate<true>(emitter, 0, epochs_, sink)) {
@@ -725,16 +825,17 @@ bool EmitterCost::pseudo_linear_aoa(Vec2& estimate) const {
   assert(summarized_epochs_ == 0);
   Mat2 normal = Mat2::Zero();
   Vec2 rhs = Vec2::Zero();
-  const double* measured = aoa_measured_.data();
+  const std::size_t aoa = aoa_uavs_.size();
   for (int e = 0; e < epochs_; ++e) {
+    const auto epoch = static_cast<std::size_t>(e);
     const std::span<const Vec2> uavs = epoch_positions(e);
-    const double* aoa_weight = aoa_weight_.data() + static_cast<std::size_t>(e) * aoa_uavs_.size();
-    for (int repeat = 0; repeat < repeats_; ++repeat) {
-      for (std::size_t k = 0; k < aoa_uavs_.size(); ++k, ++measured) {
+    for (std::size_t repeat = 0; repeat < static_cast<std::size_t>(repeats_); ++repeat) {
+      for (std::size_t k = 0; k < aoa; ++k) {
         const Vec2& uav = uavs[static_cast<std::size_t>(aoa_uavs_[k])];
-        const Vec2 normal_to_bearing(std::sin(*measured), -std::cos(*measured));
+        const double measured = aoa_measured_[repeat * aoa + k][epoch];
+        const Vec2 normal_to_bearing(std::sin(measured), -std::cos(measured));
         const double range = reference_is_point_ ? std::max((reference_ - uav).norm(), kMinNoiseRange) : 1.0;
-        const double weight = aoa_weight[k] * aoa_weight[k] / (range * range);
+        const double weight = aoa_weight_[k][epoch] * aoa_weight_[k][epoch] / (range * range);
         normal.noalias() += weight * normal_to_bearing * normal_to_bearing.transpose();
         rhs += weight * normal_to_bearing * normal_to_bearing.dot(uav);
       }

@@ -17,13 +17,19 @@
 // the point and with the weights it was folded at; set_reference() then
 // reweighs only the epochs kept exactly.
 //
-// Optimization layer: the angle kinds (AOA, scan) share one bearing per UAV,
-// which the pass keeps cached and turns incrementally between iterates, and
-// the seeding grid takes in batches with a vectorized atan2; the other kinds
-// evaluate their models directly.
+// Optimization layer: a pass runs over the epochs kLanes at a time, every
+// per-epoch value stored as a column contiguous over the epochs (structure
+// of arrays), so that the residuals and Jacobians of kLanes epochs are
+// computed at once as Eigen arrays (SIMD) and summed in per-lane partial
+// sums. The angle kinds (AOA, scan) share one bearing per UAV, which the pass
+// keeps cached and turns incrementally between iterates (SLEEF's vectorized
+// atan2 where it must compute one), and the seeding grid takes in batches
+// with the same atan2; the other kinds' models are evaluated per epoch.
 #pragma once
 
+#include <array>
 #include <cmath>
+#include <cstddef>
 #include <span>
 #include <vector>
 
@@ -126,6 +132,31 @@ class EmitterCost {
   bool pseudo_linear_aoa(Vec2& estimate) const;
 
  private:
+  // Epochs per SIMD block of a pass.
+  static constexpr int kLanes = 4;
+
+  // Per-epoch values in columns, each contiguous over the epochs and padded
+  // to whole blocks of kLanes, so that a pass loads kLanes epochs of a column
+  // at once. Growing past the capacity moves every column (amortized O(1)).
+  class EpochColumns {
+   public:
+    // Drops every value.
+    void set_columns(std::size_t columns);
+    void reserve(std::size_t epochs);
+    // Room for `epochs` (rounded up to whole blocks); the values stored stay.
+    void resize(std::size_t epochs);
+    void clear() { size_ = 0; }  // keeps the buffer
+    double* operator[](std::size_t column) { return data_.data() + column * capacity_; }
+    const double* operator[](std::size_t column) const { return data_.data() + column * capacity_; }
+
+   private:
+    void relayout(std::size_t capacity);
+    std::vector<double> data_;
+    std::size_t columns_ = 0;
+    std::size_t capacity_ = 0;  // a multiple of kLanes
+    std::size_t size_ = 0;      // epochs in use, rounded up to whole blocks
+  };
+
   // The differences of one difference kind against its first UAV (SPEC §3.3, §13).
   struct DifferenceGroup {
     SensorKind kind;
@@ -134,10 +165,18 @@ class EmitterCost {
     std::vector<int> uavs;     // the first is the reference
     RangeNoise noise;          // σ(d) of the raw value's noise, in the model's noise unit
     double scale_squared;      // (noise_scale)²: the raw value's variance is this · σ(d)²
-    std::vector<double> measured;   // [epoch][repeat][j = 1…M−1] z̃_0j
-    // [epoch][j = 1…M−1] {a_j, b_j, q_j} of the whitening recursion (see .cpp).
-    std::vector<double> whitening;
+    EpochColumns measured;     // [repeat · (M−1) + j − 1] z̃_0j
+    // [3(j − 1) + {0, 1, 2}] {a_j, b_j, q_j} of the whitening recursion (see .cpp).
+    EpochColumns whitening;
     std::size_t differences() const { return uavs.size() - 1; }
+  };
+
+  // The partial sums of a pass, one per lane (epoch mod kLanes): a pass
+  // resumed at a later epoch adds to them in the same order as a whole pass,
+  // so that both give the same bits.
+  struct LaneSums {
+    std::array<double, kLanes> h00{}, h01{}, h11{}, g0{}, g1{}, squared_norm{};
+    NormalEquations total() const;
   };
 
   // Weighs epochs [first, end) at the current reference, one UAV (or
@@ -148,30 +187,31 @@ class EmitterCost {
   void weigh_aoa(int first, int end, const Ranges& range_squared);
   template <RangeNoise::Law kLaw, typename Ranges>
   void weigh_differences(DifferenceGroup& group, int first, int end, const Ranges& range_squared);
-  // Over epochs [first_epoch, end_epoch).
+  // Over epochs [first_epoch, end_epoch), kLanes at a time; see the .cpp.
   template <bool kWithJacobian, typename Sink>
   bool accumulate(const Vec2& emitter, int first_epoch, int end_epoch, Sink& sink);
+  // The sums of accumulate() over [first_epoch, end_epoch), added to `sums`.
+  template <bool kWithJacobian>
+  bool accumulate_sums(const Vec2& emitter, int first_epoch, int end_epoch, LaneSums& sums);
   // Adds the summary's quadratic at p to `out`.
   void add_summary(const Vec2& emitter, NormalEquations& out) const;
-  // The raw values (and Jacobians) of the non-angle kinds at p for one epoch,
-  // into the group's rows of value_scratch_ and gradient_scratch_.
-  template <bool kWithJacobian>
-  void predict_epoch(const Vec2& p, std::size_t epoch);
 
   std::vector<int> aoa_uavs_;  // indices of the AOA UAVs, in order
   std::vector<DifferenceGroup> groups_;  // the difference kinds measured, in list order
   SensorParameters parameters_;
   bool needs_bearings_;  // some angle kind is measured
+  bool needs_velocities_;  // some kind's model reads the velocities
   int num_uavs_;
   int repeats_;
   int residuals_per_epoch_;
   RangeNoise aoa_noise_;
 
   int epochs_ = 0;
-  std::vector<Vec2> positions_;        // [epoch][uav]
-  std::vector<Vec2> velocities_;       // [epoch][uav], zero when no kind reads them
-  std::vector<double> aoa_measured_;   // [epoch][repeat][aoa uav] θ̃
-  std::vector<double> aoa_weight_;     // [epoch][aoa uav] 1/σ_aoa at the reference, rad⁻¹
+  std::vector<Vec2> positions_;        // [epoch][uav], for the grid and the centroid
+  EpochColumns uav_columns_;           // [2 uav] x, [2 uav + 1] y of the positions
+  EpochColumns velocity_columns_;      // the same of the velocities, when some kind reads them
+  EpochColumns aoa_measured_;          // [repeat · N_aoa + aoa uav] θ̃
+  EpochColumns aoa_weight_;            // [aoa uav] 1/σ_aoa at the reference, rad⁻¹
   std::vector<double> common_variance_scratch_;  // [epoch] c_j of the whitening recursion
   bool reference_is_point_ = false;
   Vec2 reference_ = Vec2::Zero();
@@ -183,21 +223,20 @@ class EmitterCost {
   NormalEquations summary_;
   Vec2 summary_anchor_ = Vec2::Zero();
 
-  // Bearings θ_i of the last evaluation, [epoch][uav], valid for epochs
+  // Bearings θ_i of the last evaluation, [uav][epoch], valid for epochs
   // [summarized_epochs_, cached_epochs_) at cached_point_; cached_turns_ of the last passes
   // updated them incrementally instead of by atan2.
   static constexpr int kMaxBearingTurns = 64;
-  std::vector<double> bearing_cache_;
+  EpochColumns bearing_cache_;
   Vec2 cached_point_ = Vec2::Zero();
   int cached_epochs_ = 0;
   int cached_turns_ = 0;
-  // ∂h_i/∂p of the epoch in hand, per value row: row 0 the bearings, then
-  // one row per group; each row [uav] x, then [uav] y.
-  std::vector<double> gradient_scratch_;
-  std::vector<double> value_scratch_;  // [group][uav] h_i(p) of the non-angle groups
-  // The sums of the last evaluate() over epochs [summarized_epochs_,
+  // One block's values per UAV of a pass, kLanes each: the bearings and their
+  // gradients, then per non-angle group the raw values and their gradients.
+  std::vector<double> block_scratch_;
+  // The lane sums of the last evaluate() over epochs [summarized_epochs_,
   // resumable_epochs_), at cached_point_ with the current weights (0: none).
-  NormalEquations resumable_;
+  LaneSums resumable_;
   int resumable_epochs_ = 0;
 
   // The batch of set_batch(): its points' coordinates (padded to an even
