@@ -5,6 +5,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include <unsupported/Eigen/AutoDiff>
+
 namespace uavgeo {
 
 EpochSchedule EpochSchedule::from_config(const MissionConfig& config) {
@@ -81,19 +83,37 @@ Mat2 MissionRunner::cumulative_fim_at(const Vec2& point, const TrialRecord& reco
 namespace {
 
 // An epoch's FIM changes by about 2|Δp|/d relatively when the point moves
-// by Δp at range d, so the folded epochs' information is within a few 1e-4
-// of its value at p̂(k). The window, the incremental estimator's
-// (estimators/mle_estimator.hpp), keeps the newest epochs exact: with 4
-// the deviation doubles (2.7e-4 on fig7a) and nothing is faster, as the
-// cost is in the refolds.
-constexpr int kFoldedFimWindow = 32;
-constexpr double kFoldedFimTolerance = 1e-4;
+// by Δp at range d, and its first-order Taylor expansion about the anchor
+// by about 10(|Δp|/d)² (an AOA term ∝ 1/d⁴ has a second derivative of about
+// 20/d² of itself): within this tolerance the expansion is within about
+// 4e-5 of the FIM at p̂(k) (test_mission measures 4.4e-5 on fig7a, 8.4e-5
+// on mix-all-four, against SPEC §16's 2e-4), while the anchor moves rarely
+// enough that the sum costs 6 % of an exact fig7a mission (at 1e-4 without
+// the derivative the anchor moved at most epochs and the newest 32 were
+// summed exactly: 9 %).
+constexpr double kFoldedFimTolerance = 2e-3;
+
+using Dual = Eigen::AutoDiffScalar<Eigen::Vector2d>;
+
+// epoch_fim() at `point` on dual numbers: the FIM and its derivatives by the
+// point's x and y, with the weights at the point.
+void add_epoch_fim_with_gradient(const Vec2& point, std::span<const Vec2> uavs, std::span<const Vec2> velocities,
+                                 const SensorSuite& sensors, Mat2& fim, std::array<Mat2, 2>& gradient) {
+  const Vec2T<Dual> emitter(Dual(point.x(), Eigen::Vector2d::UnitX()), Dual(point.y(), Eigen::Vector2d::UnitY()));
+  const Mat2T<Dual> epoch = epoch_fim<Dual, double>(emitter, uavs, velocities, sensors);
+  for (int r = 0; r < 2; ++r) {
+    for (int c = 0; c < 2; ++c) {
+      fim(r, c) += epoch(r, c).value();
+      gradient[0](r, c) += epoch(r, c).derivatives().x();
+      gradient[1](r, c) += epoch(r, c).derivatives().y();
+    }
+  }
+}
 
 }  // namespace
 
 Mat2 MissionRunner::folded_fim_at_estimate(PhaseEstimation& phase, const TrialRecord& record, int epoch) const {
   const Vec2& point = phase.estimate;
-  const int window_start = std::max(phase.first_epoch, epoch - kFoldedFimWindow + 1);
   double range = std::numeric_limits<double>::infinity();
   for (int i = 0; i < record.num_uavs; ++i) range = std::min(range, (record.position(epoch, i) - point).norm());
   const bool moved = !((phase.anchor - point).norm() <= kFoldedFimTolerance * range);
@@ -101,12 +121,17 @@ Mat2 MissionRunner::folded_fim_at_estimate(PhaseEstimation& phase, const TrialRe
     phase.anchor = point;
     phase.folded_end = phase.first_epoch;
     phase.folded_fim = Mat2::Zero();
+    phase.folded_fim_gradient = {Mat2::Zero(), Mat2::Zero()};
   }
-  if (phase.folded_end < window_start) {
-    phase.folded_fim += cumulative_fim_at(phase.anchor, record, phase.folded_end, window_start - 1);
-    phase.folded_end = window_start;
+  const auto uavs = static_cast<std::size_t>(record.num_uavs);
+  for (; phase.folded_end <= epoch; ++phase.folded_end) {
+    const auto j = static_cast<std::size_t>(phase.folded_end);
+    add_epoch_fim_with_gradient(phase.anchor, std::span<const Vec2>(&record.position(phase.folded_end, 0), uavs),
+                                std::span<const Vec2>(velocity_history_).subspan(j * uavs, uavs), simulator_.suite(),
+                                phase.folded_fim, phase.folded_fim_gradient);
   }
-  return phase.folded_fim + cumulative_fim_at(point, record, window_start, epoch);
+  const Vec2 offset = point - phase.anchor;
+  return phase.folded_fim + offset.x() * phase.folded_fim_gradient[0] + offset.y() * phase.folded_fim_gradient[1];
 }
 
 void MissionRunner::estimate_epoch(int epoch, std::span<const Vec2> positions, std::span<const Vec2> velocities,
@@ -120,6 +145,7 @@ void MissionRunner::estimate_epoch(int epoch, std::span<const Vec2> positions, s
     phase.anchor = Vec2::Constant(std::numeric_limits<double>::quiet_NaN());
     phase.folded_end = epoch;
     phase.folded_fim = Mat2::Zero();
+    phase.folded_fim_gradient = {Mat2::Zero(), Mat2::Zero()};
   }
   const SensorSuite& sensors = simulator_.suite();
   const Vec2& truth = config_.emitters[static_cast<std::size_t>(schedule_.phase[k])].position;
@@ -145,10 +171,10 @@ void MissionRunner::estimate_epoch(int epoch, std::span<const Vec2> positions, s
   // estimator's JᵀJ: that carries the weights of its last reweighting
   // pass, at p̂(k) only to within the reweighting tolerance after a
   // converged solve and anywhere after one that did not converge, and a
-  // failed solve, whose estimate is carried forward, has none. The older
-  // epochs' information is evaluated near p̂(k) rather than at it: summed
-  // exactly at every epoch, it cost a third of an exact mission and undid
-  // the incremental estimator's linear cost (SPEC §18).
+  // failed solve, whose estimate is carried forward, has none. The
+  // information is expanded about an anchor near p̂(k) rather than
+  // evaluated at it: summed exactly at every epoch, it cost a third of an
+  // exact mission and undid the incremental estimator's linear cost (SPEC §18).
   phase.estimate_fim = folded_fim_at_estimate(phase, record, epoch);
   record.covariance[k] = crlb_from_fim(phase.estimate_fim);
 }

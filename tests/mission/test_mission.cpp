@@ -61,13 +61,36 @@ TEST(Mission, SameStreamGivesBitIdenticalRecords) {
   EXPECT_FALSE(same_bytes(a.measurements, other.measurements));
 }
 
+// The cumulative FIM of each epoch's phase at that epoch's estimate (SPEC
+// §16's definition), summed from core's epoch FIM at the stored UAV
+// positions and the replayed velocities; zero where there is no estimate.
+std::vector<Mat2> cumulative_fims_at_estimates(const MissionConfig& config, const TrialRecord& record) {
+  const SensorSuite suite = SensorSuite::from_config(config);
+  const std::vector<Vec2> velocities = replay_velocities(config, record);
+  const EpochSchedule schedule = EpochSchedule::from_config(config);
+  const auto uavs = static_cast<std::size_t>(record.num_uavs);
+  std::vector<Mat2> fims(static_cast<std::size_t>(record.num_epochs), Mat2::Zero());
+  int phase_first = 0;
+  for (int k = 0; k < record.num_epochs; ++k) {
+    const auto e = static_cast<std::size_t>(k);
+    if (schedule.waypoint_in_phase[e] == 0) phase_first = k;
+    const Vec2& estimate = record.estimates[e];
+    for (int j = phase_first; j <= k && estimate.allFinite(); ++j) {
+      const auto at = static_cast<std::size_t>(j) * uavs;
+      fims[e] += epoch_fim(estimate, std::span<const Vec2>(&record.position(j, 0), uavs),
+                           std::span<const Vec2>(velocities).subspan(at, uavs), suite);
+    }
+  }
+  return fims;
+}
+
 // SPEC §16: the stored covariance is the inverse of the phase's cumulative
 // FIM at the estimate, summed here from core's epoch FIM at the stored UAV
 // positions and the replayed velocities (mix-all-four's FDOA reads them),
 // at every epoch; NaN exactly where there is no estimate.
-// Within the folded epochs' relinearization tolerance (mission.cpp), in
-// either estimator mode, over phases long enough that most epochs are
-// folded; exactly while a phase is within the window.
+// Within SPEC §16's 2e-4 (the error of the expansion about the anchor,
+// mission.cpp), in either estimator mode, over whole phases: from the first
+// epochs, where the estimate moves most, to the last.
 TEST(Mission, TheCovarianceIsTheInverseOfTheCumulativeFimAtTheEstimate) {
   struct Mode {
     const char* mode;
@@ -75,11 +98,10 @@ TEST(Mission, TheCovarianceIsTheInverseOfTheCumulativeFimAtTheEstimate) {
     double tolerance;  // relative, in the Frobenius norm
   };
   const std::vector<std::pair<Mode, std::string>> cases{
-      {{"exact", "30", 1e-12}, "fig7a"},
-      {{"exact", "150", 1e-3}, "fig7a"},
-      {{"exact", "150", 1e-3}, "mix-all-four"},
-      {{"incremental", "150", 1e-3}, "fig7a"},
-      {{"incremental", "150", 1e-3}, "mix-all-four"},
+      {{"exact", "250", 2e-4}, "fig7a"},
+      {{"exact", "150", 2e-4}, "mix-all-four"},
+      {{"incremental", "150", 2e-4}, "fig7a"},
+      {{"incremental", "150", 2e-4}, "mix-all-four"},
   };
   for (const auto& [m, panel] : cases) {
     SCOPED_TRACE(panel + " " + m.mode);
@@ -88,23 +110,14 @@ TEST(Mission, TheCovarianceIsTheInverseOfTheCumulativeFimAtTheEstimate) {
                            std::string("emitters[1].waypoints=") + m.waypoints,
                            std::string("estimator.mode=") + m.mode});
     const TrialRecord record = fly(config, 1);
-    const SensorSuite suite = SensorSuite::from_config(config);
-    const std::vector<Vec2> velocities = replay_velocities(config, record);
-    const EpochSchedule schedule = EpochSchedule::from_config(config);
-    const auto uavs = static_cast<std::size_t>(record.num_uavs);
-    int phase_first = 0, compared = 0;
+    const std::vector<Mat2> fims = cumulative_fims_at_estimates(config, record);
+    int compared = 0;
     double worst = 0.0;
     for (int k = 0; k < record.num_epochs; ++k) {
       const auto e = static_cast<std::size_t>(k);
-      if (schedule.waypoint_in_phase[e] == 0) phase_first = k;
       const Vec2& estimate = record.estimates[e];
       const Mat2& covariance = record.covariance[e];
-      Mat2 fim = Mat2::Zero();
-      for (int j = phase_first; j <= k && estimate.allFinite(); ++j) {
-        const auto at = static_cast<std::size_t>(j) * uavs;
-        fim += epoch_fim(estimate, std::span<const Vec2>(&record.position(j, 0), uavs),
-                         std::span<const Vec2>(velocities).subspan(at, uavs), suite);
-      }
+      const Mat2& fim = fims[e];
       if (!estimate.allFinite() || is_singular_fim(fim)) {
         EXPECT_TRUE(covariance.array().isNaN().all()) << "epoch " << k;
         continue;
@@ -121,12 +134,14 @@ TEST(Mission, TheCovarianceIsTheInverseOfTheCumulativeFimAtTheEstimate) {
 }
 
 // Why the mission computes the covariance rather than taking the
-// estimator's JᵀJ (mission.cpp): after a converged solve the two differ only
-// by the weights, taken at the last reweighting pass's start instead of at
-// p̂, which the reweighting tolerance (1e-6 of the range) puts within 2 ·
-// range_exponent · 1e-6 · (mean / least range) of each other, relatively:
-// below 1e-5 on fig7a, whose exponent is 1 and whose UAVs are within less
-// than 5 times each other's range (measured: 2e-6).
+// estimator's JᵀJ (mission.cpp): after a converged solve JᵀJ differs from
+// the cumulative FIM at p̂ only by the weights, taken at the last reweighting
+// pass's start instead of at p̂, which the reweighting tolerance (1e-6 of the
+// range) puts within 2 · range_exponent · 1e-6 · (mean / least range) of
+// each other, relatively: below 1e-5 on fig7a, whose exponent is 1 and whose
+// UAVs are within less than 5 times each other's range (measured: 2e-6).
+// Compared with that FIM itself, not the stored covariance, whose own
+// expansion error (the test above) is larger.
 TEST(Mission, AfterAConvergedSolveTheEstimatorsInformationAgreesWithTheCovariance) {
   const MissionConfig config = load_panel("fig7a", {"emitters[0].waypoints=60", "emitters[1].waypoints=30"});
   // Keeps the estimator's JᵀJ at each epoch's estimate, with its weights then.
@@ -154,12 +169,13 @@ TEST(Mission, AfterAConvergedSolveTheEstimatorsInformationAgreesWithTheCovarianc
   TrialRecord record;
   ASSERT_TRUE(runner.run(TrialNoise(kSeed, 5), record));
   ASSERT_EQ(estimator.information.size(), static_cast<std::size_t>(record.num_epochs));
+  const std::vector<Mat2> fims = cumulative_fims_at_estimates(config, record);
   int compared = 0;
   double largest = 0.0;
   for (std::size_t k = 0; k < estimator.information.size(); ++k) {
     const Mat2& information = estimator.information[k];
     if (!information.allFinite() || !record.covariance[k].allFinite()) continue;
-    const Mat2 fim = record.covariance[k].inverse();
+    const Mat2& fim = fims[k];
     largest = std::max(largest, (information - fim).norm() / fim.norm());
     ++compared;
   }

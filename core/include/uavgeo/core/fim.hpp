@@ -4,6 +4,7 @@
 #pragma once
 
 #include <span>
+#include <type_traits>
 
 #include "uavgeo/core/geometry.hpp"
 #include "uavgeo/core/measurement.hpp"
@@ -11,9 +12,10 @@
 
 namespace uavgeo {
 
-// One kind's block of one epoch's FIM with one repeat, at UAV positions of
-// scalar T (the planner differentiates them) and fixed velocities (empty
-// when no kind reads them). With g_i = ∂h_i/∂p the model's Jacobian and
+// One kind's block of one epoch's FIM with one repeat, at an emitter and UAV
+// positions of scalar T (the planner differentiates it by the UAV positions),
+// or at UAV positions of scalar P, constants (the mission differentiates it
+// by the emitter's), and fixed velocities (empty when no kind reads them). With g_i = ∂h_i/∂p the model's Jacobian and
 // w_i = 1/(noise_scale·σ(d_i))²:
 //   independent kind (AOA):  Φ = Σ w_i g_i g_iᵀ;
 //   difference kind:         Φ = Σ w_i g_i g_iᵀ − (Σ w_i g_i)(Σ w_i g_i)ᵀ / Σ w_i.
@@ -23,9 +25,9 @@ namespace uavgeo {
 // against any reference UAV with their correlated covariance (SPEC §3.3,
 // §13), but O(M) and free of the reference. Tests check it against
 // Jᵀ Σ⁻¹ J of the differences and against independent reference values.
-template <typename Model, typename T>
-Mat2T<T> kind_fim(const Vec2T<T>& emitter, std::span<const Vec2T<T>> uavs, std::span<const Vec2> velocities,
-                  const SensorSuite& suite) {
+template <typename Model, typename T, typename P = T>
+Mat2T<T> kind_fim(const Vec2T<T>& emitter, std::span<const Vec2T<std::type_identity_t<P>>> uavs,
+                  std::span<const Vec2> velocities, const SensorSuite& suite) {
   const SensorParameters& parameters = suite.parameters();
   const RangeNoiseConfig& noise = parameters.of(Model::kKind);
   const double scale = Model::noise_scale(parameters);
@@ -37,8 +39,9 @@ Mat2T<T> kind_fim(const Vec2T<T>& emitter, std::span<const Vec2T<T>> uavs, std::
   for (const int uav : suite.uavs_with(Model::kKind)) {
     const auto i = static_cast<std::size_t>(uav);
     const Vec2& velocity = velocities.empty() ? no_velocity : velocities[i];
-    const Vec2T<T> g = Model::template jacobian<T>(emitter, uavs[i], velocity, parameters);
-    const T weight = inv_scale_sq * noise_inverse_variance(noise, T((emitter - uavs[i]).norm()));
+    const Vec2T<T> position = uavs[i].template cast<T>();
+    const Vec2T<T> g = Model::template jacobian<T>(emitter, position, velocity, parameters);
+    const T weight = inv_scale_sq * noise_inverse_variance(noise, T((emitter - position).norm()));
     weighted_outer.noalias() += weight * (g * g.transpose());
     if constexpr (info(Model::kKind).difference) {
       weighted_gradient += weight * g;
@@ -56,13 +59,13 @@ Mat2T<T> kind_fim(const Vec2T<T>& emitter, std::span<const Vec2T<T>> uavs, std::
 // The instantaneous FIM of one epoch (SPEC §4): the kinds' noises are
 // independent (eq. 7, SPEC §13), so their blocks add, and the epoch's
 // `repeats` measurements are i.i.d.
-template <typename T>
-Mat2T<T> epoch_fim(const Vec2T<T>& emitter, std::span<const Vec2T<T>> uavs, std::span<const Vec2> velocities,
-                   const SensorSuite& suite) {
+template <typename T, typename P = T>
+Mat2T<T> epoch_fim(const Vec2T<T>& emitter, std::span<const Vec2T<std::type_identity_t<P>>> uavs,
+                   std::span<const Vec2> velocities, const SensorSuite& suite) {
   Mat2T<T> fim = Mat2T<T>::Zero();
   for_each_model([&](auto model) {
     using Model = decltype(model);
-    if (suite.measures(Model::kKind)) fim += kind_fim<Model, T>(emitter, uavs, velocities, suite);
+    if (suite.measures(Model::kKind)) fim += kind_fim<Model, T, P>(emitter, uavs, velocities, suite);
   });
   return T(static_cast<double>(suite.repeats())) * fim;
 }

@@ -3,6 +3,7 @@
 // function of (config, trial noise) for a deterministic estimator.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <limits>
 #include <span>
@@ -92,9 +93,11 @@ class MissionRunner {
     // inverse is its covariance; unset without an estimate.
     Mat2 estimate_fim = Mat2::Zero();
     int first_epoch = 0;      // of the phase
-    // The FIM of the phase's epochs before `folded_end`, at `anchor`, so
-    // that estimate_fim costs O(kFoldedFimWindow) per epoch rather than O(k).
+    // The FIM of the phase's epochs before `folded_end` at `anchor`, and its
+    // derivatives by the emitter's x and y there, so that estimate_fim costs
+    // O(1) per epoch rather than O(k).
     Mat2 folded_fim = Mat2::Zero();
+    std::array<Mat2, 2> folded_fim_gradient{Mat2::Zero(), Mat2::Zero()};
     Vec2 anchor = Vec2::Constant(std::numeric_limits<double>::quiet_NaN());
     int folded_end = 0;
   };
@@ -106,9 +109,10 @@ class MissionRunner {
   void estimate_epoch(int epoch, std::span<const Vec2> positions, std::span<const Vec2> velocities,
                       std::span<const double> measured, PhaseEstimation& phase, TrialRecord& record);
   Mat2 cumulative_fim_at(const Vec2& point, const TrialRecord& record, int phase_first_epoch, int epoch) const;
-  // The phase's cumulative FIM at p̂(k) through epoch k in O(window): the
-  // epochs older than the window at the anchor, moved to p̂(k) whenever p̂(k)
-  // leaves it by more than kFoldedFimTolerance of the range to the nearest UAV.
+  // The phase's cumulative FIM at p̂(k) through epoch k in O(1): every epoch
+  // at the anchor, to first order in p̂(k) − anchor, the anchor moved to p̂(k)
+  // whenever p̂(k) leaves it by more than kFoldedFimTolerance of the range to
+  // the nearest UAV.
   Mat2 folded_fim_at_estimate(PhaseEstimation& phase, const TrialRecord& record, int epoch) const;
 
   const MissionConfig& config_;
