@@ -328,10 +328,9 @@ void batch_bearings(const double* x, const double* y, std::size_t count, const V
 #endif
 }
 
-// wrap_angle_near() lane by lane, and a turned bearing (which may leave
-// [−π, π] on either side) back into it: with SSE2 the shifts by 2π are
-// masked constants, two lanes at a time and without a branch, where GCC
-// compiles the scalar selects to compares and jumps.
+// wrap_angle_near() lane by lane: with SSE2 the shifts by 2π are masked
+// constants, two lanes at a time and without a branch, where GCC compiles
+// the scalar selects to compares and jumps.
 template <typename Lanes>
 Lanes wrapped_near(const Lanes& angle) {
   Lanes out;
@@ -344,24 +343,6 @@ Lanes wrapped_near(const Lanes& angle) {
   }
 #else
   for (Eigen::Index l = 0; l < angle.size(); ++l) out[l] = wrap_angle_near(angle[l]);
-#endif
-  return out;
-}
-
-template <typename Lanes>
-Lanes wrapped_turn(const Lanes& turned) {
-  Lanes out;
-#if defined(__SSE2__)
-  const __m128d pi = _mm_set1_pd(kPi), minus_pi = _mm_set1_pd(-kPi), two_pi = _mm_set1_pd(kTwoPi);
-  for (Eigen::Index l = 0; l < turned.size(); l += 2) {
-    const __m128d t = _mm_loadu_pd(turned.data() + l);
-    const __m128d down = _mm_and_pd(_mm_cmpgt_pd(t, pi), two_pi);
-    const __m128d up = _mm_and_pd(_mm_cmplt_pd(t, minus_pi), two_pi);
-    _mm_storeu_pd(out.data() + l, _mm_add_pd(_mm_sub_pd(t, down), up));
-  }
-#else
-  for (Eigen::Index l = 0; l < turned.size(); ++l)
-    out[l] = turned[l] > kPi ? turned[l] - kTwoPi : turned[l] < -kPi ? turned[l] + kTwoPi : turned[l];
 #endif
   return out;
 }
@@ -475,16 +456,21 @@ bool EmitterCost::accumulate(const Vec2& emitter, int first_epoch, int end_epoch
         const Lanes dot = old_x * dx + old_y * dy;
         const Lanes t = cross / dot;
         const Lanes t2 = t * t;
-        theta = wrapped_turn(
+        // Back into (−π, π] by wrap_angle_near(): a turn leaves it by far less than π.
+        theta = wrapped_near(
             Lanes(theta + t * (1.0 - t2 * (1.0 / 3.0 - t2 * (1.0 / 5.0 - t2 * (1.0 / 7.0 - t2 * (1.0 / 9.0)))))));
         // dot > 0 and |cross| < kSeriesLimit · dot, where the series holds.
         direct |= kAllLanes & ~(positive_lanes(dot) & positive_lanes(Lanes(kSeriesLimit * dot - cross.abs())));
       }
-      if (direct != 0) {
-        Lanes computed;
-        batch_bearings(dx.data(), dy.data(), kLanes, Vec2::Zero(), computed.data());
-        for (int l = 0; l < kLanes; ++l)
-          if (direct & (1u << l)) theta[l] = computed[l];
+      // Two lanes per atan2 call, only where some lane of the pass needs one
+      // (the latest epoch, as a rule).
+      direct &= in_pass;
+      for (int l = 0; l < kLanes; l += 2) {
+        if (!(direct & (3u << l))) continue;
+        double computed[2];
+        batch_bearings(dx.data() + l, dy.data() + l, 2, Vec2::Zero(), computed);
+        for (int m = 0; m < 2; ++m)
+          if (direct & (1u << (l + m))) theta[l + m] = computed[m];
       }
       if constexpr (kPartial) {
         for (int l = 0; l < kLanes; ++l)
