@@ -33,7 +33,7 @@ struct CampaignArguments {
   double flush_interval_s = CampaignOptions{}.flush_interval_s;
 };
 
-int run_campaign_command(const CampaignArguments& arguments) {
+int run_campaign_command(const CampaignArguments& arguments, const std::string& command_line) {
   // Every rank of an mpirun loads the config and runs; only rank 0 speaks.
   const MpiSession mpi;
   const auto trials = parse_integer_option<std::int64_t>("campaign", "--trials", arguments.trials, 1, kMaxTrials);
@@ -57,6 +57,8 @@ int run_campaign_command(const CampaignArguments& arguments) {
   options.resume = arguments.resume;
   options.force = arguments.force;
   options.flush_interval_s = arguments.flush_interval_s;
+  options.command_line = command_line;
+  for (const std::string& item : arguments.overrides) options.overrides += (options.overrides.empty() ? "" : "\n") + item;
   options.progress = mpi.is_root() ? stderr : nullptr;
   const std::string problem = options.validate();
   if (mpi.is_root() && !problem.empty()) std::cerr << "uavgeo campaign: error: " << problem << '\n';
@@ -71,7 +73,7 @@ int run_campaign_command(const CampaignArguments& arguments) {
 
 }  // namespace
 
-void register_campaign(CLI::App& app) {
+void register_campaign(CLI::App& app, const std::string& command_line) {
   auto arguments = std::make_shared<CampaignArguments>();
   CLI::App* campaign = app.add_subcommand(
       "campaign", "Run a Monte Carlo campaign of a mission and write every trial to an HDF5 file");
@@ -95,14 +97,14 @@ void register_campaign(CLI::App& app) {
                      "Finish an interrupted campaign: run only its missing trials; with a larger --trials, grow a "
                      "finished or interrupted one to that many (the result equals a fresh run)");
   campaign->add_option("--store", arguments->store, "full: every dataset; summary: no trajectories or measurements")
-      ->check(CLI::IsMember({"full", "summary"}))
+      ->check(CLI::IsMember(names_of(kStoreModeNames)))
       ->capture_default_str();
   campaign->add_flag("--force", arguments->force, "Replace an existing output (without --resume: and a partial one)");
   campaign->add_option("--flush-interval", arguments->flush_interval_s,
                        "Seconds between flushes of the completed trials to disk: a killed process loses at most "
                        "the trials of one interval (> 0)")
       ->capture_default_str();
-  on_run(*campaign, [arguments] { return run_campaign_command(*arguments); });
+  on_run(*campaign, [arguments, command_line] { return run_campaign_command(*arguments, command_line); });
 }
 
 }  // namespace uavgeo::cli

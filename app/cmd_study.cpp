@@ -92,7 +92,7 @@ void register_study(CLI::App& app) {
       ->capture_default_str();
   command->add_option("--store", arguments->store,
                       "summary: the statistics' datasets; full: also trajectories and measurements (compare --paths)")
-      ->check(CLI::IsMember({"full", "summary"}))
+      ->check(CLI::IsMember(names_of(kStoreModeNames)))
       ->capture_default_str();
   command->add_option("--formats", arguments->formats, "Comma-separated plot formats: png, pdf")->capture_default_str();
   command->add_option("--plotter", arguments->plotter, "The plotting script")->capture_default_str();

@@ -9,6 +9,7 @@
 #include <functional>
 #include <iostream>
 #include <optional>
+#include <span>
 #include <sstream>
 #include <string>
 #include <string_view>
@@ -28,6 +29,26 @@ namespace uavgeo::cli {
 inline constexpr int kExitSuccess = 0;
 inline constexpr int kExitFailure = 1;   // run-time failure
 inline constexpr int kExitBadInput = 2;  // bad usage or bad input; nothing written
+
+// The arguments as a POSIX shell would read them back: each word that is
+// not plain is single-quoted, with ' written as '\''.
+inline std::string shell_quoted(std::span<const char* const> arguments) {
+  std::string line;
+  for (const std::string_view argument : arguments) {
+    if (!line.empty()) line += ' ';
+    const bool plain = !argument.empty() && argument.find_first_not_of(
+                                                "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789"
+                                                "_-+=/.,:@%") == std::string_view::npos;
+    if (plain) {
+      line += argument;
+      continue;
+    }
+    line += '\'';
+    for (const char c : argument) line += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    line += '\'';
+  }
+  return line;
+}
 
 // Runs `command` when `subcommand` is selected. A non-zero status reaches main
 // as a CLI::RuntimeError, CLI11's channel for a callback's exit code.
@@ -109,7 +130,9 @@ inline void report_outcome(const char* command, CampaignStatus status, const std
 }
 
 void register_validate(CLI::App& app);
-void register_campaign(CLI::App& app);
+// `command_line`: the executable's arguments, shell-quoted (shell_quoted),
+// for the campaign file's root attribute command_line (SPEC §17).
+void register_campaign(CLI::App& app, const std::string& command_line);
 void register_summary(CLI::App& app);
 void register_compare(CLI::App& app);
 void register_figures(CLI::App& app);

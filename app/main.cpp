@@ -3,6 +3,7 @@
 // commands.hpp, and one line below.
 #include <exception>
 #include <iostream>
+#include <span>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -16,7 +17,8 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
 
   cli::register_validate(app);
-  cli::register_campaign(app);
+  const std::span arguments(static_cast<const char* const*>(argv), static_cast<std::size_t>(argc));
+  cli::register_campaign(app, cli::shell_quoted(arguments));
   cli::register_summary(app);
   cli::register_compare(app);
   cli::register_figures(app);

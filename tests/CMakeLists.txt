@@ -6,7 +6,9 @@ include(GoogleTest)
 function(uavgeo_add_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
-  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest_main nlohmann_json::nlohmann_json uavgeo_build_flags)
+  # HDF5's high-level library: h5_compare.hpp reads dimension scales (H5DS).
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} ${HDF5_HL_LIBRARIES} GTest::gtest_main nlohmann_json::nlohmann_json
+                        uavgeo_build_flags)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE
     UAVGEO_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
@@ -71,3 +73,8 @@ target_compile_definitions(test_hardening_fuzz_regressions PRIVATE
 # real processes.
 uavgeo_add_test(test_hardening_processes SOURCES hardening/test_processes.cpp LIBS uavgeo::montecarlo HDF5::HDF5)
 add_dependencies(test_hardening_processes uavgeo)  # runs the executable
+# Issue 15 item 2 (SPEC §17): campaign files open in xarray with named
+# dimensions and units everywhere; Debian's python3 with xarray and h5netcdf.
+add_test(NAME netcdf_conventions
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/check_netcdf_conventions.py $<TARGET_FILE:uavgeo>
+          ${PROJECT_SOURCE_DIR}/configs/mix-all-four.yaml ${CMAKE_CURRENT_BINARY_DIR}/netcdf_conventions)

@@ -5,7 +5,6 @@
 #include <cstdint>
 #include <limits>
 #include <numeric>
-#include <utility>
 
 namespace uavgeo {
 
@@ -42,12 +41,6 @@ std::vector<SensorKind> MissionConfig::sensor_kinds_present() const {
   return kinds;
 }
 
-std::optional<SensorKind> sensor_kind_from_string(std::string_view name) {
-  const auto it = std::ranges::find(kSensorKindInfo, name, &SensorKindInfo::name);
-  if (it == kSensorKindInfo.end()) return std::nullopt;
-  return it->kind;
-}
-
 std::vector<SensorSet> MissionConfig::sensor_layout() const {
   std::vector<SensorSet> layout;
   layout.reserve(uavs.size());
@@ -55,55 +48,18 @@ std::vector<SensorSet> MissionConfig::sensor_layout() const {
   return layout;
 }
 
-std::uint64_t MissionConfig::trial_record_bytes() const {
-  // In double: 1000 UAVs × 1000 repeats × 10^9 epochs is near 2^64 bytes, and
-  // a saturated answer is as good as an exact one for the caps it is held to.
-  const double epochs =
-      std::accumulate(emitters.begin(), emitters.end(), 0.0,
-                      [](double sum, const EmitterConfig& emitter) { return sum + emitter.waypoints; });
-  const auto count = [](auto n) { return static_cast<double>(n); };
-  const double u = count(uavs.size());
-  const double slots = count(sensor_kinds_present().size());
-  const double per_epoch_uav =
-      sizeof(Vec2) + count(measurements_per_waypoint) * slots * sizeof(double) + sizeof(std::uint8_t);
-  const double per_epoch = sizeof(Vec2) + sizeof(Mat2) + sizeof(std::int8_t) + sizeof(std::int32_t);
-  const double bytes = u * sizeof(Vec2) + epochs * (per_epoch + u * per_epoch_uav);
-  constexpr auto kMax = std::numeric_limits<std::uint64_t>::max();
-  return bytes >= static_cast<double>(kMax) ? kMax : static_cast<std::uint64_t>(bytes);
+TrialSizes MissionConfig::trial_sizes() const {
+  TrialSizes sizes{.uavs = static_cast<std::int64_t>(uavs.size()),
+                   .repeats = measurements_per_waypoint,
+                   .slots = static_cast<std::int64_t>(sensor_kinds_present().size())};
+  for (const EmitterConfig& emitter : emitters) sizes.epochs += emitter.waypoints;
+  return sizes;
 }
 
-namespace {
-
-// One table per enum, so that the config spelling of each value is written
-// exactly once and to_string / *_from_string cannot disagree.
-template <typename Enum>
-using NameTable = std::array<std::pair<Enum, std::string_view>, 2>;
-
-constexpr NameTable<BeamDirection> kBeamDirectionNames{{{BeamDirection::ccw, "ccw"}, {BeamDirection::cw, "cw"}}};
-constexpr NameTable<PlannerKind> kPlannerKindNames{{{PlannerKind::gradient, "gradient"}, {PlannerKind::orbit, "orbit"}}};
-constexpr NameTable<PlannerCriterion> kPlannerCriterionNames{
-    {{PlannerCriterion::d_optimal, "d_optimal"}, {PlannerCriterion::a_optimal, "a_optimal"}}};
-constexpr NameTable<PlannerFim> kPlannerFimNames{
-    {{PlannerFim::instantaneous, "instantaneous"}, {PlannerFim::cumulative, "cumulative"}}};
-constexpr NameTable<GradientMethod> kGradientMethodNames{
-    {{GradientMethod::analytic, "analytic"}, {GradientMethod::finite_difference, "finite_difference"}}};
-constexpr NameTable<EstimatorMode> kEstimatorModeNames{
-    {{EstimatorMode::exact, "exact"}, {EstimatorMode::incremental, "incremental"}}};
-
-template <typename Enum>
-std::string_view name_of(const NameTable<Enum>& table, Enum value) {
-  const auto it = std::ranges::find(table, value, &std::pair<Enum, std::string_view>::first);
-  return it->second;  // every enumerator is in its table
-}
-
-template <typename Enum>
-std::optional<Enum> value_of(const NameTable<Enum>& table, std::string_view name) {
-  const auto it = std::ranges::find(table, name, &std::pair<Enum, std::string_view>::second);
-  if (it == table.end()) return std::nullopt;
-  return it->first;
-}
-
-}  // namespace
+static_assert(names_are_distinct(kBeamDirectionNames) && names_are_distinct(kPlannerKindNames) &&
+              names_are_distinct(kPlannerCriterionNames) && names_are_distinct(kPlannerFimNames) &&
+              names_are_distinct(kGradientMethodNames) && names_are_distinct(kEstimatorModeNames) &&
+              names_are_distinct(kSensorKindNames));
 
 std::string_view to_string(BeamDirection value) { return name_of(kBeamDirectionNames, value); }
 std::string_view to_string(PlannerKind value) { return name_of(kPlannerKindNames, value); }

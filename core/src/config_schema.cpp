@@ -251,28 +251,6 @@ namespace {
 
 enum class Need { optional, required };
 
-template <typename T>
-struct Choice {
-  std::string_view name;
-  T value;
-};
-
-// Enumerators spelled by config.cpp's to_string, so the loader never repeats a name.
-template <typename Enum, std::size_t N>
-std::array<Choice<Enum>, N> enum_choices(const std::array<Enum, N>& values) {
-  std::array<Choice<Enum>, N> choices;
-  std::ranges::transform(values, choices.begin(), [](Enum value) { return Choice<Enum>{to_string(value), value}; });
-  return choices;
-}
-
-const auto kDirectionChoices = enum_choices(std::array{BeamDirection::ccw, BeamDirection::cw});
-const auto kPlannerKindChoices = enum_choices(kPlannerKinds);
-const auto kCriterionChoices = enum_choices(kPlannerCriteria);
-const auto kFimChoices = enum_choices(std::array{PlannerFim::instantaneous, PlannerFim::cumulative});
-const auto kGradientChoices = enum_choices(std::array{GradientMethod::analytic, GradientMethod::finite_difference});
-const auto kSensorChoices = enum_choices(kSensorKinds);
-const auto kEstimatorModeChoices = enum_choices(kEstimatorModes);
-
 class Reader {
  public:
   explicit Reader(Diagnostics& diagnostics) : diagnostics_(diagnostics) {}
@@ -341,12 +319,12 @@ class Reader {
   }
 
   template <typename T, std::size_t N>
-  std::optional<T> choice(const Node& node, const std::string& key, const std::array<Choice<T>, N>& choices) {
+  std::optional<T> choice(const Node& node, const std::string& key, const std::array<EnumName<T>, N>& choices) {
     if (node.kind == Node::Kind::scalar) {
-      const auto it = std::ranges::find(choices, node.text, &Choice<T>::name);
+      const auto it = std::ranges::find(choices, node.text, &EnumName<T>::name);
       if (it != choices.end()) return it->value;
     }
-    error(node.where, key, "expected one of " + join(choices, &Choice<T>::name) + ", got " + describe(node));
+    error(node.where, key, "expected one of " + join(choices, &EnumName<T>::name) + ", got " + describe(node));
     return std::nullopt;
   }
 
@@ -479,7 +457,7 @@ class Section {
     return read(key, Need::optional, field, [&](const Node& n, const std::string& k) { return reader_.text(n, k); });
   }
   template <typename T, std::size_t N>
-  bool choice(std::string_view key, T& field, const std::array<Choice<T>, N>& choices) const {
+  bool choice(std::string_view key, T& field, const std::array<EnumName<T>, N>& choices) const {
     return read(key, Need::optional, field,
                 [&](const Node& n, const std::string& k) { return reader_.choice(n, k, choices); });
   }
@@ -512,7 +490,7 @@ bool read_sensors(Reader& reader, const Section& uav, SensorSet& sensors) {
   for (std::size_t j = 0; j < list->items.size(); ++j) {
     const Node& item = list->items[j];
     const std::string key = item_key(uav.key_path("sensors"), j);
-    const auto kind = reader.choice(item, key, kSensorChoices);
+    const auto kind = reader.choice(item, key, kSensorKindNames);
     if (!kind) {
       ok = false;
     } else if (sensors.has(*kind)) {
@@ -574,7 +552,7 @@ void read_noise(const Section& sensors, const SensorKindInfo& kind, RangeNoiseCo
 
 void read_estimator(Reader& reader, const Section& top, EstimatorConfig& estimator) {
   const Section section = top.section("estimator", {"search_region", "mode"});
-  section.choice("mode", estimator.mode, kEstimatorModeChoices);
+  section.choice("mode", estimator.mode, kEstimatorModeNames);
   const Node* node = section.find("search_region");
   if (node == nullptr) return;
   const std::string key = section.key_path("search_region");
@@ -782,7 +760,7 @@ std::optional<MissionConfig> read_mission(const Node& root, Diagnostics& diagnos
 
   const Section scan = top.section("emitter_scan", {"period_s", "direction"});
   scan.number("period_s", config.emitter_scan.period_s);
-  scan.choice("direction", config.emitter_scan.direction, kDirectionChoices);
+  scan.choice("direction", config.emitter_scan.direction, kBeamDirectionNames);
 
   top.number("emitter_carrier_hz", config.emitter_carrier_hz);
 
@@ -805,10 +783,10 @@ std::optional<MissionConfig> read_mission(const Node& root, Diagnostics& diagnos
   planner.whole_number("beta_ramp_waypoints", config.planner.beta_ramp_waypoints);
   planner.number("min_range", config.planner.min_range);
   planner.number("min_separation", config.planner.min_separation);
-  planner.choice("kind", config.planner.kind, kPlannerKindChoices);
-  planner.choice("criterion", config.planner.criterion, kCriterionChoices);
-  const bool fim_ok = planner.choice("fim", config.planner.fim, kFimChoices);
-  planner.choice("gradient", config.planner.gradient, kGradientChoices);
+  planner.choice("kind", config.planner.kind, kPlannerKindNames);
+  planner.choice("criterion", config.planner.criterion, kPlannerCriterionNames);
+  const bool fim_ok = planner.choice("fim", config.planner.fim, kPlannerFimNames);
+  planner.choice("gradient", config.planner.gradient, kGradientMethodNames);
 
   read_threats(reader, top, config.threats);
   read_estimator(reader, top, config.estimator);

@@ -26,23 +26,6 @@ EpochSchedule EpochSchedule::from_config(const MissionConfig& config) {
   return schedule;
 }
 
-void TrialRecord::resize(int epochs, int uavs, int measurements_per_waypoint, int measurement_slots) {
-  num_epochs = epochs;
-  num_uavs = uavs;
-  repeats = measurements_per_waypoint;
-  slots = measurement_slots;
-  const auto k = static_cast<std::size_t>(epochs);
-  const auto u = static_cast<std::size_t>(uavs);
-  uav_positions.resize((k + 1) * u);
-  estimates.resize(k);
-  crlb.resize(k);
-  covariance.resize(k);
-  measurements.resize(k * epoch_measurement_size(uavs, measurements_per_waypoint, measurement_slots));
-  estimator_status.resize(k);
-  estimator_iterations.resize(k);
-  projected.resize(k * u);
-}
-
 std::vector<Vec2> replay_velocities(const MissionConfig& config, const TrialRecord& record) {
   const auto uavs = static_cast<std::size_t>(record.num_uavs);
   const double step_length = PlannerOptions::from_config(config).step_length;

@@ -47,11 +47,7 @@ std::string signal_name(int signal) {
 }
 
 std::size_t record_bytes(const CampaignHeader& header) {
-  const auto k = static_cast<std::size_t>(header.num_epochs());
-  const auto u = static_cast<std::size_t>(header.num_uavs);
-  return sizeof(Vec2) * ((k + 1) * u + k) + sizeof(Mat2) * k +
-         sizeof(double) * k * epoch_measurement_size(header.num_uavs, header.repeats, static_cast<int>(header.slots.size())) +
-         (sizeof(std::int8_t) + sizeof(std::int32_t) + u) * k;
+  return static_cast<std::size_t>(trial_record_bytes(header.trial_sizes()));
 }
 
 std::vector<std::int64_t> missing_trials(const std::vector<std::uint8_t>& completed) {
@@ -656,7 +652,9 @@ CampaignResult run_campaign(const MissionConfig& config, const CampaignOptions& 
                             const TrialWorkerFactory& workers, const MpiSession& mpi) {
   if (std::string problem = options.validate(); !problem.empty()) return bad_input(std::move(problem));
   if (!mpi.configuration_error().empty()) return bad_input(mpi.configuration_error());
-  const CampaignHeader header = CampaignHeader::from_config(config, options.seed, options.trials, options.store);
+  CampaignHeader header = CampaignHeader::from_config(config, options.seed, options.trials, options.store);
+  header.command_line = options.command_line;
+  header.overrides = options.overrides;
 
   PreparedOutput prepared;
   if (mpi.is_root()) prepared = prepare_output(header, options);

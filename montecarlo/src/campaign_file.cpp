@@ -46,25 +46,6 @@ std::span<double> as_doubles(std::vector<Vec2>& values) {
   return {values.empty() ? nullptr : values.front().data(), 2 * values.size()};
 }
 
-// /trials/crlb and /trials/covariance store each 2×2 row-major, as a reader
-// in any language expects.
-void matrices_to_row_major(std::span<const Mat2> matrices, std::vector<double>& out) {
-  out.resize(4 * matrices.size());
-  for (std::size_t k = 0; k < matrices.size(); ++k) {
-    for (int r = 0; r < 2; ++r) {
-      for (int c = 0; c < 2; ++c) out[4 * k + static_cast<std::size_t>(2 * r + c)] = matrices[k](r, c);
-    }
-  }
-}
-void matrices_from_row_major(std::span<const double> values, std::vector<Mat2>& out) {
-  out.resize(values.size() / 4);
-  for (std::size_t k = 0; k < out.size(); ++k) {
-    for (int r = 0; r < 2; ++r) {
-      for (int c = 0; c < 2; ++c) out[k](r, c) = values[4 * k + static_cast<std::size_t>(2 * r + c)];
-    }
-  }
-}
-
 // The first line where two texts differ, for a resume refused over the config.
 std::string first_difference(const std::string& stored, const std::string& expected) {
   std::istringstream a(stored), b(expected);
@@ -85,100 +66,82 @@ std::string first_difference(const std::string& stored, const std::string& expec
 // Per-trial rows are small (tens of kB): level 1 deflate gets most of the
 // gain of higher levels at a fraction of the time.
 constexpr int kDeflateLevel = 1;
-constexpr h5::Layout kTrialLayout{.chunk_by_row = true, .deflate_level = kDeflateLevel};
+constexpr h5::Layout kTrialLayout{.chunk_by_row = true, .deflate_level = kDeflateLevel, .checksum = true};
 
-template <typename T>
-std::span<const std::byte> bytes_of(const std::vector<T>& values) {
-  return std::as_bytes(std::span<const T>(values));
-}
-
-enum class Element { float64, int8, int32, uint8 };
-
-std::size_t element_size(Element element) {
+// Calls f(T{}) for the C++ type of an element type.
+template <typename F>
+decltype(auto) visit_element(ElementType element, F&& f) {
   switch (element) {
-    case Element::float64:
-      return sizeof(double);
-    case Element::int32:
-      return sizeof(std::int32_t);
-    case Element::int8:
-    case Element::uint8:
-      return 1;
+    case ElementType::float64:
+      return f(double{});
+    case ElementType::int8:
+      return f(std::int8_t{});
+    case ElementType::int32:
+      return f(std::int32_t{});
+    case ElementType::uint8:
+      return f(std::uint8_t{});
   }
-  return 1;
+  throw std::logic_error("unknown element type");
 }
 
-// The per-trial datasets of SPEC §11 in file order: how each is stored and
-// where a record keeps its row. One row (trial) is one chunk.
-struct TrialDatasetSpec {
-  const char* name;
-  Element element;
-  double fill;      // what rows of trials not yet run read as
-  bool full_only;   // dropped by --store summary
+// How a campaign file stores each field of the trial record (kTrialFields,
+// trial_record.hpp, which gives its name, shape, units and bytes): one row
+// (trial) is one chunk.
+struct TrialDatasetSpec : TrialField {
+  double fill;       // what rows of trials not yet run read as
+  bool full_only;    // dropped by --store summary
   int first_format;  // the campaign format that added it: older files lack it
-  std::vector<hsize_t> (*row_shape)(hsize_t epochs, hsize_t uavs, hsize_t repeats, hsize_t slots);
-  std::span<const std::byte> (*row_bytes)(const TrialRecord& record, std::vector<double>& scratch);
-  // The names of row_shape's dimensions (SPEC §17), as many as it has.
-  std::array<std::string_view, 4> dims;
 };
 
-// [K, 2, 2]: one 2×2 matrix per epoch.
-std::vector<hsize_t> matrix_row_shape(hsize_t epochs, hsize_t, hsize_t, hsize_t) { return {epochs, 2, 2}; }
-template <std::vector<Mat2> TrialRecord::*kMatrices>
-std::span<const std::byte> matrix_row_bytes(const TrialRecord& record, std::vector<double>& scratch) {
-  matrices_to_row_major(record.*kMatrices, scratch);
-  return bytes_of(scratch);
-}
-
-enum TrialDatasetId : std::size_t {
-  kUavPositions,
-  kMeasurements,
-  kProjected,
-  kEstimate,
-  kCrlb,
-  kCovariance,
-  kEstimatorStatus,
-  kEstimatorIterations,
-  kTrialDatasetCount
-};
-
-const std::array<TrialDatasetSpec, kTrialDatasetCount> kTrialDatasets{{
-    {"uav_positions", Element::float64, kNaN, true, 1,
-     [](hsize_t k, hsize_t u, hsize_t, hsize_t) { return std::vector<hsize_t>{k + 1, u, 2}; },
-     [](const TrialRecord& r, std::vector<double>&) { return bytes_of(r.uav_positions); },
-     {"position_epoch", "uav", "axis"}},
-    {"measurements", Element::float64, kNaN, true, 1,
-     [](hsize_t k, hsize_t u, hsize_t m, hsize_t s) { return std::vector<hsize_t>{k, m, u, s}; },
-     [](const TrialRecord& r, std::vector<double>&) { return bytes_of(r.measurements); },
-     {"epoch", "repeat", "uav", "slot"}},
-    {"projected", Element::uint8, 0.0, true, 1,
-     [](hsize_t k, hsize_t u, hsize_t, hsize_t) { return std::vector<hsize_t>{k, u}; },
-     [](const TrialRecord& r, std::vector<double>&) { return bytes_of(r.projected); },
-     {"epoch", "uav"}},
-    {"estimate", Element::float64, kNaN, false, 1,
-     [](hsize_t k, hsize_t, hsize_t, hsize_t) { return std::vector<hsize_t>{k, 2}; },
-     [](const TrialRecord& r, std::vector<double>&) { return bytes_of(r.estimates); },
-     {"epoch", "axis"}},
-    {"crlb", Element::float64, kNaN, false, 1, matrix_row_shape, matrix_row_bytes<&TrialRecord::crlb>,
-     {"epoch", "axis", "axis_col"}},
+constexpr std::array<TrialDatasetSpec, kTrialFieldCount> kTrialDatasets{{
+    {kTrialFields[kUavPositions], kNaN, true, 1},
+    {kTrialFields[kMeasurements], kNaN, true, 1},
+    {kTrialFields[kProjected], 0.0, true, 1},
+    {kTrialFields[kEstimate], kNaN, false, 1},
+    {kTrialFields[kCrlb], kNaN, false, 1},
     // Kept by --store summary like the CRLB: NEES against it is a statistic.
-    {"covariance", Element::float64, kNaN, false, 6, matrix_row_shape, matrix_row_bytes<&TrialRecord::covariance>,
-     {"epoch", "axis", "axis_col"}},
+    {kTrialFields[kCovariance], kNaN, false, 6},
     // -1 marks a trial not run: no estimator status has that code.
-    {"estimator_status", Element::int8, -1.0, false, 1,
-     [](hsize_t k, hsize_t, hsize_t, hsize_t) { return std::vector<hsize_t>{k}; },
-     [](const TrialRecord& r, std::vector<double>&) { return bytes_of(r.estimator_status); },
-     {"epoch"}},
-    {"estimator_iterations", Element::int32, 0.0, false, 1,
-     [](hsize_t k, hsize_t, hsize_t, hsize_t) { return std::vector<hsize_t>{k}; },
-     [](const TrialRecord& r, std::vector<double>&) { return bytes_of(r.estimator_iterations); },
-     {"epoch"}},
+    {kTrialFields[kEstimatorStatus], -1.0, false, 1},
+    {kTrialFields[kEstimatorIterations], 0.0, false, 1},
 }};
+constexpr bool datasets_follow_fields() {
+  for (std::size_t d = 0; d < kTrialFieldCount; ++d)
+    if (kTrialDatasets[d].name != kTrialFields[d].name) return false;
+  return true;
+}
+static_assert(datasets_follow_fields());
+
+// The file's dimensions besides the record's (kTrialDimNames), by their
+// SPEC §17 names; the meaning is documentation (docs/SPEC.md §11).
+enum class CampaignDim : std::uint8_t { trial, emitter, threat, column, bound };
+constexpr EnumNames<CampaignDim, 5> kCampaignDimNames{{
+    {CampaignDim::trial, "trial", "trial index n; its noise is a function of (seed, n) alone"},
+    {CampaignDim::emitter, "emitter", "emitter index, in config order: phase e measures emitter e"},
+    {CampaignDim::threat, "threat", "threat index, in config order"},
+    {CampaignDim::column, "column", "column of /truth/threats: x, y, kappa"},
+    {CampaignDim::bound, "bound", "end of a band: 0 low, 1 high"},
+}};
+constexpr bool dimension_names_are_distinct() {
+  for (const auto& campaign : kCampaignDimNames)
+    for (const auto& trial : kTrialDimNames)
+      if (campaign.name == trial.name) return false;
+  return names_are_distinct(kCampaignDimNames);
+}
+static_assert(dimension_names_are_distinct());
+
+constexpr std::string_view dim(TrialDim d) { return to_string(d); }
+constexpr std::string_view dim(CampaignDim d) { return name_of(kCampaignDimNames, d); }
 
 bool is_stored(const TrialDatasetSpec& spec, StoreMode store, int format_version) {
   return (store == StoreMode::full || !spec.full_only) && format_version >= spec.first_format;
 }
 
-std::string dataset_path(const TrialDatasetSpec& spec) { return std::string("/trials/") + spec.name; }
+std::string dataset_path(const TrialDatasetSpec& spec) {
+  std::string path = "/trials/";
+  path += spec.name;
+  return path;
+}
 
 // Format 3 stores one measurement slot per kind present (SPEC §13); 1 and 2
 // stored [aoa, scan] whatever the mission carried.
@@ -197,18 +160,32 @@ std::vector<std::string> slot_units(std::span<const SensorKind> slots) {
   return units;
 }
 
+// The units attribute of /trials/measurements: its slots' unit where they
+// share one, else each slot's in slot order (as the attribute slot_units).
+std::string measurement_units(std::span<const SensorKind> slots) {
+  std::vector<std::string> units = slot_units(slots);
+  if (std::ranges::adjacent_find(units, std::not_equal_to<>()) == units.end()) return units.empty() ? "1" : units[0];
+  std::string joined;
+  for (const std::string& unit : units) joined += (joined.empty() ? "" : ", ") + unit;
+  return joined;
+}
+
 std::string list_text(const std::vector<std::string>& items) {
   std::string text = "[";
   for (const std::string& item : items) text += (text.size() > 1 ? ", " : "") + item;
   return text + "]";
 }
 
-// `stored_slots`: how many measurement slots the file has (the header's in
-// the current format).
+// The sizes of `header`'s records; `stored_slots`: how many measurement
+// slots the file has (the header's in the current format).
+TrialSizes trial_sizes(const CampaignHeader& header, std::size_t stored_slots) {
+  return {header.num_epochs(), header.num_uavs, header.repeats, static_cast<std::int64_t>(stored_slots)};
+}
+
 std::vector<hsize_t> trial_dims(const TrialDatasetSpec& spec, const CampaignHeader& header, std::size_t stored_slots) {
-  std::vector<hsize_t> dims = spec.row_shape(to_hsize(header.num_epochs()), to_hsize(header.num_uavs),
-                                             to_hsize(header.repeats), stored_slots);
-  dims.insert(dims.begin(), to_hsize(header.trials));
+  const TrialSizes sizes = trial_sizes(header, stored_slots);
+  std::vector<hsize_t> dims{to_hsize(header.trials)};
+  for (const TrialDim dim : spec.row_dims()) dims.push_back(to_hsize(sizes.extent(dim)));
   return dims;
 }
 
@@ -217,25 +194,14 @@ std::vector<hsize_t> trial_dims(const TrialDatasetSpec& spec, const CampaignHead
 }
 
 std::size_t row_byte_count(const TrialDatasetSpec& spec, const CampaignHeader& header) {
-  const std::vector<hsize_t> dims = trial_dims(spec, header);
-  return std::accumulate(dims.begin() + 1, dims.end(), element_size(spec.element), std::multiplies<>());
+  return spec.row_bytes(header.trial_sizes());
 }
 
 h5::Handle create_trial_dataset(const h5::Handle& group, const TrialDatasetSpec& spec,
                                 const std::vector<hsize_t>& dims) {
-  switch (spec.element) {
-    case Element::float64:
-      return h5::create_dataset<double>(group, spec.name, dims, kTrialLayout, spec.fill);
-    case Element::int8:
-      return h5::create_dataset<std::int8_t>(group, spec.name, dims, kTrialLayout, static_cast<std::int8_t>(spec.fill));
-    case Element::int32:
-      return h5::create_dataset<std::int32_t>(group, spec.name, dims, kTrialLayout,
-                                              static_cast<std::int32_t>(spec.fill));
-    case Element::uint8:
-      return h5::create_dataset<std::uint8_t>(group, spec.name, dims, kTrialLayout,
-                                              static_cast<std::uint8_t>(spec.fill));
-  }
-  throw std::logic_error("unknown element type");
+  return visit_element(spec.element, [&]<typename T>(T) {
+    return h5::create_dataset<T>(group, std::string(spec.name).c_str(), dims, kTrialLayout, static_cast<T>(spec.fill));
+  });
 }
 
 // What open() and read_trial() check. Every value of a file that indexes a
@@ -424,7 +390,7 @@ void check_row(const std::filesystem::path& path, const TrialDatasetSpec& spec, 
   const auto bad = std::find_if_not(row.begin(), row.end(), valid);
   if (bad == row.end()) return;
   const std::vector<hsize_t> index = element_index(row_dims, trial, static_cast<hsize_t>(bad - row.begin()));
-  refuse(path, std::string("/trials/") + spec.name + "[" + list_text(index) + "] = " +
+  refuse(path, dataset_path(spec) + "[" + list_text(index) + "] = " +
                    std::to_string(static_cast<long long>(*bad)) + ", but " + std::string(rule));
 }
 
@@ -442,14 +408,6 @@ bool is_status_code(std::int8_t code) {
 }
 
 }  // namespace
-
-std::string_view to_string(StoreMode mode) { return mode == StoreMode::full ? "full" : "summary"; }
-
-std::optional<StoreMode> store_mode_from_string(std::string_view text) {
-  if (text == "full") return StoreMode::full;
-  if (text == "summary") return StoreMode::summary;
-  return std::nullopt;
-}
 
 CampaignHeader CampaignHeader::from_config(const MissionConfig& config, std::uint64_t seed, std::int64_t trials,
                                            StoreMode store) {
@@ -513,37 +471,28 @@ namespace {
 
 // One element of a per-trial row, in full precision. Two doubles that print
 // alike (NaNs of other payloads) are told apart by their bits.
-std::string element_text(Element element, const std::byte* at, const std::byte* other) {
-  const auto integer = [at]<typename T>(T) {
-    T value;
-    std::memcpy(&value, at, sizeof value);
-    return std::to_string(static_cast<long long>(value));
-  };
-  switch (element) {
-    case Element::float64: {
-      const auto text = [](const std::byte* bytes) {
-        double value;
-        std::memcpy(&value, bytes, sizeof value);
-        std::array<char, 40> digits{};
-        std::snprintf(digits.data(), digits.size(), "%.17g", value);
-        return std::string(digits.data());
-      };
-      std::string value = text(at);
-      if (value != text(other)) return value;
-      std::uint64_t bits;
-      std::memcpy(&bits, at, sizeof bits);
-      std::array<char, 32> hex{};
-      std::snprintf(hex.data(), hex.size(), " (bits 0x%016llx)", static_cast<unsigned long long>(bits));
-      return value + hex.data();
-    }
-    case Element::int8:
-      return integer(std::int8_t{});
-    case Element::int32:
-      return integer(std::int32_t{});
-    case Element::uint8:
-      return integer(std::uint8_t{});
+std::string element_text(ElementType element, const std::byte* at, const std::byte* other) {
+  if (element != ElementType::float64) {
+    return visit_element(element, [at]<typename T>(T) {
+      T value;
+      std::memcpy(&value, at, sizeof value);
+      return std::to_string(static_cast<long long>(value));
+    });
   }
-  return {};
+  const auto text = [](const std::byte* bytes) {
+    double value;
+    std::memcpy(&value, bytes, sizeof value);
+    std::array<char, 40> digits{};
+    std::snprintf(digits.data(), digits.size(), "%.17g", value);
+    return std::string(digits.data());
+  };
+  std::string value = text(at);
+  if (value != text(other)) return value;
+  std::uint64_t bits;
+  std::memcpy(&bits, at, sizeof bits);
+  std::array<char, 32> hex{};
+  std::snprintf(hex.data(), hex.size(), " (bits 0x%016llx)", static_cast<unsigned long long>(bits));
+  return value + hex.data();
 }
 
 // "trial 3, epoch 17, x": an element's index by the names of its dimensions;
@@ -553,23 +502,23 @@ std::string element_words(const TrialDatasetSpec& spec, const CampaignHeader& he
   std::string words = "trial ";
   words += std::to_string(index[0]);
   for (std::size_t d = 1; d < index.size(); ++d) {
-    const std::string_view dim = spec.dims[d - 1];
+    const TrialDim dim = spec.dims[d - 1];
     const hsize_t at = index[d];
-    if (dim == "axis") {
+    if (dim == TrialDim::axis) {
       words += ", ";
       words += kAxes.at(at);
-    } else if (dim == "axis_col") {
+    } else if (dim == TrialDim::axis_col) {
       words += kAxes.at(at);
-    } else if (dim == "slot") {
+    } else if (dim == TrialDim::slot) {
       words += ", ";
       words += info(header.slots.at(at)).name;
-    } else if (dim == "position_epoch") {
+    } else if (dim == TrialDim::position_epoch) {
       words += ", s(";
       words += std::to_string(at);
       words += ')';
     } else {
       words += ", ";
-      words += dim;
+      words += to_string(dim);
       words += ' ';
       words += std::to_string(at);
     }
@@ -592,13 +541,13 @@ TrialComparison compare_trial_rows(const CampaignHeader& header, std::int64_t tr
   for (const TrialDatasetSpec& spec : kTrialDatasets) {
     const std::string path = dataset_path(spec);
     if (std::ranges::find(datasets, path) == datasets.end()) continue;
-    const std::span<const std::byte> row_a = spec.row_bytes(a, scratch_a);
-    const std::span<const std::byte> row_b = spec.row_bytes(b, scratch_b);
+    const std::span<const std::byte> row_a = spec.row(a, scratch_a);
+    const std::span<const std::byte> row_b = spec.row(b, scratch_b);
     const std::size_t bytes = row_byte_count(spec, header);
     if (row_a.size() != bytes || row_b.size() != bytes) {
       throw std::logic_error("compare_trial_rows: a trial record does not match the campaign's sizes (" + path + ")");
     }
-    const std::size_t size = element_size(spec.element);
+    const std::size_t size = size_of(spec.element);
     std::size_t at = 0;
     while (at < bytes && std::memcmp(row_a.data() + at, row_b.data() + at, size) == 0) at += size;
     if (at == bytes) continue;
@@ -618,15 +567,15 @@ TrialComparison compare_trial_rows(const CampaignHeader& header, std::int64_t tr
 
 struct TrialEncoder::Impl {
   explicit Impl(const CampaignHeader& header) : filter(kDeflateLevel) {
-    for (std::size_t d = 0; d < kTrialDatasetCount; ++d) {
+    for (std::size_t d = 0; d < kTrialFieldCount; ++d) {
       if (!is_stored(kTrialDatasets[d], header.store, kCampaignFormatVersion)) continue;
       stored.push_back(d);
       row_bytes.push_back(row_byte_count(kTrialDatasets[d], header));
     }
   }
-  std::vector<std::size_t> stored;     // TrialDatasetId of each chunk
+  std::vector<std::size_t> stored;     // TrialFieldId of each chunk
   std::vector<std::size_t> row_bytes;  // expected size of each raw row
-  ShuffleDeflate filter;
+  TrialChunkFilter filter;
   std::vector<double> scratch;
 };
 
@@ -640,11 +589,11 @@ void TrialEncoder::encode(const TrialRecord& record, EncodedTrial& out) {
   out.chunks.resize(e.stored.size());
   for (std::size_t c = 0; c < e.stored.size(); ++c) {
     const TrialDatasetSpec& spec = kTrialDatasets[e.stored[c]];
-    const std::span<const std::byte> raw = spec.row_bytes(record, e.scratch);
+    const std::span<const std::byte> raw = spec.row(record, e.scratch);
     if (raw.size() != e.row_bytes[c]) {
-      throw std::logic_error(std::string("trial record does not match the campaign's sizes (") + spec.name + ")");
+      throw std::logic_error("trial record does not match the campaign's sizes (" + dataset_path(spec) + ")");
     }
-    e.filter.encode(raw, element_size(spec.element), out.chunks[c]);
+    e.filter.encode(raw, size_of(spec.element), out.chunks[c]);
   }
 }
 
@@ -655,7 +604,7 @@ struct CampaignFile::Impl {
   bool writable = false;
   h5::Handle file;
   h5::Handle trials_group;
-  std::array<h5::Handle, kTrialDatasetCount> datasets;  // by TrialDatasetId; empty where not stored
+  std::array<h5::Handle, kTrialFieldCount> datasets;  // by TrialFieldId; empty where not stored
   h5::Handle completed;
   // Written but not yet marked in /trials/completed: see flush().
   std::vector<std::int64_t> unmarked;
@@ -665,7 +614,14 @@ struct CampaignFile::Impl {
   bool full() const { return header.store == StoreMode::full; }
   std::int64_t epochs() const { return header.num_epochs(); }
 
+  // The dimension scales by name, at the root (netCDF-4: visible to every group).
+  std::vector<std::pair<std::string_view, h5::Handle>> dimensions;
+
   void write_header();
+  void create_dimensions();
+  // units and long_name (netCDF-4, CF), and the dimension scales of its axes.
+  void describe(const h5::Handle& dataset, const std::vector<std::string_view>& dims, std::string_view units,
+                std::string_view long_name);
   void create_trial_datasets();
   // The measurement slots /trials/measurements has: the header's, or [aoa,
   // scan] in formats 1 and 2.
@@ -680,9 +636,40 @@ struct CampaignFile::Impl {
   void check_slot_attributes(const h5::Handle& measurements) const;
   void read_measurements(hsize_t row, std::vector<double>& out) const;
   // Rows [first, first + count) of a [N,K,2,2] dataset, [count·K] matrices.
-  void read_matrices(TrialDatasetId dataset, std::int64_t first, std::int64_t count, std::vector<Mat2>& out) const;
+  void read_matrices(TrialFieldId dataset, std::int64_t first, std::int64_t count, std::vector<Mat2>& out) const;
   std::optional<EpochStatistics> read_statistics() const;
 };
+
+void CampaignFile::Impl::create_dimensions() {
+  const TrialSizes sizes = header.trial_sizes();
+  const auto add = [&](std::string_view name, std::int64_t size) {
+    h5::Handle scale = h5::create_dimension(file, std::string(name).c_str(), to_hsize(size),
+                                            static_cast<int>(dimensions.size()));
+    dimensions.emplace_back(name, std::move(scale));
+  };
+  add(dim(CampaignDim::trial), header.trials);
+  for (const EnumName<TrialDim>& d : kTrialDimNames) add(d.name, sizes.extent(d.value));
+  add(dim(CampaignDim::emitter), static_cast<std::int64_t>(header.emitters.size()));
+  add(dim(CampaignDim::threat), static_cast<std::int64_t>(header.threats.size()));
+  add(dim(CampaignDim::column), 3);
+  add(dim(CampaignDim::bound), 2);
+}
+
+void CampaignFile::Impl::describe(const h5::Handle& dataset, const std::vector<std::string_view>& dims,
+                                  std::string_view units, std::string_view long_name) {
+  h5::write_attribute(dataset, "units", units);
+  h5::write_attribute(dataset, "long_name", long_name);
+  unsigned axis = 0;
+  for (const std::string_view name : dims) {
+    auto it = std::ranges::find(dimensions, name, &std::pair<std::string_view, h5::Handle>::first);
+    if (it == dimensions.end()) {
+      // A file reopened to be finished: its scales are on disk.
+      dimensions.emplace_back(name, h5::open_dataset(file, std::string(name).c_str()));
+      it = dimensions.end() - 1;
+    }
+    h5::attach_dimension(dataset, it->second, axis++);
+  }
+}
 
 void CampaignFile::Impl::write_header() {
   h5::write_attribute(file, "format", kCampaignFormat);
@@ -695,21 +682,31 @@ void CampaignFile::Impl::write_header() {
   h5::write_scalar_attribute<std::int64_t>(file, "trials", header.trials);
   h5::write_attribute(file, "store", to_string(header.store));
   h5::write_attribute(file, "name", header.mission_name);
-  h5::write_string_dataset(file, "config", header.config_yaml);
+  h5::write_attribute(file, "command_line", header.command_line);
+  h5::write_attribute(file, "overrides", header.overrides);
+  create_dimensions();
+  h5::Handle config = h5::write_string_dataset(file, "config", header.config_yaml);
+  describe(config, {}, "1", "the resolved YAML of the mission (SPEC 9): every key, defaults included");
 
   const hsize_t k = to_hsize(epochs());
   const std::array<hsize_t, 1> epoch_dims{k};
+  const std::string_view epoch = dim(TrialDim::epoch);
   h5::Handle epochs_group = h5::create_group(file, "epochs");
-  h5::write_dataset<std::int32_t>(epochs_group, "phase", epoch_dims, as_span(header.epochs.phase));
-  h5::Handle time = h5::write_dataset<double>(epochs_group, "time", epoch_dims, as_span(header.epochs.time));
-  h5::write_attribute(time, "units", "s since mission start");
-  h5::write_dataset<double>(epochs_group, "beta", epoch_dims, as_span(header.epochs.beta));
-  h5::write_dataset<std::int32_t>(epochs_group, "waypoint_in_phase", epoch_dims,
-                                  as_span(header.epochs.waypoint_in_phase));
+  describe(h5::write_dataset<std::int32_t>(epochs_group, "phase", epoch_dims, as_span(header.epochs.phase)), {epoch},
+           "1", "phase of epoch k: the index of the emitter it measures");
+  // "s", not "s since ...": xarray would decode the latter into dates.
+  describe(h5::write_dataset<double>(epochs_group, "time", epoch_dims, as_span(header.epochs.time)), {epoch}, "s",
+           "time of epoch k since the mission start");
+  describe(h5::write_dataset<double>(epochs_group, "beta", epoch_dims, as_span(header.epochs.beta)), {epoch}, "1",
+           "beta, the weight of the force term, used to plan from epoch k");
+  describe(h5::write_dataset<std::int32_t>(epochs_group, "waypoint_in_phase", epoch_dims,
+                                           as_span(header.epochs.waypoint_in_phase)),
+           {epoch}, "1", "index of epoch k among the waypoints of its phase, from 0");
 
   h5::Handle truth = h5::create_group(file, "truth");
   const std::array<hsize_t, 2> emitter_dims{header.emitters.size(), 2};
-  h5::write_dataset<double>(truth, "emitters", emitter_dims, as_doubles(header.emitters));
+  describe(h5::write_dataset<double>(truth, "emitters", emitter_dims, as_doubles(header.emitters)),
+           {dim(CampaignDim::emitter), dim(TrialDim::axis)}, "m", "true emitter positions (for analysis only)");
   std::vector<double> threats;
   for (const ThreatConfig& threat : header.threats) {
     threats.insert(threats.end(), {threat.position.x(), threat.position.y(), threat.kappa});
@@ -717,6 +714,8 @@ void CampaignFile::Impl::write_header() {
   const std::array<hsize_t, 2> threat_dims{header.threats.size(), 3};
   h5::Handle threat_set = h5::write_dataset<double>(truth, "threats", threat_dims, as_span(threats));
   h5::write_attribute(threat_set, "columns", "x (m), y (m), kappa (m)");
+  describe(threat_set, {dim(CampaignDim::threat), dim(CampaignDim::column)}, "m",
+           "threats: position x, y and the soft constraint's range kappa");
 }
 
 namespace {
@@ -745,24 +744,40 @@ void CampaignFile::Impl::create_trial_datasets() {
   trials_group = h5::create_group(file, "trials");
   h5::write_scalar_attribute<std::int32_t>(trials_group, "uavs", header.num_uavs);
   h5::write_scalar_attribute<std::int32_t>(trials_group, "measurements_per_waypoint", header.repeats);
-  for (std::size_t d = 0; d < kTrialDatasetCount; ++d) {
+  for (std::size_t d = 0; d < kTrialFieldCount; ++d) {
     if (is_stored(kTrialDatasets[d], header.store, kCampaignFormatVersion)) {
       datasets[d] = create_trial_dataset(trials_group, kTrialDatasets[d], trial_dims(kTrialDatasets[d], header));
     }
+  }
+  for (std::size_t d = 0; d < kTrialFieldCount; ++d) {
+    if (!datasets[d]) continue;
+    const TrialDatasetSpec& spec = kTrialDatasets[d];
+    std::vector<std::string_view> dims{dim(CampaignDim::trial)};
+    for (const TrialDim row_dim : spec.row_dims()) dims.push_back(dim(row_dim));
+    describe(datasets[d], dims, d == kMeasurements ? measurement_units(header.slots) : std::string(spec.units),
+             spec.long_name);
   }
   if (full()) {
     h5::write_string_list_attribute(datasets[kMeasurements], "slots", slot_names(header.slots));
     h5::write_string_list_attribute(datasets[kMeasurements], "slot_units", slot_units(header.slots));
   }
   std::string codes;
-  // Every status with its meaning (SPEC §11: values documented in the file).
-  for (const EstimatorStatus status : kEstimatorStatuses) {
-    const std::string name(to_string(status));
-    h5::write_scalar_attribute<std::int8_t>(datasets[kEstimatorStatus], name.c_str(), static_cast<std::int8_t>(status));
-    codes += std::to_string(static_cast<int>(status)) + " " + name + ": " + std::string(describe(status)) + "\n";
+  // Every status with its meaning (SPEC §11: values documented in the file),
+  // in words and as CF's flag_values and flag_meanings.
+  std::vector<std::int8_t> flag_values{-1};
+  std::string flag_meanings = "not_run";
+  for (const EnumName<EstimatorStatus>& status : kEstimatorStatusNames) {
+    const std::string name(status.name);
+    const auto code = static_cast<std::int8_t>(status.value);
+    h5::write_scalar_attribute<std::int8_t>(datasets[kEstimatorStatus], name.c_str(), code);
+    codes += std::to_string(code) + " " + name + ": " + std::string(status.meaning) + "\n";
+    flag_values.push_back(code);
+    flag_meanings += " " + name;
   }
   codes += "-1 (fill value): trial not run yet\n";
   h5::write_attribute(datasets[kEstimatorStatus], "codes", codes);
+  h5::write_array_attribute<std::int8_t>(datasets[kEstimatorStatus], "flag_values", flag_values);
+  h5::write_attribute(datasets[kEstimatorStatus], "flag_meanings", flag_meanings);
   if (full()) write_planner_flag_attributes(datasets[kProjected]);
   // One byte per trial: contiguous, so that checking progress reads one block,
   // and written out now, so that marking trials later rewrites bytes in place
@@ -770,6 +785,7 @@ void CampaignFile::Impl::create_trial_datasets() {
   const std::array<hsize_t, 1> trials{to_hsize(header.trials)};
   completed = h5::create_dataset<std::uint8_t>(trials_group, "completed", trials, h5::Layout{}, 0);
   h5::write_all<std::uint8_t>(completed, std::vector<std::uint8_t>(static_cast<std::size_t>(header.trials), 0));
+  describe(completed, {dim(CampaignDim::trial)}, "1", "1 once every dataset of trial n is written, 0 before");
 }
 
 void CampaignFile::Impl::read_header() {
@@ -800,6 +816,9 @@ void CampaignFile::Impl::read_header() {
   if (!store) throw std::runtime_error(path.string() + " has an unknown store mode");
   header.store = *store;
   header.mission_name = h5::read_string_attribute(file, "name");
+  // Since format 7.
+  if (h5::has_attribute(file, "command_line")) header.command_line = h5::read_string_attribute(file, "command_line");
+  if (h5::has_attribute(file, "overrides")) header.overrides = h5::read_string_attribute(file, "overrides");
   header.config_yaml = h5::read_string_dataset(file, "config");
 
   // K is the length of /epochs/phase; the other epoch datasets must match it.
@@ -882,19 +901,20 @@ void CampaignFile::Impl::check_slot_attributes(const h5::Handle& measurements) c
 }
 
 void CampaignFile::Impl::open_trial_datasets() {
-  std::array<hsize_t, kTrialDatasetCount> chunks{};
-  for (std::size_t d = 0; d < kTrialDatasetCount; ++d) {
+  std::array<hsize_t, kTrialFieldCount> chunks{};
+  for (std::size_t d = 0; d < kTrialFieldCount; ++d) {
     if (!is_stored(kTrialDatasets[d], header.store, format_version)) continue;
-    if (!h5::exists(trials_group, kTrialDatasets[d].name)) {
-      refuse(path, std::string("/trials/") + kTrialDatasets[d].name + " is missing, but a campaign file of format " +
+    if (!h5::exists(trials_group, std::string(kTrialDatasets[d].name).c_str())) {
+      refuse(path, dataset_path(kTrialDatasets[d]) + " is missing, but a campaign file of format " +
                        std::to_string(format_version) + " and store " + std::string(to_string(header.store)) +
                        " has it");
     }
-    datasets[d] = h5::open_dataset(trials_group, kTrialDatasets[d].name);
+    // By its path, so that a refusal (a damaged header) names it whole.
+    datasets[d] = h5::open_dataset(file, dataset_path(kTrialDatasets[d]).c_str());
     const std::vector<hsize_t> dims = h5::dataset_dims(datasets[d]);
     const std::vector<hsize_t> expected = trial_dims(kTrialDatasets[d], header, stored_slots().size());
     if (dims != expected) {
-      refuse(path, std::string("/trials/") + kTrialDatasets[d].name + " has shape " + shape_text(dims) +
+      refuse(path, dataset_path(kTrialDatasets[d]) + " has shape " + shape_text(dims) +
                        ", but N = " + std::to_string(header.trials) + ", K = " + std::to_string(epochs()) +
                        ", U = " + std::to_string(header.num_uavs) + ", M = " + std::to_string(header.repeats) +
                        ", S = " + std::to_string(stored_slots().size()) + " make it " + shape_text(expected));
@@ -922,10 +942,10 @@ void CampaignFile::Impl::open_trial_datasets() {
   // A trial is marked only once its rows are on disk (flush()), so every
   // dataset holds a row, one chunk, for each mark at least.
   const auto marked = static_cast<hsize_t>(std::count(flags.begin(), flags.end(), std::uint8_t{1}));
-  for (std::size_t d = 0; d < kTrialDatasetCount; ++d) {
+  for (std::size_t d = 0; d < kTrialFieldCount; ++d) {
     if (datasets[d] && chunks[d] < marked) {
-      refuse(path, "/trials/completed marks " + count_text(marked, "trial") + " completed, but /trials/" +
-                       kTrialDatasets[d].name + " holds rows of " + std::to_string(chunks[d]));
+      refuse(path, "/trials/completed marks " + count_text(marked, "trial") + " completed, but " +
+                       dataset_path(kTrialDatasets[d]) + " holds rows of " + std::to_string(chunks[d]));
     }
   }
 }
@@ -1032,7 +1052,7 @@ void CampaignFile::write_trial(std::int64_t trial, const EncodedTrial& encoded) 
   if (!f.writable) throw std::logic_error("CampaignFile::write_trial on a read-only file");
   if (trial < 0 || trial >= f.header.trials) throw std::logic_error("CampaignFile::write_trial: no such trial");
   std::size_t chunk = 0;
-  for (std::size_t d = 0; d < kTrialDatasetCount; ++d) {
+  for (std::size_t d = 0; d < kTrialFieldCount; ++d) {
     if (!f.datasets[d]) continue;
     if (chunk == encoded.chunks.size()) throw std::logic_error("CampaignFile::write_trial: too few chunks");
     h5::write_chunk(f.datasets[d], to_hsize(trial), encoded.chunks[chunk++]);
@@ -1049,7 +1069,7 @@ bool CampaignFile::copy_trial(const CampaignFile& from, std::int64_t trial) {
   EncodedTrial& copied = f.encoded;
   copied.chunks.clear();
   try {
-    for (std::size_t d = 0; d < kTrialDatasetCount; ++d) {
+    for (std::size_t d = 0; d < kTrialFieldCount; ++d) {
       if (!f.datasets[d]) continue;
       copied.chunks.emplace_back();
       if (!h5::read_chunk(from.impl_->datasets[d], to_hsize(trial), copied.chunks.back())) return false;
@@ -1079,9 +1099,7 @@ void CampaignFile::write_statistics(const EpochStatistics& statistics) {
                       "(trials_with_crlb)");
   const auto write = [&](const char* name, const std::vector<double>& values, const char* units,
                          const char* meaning) {
-    h5::Handle dataset = h5::write_dataset<double>(group, name, dims, as_span(values));
-    h5::write_attribute(dataset, "units", units);
-    h5::write_attribute(dataset, "description", meaning);
+    f.describe(h5::write_dataset<double>(group, name, dims, as_span(values)), {dim(TrialDim::epoch)}, units, meaning);
   };
   write("mse", statistics.mse, "m^2", "mean over trials of |estimate(k) - true emitter|^2");
   write("mse_stderr", statistics.mse_stderr, "m^2", "standard error of mse (sample deviation / sqrt(count))");
@@ -1090,8 +1108,8 @@ void CampaignFile::write_statistics(const EpochStatistics& statistics) {
         "crlb_trace / (mse over the trials_with_crlb): 1 efficient, < 1 above the bound");
   write("rmse", statistics.rmse, "m", "sqrt(mse)");
   const auto write_count = [&](const char* name, const std::vector<std::int64_t>& counts, const char* meaning) {
-    h5::Handle dataset = h5::write_dataset<std::int64_t>(group, name, dims, as_span(counts));
-    h5::write_attribute(dataset, "description", meaning);
+    f.describe(h5::write_dataset<std::int64_t>(group, name, dims, as_span(counts)), {dim(TrialDim::epoch)}, "1",
+               meaning);
   };
   write_count("trials_with_estimate", statistics.trials_with_estimate,
               "completed trials with a finite estimate at epoch k");
@@ -1114,9 +1132,8 @@ void CampaignFile::write_statistics(const EpochStatistics& statistics) {
     }
     const std::array<hsize_t, 2> band_dims{to_hsize(f.epochs()), 2};
     h5::Handle dataset = h5::write_dataset<double>(group, name, band_dims, as_span(band));
-    h5::write_attribute(dataset, "units", "1");
     h5::write_attribute(dataset, "columns", "low, high");
-    h5::write_attribute(dataset, "description", meaning);
+    f.describe(dataset, {dim(TrialDim::epoch), dim(CampaignDim::bound)}, "1", meaning);
   };
   write_band("nees_band", statistics.trials_with_nees,
              "two-sided 95 % band of nees for a consistent estimator: "
@@ -1226,28 +1243,23 @@ void CampaignFile::read_trial(std::int64_t trial, TrialRecord& record) const {
   const Impl& f = *impl_;
   const hsize_t row = to_hsize(trial);
   record.resize(f.header.num_epochs(), f.header.num_uavs, f.header.repeats, static_cast<int>(f.header.slots.size()));
-  if (f.full()) {
-    read_rows_of(f.path, [&] {
-      h5::read_rows<double>(f.datasets[kUavPositions], row, 1, as_doubles(record.uav_positions));
-      f.read_measurements(row, record.measurements);
-      h5::read_rows<std::uint8_t>(f.datasets[kProjected], row, 1, std::span<std::uint8_t>(record.projected));
+  const TrialSizes sizes = f.header.trial_sizes();
+  for (std::size_t d = 0; d < kTrialFieldCount; ++d) {
+    const TrialDatasetSpec& spec = kTrialDatasets[d];
+    if (d == kMeasurements && f.datasets[d]) {
+      read_rows_of(f.path, [&] { f.read_measurements(row, record.measurements); });
+      continue;
+    }
+    visit_element(spec.element, [&]<typename T>(T) {
+      // A dataset the store mode dropped, or newer than the file, reads as
+      // rows not yet run do.
+      std::vector<T> values(static_cast<std::size_t>(spec.row_values(sizes)), static_cast<T>(spec.fill));
+      if (f.datasets[d]) read_trial_rows<T>(f.path, f.datasets[d], trial, 1, std::span<T>(values));
+      spec.assign(record, std::as_bytes(std::span<const T>(values)));
     });
-  } else {
-    std::fill(record.uav_positions.begin(), record.uav_positions.end(), Vec2::Constant(kNaN));
-    std::fill(record.measurements.begin(), record.measurements.end(), kNaN);
-    std::fill(record.projected.begin(), record.projected.end(), std::uint8_t{0});
   }
-  read_estimates(trial, 1, record.estimates);
-  read_crlbs(trial, 1, record.crlb);
-  read_covariances(trial, 1, record.covariance);
-  read_rows_of(f.path, [&] {
-    h5::read_rows<std::int8_t>(f.datasets[kEstimatorStatus], row, 1,
-                               std::span<std::int8_t>(record.estimator_status));
-    h5::read_rows<std::int32_t>(f.datasets[kEstimatorIterations], row, 1,
-                                std::span<std::int32_t>(record.estimator_iterations));
-  });
   // Per-trial data, so checked here rather than over every trial at open.
-  const auto check = [&](TrialDatasetId d, const auto& values, auto valid, std::string_view rule) {
+  const auto check = [&](TrialFieldId d, const auto& values, auto valid, std::string_view rule) {
     const std::vector<hsize_t> dims = trial_dims(kTrialDatasets[d], f.header);
     check_row(f.path, kTrialDatasets[d], std::vector<hsize_t>(dims.begin() + 1, dims.end()), trial,
               std::span(values), valid, rule);
@@ -1282,7 +1294,7 @@ void CampaignFile::read_statuses(std::int64_t first, std::int64_t count, std::ve
   }
 }
 
-void CampaignFile::Impl::read_matrices(TrialDatasetId dataset, std::int64_t first, std::int64_t count,
+void CampaignFile::Impl::read_matrices(TrialFieldId dataset, std::int64_t first, std::int64_t count,
                                        std::vector<Mat2>& out) const {
   std::vector<double> values(static_cast<std::size_t>(4 * count * epochs()), kNaN);
   // A dataset newer than the file's format reads as NaN, as rows not yet run do.

@@ -1,16 +1,44 @@
 #include "chunk_filter.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace uavgeo {
 
-ShuffleDeflate::ShuffleDeflate(int level) {
-  if (deflateInit(&stream_, level) != Z_OK) throw std::runtime_error("zlib: cannot initialize deflate");
+std::uint32_t fletcher32(std::span<const std::byte> data) {
+  const auto byte = [&](std::size_t i) { return static_cast<std::uint32_t>(data[i]); };
+  std::uint32_t sum1 = 0, sum2 = 0;
+  const auto reduce = [](std::uint32_t& sum) { sum = (sum & 0xffff) + (sum >> 16); };
+  // 360 words is the most that the 32-bit sums take without overflowing.
+  constexpr std::size_t kBlockWords = 360;
+  const std::size_t words = data.size() / 2;
+  for (std::size_t first = 0; first < words; first += kBlockWords) {
+    const std::size_t end = std::min(words, first + kBlockWords);
+    for (std::size_t w = first; w < end; ++w) {
+      sum1 += (byte(2 * w) << 8) | byte(2 * w + 1);
+      sum2 += sum1;
+    }
+    reduce(sum1);
+    reduce(sum2);
+  }
+  if (data.size() % 2 != 0) {
+    sum1 += byte(data.size() - 1) << 8;
+    sum2 += sum1;
+    reduce(sum1);
+    reduce(sum2);
+  }
+  reduce(sum1);
+  reduce(sum2);
+  return (sum2 << 16) | sum1;
 }
 
-ShuffleDeflate::~ShuffleDeflate() { deflateEnd(&stream_); }
+TrialChunkFilter::TrialChunkFilter(int deflate_level) {
+  if (deflateInit(&stream_, deflate_level) != Z_OK) throw std::runtime_error("zlib: cannot initialize deflate");
+}
 
-void ShuffleDeflate::encode(std::span<const std::byte> raw, std::size_t element_size, std::vector<std::byte>& out) {
+TrialChunkFilter::~TrialChunkFilter() { deflateEnd(&stream_); }
+
+void TrialChunkFilter::encode(std::span<const std::byte> raw, std::size_t element_size, std::vector<std::byte>& out) {
   // HDF5's shuffle: byte j of element i goes to j·n + i, grouping bytes of
   // equal significance (an element size of 1 leaves the data as it is).
   std::span<const std::byte> input = raw;
@@ -23,13 +51,18 @@ void ShuffleDeflate::encode(std::span<const std::byte> raw, std::size_t element_
     input = shuffled_;
   }
   if (deflateReset(&stream_) != Z_OK) throw std::runtime_error("zlib: cannot reset deflate");
-  out.resize(deflateBound(&stream_, static_cast<uLong>(input.size())));
+  out.resize(deflateBound(&stream_, static_cast<uLong>(input.size())) + sizeof(std::uint32_t));
   stream_.next_in = reinterpret_cast<Bytef*>(const_cast<std::byte*>(input.data()));
   stream_.avail_in = static_cast<uInt>(input.size());
   stream_.next_out = reinterpret_cast<Bytef*>(out.data());
   stream_.avail_out = static_cast<uInt>(out.size());
   if (deflate(&stream_, Z_FINISH) != Z_STREAM_END) throw std::runtime_error("zlib: deflate failed");
-  out.resize(stream_.total_out);
+  const std::size_t deflated = stream_.total_out;
+  // HDF5's Fletcher-32 filter, the last of the pipeline, appends the sum of
+  // what the filters before it produced, least significant byte first.
+  const std::uint32_t sum = fletcher32(std::span<const std::byte>(out.data(), deflated));
+  for (std::size_t i = 0; i < sizeof sum; ++i) out[deflated + i] = static_cast<std::byte>((sum >> (8 * i)) & 0xff);
+  out.resize(deflated + sizeof sum);
 }
 
 }  // namespace uavgeo

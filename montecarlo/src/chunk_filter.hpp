@@ -1,10 +1,12 @@
-// The filter pipeline of the per-trial datasets (HDF5's shuffle, then
-// deflate), applied by hand so that chunks can be encoded on any thread and
-// written with H5Dwrite_chunk. HDF5 reverses it on read like any pipeline it
-// applied itself: the stored bytes are the same kind of zlib stream.
+// The filter pipeline of the per-trial datasets (HDF5's shuffle, deflate,
+// then Fletcher-32), applied by hand so that chunks can be encoded on any
+// thread and written with H5Dwrite_chunk. HDF5 reverses it on read like any
+// pipeline it applied itself, verifying the checksum: the stored bytes are
+// what its own filters would have stored.
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <span>
 #include <vector>
 
@@ -12,14 +14,21 @@
 
 namespace uavgeo {
 
-class ShuffleDeflate {
- public:
-  explicit ShuffleDeflate(int level);
-  ~ShuffleDeflate();
-  ShuffleDeflate(const ShuffleDeflate&) = delete;
-  ShuffleDeflate& operator=(const ShuffleDeflate&) = delete;
+// HDF5's Fletcher-32 (H5_checksum_fletcher32, which the library does not
+// export): 16-bit big-endian words, sums reduced modulo 65535 in blocks of
+// 360 words, an odd last byte as the high byte of a word, both sums started
+// at 0.
+std::uint32_t fletcher32(std::span<const std::byte> data);
 
-  // `out` = deflate(shuffle(raw)) for elements of `element_size` bytes.
+class TrialChunkFilter {
+ public:
+  explicit TrialChunkFilter(int deflate_level);
+  ~TrialChunkFilter();
+  TrialChunkFilter(const TrialChunkFilter&) = delete;
+  TrialChunkFilter& operator=(const TrialChunkFilter&) = delete;
+
+  // `out` = fletcher32(deflate(shuffle(raw))) for elements of `element_size`
+  // bytes: the deflated bytes, then their checksum, little-endian.
   void encode(std::span<const std::byte> raw, std::size_t element_size, std::vector<std::byte>& out);
 
  private:

@@ -1,5 +1,7 @@
 #include "h5.hpp"
 
+#include <hdf5_hl.h>
+
 #include <algorithm>
 #include <array>
 #include <numeric>
@@ -178,6 +180,9 @@ Handle writer_access() {
   config.flash_incr_mode = H5C_flash_incr__off;
   config.decr_mode = H5C_decr__off;
   check(H5Pset_mdc_config(access.get(), &config), "configure the metadata cache");
+  // The 1.10 format's object headers, superblock and chunk indexes carry
+  // checksums: a flipped bit in the metadata is an error, not a wrong value.
+  check(H5Pset_libver_bounds(access.get(), H5F_LIBVER_V110, H5F_LIBVER_V110), "set the file format's version bounds");
   return access;
 }
 
@@ -192,9 +197,18 @@ Handle create_file(const std::filesystem::path& path, bool overwrite) {
 
 Handle open_file(const std::filesystem::path& path, bool writable) {
   silence_library_errors();
-  const Handle access = writable ? writer_access() : Handle();
-  return Handle(H5Fopen(path.c_str(), writable ? H5F_ACC_RDWR : H5F_ACC_RDONLY, access ? access.get() : H5P_DEFAULT),
-                H5Fclose, "open " + path.string() + " as an HDF5 file");
+  Handle access = writable ? writer_access() : property_list(H5P_FILE_ACCESS, "create file access properties");
+  // The 1.10 format's superblock flags a file open for writing until it is
+  // closed, and HDF5 then refuses to open it again: a campaign killed
+  // outright would leave a partial file no resume could open. Whether a
+  // writer is still at it is CampaignLock's to say (campaign_lock.hpp),
+  // before any file is opened; the flag of a dead one means nothing. The
+  // property is the one h5clear sets (registered in every file access list,
+  // though not declared in HDF5's public headers).
+  hbool_t clear_status_flags = true;
+  check(H5Pset(access.get(), "clear_status_flags", &clear_status_flags), "ignore a dead writer's status flags");
+  return Handle(H5Fopen(path.c_str(), writable ? H5F_ACC_RDWR : H5F_ACC_RDONLY, access.get()), H5Fclose,
+                "open " + path.string() + " as an HDF5 file");
 }
 
 Handle create_group(const Handle& location, const char* name) {
@@ -304,7 +318,23 @@ T read_scalar_attribute(const Handle& object, const char* name) {
   return value;
 }
 
-void write_string_dataset(const Handle& location, const char* name, std::string_view value) {
+Handle create_dimension(const Handle& location, const char* name, hsize_t size, int id) {
+  const std::array<hsize_t, 1> dims{size};
+  Handle space = simple_space(dims);
+  Handle dimension(H5Dcreate2(location.get(), name, H5T_IEEE_F32LE, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                   H5Dclose, std::string("create dimension ") + name);
+  // The words netCDF-C and h5netcdf look for in the scale's NAME.
+  check(H5DSset_scale(dimension.get(), "This is a netCDF dimension but not a netCDF variable."),
+        std::string("make ") + name + " a dimension scale");
+  write_scalar_attribute<std::int32_t>(dimension, "_Netcdf4Dimid", id);
+  return dimension;
+}
+
+void attach_dimension(const Handle& dataset, const Handle& dimension, unsigned axis) {
+  check(H5DSattach_scale(dataset.get(), dimension.get(), axis), "attach a dimension scale");
+}
+
+Handle write_string_dataset(const Handle& location, const char* name, std::string_view value) {
   Handle type = string_type(value.size());
   Handle space = scalar_space();
   Handle dataset(H5Dcreate2(location.get(), name, type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
@@ -313,6 +343,7 @@ void write_string_dataset(const Handle& location, const char* name, std::string_
   padded.resize(std::max<std::size_t>(value.size(), 1), '\0');
   check(H5Dwrite(dataset.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, padded.data()),
         std::string("write dataset ") + name);
+  return dataset;
 }
 
 std::string read_string_dataset(const Handle& location, const char* name) {
@@ -340,6 +371,7 @@ Handle create_dataset(const Handle& location, const char* name, std::span<const 
       check(H5Pset_shuffle(properties.get()), "enable the shuffle filter");
       check(H5Pset_deflate(properties.get(), static_cast<unsigned>(layout.deflate_level)), "enable deflate");
     }
+    if (layout.checksum) check(H5Pset_fletcher32(properties.get()), "enable the Fletcher-32 filter");
   }
   return Handle(H5Dcreate2(location.get(), name, native_type<T>(), space.get(), H5P_DEFAULT, properties.get(),
                            H5P_DEFAULT),

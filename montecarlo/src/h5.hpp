@@ -89,15 +89,23 @@ std::string read_string_attribute(const Handle& object, const char* name);
 template <typename T>
 T read_scalar_attribute(const Handle& object, const char* name);
 
+// netCDF-4's "dimension without a coordinate variable": an HDF5 dimension
+// scale of `size` that holds no data (a reader sees a named dimension, not a
+// variable); `id` is its netCDF dimension id.
+Handle create_dimension(const Handle& location, const char* name, hsize_t size, int id);
+// Names axis `axis` of `dataset` by `dimension` (H5DSattach_scale).
+void attach_dimension(const Handle& dataset, const Handle& dimension, unsigned axis);
+
 // A scalar UTF-8 string dataset.
-void write_string_dataset(const Handle& location, const char* name, std::string_view value);
+Handle write_string_dataset(const Handle& location, const char* name, std::string_view value);
 std::string read_string_dataset(const Handle& location, const char* name);
 
 // How a dataset is stored: contiguous, or chunked with one chunk per leading
-// index (one trial) and shuffle + deflate.
+// index (one trial), shuffle + deflate and a Fletcher-32 checksum.
 struct Layout {
   bool chunk_by_row = false;
   int deflate_level = 0;  // 0: no compression; else 1–9 with the shuffle filter
+  bool checksum = false;  // Fletcher-32, the last filter: a damaged chunk fails to read
 };
 
 // A fixed-size dataset of `dims`, its unwritten elements reading `fill`.

@@ -224,10 +224,10 @@ TEST(ConfigEnums, NamesRoundTripAndUnknownNamesAreRejected) {
     EXPECT_EQ(planner_criterion_from_string(to_string(value)), value);
   }
   EXPECT_EQ(to_string(PlannerCriterion::a_optimal), "a_optimal");
-  for (const PlannerKind value : kPlannerKinds) EXPECT_EQ(planner_kind_from_string(to_string(value)), value);
+  for (const PlannerKind value : values_of(kPlannerKindNames)) EXPECT_EQ(planner_kind_from_string(to_string(value)), value);
   EXPECT_EQ(to_string(PlannerKind::orbit), "orbit");
   EXPECT_FALSE(planner_kind_from_string("Orbit").has_value());
-  for (const EstimatorMode value : kEstimatorModes) EXPECT_EQ(estimator_mode_from_string(to_string(value)), value);
+  for (const EstimatorMode value : values_of(kEstimatorModeNames)) EXPECT_EQ(estimator_mode_from_string(to_string(value)), value);
   EXPECT_EQ(to_string(EstimatorMode::incremental), "incremental");
   for (const PlannerFim value : {PlannerFim::instantaneous, PlannerFim::cumulative}) {
     EXPECT_EQ(planner_fim_from_string(to_string(value)), value);

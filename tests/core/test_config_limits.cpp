@@ -387,7 +387,7 @@ TEST(ConfigTrialRecord, BytesAreThoseOfTheTrialRecord) {
                 static_cast<int>(config.sensor_kinds_present().size()));
   const auto bytes = [](const auto& v) { return v.size() * sizeof(v[0]); };
   const std::uint64_t expected = bytes(record.uav_positions) + bytes(record.estimates) + bytes(record.crlb) +
-                                 bytes(record.measurements) + bytes(record.estimator_status) +
+                                 bytes(record.covariance) + bytes(record.measurements) + bytes(record.estimator_status) +
                                  bytes(record.estimator_iterations) + bytes(record.projected);
   EXPECT_EQ(config.trial_record_bytes(), expected);
 }

@@ -9,13 +9,16 @@
 // DIR/refused-<case>.h5, seeds for fuzz/corpus/campaign (which holds a
 // selection: one or two for each kind of check).
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <unistd.h>
@@ -120,26 +123,49 @@ void drop_row(const fs::path& path, const char* dataset, hsize_t row) {
   H5Sclose(space);
 }
 
+// Where row `row`'s chunk of `dataset` is stored, and its size.
+std::pair<haddr_t, hsize_t> chunk_location(const fs::path& path, const char* dataset, hsize_t row) {
+  const RawFile file(path);
+  const hid_t set = H5Dopen2(file.id(), dataset, H5P_DEFAULT);
+  const hid_t space = H5Dget_space(set);
+  std::vector<hsize_t> offset(static_cast<std::size_t>(H5Sget_simple_extent_ndims(space)), 0);
+  offset[0] = row;
+  unsigned filter_mask = 0;
+  haddr_t address = 0;
+  hsize_t bytes = 0;
+  require(H5Dget_chunk_info_by_coord(set, offset.data(), &filter_mask, &address, &bytes), "find a chunk");
+  H5Sclose(space);
+  H5Dclose(set);
+  return {address, bytes};
+}
+
 // Overwrites bytes in the middle of row `row`'s compressed chunk, as a bad
 // sector would: the chunk no longer inflates.
 void garble_chunk(const fs::path& path, const char* dataset, hsize_t row) {
-  haddr_t address = 0;
-  hsize_t bytes = 0;
-  {
-    const RawFile file(path);
-    const hid_t set = H5Dopen2(file.id(), dataset, H5P_DEFAULT);
-    const hid_t space = H5Dget_space(set);
-    std::vector<hsize_t> offset(static_cast<std::size_t>(H5Sget_simple_extent_ndims(space)), 0);
-    offset[0] = row;
-    unsigned filter_mask = 0;
-    require(H5Dget_chunk_info_by_coord(set, offset.data(), &filter_mask, &address, &bytes), "find a chunk");
-    H5Sclose(space);
-    H5Dclose(set);
-  }
+  const auto [address, bytes] = chunk_location(path, dataset, row);
   std::fstream file(path, std::ios::in | std::ios::out | std::ios::binary);
   file.seekp(static_cast<std::streamoff>(address + bytes / 4));
   const std::string garbage(static_cast<std::size_t>(bytes / 2), '\xA5');
   file.write(garbage.data(), static_cast<std::streamsize>(garbage.size()));
+}
+
+// Flips bit `bit` of the byte at `offset`, as a bad sector or a cosmic ray would.
+void flip_bit(const fs::path& path, haddr_t offset, int bit) {
+  std::fstream file(path, std::ios::in | std::ios::out | std::ios::binary);
+  file.seekg(static_cast<std::streamoff>(offset));
+  char byte = 0;
+  file.read(&byte, 1);
+  byte = static_cast<char>(byte ^ (1 << bit));
+  file.seekp(static_cast<std::streamoff>(offset));
+  file.write(&byte, 1);
+}
+
+// The address of `object`'s header, whose bytes the format-1.10 checksum covers.
+haddr_t header_address(const fs::path& path, const char* object) {
+  const RawFile file(path);
+  H5O_info_t info{};
+  require(H5Oget_info_by_name2(file.id(), object, &info, H5O_INFO_BASIC, H5P_DEFAULT), "find an object header");
+  return info.addr;
 }
 
 void replace_config(const fs::path& path, const std::string& yaml) {
@@ -250,7 +276,7 @@ const std::vector<Corruption>& corruptions() {
        [](auto& p) { replace_dataset<double>(p, "/trials/covariance", {3, 7, 2}, 0.0); },
        "/trials/covariance has shape [3, 7, 2]"},
       {"CovarianceMissing", [](auto& p) { delete_object(p, "/trials/covariance"); },
-       "/trials/covariance is missing, but a campaign file of format 6"},
+       "/trials/covariance is missing, but a campaign file of format 7"},
       {"CompletedLonger", [](auto& p) { replace_dataset<std::uint8_t>(p, "/trials/completed", {4}, 1); },
        "/trials/completed has shape [4]"},
       {"CompletedTwo", [](auto& p) { set_element<std::uint8_t>(p, "/trials/completed", {1}, 2); },
@@ -385,6 +411,90 @@ TEST_P(CorruptFile, SummaryAndCompareExitTwoNamingTheDataset) {
     const testing::ProcessResult result = run(command);
     EXPECT_EQ(result.exit_code, 2) << result.out << result.err;
     EXPECT_NE(result.err.find(corruption.message), std::string::npos) << result.err;
+  }
+}
+
+// SPEC §17: one flipped bit, in a trial's chunk or in the metadata, is an
+// error naming the file and the dataset — not a silent value. A bit in the
+// middle of a deflated chunk often still inflates, to other numbers; the
+// chunk's Fletcher-32 is what catches it.
+TEST_F(CampaignFixture, AFlippedBitInAChunkIsAnErrorNamingTheDataset) {
+  const auto [address, bytes] = chunk_location(path_, "/trials/estimate", kDamagedTrial);
+  flip_bit(path_, address + bytes / 2, 3);
+  const std::string message = refusal();
+  EXPECT_NE(message.find(path_.string()), std::string::npos) << message;
+  EXPECT_NE(message.find("/trials/estimate"), std::string::npos) << message;
+  EXPECT_NE(message.find("rows 2 to 2"), std::string::npos) << message;
+  for (const char* command : {"summary", "compare"}) {
+    SCOPED_TRACE(command);
+    const testing::ProcessResult result = run(command);
+    EXPECT_EQ(result.exit_code, 2) << result.out << result.err;
+    EXPECT_NE(result.err.find(path_.string()), std::string::npos) << result.err;
+    EXPECT_NE(result.err.find("/trials/estimate"), std::string::npos) << result.err;
+  }
+}
+
+TEST_F(CampaignFixture, AFlippedBitInTheMetadataIsAnErrorNamingTheDataset) {
+  // Past the header's signature and version, into its messages.
+  flip_bit(path_, header_address(path_, "/trials/estimate") + 24, 5);
+  const std::string message = refusal();
+  EXPECT_NE(message.find(path_.string()), std::string::npos) << message;
+  EXPECT_NE(message.find("/trials/estimate"), std::string::npos) << message;
+  const testing::ProcessResult result = run("summary");
+  EXPECT_EQ(result.exit_code, 2) << result.out << result.err;
+  EXPECT_NE(result.err.find(path_.string()), std::string::npos) << result.err;
+  EXPECT_NE(result.err.find("/trials/estimate"), std::string::npos) << result.err;
+}
+
+// The chunks the writer filters by hand are those HDF5's own pipeline would
+// store: read back through it, checksum verified, they give the record.
+TEST_F(CampaignFixture, TrialChunksCarryHdf5sOwnFletcher32) {
+  const RawFile file(path_);
+  const hid_t set = H5Dopen2(file.id(), "/trials/estimate", H5P_DEFAULT);
+  const hid_t properties = H5Dget_create_plist(set);
+  ASSERT_EQ(H5Pget_nfilters(properties), 3);
+  unsigned flags = 0;
+  std::size_t values = 0;
+  char name[64];
+  unsigned config = 0;
+  EXPECT_EQ(H5Pget_filter2(properties, 2, &flags, &values, nullptr, sizeof name, name, &config), H5Z_FILTER_FLETCHER32);
+  EXPECT_EQ(H5Pget_filter2(properties, 0, &flags, &values, nullptr, sizeof name, name, &config), H5Z_FILTER_SHUFFLE);
+  const MissionConfig mission = testing::small_mission_config();
+  std::vector<double> stored(static_cast<std::size_t>(kTrials * mission.total_epochs() * 2));
+  ASSERT_GE(H5Dread(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, stored.data()), 0);
+  // HDF5 filters the same values itself, with the same pipeline: its chunks
+  // must be the writer's, byte for byte (the checksum's byte order too, which
+  // HDF5's reader would accept either way round).
+  const fs::path own = directory_ / "hdf5s-own.h5";
+  const hid_t own_file = H5Fcreate(own.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  const hid_t space = H5Dget_space(set);
+  const hid_t own_set =
+      H5Dcreate2(own_file, "estimate", H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, properties, H5P_DEFAULT);
+  ASSERT_GE(H5Dwrite(own_set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, stored.data()), 0);
+  for (hsize_t n = 0; n < static_cast<hsize_t>(kTrials); ++n) {
+    const std::array<hsize_t, 3> offset{n, 0, 0};
+    const auto raw_chunk = [&](hid_t dataset) {
+      hsize_t bytes = 0;
+      H5Dget_chunk_storage_size(dataset, offset.data(), &bytes);
+      std::vector<unsigned char> chunk(static_cast<std::size_t>(bytes));
+      std::uint32_t mask = 0;
+      EXPECT_GE(H5Dread_chunk(dataset, H5P_DEFAULT, offset.data(), &mask, chunk.data()), 0);
+      return chunk;
+    };
+    EXPECT_EQ(raw_chunk(set), raw_chunk(own_set)) << "trial " << n;
+  }
+  H5Dclose(own_set);
+  H5Sclose(space);
+  H5Fclose(own_file);
+  H5Pclose(properties);
+  H5Dclose(set);
+  for (std::int64_t n = 0; n < kTrials; ++n) {
+    TrialRecord record;
+    testing::fill_synthetic_trial(mission, TrialNoise(5, static_cast<std::uint64_t>(n)), record);
+    for (std::size_t k = 0; k < record.estimates.size(); ++k) {
+      const std::size_t at = (static_cast<std::size_t>(n) * record.estimates.size() + k) * 2;
+      EXPECT_EQ(std::memcmp(&stored[at], record.estimates[k].data(), 2 * sizeof(double)), 0) << n << ", " << k;
+    }
   }
 }
 

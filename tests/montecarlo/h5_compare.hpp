@@ -1,6 +1,8 @@
 // Test helper: compares two HDF5 files dataset by dataset, byte for byte
 // (NaN payloads included), with the attributes of every object. Root
-// attributes listed in `ignored_root_attributes` (the creation time) are skipped.
+// attributes listed in `ignored_root_attributes` (the provenance that differs
+// between two runs of one campaign) are skipped. Dimension scales (H5DS) are
+// compared by what they name, not by the addresses their references hold.
 #pragma once
 
 #include <algorithm>
@@ -10,6 +12,7 @@
 #include <vector>
 
 #include <hdf5.h>
+#include <hdf5_hl.h>
 
 namespace uavgeo::testing {
 
@@ -70,12 +73,37 @@ inline std::vector<unsigned char> dataset_bytes(hid_t dataset, std::vector<hsize
   return bytes;
 }
 
+inline herr_t collect_scale(hid_t, unsigned, hid_t scale, void* data) {
+  char name[256] = "";
+  H5Iget_name(scale, name, sizeof name);
+  static_cast<std::vector<std::string>*>(data)->push_back(name);
+  return 0;
+}
+
+// The dimension scales attached to each axis of a dataset, by name.
+inline std::vector<std::vector<std::string>> attached_scales(hid_t dataset) {
+  Hid space{H5Dget_space(dataset), H5Sclose};
+  std::vector<std::vector<std::string>> scales(static_cast<std::size_t>(H5Sget_simple_extent_ndims(space.id)));
+  for (std::size_t axis = 0; axis < scales.size(); ++axis) {
+    if (H5DSget_num_scales(dataset, static_cast<unsigned>(axis)) > 0) {
+      H5DSiterate_scales(dataset, static_cast<unsigned>(axis), nullptr, collect_scale, &scales[axis]);
+    }
+  }
+  return scales;
+}
+
+// H5DS's bookkeeping: object references, which differ wherever the layout does.
+inline bool is_scale_bookkeeping(const std::string& attribute) {
+  return attribute == "DIMENSION_LIST" || attribute == "REFERENCE_LIST";
+}
+
 }  // namespace h5_compare_detail
 
 // Empty when the files hold the same objects with identical contents, else a
 // description of the first differences.
 inline std::string compare_h5_files(const std::string& a_path, const std::string& b_path,
-                                    const std::set<std::string>& ignored_root_attributes = {"created"}) {
+                                    const std::set<std::string>& ignored_root_attributes = {"created",
+                                                                                            "command_line"}) {
   using namespace h5_compare_detail;
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   Hid a{H5Fopen(a_path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose};
@@ -91,11 +119,13 @@ inline std::string compare_h5_files(const std::string& a_path, const std::string
     if (attributes != attribute_names(object_b.id)) differences += name + ": different attributes\n";
     for (const std::string& attribute : attributes) {
       if (name == "." && ignored_root_attributes.count(attribute) != 0) continue;
+      if (is_scale_bookkeeping(attribute)) continue;
       if (attribute_bytes(object_a.id, attribute.c_str()) != attribute_bytes(object_b.id, attribute.c_str())) {
         differences += name + ": attribute " + attribute + " differs\n";
       }
     }
     if (H5Iget_type(object_a.id) != H5I_DATASET) continue;
+    if (attached_scales(object_a.id) != attached_scales(object_b.id)) differences += name + ": other dimensions\n";
     std::vector<hsize_t> dims_a, dims_b;
     const std::vector<unsigned char> bytes_a = dataset_bytes(object_a.id, dims_a);
     const std::vector<unsigned char> bytes_b = dataset_bytes(object_b.id, dims_b);

@@ -12,8 +12,10 @@
 #include <string_view>
 #include <vector>
 
+#include "uavgeo/core/enum_names.hpp"
 #include "uavgeo/core/geometry.hpp"
 #include "uavgeo/core/sensor_kind.hpp"
+#include "uavgeo/core/trial_record.hpp"
 
 namespace uavgeo {
 
@@ -41,6 +43,7 @@ struct ThreatConfig {
 };
 
 enum class BeamDirection { ccw, cw };
+inline constexpr EnumNames<BeamDirection, 2> kBeamDirectionNames{{{BeamDirection::ccw, "ccw"}, {BeamDirection::cw, "cw"}}};
 
 struct EmitterScanConfig {
   double period_s = 2.0;  // beam rotation period, s, > 0 (ω = 2π / period)
@@ -60,13 +63,19 @@ struct PlatformConfig {
 // What the planner maximizes (SPEC §14); each is a struct of InformationCriteria
 // (information_criterion.hpp), in this order.
 enum class PlannerCriterion { d_optimal, a_optimal };
-inline constexpr std::array kPlannerCriteria{PlannerCriterion::d_optimal, PlannerCriterion::a_optimal};
+inline constexpr EnumNames<PlannerCriterion, 2> kPlannerCriterionNames{
+    {{PlannerCriterion::d_optimal, "d_optimal"}, {PlannerCriterion::a_optimal, "a_optimal"}}};
+inline constexpr std::array kPlannerCriteria = values_of(kPlannerCriterionNames);
 // How the planner picks each UAV's step (SPEC §14): the paper's gradient of
 // log J_c, or the non-adaptive orbit baseline.
 enum class PlannerKind { gradient, orbit };
-inline constexpr std::array kPlannerKinds{PlannerKind::gradient, PlannerKind::orbit};
+inline constexpr EnumNames<PlannerKind, 2> kPlannerKindNames{{{PlannerKind::gradient, "gradient"}, {PlannerKind::orbit, "orbit"}}};
 enum class PlannerFim { instantaneous, cumulative };
+inline constexpr EnumNames<PlannerFim, 2> kPlannerFimNames{
+    {{PlannerFim::instantaneous, "instantaneous"}, {PlannerFim::cumulative, "cumulative"}}};
 enum class GradientMethod { analytic, finite_difference };
+inline constexpr EnumNames<GradientMethod, 2> kGradientMethodNames{
+    {{GradientMethod::analytic, "analytic"}, {GradientMethod::finite_difference, "finite_difference"}}};
 
 struct PlannerConfig {
   double beta_max = 0.0;  // β at the end of the ramp, >= 0
@@ -92,7 +101,8 @@ struct SearchRegion {
 // How the MLE treats past epochs (SPEC §18): every one exactly at every
 // epoch, or the older ones summarized by their Gauss–Newton quadratic.
 enum class EstimatorMode { exact, incremental };
-inline constexpr std::array kEstimatorModes{EstimatorMode::exact, EstimatorMode::incremental};
+inline constexpr EnumNames<EstimatorMode, 2> kEstimatorModeNames{
+    {{EstimatorMode::exact, "exact"}, {EstimatorMode::incremental, "incremental"}}};
 
 struct EstimatorConfig {
   // Unset: a 400 km x 400 km box centred on the UAVs' centroid at s(0).
@@ -126,11 +136,10 @@ struct MissionConfig {
   std::vector<SensorSet> sensor_layout() const;
   // The kinds some UAV carries, in list order: the measurement slots.
   std::vector<SensorKind> sensor_kinds_present() const;
-  // Bytes of one trial's TrialRecord (mission.hpp) for this mission:
-  // (K+1)·U positions, K·M·U·S measurements and K estimates, CRLBs and
-  // statuses. Saturates instead of overflowing, so that it can judge a
-  // config before its counts are known to be small.
-  std::uint64_t trial_record_bytes() const;
+  // K, U, M, S of its trial records (trial_record.hpp), in 64 bits, so that
+  // a config can be judged before its counts are known to be small.
+  TrialSizes trial_sizes() const;
+  std::uint64_t trial_record_bytes() const { return uavgeo::trial_record_bytes(trial_sizes()); }
 
   // Exact, field by field: a config written by to_yaml and read back compares
   // equal (config_yaml.hpp).

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "uavgeo/core/config.hpp"
+#include "uavgeo/core/enum_names.hpp"
 #include "uavgeo/core/geometry.hpp"
 #include "uavgeo/core/measurement.hpp"
 #include "uavgeo/core/sensor_models.hpp"
@@ -28,15 +29,34 @@ enum class EstimatorStatus : std::int8_t {
   invalid_input = 5,
 };
 
-// Every status, in code order, for whoever documents or validates them.
-inline constexpr std::array kEstimatorStatuses{
-    EstimatorStatus::converged,     EstimatorStatus::insufficient_data, EstimatorStatus::singular_geometry,
-    EstimatorStatus::solver_failure, EstimatorStatus::not_converged,     EstimatorStatus::invalid_input};
+// Every status in code order, with its spelling and its meaning for the
+// reader of a campaign file (the attributes of /trials/estimator_status).
+inline constexpr EnumNames<EstimatorStatus, 6> kEstimatorStatusNames{{
+    {EstimatorStatus::converged, "converged", "a valid estimate: the reweighting reached its fixed point"},
+    {EstimatorStatus::insufficient_data, "insufficient_data", "not enough independent measurements yet; no estimate"},
+    {EstimatorStatus::singular_geometry, "singular_geometry",
+     "the cost has no unique minimum (e.g. collinear bearings); no estimate"},
+    {EstimatorStatus::solver_failure, "solver_failure", "the solver failed or left the search region; no estimate"},
+    {EstimatorStatus::not_converged, "not_converged",
+     "reweighting passes exhausted; the estimate is usable but not a fixed point"},
+    {EstimatorStatus::invalid_input, "invalid_input",
+     "the epoch's positions or measurements were malformed (wrong size, non-finite); epoch ignored, no estimate"},
+}};
+inline constexpr std::array kEstimatorStatuses = values_of(kEstimatorStatusNames);
 
-std::string_view to_string(EstimatorStatus);
-// One line for the reader of a campaign file (the attributes of
-// /trials/estimator_status).
-std::string_view describe(EstimatorStatus);
+constexpr bool statuses_follow_codes() {
+  for (std::size_t code = 0; code < kEstimatorStatuses.size(); ++code)
+    if (static_cast<std::size_t>(kEstimatorStatuses[code]) != code) return false;
+  return names_are_distinct(kEstimatorStatusNames);
+}
+static_assert(statuses_follow_codes());
+
+// "unknown" for a code outside the table (a file of a newer version).
+constexpr std::string_view to_string(EstimatorStatus status) { return name_of(kEstimatorStatusNames, status); }
+constexpr std::string_view describe(EstimatorStatus status) {
+  const EnumName<EstimatorStatus>* entry = find_name(kEstimatorStatusNames, status);
+  return entry != nullptr ? entry->meaning : "unknown status";
+}
 inline bool has_estimate(EstimatorStatus status) {
   return status == EstimatorStatus::converged || status == EstimatorStatus::not_converged;
 }

@@ -17,6 +17,7 @@
 #include "uavgeo/core/planner.hpp"
 #include "uavgeo/core/random.hpp"
 #include "uavgeo/core/stop.hpp"
+#include "uavgeo/core/trial_record.hpp"
 
 namespace uavgeo {
 
@@ -29,29 +30,6 @@ struct EpochSchedule {
 
   static EpochSchedule from_config(const MissionConfig& config);
   int num_epochs() const { return static_cast<int>(phase.size()); }
-};
-
-// One trial's record, laid out as the /trials/* datasets of SPEC §11 for a
-// single trial n (row-major, last index fastest).
-struct TrialRecord {
-  int num_epochs = 0;  // K
-  int num_uavs = 0;    // U
-  int repeats = 0;     // M, measurements per waypoint
-  int slots = 0;       // S, measurement slots (SensorSuite::slots())
-  std::vector<Vec2> uav_positions;                 // [(K+1)·U]: s(0)…s(K)
-  std::vector<Vec2> estimates;                     // [K] p̂(k), NaN where none
-  std::vector<Mat2> crlb;                          // [K] CRLB(k) at the truth
-  // [K] the estimator's own covariance of p̂(k) (SPEC §16): the inverse of the
-  // phase's cumulative FIM through epoch k at p̂(k), weights at p̂(k); NaN
-  // where there is no estimate or that FIM is singular.
-  std::vector<Mat2> covariance;
-  std::vector<double> measurements;                // [K·M·U·S] as EpochMeasurementsView
-  std::vector<std::int8_t> estimator_status;       // [K] EstimatorStatus
-  std::vector<std::int32_t> estimator_iterations;  // [K]
-  std::vector<std::uint8_t> projected;             // [K·U] PlannerFlag bits of UAV i's move planning from epoch k
-
-  void resize(int epochs, int uavs, int measurements_per_waypoint, int measurement_slots);
-  const Vec2& position(int epoch, int uav) const { return uav_positions[static_cast<std::size_t>(epoch) * num_uavs + uav]; }
 };
 
 // The UAVs' velocities at every epoch of a trial (SPEC §13), [K·U], from the

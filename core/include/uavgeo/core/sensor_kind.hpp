@@ -12,6 +12,8 @@
 #include <optional>
 #include <string_view>
 
+#include "uavgeo/core/enum_names.hpp"
+
 namespace uavgeo {
 
 // In list order: slot order in /trials/measurements, draw order in the
@@ -68,8 +70,17 @@ inline constexpr std::array<SensorKindInfo, kNumSensorKinds> kSensorKindInfo{{
 }};
 
 constexpr const SensorKindInfo& info(SensorKind kind) { return kSensorKindInfo[index_of(kind)]; }
-constexpr std::string_view to_string(SensorKind kind) { return info(kind).name; }
-std::optional<SensorKind> sensor_kind_from_string(std::string_view name);
+
+// The kinds' spellings (enum_names.hpp), from kSensorKindInfo.
+inline constexpr EnumNames<SensorKind, kNumSensorKinds> kSensorKindNames = [] {
+  EnumNames<SensorKind, kNumSensorKinds> names{};
+  for (std::size_t i = 0; i < kNumSensorKinds; ++i) names[i] = {kSensorKindInfo[i].kind, kSensorKindInfo[i].name};
+  return names;
+}();
+constexpr std::string_view to_string(SensorKind kind) { return name_of(kSensorKindNames, kind); }
+constexpr std::optional<SensorKind> sensor_kind_from_string(std::string_view name) {
+  return value_of(kSensorKindNames, name);
+}
 
 // Which sensors one UAV carries; the loader ensures at least one.
 class SensorSet {

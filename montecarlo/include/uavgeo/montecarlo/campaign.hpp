@@ -72,6 +72,11 @@ struct CampaignOptions {
   bool force = false;
   // Longest time between two H5Fflush calls, s, > 0.
   double flush_interval_s = 2.0;
+  // How the campaign was asked for, kept in the file's root attributes
+  // command_line and overrides (SPEC §17): the command's arguments,
+  // shell-quoted, and its --set overrides as given, one per line.
+  std::string command_line;
+  std::string overrides;
   // Where progress and notes go (stderr in the executable); null for none.
   std::FILE* progress = nullptr;
   // Ends the campaign early: running trials stop at their next epoch and are

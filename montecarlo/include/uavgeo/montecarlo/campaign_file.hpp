@@ -4,9 +4,11 @@
 //
 // Layout (N trials, K epochs, U UAVs, M measurements per waypoint, S sensor kinds, E emitters,
 // T threats); "full" marks datasets that only --store full keeps:
-//   /                      attributes format="uavgeo-campaign", format_version=6, version,
+//   /                      attributes format="uavgeo-campaign", format_version=7, version,
 //                          git_revision, created (ISO 8601 UTC), seed (uint64), noise (SPEC §15),
-//                          trials (int64), store
+//                          trials (int64), store, command_line, overrides
+//   /trial, /epoch, ...    dimension scales without data (netCDF-4 dimensions), one per name of
+//                          kTrialDimNames and kCampaignDimNames (campaign_file.cpp)
 //   /config                string, the resolved YAML of the mission
 //   /epochs/phase          [K] int32          /epochs/waypoint_in_phase [K] int32
 //   /epochs/time           [K] float64 s      /epochs/beta              [K] float64
@@ -24,8 +26,10 @@
 //   /trials/estimator_iterations [N,K] int32
 //   /trials/completed      [N] uint8, 1 once every dataset of the trial is written
 //   /summary/*             [K] per-epoch statistics (campaign_statistics.hpp), once all trials are done
-// Per-trial datasets are chunked one trial per chunk and shuffle+deflate
-// compressed; rows of trials not yet run read as the fill value (NaN, or 0).
+// Every dataset has the attributes units and long_name and its dimension
+// scales attached. Per-trial datasets are chunked one trial per chunk,
+// shuffle+deflate compressed and Fletcher-32 checksummed; rows of trials not
+// yet run read as the fill value (NaN, or 0).
 #pragma once
 
 #include <cstddef>
@@ -39,6 +43,7 @@
 #include <vector>
 
 #include "uavgeo/core/config.hpp"
+#include "uavgeo/core/enum_names.hpp"
 #include "uavgeo/core/mission.hpp"
 #include "uavgeo/montecarlo/campaign_statistics.hpp"
 
@@ -58,8 +63,13 @@ inline constexpr std::string_view kCampaignFormat = "uavgeo-campaign";
 // mt19937_64 streams; the layout is 4's. 6: /trials/covariance, the
 // estimator's own covariance (SPEC §16), and /summary's NEES against it and
 // against the CRLB; an older file reads its covariance as NaN and has no NEES
-// in /summary. Every version is still read, and only the current one resumed.
-inline constexpr int kCampaignFormatVersion = 6;
+// in /summary. 7: netCDF-4 conventions and checksums (SPEC §17): units and
+// long_name on every dataset, dimension scales at the root named as SPEC §17
+// lists them, root attributes command_line and overrides, the 1.10 format's
+// metadata checksums, and the per-trial chunks' Fletcher-32 after shuffle
+// and deflate; the datasets and their values are 6's. Every version is still
+// read, and only the current one resumed.
+inline constexpr int kCampaignFormatVersion = 7;
 // The first format whose trials drew SPEC §15's counter-based noise, the
 // noise this program draws: trials of older files cannot be run again.
 inline constexpr int kCounterNoiseFormatVersion = 5;
@@ -69,8 +79,11 @@ inline constexpr int kCounterNoiseFormatVersion = 5;
 // need (estimates, CRLBs, covariances, estimator status and iterations,
 // completion flags).
 enum class StoreMode { full, summary };
-std::string_view to_string(StoreMode);
-std::optional<StoreMode> store_mode_from_string(std::string_view);
+inline constexpr EnumNames<StoreMode, 2> kStoreModeNames{{{StoreMode::full, "full"}, {StoreMode::summary, "summary"}}};
+constexpr std::string_view to_string(StoreMode mode) { return name_of(kStoreModeNames, mode); }
+constexpr std::optional<StoreMode> store_mode_from_string(std::string_view text) {
+  return value_of(kStoreModeNames, text);
+}
 
 // Everything in a campaign file except the per-trial rows.
 struct CampaignHeader {
@@ -92,8 +105,16 @@ struct CampaignHeader {
   std::string version;       // program version that created the file
   std::string git_revision;  // of the source it was built from
   std::string created;       // ISO 8601 UTC, when the campaign started
+  // How the file was made (SPEC §17): the command's arguments, shell-quoted,
+  // and its --set overrides as given, one per line; empty where unknown
+  // (files of format 6 and older, files written by a library caller).
+  std::string command_line;
+  std::string overrides;
 
   int num_epochs() const { return epochs.num_epochs(); }
+  TrialSizes trial_sizes() const {
+    return {num_epochs(), num_uavs, repeats, static_cast<std::int64_t>(slots.size())};
+  }
 
   // The header of a new campaign of `config`, stamped with this build and now.
   static CampaignHeader from_config(const MissionConfig& config, std::uint64_t seed, std::int64_t trials,
@@ -101,7 +122,7 @@ struct CampaignHeader {
 };
 
 // One trial's rows of the per-trial datasets, already filtered as the file
-// stores them (shuffle + deflate, one chunk per dataset). Encoding is most of
+// stores them (shuffle + deflate + Fletcher-32, one chunk per dataset). Encoding is most of
 // the cost of writing, so the threads (and MPI ranks) that ran the trials do
 // it in parallel and the single writer only writes the chunks.
 struct EncodedTrial {
