@@ -113,7 +113,7 @@ constexpr bool datasets_follow_fields() {
 static_assert(datasets_follow_fields());
 
 // The file's dimensions besides the record's (kTrialDimNames), by their
-// SPEC §17 names; the meaning is documentation (docs/SPEC.md §11).
+// SPEC §17 names; the meaning is each dimension scale's long_name.
 enum class CampaignDim : std::uint8_t { trial, emitter, threat, column, bound };
 constexpr EnumNames<CampaignDim, 5> kCampaignDimNames{{
     {CampaignDim::trial, "trial", "trial index n; its noise is a function of (seed, n) alone"},
@@ -642,17 +642,20 @@ struct CampaignFile::Impl {
 
 void CampaignFile::Impl::create_dimensions() {
   const TrialSizes sizes = header.trial_sizes();
-  const auto add = [&](std::string_view name, std::int64_t size) {
-    h5::Handle scale = h5::create_dimension(file, std::string(name).c_str(), to_hsize(size),
+  // The meaning goes in long_name, for h5dump's and h5py's reader.
+  const auto add = [&](const auto& entry, std::int64_t size) {
+    h5::Handle scale = h5::create_dimension(file, std::string(entry.name).c_str(), to_hsize(size),
                                             static_cast<int>(dimensions.size()));
-    dimensions.emplace_back(name, std::move(scale));
+    h5::write_attribute(scale, "long_name", entry.meaning);
+    dimensions.emplace_back(entry.name, std::move(scale));
   };
-  add(dim(CampaignDim::trial), header.trials);
-  for (const EnumName<TrialDim>& d : kTrialDimNames) add(d.name, sizes.extent(d.value));
-  add(dim(CampaignDim::emitter), static_cast<std::int64_t>(header.emitters.size()));
-  add(dim(CampaignDim::threat), static_cast<std::int64_t>(header.threats.size()));
-  add(dim(CampaignDim::column), 3);
-  add(dim(CampaignDim::bound), 2);
+  const auto campaign_dim = [](CampaignDim d) { return *find_name(kCampaignDimNames, d); };
+  add(campaign_dim(CampaignDim::trial), header.trials);
+  for (const EnumName<TrialDim>& d : kTrialDimNames) add(d, sizes.extent(d.value));
+  add(campaign_dim(CampaignDim::emitter), static_cast<std::int64_t>(header.emitters.size()));
+  add(campaign_dim(CampaignDim::threat), static_cast<std::int64_t>(header.threats.size()));
+  add(campaign_dim(CampaignDim::column), 3);
+  add(campaign_dim(CampaignDim::bound), 2);
 }
 
 void CampaignFile::Impl::describe(const h5::Handle& dataset, const std::vector<std::string_view>& dims,

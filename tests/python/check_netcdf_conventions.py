@@ -83,6 +83,8 @@ def check_file(path, command, store):
             is_dimension = b"not a netCDF variable" in obj.attrs.get("NAME", b"")
             if isinstance(obj, h5py.Dataset) and not is_dimension and "units" not in obj.attrs:
                 failures.append(f"{path}:/{name}: no units (h5py)")
+            if is_dimension and "long_name" not in obj.attrs:
+                failures.append(f"{path}:/{name}: a dimension without long_name")
         f.visititems(visit)
     return failures
 

@@ -21,7 +21,7 @@
 namespace uavgeo {
 
 // The dimensions of a trial's row, by their SPEC §17 names; the meaning
-// is the dimension's long_name in a campaign file.
+// is the dimension scale's long_name in a campaign file.
 enum class TrialDim : std::uint8_t { position_epoch, epoch, uav, repeat, slot, axis, axis_col };
 inline constexpr EnumNames<TrialDim, 7> kTrialDimNames{{
     {TrialDim::position_epoch, "position_epoch", "waypoint index of s(0) ... s(K): s(k) is where epoch k measures"},
