@@ -41,11 +41,7 @@ constexpr double kRoundSeconds = 2.0;
 constexpr std::size_t kMaxRoundBytesPerRank = std::size_t{256} << 20;
 
 std::size_t record_bytes(const CampaignHeader& header) {
-  const auto k = static_cast<std::size_t>(header.num_epochs());
-  const auto u = static_cast<std::size_t>(header.num_uavs);
-  return sizeof(Vec2) * ((k + 1) * u + k) + sizeof(Mat2) * k +
-         sizeof(double) * k * epoch_measurement_size(header.num_uavs, header.repeats, static_cast<int>(header.slots.size())) +
-         (sizeof(std::int8_t) + sizeof(std::int32_t) + u) * k;
+  return static_cast<std::size_t>(trial_record_bytes(header.trial_sizes()));
 }
 
 // The trials of `header`'s range (a shard's, else all) not yet completed.
@@ -695,6 +691,8 @@ CampaignResult run_campaign(const MissionConfig& config, const CampaignOptions& 
   if (std::string problem = options.validate(); !problem.empty()) return bad_input(std::move(problem));
   if (!mpi.configuration_error().empty()) return bad_input(mpi.configuration_error());
   CampaignHeader header = CampaignHeader::from_config(config, options.seed, options.trials, options.store);
+  header.command_line = options.command_line;
+  header.overrides = options.overrides;
   header.shard = options.shard;
   const std::int64_t to_hold = header.trial_range().size();
 
