@@ -379,7 +379,8 @@ NormalEquations EmitterCost::LaneSums::total() const {
 // sink takes each residual's lanes r and, with kWithJacobian, ∂r/∂p as
 // (jx, jy), with the block's first epoch and the residual's row within its
 // epoch (repeat, AOA UAVs, then each difference kind's differences), every
-// lane outside [first_epoch, end_epoch) zero. The bearings θ_i(p) come from
+// lane outside [first_epoch, end_epoch) zero; each block works on a copy of
+// the sink and assigns it back. The bearings θ_i(p) come from
 // the cache: as they are when it holds this very point, turned when it holds
 // a nearby one (at most kMaxBearingTurns times in a row, so that round-off
 // cannot build up), and from atan2 otherwise. The cache then holds `emitter`.
@@ -430,6 +431,10 @@ bool EmitterCost::accumulate(const Vec2& emitter, int first_epoch, int end_epoch
   // neither count nor touch the cache.
   constexpr unsigned kAllLanes = (1u << kLanes) - 1;
   const auto pass_block = [&]<bool kPartial>(int block) {
+    // The sink's state (a pass's lane sums) as a local of the block: the
+    // stores through double pointers below could alias the caller's copy and
+    // would force a reload and a store per residual.
+    Sink block_sink = sink;
     const auto e0 = static_cast<std::size_t>(block);
     // Bit l: epoch block + l is in the pass.
     unsigned in_pass = kAllLanes;
@@ -520,7 +525,7 @@ bool EmitterCost::accumulate(const Vec2& emitter, int first_epoch, int end_epoch
           residual[l] = jx[l] = jy[l] = 0.0;
         }
       }
-      sink(block, row++, residual, jx, jy);
+      block_sink(block, row++, residual, jx, jy);
     };
     for (std::size_t repeat = 0; repeat < repeats; ++repeat) {
       for (std::size_t k = 0; k < aoa; ++k) {
@@ -566,6 +571,7 @@ bool EmitterCost::accumulate(const Vec2& emitter, int first_epoch, int end_epoch
         }
       }
     }
+    sink = block_sink;
     return true;
   };
   for (int block = first_epoch - first_epoch % kLanes; block < end_epoch; block += kLanes) {
@@ -586,26 +592,29 @@ template <bool kWithJacobian>
 bool EmitterCost::accumulate_sums(const Vec2& emitter, int first_epoch, int end_epoch, LaneSums& sums) {
   using Lanes = Eigen::Array<double, kLanes, 1>;
   using Loaded = Eigen::Map<const Lanes>;
-  Lanes h00 = Loaded(sums.h00.data()), h01 = Loaded(sums.h01.data()), h11 = Loaded(sums.h11.data());
-  Lanes g0 = Loaded(sums.g0.data()), g1 = Loaded(sums.g1.data()), squared_norm = Loaded(sums.squared_norm.data());
-  auto sink = [&](int, int, const Lanes& r, const Lanes& jx, const Lanes& jy) {
-    if constexpr (kWithJacobian) {
-      h00 += jx * jx;
-      h01 += jx * jy;
-      h11 += jy * jy;
-      g0 += jx * r;
-      g1 += jy * r;
+  struct Sink {
+    Lanes h00, h01, h11, g0, g1, squared_norm;
+    void operator()(int, int, const Lanes& r, const Lanes& jx, const Lanes& jy) {
+      if constexpr (kWithJacobian) {
+        h00 += jx * jx;
+        h01 += jx * jy;
+        h11 += jy * jy;
+        g0 += jx * r;
+        g1 += jy * r;
+      }
+      squared_norm += r * r;
     }
-    squared_norm += r * r;
   };
+  Sink sink{Loaded(sums.h00.data()), Loaded(sums.h01.data()), Loaded(sums.h11.data()),
+            Loaded(sums.g0.data()),  Loaded(sums.g1.data()),  Loaded(sums.squared_norm.data())};
   if (!accumulate<kWithJacobian>(emitter, first_epoch, end_epoch, sink)) return false;
   using Stored = Eigen::Map<Lanes>;
-  Stored(sums.h00.data()) = h00;
-  Stored(sums.h01.data()) = h01;
-  Stored(sums.h11.data()) = h11;
-  Stored(sums.g0.data()) = g0;
-  Stored(sums.g1.data()) = g1;
-  Stored(sums.squared_norm.data()) = squared_norm;
+  Stored(sums.h00.data()) = sink.h00;
+  Stored(sums.h01.data()) = sink.h01;
+  Stored(sums.h11.data()) = sink.h11;
+  Stored(sums.g0.data()) = sink.g0;
+  Stored(sums.g1.data()) = sink.g1;
+  Stored(sums.squared_norm.data()) = sink.squared_norm;
   return true;
 }
 
@@ -779,13 +788,19 @@ void EmitterCost::residuals(const Vec2& emitter, Eigen::VectorXd& residuals,
   using Lanes = Eigen::Array<double, kLanes, 1>;
   residuals.resize(num_residuals());
   if (jacobian) jacobian->resize(num_residuals(), 2);
-  auto sink = [&](int block, int row, const Lanes& r, const Lanes& jx, const Lanes& jy) {
-    for (int l = 0; l < kLanes && block + l < epochs_; ++l) {
-      const Eigen::Index at = static_cast<Eigen::Index>(block + l) * residuals_per_epoch_ + row;
-      residuals[at] = r[l];
-      if (jacobian) jacobian->row(at) << jx[l], jy[l];
+  // A struct, not a lambda: accumulate() assigns its sinks.
+  struct Sink {
+    Eigen::VectorXd* residuals;
+    Eigen::Matrix<double, Eigen::Dynamic, 2>* jacobian;
+    int epochs, per_epoch;
+    void operator()(int block, int row, const Lanes& r, const Lanes& jx, const Lanes& jy) {
+      for (int l = 0; l < kLanes && block + l < epochs; ++l) {
+        const Eigen::Index at = static_cast<Eigen::Index>(block + l) * per_epoch + row;
+        (*residuals)[at] = r[l];
+        if (jacobian) jacobian->row(at) << jx[l], jy[l];
+      }
     }
-  };
+  } sink{&residuals, jacobian, epochs_, residuals_per_epoch_};
   assert(summarized_epochs_ == 0);
   if (!accumulate<true>(emitter, 0, epochs_, sink)) {
     residuals.setConstant(std::numeric_limits<double>::quiet_NaN());
