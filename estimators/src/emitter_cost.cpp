@@ -271,18 +271,21 @@ void EmitterCost::weigh_epochs(int first, int end) {
 
 template <RangeNoise::Law kLaw, typename Ranges>
 void EmitterCost::weigh_aoa(int first, int end, const Ranges& ranges_to) {
+  // A local copy: a member could alias the stores, which would keep GCC from
+  // hoisting the law's constants out of the loop.
+  const RangeNoise law = aoa_noise_;
   for (std::size_t k = 0; k < aoa_uavs_.size(); ++k) {
     const ReferenceRanges range_squared = ranges_to(aoa_uavs_[k]);
     double* __restrict weight = aoa_weight_[k];
     for (auto e = static_cast<std::size_t>(first); e < static_cast<std::size_t>(end); ++e)
-      weight[e] = 1.0 / std::sqrt(aoa_noise_.variance_at_squared_range<kLaw>(range_squared(e)));
+      weight[e] = 1.0 / std::sqrt(law.variance_at_squared_range<kLaw>(range_squared(e)));
   }
 }
 
 template <RangeNoise::Law kLaw, typename Ranges>
 void EmitterCost::weigh_differences(DifferenceGroup& group, int first, int end, const Ranges& ranges_to) {
   const double scale_squared = group.scale_squared;
-  const RangeNoise& law = group.noise;
+  const RangeNoise law = group.noise;  // a local copy, as in weigh_aoa()
   double* __restrict common_variance = common_variance_scratch_.data();
   const auto begin = static_cast<std::size_t>(first), stop = static_cast<std::size_t>(end);
   const ReferenceRanges reference_squared = ranges_to(group.uavs.front());
