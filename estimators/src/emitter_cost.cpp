@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <type_traits>
+#include <utility>
 
 #include <Eigen/LU>
 #include <sleef.h>
@@ -55,6 +56,7 @@ EmitterCost::EmitterCost(const SensorSuite& sensors)
   });
   const auto uavs = static_cast<std::size_t>(num_uavs_);
   uav_columns_.set_columns(2 * uavs);
+  range_squared_.set_columns(uavs);
   velocity_columns_.set_columns(needs_velocities_ ? 2 * uavs : 0);
   bearing_cache_.set_columns(needs_bearings_ ? uavs : 0);
   aoa_measured_.set_columns(repeats * aoa_uavs_.size());
@@ -92,7 +94,8 @@ void EmitterCost::EpochColumns::resize(std::size_t epochs) {
 void EmitterCost::clear() {
   epochs_ = 0;
   positions_.clear();
-  for (EpochColumns* columns : {&uav_columns_, &velocity_columns_, &aoa_measured_, &aoa_weight_, &bearing_cache_})
+  for (EpochColumns* columns :
+       {&uav_columns_, &velocity_columns_, &aoa_measured_, &aoa_weight_, &range_squared_, &bearing_cache_})
     columns->clear();
   for (DifferenceGroup& group : groups_) {
     group.measured.clear();
@@ -108,7 +111,8 @@ void EmitterCost::clear() {
 void EmitterCost::reserve(int epochs) {
   const auto k = static_cast<std::size_t>(epochs);
   positions_.reserve(k * static_cast<std::size_t>(num_uavs_));
-  for (EpochColumns* columns : {&uav_columns_, &velocity_columns_, &aoa_measured_, &aoa_weight_, &bearing_cache_})
+  for (EpochColumns* columns :
+       {&uav_columns_, &velocity_columns_, &aoa_measured_, &aoa_weight_, &range_squared_, &bearing_cache_})
     columns->reserve(k);
   for (DifferenceGroup& group : groups_) {
     group.measured.reserve(k);
@@ -126,7 +130,8 @@ void EmitterCost::add_epoch(std::span<const Vec2> uav_positions, std::span<const
   assert(static_cast<int>(uav_positions.size()) == num_uavs_ && measurements.repeats() == repeats_);
   const auto epoch = static_cast<std::size_t>(epochs_);
   positions_.insert(positions_.end(), uav_positions.begin(), uav_positions.end());
-  for (EpochColumns* columns : {&uav_columns_, &velocity_columns_, &aoa_measured_, &aoa_weight_, &bearing_cache_})
+  for (EpochColumns* columns :
+       {&uav_columns_, &velocity_columns_, &aoa_measured_, &aoa_weight_, &range_squared_, &bearing_cache_})
     columns->resize(epoch + 1);
   for (std::size_t i = 0; i < uav_positions.size(); ++i) {
     uav_columns_[2 * i][epoch] = uav_positions[i].x();
@@ -238,30 +243,23 @@ void EmitterCost::add_summary(const Vec2& emitter, NormalEquations& out) const {
 // the epochs for one UAV (or difference) with the noise law fixed at compile
 // time, and GCC vectorizes it, so that the square roots and divisions (most
 // of the cost) go two at a time, correctly rounded as one at a time.
-namespace {
-
-// Squared distances from the reference (or the fixed range) to one UAV over
-// epochs, as a select rather than a branch.
-struct ReferenceRanges {
-  const double* x;  // the UAV's column of positions
-  const double* y;
-  bool at_point;
-  double reference_x, reference_y, fixed_squared;
-  double operator()(std::size_t epoch) const {
-    const double dx = reference_x - x[epoch], dy = reference_y - y[epoch];
-    const double squared = dx * dx + dy * dy;
-    return at_point ? squared : fixed_squared;
-  }
-};
-
-}  // namespace
-
 void EmitterCost::weigh_epochs(int first, int end) {
-  const auto ranges_to = [&](int uav) {
-    const auto i = static_cast<std::size_t>(uav);
-    return ReferenceRanges{uav_columns_[2 * i],  uav_columns_[2 * i + 1], reference_is_point_,
-                           reference_.x(),       reference_.y(),          reference_range_ * reference_range_};
-  };
+  // Each UAV's squared distance from the reference (or the fixed range) once,
+  // for every kind that weighs it; a select rather than a branch.
+  const double reference_x = reference_.x(), reference_y = reference_.y();
+  const double fixed_squared = reference_range_ * reference_range_;
+  const bool at_point = reference_is_point_;
+  for (std::size_t i = 0; i < static_cast<std::size_t>(num_uavs_); ++i) {
+    const double* __restrict x = uav_columns_[2 * i];
+    const double* __restrict y = uav_columns_[2 * i + 1];
+    double* __restrict squared = range_squared_[i];
+    for (auto e = static_cast<std::size_t>(first); e < static_cast<std::size_t>(end); ++e) {
+      const double dx = reference_x - x[e], dy = reference_y - y[e];
+      const double distance_squared = dx * dx + dy * dy;
+      squared[e] = at_point ? distance_squared : fixed_squared;
+    }
+  }
+  const auto ranges_to = [&](int uav) { return std::as_const(range_squared_)[static_cast<std::size_t>(uav)]; };
   with_law(aoa_noise_.law(), [&](auto law) { weigh_aoa<decltype(law)::value>(first, end, ranges_to); });
   for (DifferenceGroup& group : groups_) {
     with_law(group.noise.law(),
@@ -275,10 +273,10 @@ void EmitterCost::weigh_aoa(int first, int end, const Ranges& ranges_to) {
   // hoisting the law's constants out of the loop.
   const RangeNoise law = aoa_noise_;
   for (std::size_t k = 0; k < aoa_uavs_.size(); ++k) {
-    const ReferenceRanges range_squared = ranges_to(aoa_uavs_[k]);
+    const double* __restrict range_squared = ranges_to(aoa_uavs_[k]);
     double* __restrict weight = aoa_weight_[k];
     for (auto e = static_cast<std::size_t>(first); e < static_cast<std::size_t>(end); ++e)
-      weight[e] = 1.0 / std::sqrt(law.variance_at_squared_range<kLaw>(range_squared(e)));
+      weight[e] = 1.0 / std::sqrt(law.variance_at_squared_range<kLaw>(range_squared[e]));
   }
 }
 
@@ -288,16 +286,16 @@ void EmitterCost::weigh_differences(DifferenceGroup& group, int first, int end, 
   const RangeNoise law = group.noise;  // a local copy, as in weigh_aoa()
   double* __restrict common_variance = common_variance_scratch_.data();
   const auto begin = static_cast<std::size_t>(first), stop = static_cast<std::size_t>(end);
-  const ReferenceRanges reference_squared = ranges_to(group.uavs.front());
+  const double* __restrict reference_squared = ranges_to(group.uavs.front());
   for (std::size_t e = begin; e < stop; ++e)
-    common_variance[e] = scale_squared * law.variance_at_squared_range<kLaw>(reference_squared(e));
+    common_variance[e] = scale_squared * law.variance_at_squared_range<kLaw>(reference_squared[e]);
   for (std::size_t j = 1; j <= group.differences(); ++j) {
-    const ReferenceRanges range_squared = ranges_to(group.uavs[j]);
+    const double* __restrict range_squared = ranges_to(group.uavs[j]);
     double* __restrict a = group.whitening[3 * (j - 1)];
     double* __restrict b = group.whitening[3 * (j - 1) + 1];
     double* __restrict q = group.whitening[3 * (j - 1) + 2];
     for (std::size_t e = begin; e < stop; ++e) {
-      const double variance = scale_squared * law.variance_at_squared_range<kLaw>(range_squared(e));
+      const double variance = scale_squared * law.variance_at_squared_range<kLaw>(range_squared[e]);
       const double inv_sqrt_innovation = 1.0 / std::sqrt(variance + common_variance[e]);
       a[e] = inv_sqrt_innovation;
       b[e] = inv_sqrt_innovation * common_variance[e];

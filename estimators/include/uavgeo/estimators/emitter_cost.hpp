@@ -182,11 +182,11 @@ class EmitterCost {
   // Weighs epochs [first, end) at the current reference, one UAV (or
   // difference) at a time over the epochs, for each noise law.
   void weigh_epochs(int first, int end);
-  // range_squared(epoch, uav): the squared distance the weights are taken at.
+  // ranges_to(uav)[epoch]: the squared distance the weights are taken at.
   template <RangeNoise::Law kLaw, typename Ranges>
-  void weigh_aoa(int first, int end, const Ranges& range_squared);
+  void weigh_aoa(int first, int end, const Ranges& ranges_to);
   template <RangeNoise::Law kLaw, typename Ranges>
-  void weigh_differences(DifferenceGroup& group, int first, int end, const Ranges& range_squared);
+  void weigh_differences(DifferenceGroup& group, int first, int end, const Ranges& ranges_to);
   // Over epochs [first_epoch, end_epoch), kLanes at a time; see the .cpp.
   template <bool kWithJacobian, typename Sink>
   bool accumulate(const Vec2& emitter, int first_epoch, int end_epoch, Sink& sink);
@@ -212,6 +212,7 @@ class EmitterCost {
   EpochColumns velocity_columns_;      // the same of the velocities, when some kind reads them
   EpochColumns aoa_measured_;          // [repeat · N_aoa + aoa uav] θ̃
   EpochColumns aoa_weight_;            // [aoa uav] 1/σ_aoa at the reference, rad⁻¹
+  EpochColumns range_squared_;         // [uav] squared distance the weights were taken at (scratch)
   std::vector<double> common_variance_scratch_;  // [epoch] c_j of the whitening recursion
   bool reference_is_point_ = false;
   Vec2 reference_ = Vec2::Zero();
