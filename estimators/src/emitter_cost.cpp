@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <type_traits>
+#include <utility>
 
 #include <Eigen/LU>
 #include <sleef.h>
@@ -55,6 +56,7 @@ EmitterCost::EmitterCost(const SensorSuite& sensors)
   });
   const auto uavs = static_cast<std::size_t>(num_uavs_);
   uav_columns_.set_columns(2 * uavs);
+  range_squared_.set_columns(uavs);
   velocity_columns_.set_columns(needs_velocities_ ? 2 * uavs : 0);
   bearing_cache_.set_columns(needs_bearings_ ? uavs : 0);
   aoa_measured_.set_columns(repeats * aoa_uavs_.size());
@@ -92,7 +94,8 @@ void EmitterCost::EpochColumns::resize(std::size_t epochs) {
 void EmitterCost::clear() {
   epochs_ = 0;
   positions_.clear();
-  for (EpochColumns* columns : {&uav_columns_, &velocity_columns_, &aoa_measured_, &aoa_weight_, &bearing_cache_})
+  for (EpochColumns* columns :
+       {&uav_columns_, &velocity_columns_, &aoa_measured_, &aoa_weight_, &range_squared_, &bearing_cache_})
     columns->clear();
   for (DifferenceGroup& group : groups_) {
     group.measured.clear();
@@ -108,7 +111,8 @@ void EmitterCost::clear() {
 void EmitterCost::reserve(int epochs) {
   const auto k = static_cast<std::size_t>(epochs);
   positions_.reserve(k * static_cast<std::size_t>(num_uavs_));
-  for (EpochColumns* columns : {&uav_columns_, &velocity_columns_, &aoa_measured_, &aoa_weight_, &bearing_cache_})
+  for (EpochColumns* columns :
+       {&uav_columns_, &velocity_columns_, &aoa_measured_, &aoa_weight_, &range_squared_, &bearing_cache_})
     columns->reserve(k);
   for (DifferenceGroup& group : groups_) {
     group.measured.reserve(k);
@@ -126,7 +130,8 @@ void EmitterCost::add_epoch(std::span<const Vec2> uav_positions, std::span<const
   assert(static_cast<int>(uav_positions.size()) == num_uavs_ && measurements.repeats() == repeats_);
   const auto epoch = static_cast<std::size_t>(epochs_);
   positions_.insert(positions_.end(), uav_positions.begin(), uav_positions.end());
-  for (EpochColumns* columns : {&uav_columns_, &velocity_columns_, &aoa_measured_, &aoa_weight_, &bearing_cache_})
+  for (EpochColumns* columns :
+       {&uav_columns_, &velocity_columns_, &aoa_measured_, &aoa_weight_, &range_squared_, &bearing_cache_})
     columns->resize(epoch + 1);
   for (std::size_t i = 0; i < uav_positions.size(); ++i) {
     uav_columns_[2 * i][epoch] = uav_positions[i].x();
@@ -238,30 +243,23 @@ void EmitterCost::add_summary(const Vec2& emitter, NormalEquations& out) const {
 // the epochs for one UAV (or difference) with the noise law fixed at compile
 // time, and GCC vectorizes it, so that the square roots and divisions (most
 // of the cost) go two at a time, correctly rounded as one at a time.
-namespace {
-
-// Squared distances from the reference (or the fixed range) to one UAV over
-// epochs, as a select rather than a branch.
-struct ReferenceRanges {
-  const double* x;  // the UAV's column of positions
-  const double* y;
-  bool at_point;
-  double reference_x, reference_y, fixed_squared;
-  double operator()(std::size_t epoch) const {
-    const double dx = reference_x - x[epoch], dy = reference_y - y[epoch];
-    const double squared = dx * dx + dy * dy;
-    return at_point ? squared : fixed_squared;
-  }
-};
-
-}  // namespace
-
 void EmitterCost::weigh_epochs(int first, int end) {
-  const auto ranges_to = [&](int uav) {
-    const auto i = static_cast<std::size_t>(uav);
-    return ReferenceRanges{uav_columns_[2 * i],  uav_columns_[2 * i + 1], reference_is_point_,
-                           reference_.x(),       reference_.y(),          reference_range_ * reference_range_};
-  };
+  // Each UAV's squared distance from the reference (or the fixed range) once,
+  // for every kind that weighs it; a select rather than a branch.
+  const double reference_x = reference_.x(), reference_y = reference_.y();
+  const double fixed_squared = reference_range_ * reference_range_;
+  const bool at_point = reference_is_point_;
+  for (std::size_t i = 0; i < static_cast<std::size_t>(num_uavs_); ++i) {
+    const double* __restrict x = uav_columns_[2 * i];
+    const double* __restrict y = uav_columns_[2 * i + 1];
+    double* __restrict squared = range_squared_[i];
+    for (auto e = static_cast<std::size_t>(first); e < static_cast<std::size_t>(end); ++e) {
+      const double dx = reference_x - x[e], dy = reference_y - y[e];
+      const double distance_squared = dx * dx + dy * dy;
+      squared[e] = at_point ? distance_squared : fixed_squared;
+    }
+  }
+  const auto ranges_to = [&](int uav) { return std::as_const(range_squared_)[static_cast<std::size_t>(uav)]; };
   with_law(aoa_noise_.law(), [&](auto law) { weigh_aoa<decltype(law)::value>(first, end, ranges_to); });
   for (DifferenceGroup& group : groups_) {
     with_law(group.noise.law(),
@@ -271,30 +269,33 @@ void EmitterCost::weigh_epochs(int first, int end) {
 
 template <RangeNoise::Law kLaw, typename Ranges>
 void EmitterCost::weigh_aoa(int first, int end, const Ranges& ranges_to) {
+  // A local copy: a member could alias the stores, which would keep GCC from
+  // hoisting the law's constants out of the loop.
+  const RangeNoise law = aoa_noise_;
   for (std::size_t k = 0; k < aoa_uavs_.size(); ++k) {
-    const ReferenceRanges range_squared = ranges_to(aoa_uavs_[k]);
+    const double* __restrict range_squared = ranges_to(aoa_uavs_[k]);
     double* __restrict weight = aoa_weight_[k];
     for (auto e = static_cast<std::size_t>(first); e < static_cast<std::size_t>(end); ++e)
-      weight[e] = 1.0 / std::sqrt(aoa_noise_.variance_at_squared_range<kLaw>(range_squared(e)));
+      weight[e] = 1.0 / std::sqrt(law.variance_at_squared_range<kLaw>(range_squared[e]));
   }
 }
 
 template <RangeNoise::Law kLaw, typename Ranges>
 void EmitterCost::weigh_differences(DifferenceGroup& group, int first, int end, const Ranges& ranges_to) {
   const double scale_squared = group.scale_squared;
-  const RangeNoise& law = group.noise;
+  const RangeNoise law = group.noise;  // a local copy, as in weigh_aoa()
   double* __restrict common_variance = common_variance_scratch_.data();
   const auto begin = static_cast<std::size_t>(first), stop = static_cast<std::size_t>(end);
-  const ReferenceRanges reference_squared = ranges_to(group.uavs.front());
+  const double* __restrict reference_squared = ranges_to(group.uavs.front());
   for (std::size_t e = begin; e < stop; ++e)
-    common_variance[e] = scale_squared * law.variance_at_squared_range<kLaw>(reference_squared(e));
+    common_variance[e] = scale_squared * law.variance_at_squared_range<kLaw>(reference_squared[e]);
   for (std::size_t j = 1; j <= group.differences(); ++j) {
-    const ReferenceRanges range_squared = ranges_to(group.uavs[j]);
+    const double* __restrict range_squared = ranges_to(group.uavs[j]);
     double* __restrict a = group.whitening[3 * (j - 1)];
     double* __restrict b = group.whitening[3 * (j - 1) + 1];
     double* __restrict q = group.whitening[3 * (j - 1) + 2];
     for (std::size_t e = begin; e < stop; ++e) {
-      const double variance = scale_squared * law.variance_at_squared_range<kLaw>(range_squared(e));
+      const double variance = scale_squared * law.variance_at_squared_range<kLaw>(range_squared[e]);
       const double inv_sqrt_innovation = 1.0 / std::sqrt(variance + common_variance[e]);
       a[e] = inv_sqrt_innovation;
       b[e] = inv_sqrt_innovation * common_variance[e];
@@ -379,7 +380,8 @@ NormalEquations EmitterCost::LaneSums::total() const {
 // sink takes each residual's lanes r and, with kWithJacobian, ∂r/∂p as
 // (jx, jy), with the block's first epoch and the residual's row within its
 // epoch (repeat, AOA UAVs, then each difference kind's differences), every
-// lane outside [first_epoch, end_epoch) zero. The bearings θ_i(p) come from
+// lane outside [first_epoch, end_epoch) zero; each block works on a copy of
+// the sink and assigns it back. The bearings θ_i(p) come from
 // the cache: as they are when it holds this very point, turned when it holds
 // a nearby one (at most kMaxBearingTurns times in a row, so that round-off
 // cannot build up), and from atan2 otherwise. The cache then holds `emitter`.
@@ -430,6 +432,10 @@ bool EmitterCost::accumulate(const Vec2& emitter, int first_epoch, int end_epoch
   // neither count nor touch the cache.
   constexpr unsigned kAllLanes = (1u << kLanes) - 1;
   const auto pass_block = [&]<bool kPartial>(int block) {
+    // The sink's state (a pass's lane sums) as a local of the block: the
+    // stores through double pointers below could alias the caller's copy and
+    // would force a reload and a store per residual.
+    Sink block_sink = sink;
     const auto e0 = static_cast<std::size_t>(block);
     // Bit l: epoch block + l is in the pass.
     unsigned in_pass = kAllLanes;
@@ -520,7 +526,7 @@ bool EmitterCost::accumulate(const Vec2& emitter, int first_epoch, int end_epoch
           residual[l] = jx[l] = jy[l] = 0.0;
         }
       }
-      sink(block, row++, residual, jx, jy);
+      block_sink(block, row++, residual, jx, jy);
     };
     for (std::size_t repeat = 0; repeat < repeats; ++repeat) {
       for (std::size_t k = 0; k < aoa; ++k) {
@@ -566,6 +572,7 @@ bool EmitterCost::accumulate(const Vec2& emitter, int first_epoch, int end_epoch
         }
       }
     }
+    sink = block_sink;
     return true;
   };
   for (int block = first_epoch - first_epoch % kLanes; block < end_epoch; block += kLanes) {
@@ -586,26 +593,29 @@ template <bool kWithJacobian>
 bool EmitterCost::accumulate_sums(const Vec2& emitter, int first_epoch, int end_epoch, LaneSums& sums) {
   using Lanes = Eigen::Array<double, kLanes, 1>;
   using Loaded = Eigen::Map<const Lanes>;
-  Lanes h00 = Loaded(sums.h00.data()), h01 = Loaded(sums.h01.data()), h11 = Loaded(sums.h11.data());
-  Lanes g0 = Loaded(sums.g0.data()), g1 = Loaded(sums.g1.data()), squared_norm = Loaded(sums.squared_norm.data());
-  auto sink = [&](int, int, const Lanes& r, const Lanes& jx, const Lanes& jy) {
-    if constexpr (kWithJacobian) {
-      h00 += jx * jx;
-      h01 += jx * jy;
-      h11 += jy * jy;
-      g0 += jx * r;
-      g1 += jy * r;
+  struct Sink {
+    Lanes h00, h01, h11, g0, g1, squared_norm;
+    void operator()(int, int, const Lanes& r, const Lanes& jx, const Lanes& jy) {
+      if constexpr (kWithJacobian) {
+        h00 += jx * jx;
+        h01 += jx * jy;
+        h11 += jy * jy;
+        g0 += jx * r;
+        g1 += jy * r;
+      }
+      squared_norm += r * r;
     }
-    squared_norm += r * r;
   };
+  Sink sink{Loaded(sums.h00.data()), Loaded(sums.h01.data()), Loaded(sums.h11.data()),
+            Loaded(sums.g0.data()),  Loaded(sums.g1.data()),  Loaded(sums.squared_norm.data())};
   if (!accumulate<kWithJacobian>(emitter, first_epoch, end_epoch, sink)) return false;
   using Stored = Eigen::Map<Lanes>;
-  Stored(sums.h00.data()) = h00;
-  Stored(sums.h01.data()) = h01;
-  Stored(sums.h11.data()) = h11;
-  Stored(sums.g0.data()) = g0;
-  Stored(sums.g1.data()) = g1;
-  Stored(sums.squared_norm.data()) = squared_norm;
+  Stored(sums.h00.data()) = sink.h00;
+  Stored(sums.h01.data()) = sink.h01;
+  Stored(sums.h11.data()) = sink.h11;
+  Stored(sums.g0.data()) = sink.g0;
+  Stored(sums.g1.data()) = sink.g1;
+  Stored(sums.squared_norm.data()) = sink.squared_norm;
   return true;
 }
 
@@ -779,13 +789,19 @@ void EmitterCost::residuals(const Vec2& emitter, Eigen::VectorXd& residuals,
   using Lanes = Eigen::Array<double, kLanes, 1>;
   residuals.resize(num_residuals());
   if (jacobian) jacobian->resize(num_residuals(), 2);
-  auto sink = [&](int block, int row, const Lanes& r, const Lanes& jx, const Lanes& jy) {
-    for (int l = 0; l < kLanes && block + l < epochs_; ++l) {
-      const Eigen::Index at = static_cast<Eigen::Index>(block + l) * residuals_per_epoch_ + row;
-      residuals[at] = r[l];
-      if (jacobian) jacobian->row(at) << jx[l], jy[l];
+  // A struct, not a lambda: accumulate() assigns its sinks.
+  struct Sink {
+    Eigen::VectorXd* residuals;
+    Eigen::Matrix<double, Eigen::Dynamic, 2>* jacobian;
+    int epochs, per_epoch;
+    void operator()(int block, int row, const Lanes& r, const Lanes& jx, const Lanes& jy) {
+      for (int l = 0; l < kLanes && block + l < epochs; ++l) {
+        const Eigen::Index at = static_cast<Eigen::Index>(block + l) * per_epoch + row;
+        (*residuals)[at] = r[l];
+        if (jacobian) jacobian->row(at) << jx[l], jy[l];
+      }
     }
-  };
+  } sink{&residuals, jacobian, epochs_, residuals_per_epoch_};
   assert(summarized_epochs_ == 0);
   if (!accumulate<true>(emitter, 0, epochs_, sink)) {
     residuals.setConstant(std::numeric_limits<double>::quiet_NaN());
