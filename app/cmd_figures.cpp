@@ -25,7 +25,7 @@ struct FiguresArguments {
   std::string panels = "paper";
 };
 
-int run_figures_command(FiguresArguments& arguments) {
+int run_figures_command(FiguresArguments& arguments, const std::string& command_line) {
   const MpiSession mpi;
   FiguresOptions& options = arguments.options;
   const auto trials = parse_integer_option<std::int64_t>("figures", "--trials", arguments.trials, 1, kMaxTrials);
@@ -46,6 +46,7 @@ int run_figures_command(FiguresArguments& arguments) {
   options.configs_dir = arguments.configs_dir;
   options.plotter.script = arguments.plotter;
   options.formats = comma_separated(arguments.formats);
+  options.command_line = command_line;
   options.progress = mpi.is_root() ? stderr : nullptr;
   const InterruptScope interrupts;
   options.stop = interrupts.token();
@@ -56,7 +57,7 @@ int run_figures_command(FiguresArguments& arguments) {
 
 }  // namespace
 
-void register_figures(CLI::App& app) {
+void register_figures(CLI::App& app, const std::string& command_line) {
   auto arguments = std::make_shared<FiguresArguments>();
   CLI::App* figures = app.add_subcommand(
       "figures", "Regenerate the paper's figures 4-7: run the panel configs as campaigns and plot them");
@@ -80,7 +81,7 @@ void register_figures(CLI::App& app) {
   figures->add_option("--configs", arguments->configs_dir, "Folder with the panel configs fig4a.yaml ... fig7b.yaml")
       ->capture_default_str();
   figures->add_option("--plotter", arguments->plotter, "The plotting script")->capture_default_str();
-  on_run(*figures, [arguments] { return run_figures_command(*arguments); });
+  on_run(*figures, [arguments, command_line] { return run_figures_command(*arguments, command_line); });
 }
 
 }  // namespace uavgeo::cli

@@ -21,11 +21,12 @@ struct MergeArguments {
   bool force = false;
 };
 
-int run_merge_command(const MergeArguments& arguments) {
+int run_merge_command(const MergeArguments& arguments, const std::string& command_line) {
   MergeOptions options;
   options.output = arguments.output;
   options.shards.assign(arguments.shards.begin(), arguments.shards.end());
   options.force = arguments.force;
+  options.command_line = command_line;
   options.progress = stderr;
   const InterruptScope interrupts;
   options.stop = interrupts.token();
@@ -39,7 +40,7 @@ int run_merge_command(const MergeArguments& arguments) {
 
 }  // namespace
 
-void register_merge(CLI::App& app) {
+void register_merge(CLI::App& app, const std::string& command_line) {
   auto arguments = std::make_shared<MergeArguments>();
   CLI::App* merge = app.add_subcommand(
       "merge",
@@ -49,7 +50,7 @@ void register_merge(CLI::App& app) {
       ->required();
   merge->add_option("shards", arguments->shards, "The shard files, in any order")->required()->expected(1, -1);
   merge->add_flag("--force", arguments->force, "Replace an existing OUT");
-  on_run(*merge, [arguments] { return run_merge_command(*arguments); });
+  on_run(*merge, [arguments, command_line] { return run_merge_command(*arguments, command_line); });
 }
 
 }  // namespace uavgeo::cli

@@ -59,7 +59,7 @@ int write_slurm_command(const Study& study, const StudyOptions& options, const s
   return kExitSuccess;
 }
 
-int run_study_command(const StudyArguments& arguments) {
+int run_study_command(const StudyArguments& arguments, const std::string& command_line) {
   const MpiSession mpi;
   StudyLoadResult loaded = load_study(arguments.study, kMaxTrials);
   if (mpi.is_root()) {
@@ -87,6 +87,7 @@ int run_study_command(const StudyArguments& arguments) {
   options.out_dir = arguments.out_dir;
   options.plotter.script = arguments.plotter;
   options.formats = comma_separated(arguments.formats);
+  options.command_line = command_line;
   options.progress = mpi.is_root() ? stderr : nullptr;
   if (!arguments.slurm.empty()) return mpi.is_root() ? write_slurm_command(study, options, arguments.slurm) : kExitSuccess;
   if (mpi.is_root()) {
@@ -103,7 +104,7 @@ int run_study_command(const StudyArguments& arguments) {
 
 }  // namespace
 
-void register_study(CLI::App& app) {
+void register_study(CLI::App& app, const std::string& command_line) {
   auto arguments = std::make_shared<StudyArguments>();
   CLI::App* command = app.add_subcommand(
       "study", "Run every point of a study (a base config and factors) as a campaign, then tabulate and plot them");
@@ -132,7 +133,7 @@ void register_study(CLI::App& app) {
                       "Instead of running, write DIR/slurm/: a Slurm job array of every point in this many shards "
                       "(scripts/slurm-array.sh), whose last job writes the study")
       ->type_name("SHARDS");
-  on_run(*command, [arguments] { return run_study_command(*arguments); });
+  on_run(*command, [arguments, command_line] { return run_study_command(*arguments, command_line); });
 }
 
 }  // namespace uavgeo::cli

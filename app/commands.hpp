@@ -131,13 +131,14 @@ inline void report_outcome(const char* command, CampaignStatus status, const std
 
 void register_validate(CLI::App& app);
 // `command_line`: the executable's arguments, shell-quoted (shell_quoted),
-// for the campaign file's root attribute command_line (SPEC §17).
+// for the root attribute command_line (SPEC §17) of the campaign files the
+// command writes.
 void register_campaign(CLI::App& app, const std::string& command_line);
 void register_summary(CLI::App& app);
 void register_compare(CLI::App& app);
-void register_figures(CLI::App& app);
-void register_study(CLI::App& app);
+void register_figures(CLI::App& app, const std::string& command_line);
+void register_study(CLI::App& app, const std::string& command_line);
 void register_replay(CLI::App& app);
-void register_merge(CLI::App& app);
+void register_merge(CLI::App& app, const std::string& command_line);
 
 }  // namespace uavgeo::cli

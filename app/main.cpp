@@ -18,13 +18,14 @@ int main(int argc, char** argv) {
 
   cli::register_validate(app);
   const std::span arguments(static_cast<const char* const*>(argv), static_cast<std::size_t>(argc));
-  cli::register_campaign(app, cli::shell_quoted(arguments));
+  const std::string command_line = cli::shell_quoted(arguments);
+  cli::register_campaign(app, command_line);
   cli::register_summary(app);
   cli::register_compare(app);
-  cli::register_figures(app);
-  cli::register_study(app);
+  cli::register_figures(app, command_line);
+  cli::register_study(app, command_line);
   cli::register_replay(app);
-  cli::register_merge(app);
+  cli::register_merge(app, command_line);
 
   try {
     app.parse(argc, argv);

@@ -101,6 +101,7 @@ FiguresResult make_figures(const FiguresOptions& options, const MpiSession& mpi)
     campaign.threads = options.threads;
     campaign.store = StoreMode::full;
     campaign.output = output;
+    campaign.command_line = options.command_line;
     campaign.progress = options.progress;
     campaign.stop = options.stop;
     campaign.inputs = {options.configs_dir / (panels[p] + ".yaml")};

@@ -175,6 +175,7 @@ StudyResult run_study(const Study& study, const StudyOptions& options, const Mpi
     campaign.threads = options.threads;
     campaign.store = options.store;
     campaign.output = point_path(options.out_dir, point);
+    campaign.command_line = options.command_line;
     campaign.progress = options.progress;
     campaign.stop = options.stop;
     campaign.inputs = {study.file, study.base};

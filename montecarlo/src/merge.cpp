@@ -194,6 +194,7 @@ CampaignResult merge_shards(const MergeOptions& options) {
 
   CampaignHeader header = shards.front().file.header();
   header.shard.reset();
+  header.command_line = options.command_line;
   ProgressReporter progress(options.progress, header.trials, 0);
   CampaignResult result;
   try {

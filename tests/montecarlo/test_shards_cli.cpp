@@ -145,6 +145,11 @@ TEST_F(ShardsCliTest, FourUnevenShardsMergeIntoTheSingleRunsFile) {
   EXPECT_EQ(listing(directory_), std::vector<std::string>{"merged.h5"});
   const CampaignFile merged = CampaignFile::open(out, false);
   EXPECT_FALSE(merged.header().shard.has_value());
+  // How it was made: by the merge, from shards of the single run's overrides.
+  EXPECT_NE(merged.header().command_line.find(" merge " + out.string() + " "), std::string::npos)
+      << merged.header().command_line;
+  EXPECT_EQ(merged.header().overrides, CampaignFile::open(reference(), false).header().overrides);
+  EXPECT_NE(merged.header().overrides.find("emitters[0].waypoints=20"), std::string::npos);
   ASSERT_TRUE(merged.statistics().has_value());
   EXPECT_EQ(merged.statistics()->mse, CampaignFile::open(reference(), false).statistics()->mse);
 }

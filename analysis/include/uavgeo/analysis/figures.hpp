@@ -38,6 +38,7 @@ struct FiguresOptions {
   int threads = 1;  // >= 1
   std::vector<std::string> formats{"png"};  // png and/or pdf
   Plotter plotter;
+  std::string command_line;       // root attribute command_line of every campaign file (SPEC §17)
   std::FILE* progress = nullptr;  // campaign progress and pipeline notes
   StopToken stop;                 // ends the running campaign early (CampaignOptions::stop)
 

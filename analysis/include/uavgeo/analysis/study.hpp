@@ -36,6 +36,7 @@ struct StudyOptions {
   StoreMode store = StoreMode::summary;
   std::vector<std::string> formats{"png"};  // png and/or pdf
   Plotter plotter;
+  std::string command_line;       // root attribute command_line of every point's file (SPEC §17)
   std::FILE* progress = nullptr;  // campaign progress and the study's own
   StopToken stop;                 // ends the running point's campaign early
 

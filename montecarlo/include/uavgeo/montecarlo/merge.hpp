@@ -30,6 +30,9 @@ struct MergeOptions {
   std::vector<std::filesystem::path> shards;  // in any order
   // Replace an existing OUT (and an OUT.partial a killed run left).
   bool force = false;
+  // OUT's root attribute command_line (SPEC §17): how the merged file was
+  // made. Its overrides are the shards', whose configs are one.
+  std::string command_line;
   std::FILE* progress = nullptr;  // progress and the closing line; null for none
   // Stops between two trials; the result is then `interrupted` and nothing is left.
   StopToken stop;
