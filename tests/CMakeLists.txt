@@ -6,6 +6,10 @@ include(GoogleTest)
 function(uavgeo_add_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
+  # A unity build (the sanitize preset's) batches the libraries' files; test
+  # files are one to four an executable and share helper names, so they stay
+  # one translation unit each.
+  set_target_properties(${name} PROPERTIES UNITY_BUILD OFF)
   # HDF5's high-level library: h5_compare.hpp reads dimension scales (H5DS).
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} ${HDF5_HL_LIBRARIES} GTest::gtest_main nlohmann_json::nlohmann_json
                         uavgeo_test_flags)

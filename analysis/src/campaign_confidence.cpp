@@ -11,7 +11,6 @@
 namespace uavgeo {
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // Beyond this many bootstrap sums (resamples × waypoints of a phase, 160 MB)
 // the time to accuracy is given without its interval.
 constexpr std::size_t kMaxBootstrapCells = 20'000'000;

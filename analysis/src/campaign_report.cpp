@@ -117,7 +117,6 @@ std::string waypoint_interval_text(const WaypointEstimate& waypoint) {
 
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // Full precision; empty for a number that does not exist.
 std::string csv_number(double value) {

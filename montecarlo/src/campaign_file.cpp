@@ -26,7 +26,6 @@
 namespace uavgeo {
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 std::string now_iso8601_utc() {
   const std::time_t now = std::time(nullptr);

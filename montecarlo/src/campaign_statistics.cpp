@@ -12,7 +12,6 @@
 namespace uavgeo {
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // Trials read per block: bounds the memory of a summary over any N.
 constexpr std::int64_t kTrialsPerBlock = 256;

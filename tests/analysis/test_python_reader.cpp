@@ -52,7 +52,6 @@ class PythonReader : public ::testing::Test {
   // holes.json (its /summary is full.h5's).
   void punch_holes(const fs::path& holes) {
     fs::copy_file(scratch_ / "full.h5", holes);
-    constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
     const auto estimate_lost = [&](hsize_t trial, hsize_t epoch, std::int8_t status) {
       testing::set_element<double>(holes, "/trials/estimate", {trial, epoch, 0}, kNaN);
       testing::set_element<std::int8_t>(holes, "/trials/estimator_status", {trial, epoch}, status);

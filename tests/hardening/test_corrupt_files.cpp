@@ -42,7 +42,6 @@ using testing::RawFile;
 using testing::require;
 using testing::set_element;
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr std::int64_t kTrials = 3;
 // The trial whose rows the per-trial cases damage: not the first, so that a
 // check of trial 0 alone would not do.

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include <Eigen/Core>
@@ -18,6 +19,8 @@ using Mat2T = Eigen::Matrix<T, 2, 2>;
 
 inline constexpr double kPi = std::numbers::pi;
 inline constexpr double kTwoPi = 2.0 * std::numbers::pi;
+// A value that does not exist: no estimate, a singular FIM, a trial not run.
+inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 constexpr double deg_to_rad(double deg) { return deg * (kPi / 180.0); }
 constexpr double rad_to_deg(double rad) { return rad * (180.0 / kPi); }

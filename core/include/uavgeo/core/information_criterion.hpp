@@ -30,7 +30,6 @@ T log_positive(const T& x) {
     return x > 0.0 ? std::log(x) : kNegativeInfinity;
   } else {
     if (x.value() > 0.0) return T(std::log(x.value()), x.derivatives() / x.value());
-    constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
     return T(kNegativeInfinity, T::DerType::Constant(x.derivatives().size(), kNaN));
   }
 }
