@@ -42,12 +42,14 @@ cmake_dependent_option(UAVGEO_WITH_MPI "Distribute campaigns over MPI ranks" ON 
 
 # One place for the flags every uavgeo target shares: uavgeo_test_flags for
 # the test drivers, uavgeo_build_flags for the code they test (libraries,
-# app, benchmarks, fuzz targets), which adds the sanitizers' instrumentation.
-# The test drivers only link the sanitizer runtimes: what they check is the
-# libraries and the app, instrumented either way, and instrumenting the
-# GoogleTest-heavy test files more than doubled their compile time (26 s
-# against 12 s of CPU for test_measurement.cpp), most of the sanitized
-# build's.
+# app, benchmarks, fuzz targets), which is compiled with every sanitizer.
+# The test drivers are compiled with AddressSanitizer only: it changes how
+# the headers they share with the libraries allocate (Eigen's aligned
+# allocation differs under __SANITIZE_ADDRESS__, and drivers without it freed
+# the libraries' matrices through the wrong path), while UBSan checks only the
+# code it compiles, and on the GoogleTest-heavy test files it took most of
+# the sanitized build (test_measurement.cpp: 24 s of CPU with it, 15 s
+# without). Both are linked into everything.
 add_library(uavgeo_test_flags INTERFACE)
 target_compile_options(uavgeo_test_flags INTERFACE -Wall -Wextra -Wpedantic
   $<$<BOOL:${UAVGEO_WARNINGS_AS_ERRORS}>:-Werror>)
@@ -55,8 +57,11 @@ add_library(uavgeo_build_flags INTERFACE)
 target_link_libraries(uavgeo_build_flags INTERFACE uavgeo_test_flags)
 if(UAVGEO_SANITIZERS)
   list(JOIN UAVGEO_SANITIZERS "," _uavgeo_sanitizers)
-  target_compile_options(uavgeo_test_flags INTERFACE -fno-omit-frame-pointer)
   target_link_options(uavgeo_test_flags INTERFACE -fsanitize=${_uavgeo_sanitizers})
+  target_compile_options(uavgeo_test_flags INTERFACE -fno-omit-frame-pointer)
+  if("address" IN_LIST UAVGEO_SANITIZERS)
+    target_compile_options(uavgeo_test_flags INTERFACE -fsanitize=address)
+  endif()
   target_compile_options(uavgeo_build_flags INTERFACE -fsanitize=${_uavgeo_sanitizers} -fno-sanitize-recover=all)
 endif()
 

@@ -9,7 +9,7 @@
 open_campaign reads every group with h5py into one xarray.Dataset each, with
 the dimensions SPEC §17 names (trial, epoch, position_epoch for the K+1
 positions, uav, repeat, slot, emitter, threat, axis, axis_col; bound for the
-low/high of a NEES band, threat_column for x, y, kappa of a threat) and units
+low/high of a NEES band, column for x, y, kappa of a threat) and units
 and long_name on every variable. Files of format 6 and older carry no
 dimension scales, so the names come from the layout documented in
 montecarlo/include/uavgeo/montecarlo/campaign_file.hpp; a dimension scale or
@@ -43,7 +43,7 @@ LABELS = {
     "axis": ["x", "y"],
     "axis_col": ["x", "y"],
     "bound": ["low", "high"],
-    "threat_column": ["x", "y", "kappa"],
+    "column": ["x", "y", "kappa"],
 }
 # Formats 1 and 2 stored the [aoa, scan] slots whatever the mission carried,
 # without naming them (SPEC §13).
@@ -60,7 +60,7 @@ LAYOUT = {
     },
     "truth": {
         "emitters": (("emitter", "axis"), "m", "true emitter positions"),
-        "threats": (("threat", "threat_column"), "m", "threat positions and radii kappa"),
+        "threats": (("threat", "column"), "m", "threat positions and radii kappa"),
     },
     "trials": {
         "uav_positions": (("trial", "position_epoch", "uav", "axis"), "m", "UAV positions s(0) ... s(K)"),

@@ -33,7 +33,7 @@ import uavgeo_io  # noqa: E402
 DIRECTORY = None
 RTOL = 1e-12
 DIMENSIONS = {"trial", "epoch", "position_epoch", "uav", "repeat", "slot", "emitter", "threat", "axis", "axis_col",
-              "bound", "threat_column"}
+              "bound", "column"}
 
 
 def path(name):
@@ -125,7 +125,7 @@ class Layout(unittest.TestCase):
                          "repeat": config["measurements_per_waypoint"],
                          "slot": len(kinds) if campaign.format_version >= 3 else 2,
                          "emitter": len(config["emitters"]), "threat": len(config.get("threats", [])),
-                         "axis": 2, "axis_col": 2, "bound": 2, "threat_column": 3}
+                         "axis": 2, "axis_col": 2, "bound": 2, "column": 3}
                 datasets = {g: set(h5[g]) for g in uavgeo_io.GROUPS if g in h5}
             for group in uavgeo_io.GROUPS:
                 dataset = getattr(campaign, group)
@@ -141,7 +141,7 @@ class Layout(unittest.TestCase):
             self.assertEqual(trials.estimate.dims, ("trial", "epoch", "axis"))
             self.assertEqual(trials.crlb.dims, ("trial", "epoch", "axis", "axis_col"))
             self.assertEqual(list(trials.axis.values), ["x", "y"])
-            self.assertEqual(campaign.truth.threats.dims, ("threat", "threat_column"))
+            self.assertEqual(campaign.truth.threats.dims, ("threat", "column"))
             self.assertEqual(campaign.epochs.time.attrs["units"], "s")
             if "summary.h5" != name:
                 self.assertEqual(trials.uav_positions.dims, ("trial", "position_epoch", "uav", "axis"))
@@ -159,6 +159,10 @@ class Layout(unittest.TestCase):
             shutil.copy(path("full.h5"), copy)
             with h5py.File(copy, "r+") as h5:
                 estimate = h5["trials/estimate"]
+                # A file of format 7 or newer has its own scales already.
+                for axis in (0, 2):
+                    for scale in list(estimate.dims[axis].values()):
+                        estimate.dims[axis].detach_scale(scale)
                 h5["trials/xy"] = np.array([b"east", b"north"])
                 h5["trials/xy"].make_scale("xy")
                 estimate.dims[2].attach_scale(h5["trials/xy"])
