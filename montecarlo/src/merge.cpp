@@ -32,14 +32,14 @@ class Refusal : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-std::string trials_text(TrialRange range) {
+std::string range_text(TrialRange range) {
   if (range.size() == 1) return "trial " + std::to_string(range.first);
   return "trials " + std::to_string(range.first) + " to " + std::to_string(range.end - 1);
 }
 
 // "shard.h5 (shard 1/4, trials 25 to 49)".
 std::string described(const ShardFile& shard) {
-  return shard.path.string() + " (shard " + shard.file.header().shard->text() + ", " + trials_text(shard.range) + ")";
+  return shard.path.string() + " (shard " + shard.file.header().shard->text() + ", " + range_text(shard.range) + ")";
 }
 
 // The runs of consecutive trials in `trials` (ascending), at most a few named.
@@ -58,7 +58,7 @@ std::vector<TrialRange> runs_of(const std::vector<std::int64_t>& trials) {
 std::string runs_text(const std::vector<TrialRange>& runs) {
   constexpr std::size_t kNamed = 5;
   std::string text;
-  for (std::size_t r = 0; r < runs.size() && r < kNamed; ++r) text += (r > 0 ? ", " : "") + trials_text(runs[r]);
+  for (std::size_t r = 0; r < runs.size() && r < kNamed; ++r) text += (r > 0 ? ", " : "") + range_text(runs[r]);
   if (runs.size() > kNamed) text += " and " + std::to_string(runs.size() - kNamed) + " more runs";
   return text;
 }
@@ -129,7 +129,7 @@ void require_a_tiling(std::vector<ShardFile>& shards) {
     const TrialRange range = shards[s].range;
     if (range.first < covered) {
       throw Refusal(described(shards[s - 1]) + " and " + described(shards[s]) + " overlap in " +
-                    trials_text({range.first, std::min(covered, range.end)}));
+                    range_text(TrialRange{range.first, std::min(covered, range.end)}));
     }
     if (range.first > covered) gaps.push_back({covered, range.first});
     covered = range.end;

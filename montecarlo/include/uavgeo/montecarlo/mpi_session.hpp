@@ -38,7 +38,9 @@ class MpiSession {
  private:
   int rank_ = 0;
   int size_ = 1;
-  bool initialized_here_ = false;
+  // Read only by an MPI build; the layout is one for both, so that the
+  // header means the same to every translation unit.
+  [[maybe_unused]] bool initialized_here_ = false;
   std::string configuration_error_;
 };
 
