@@ -1,6 +1,7 @@
-// Sanitizer defaults of the fuzzers and of the test that replays their inputs
-// (tests/hardening/test_fuzz_regressions.cpp); the *_OPTIONS environment
-// variables still override them.
+// Sanitizer defaults of the fuzzers and of the tests that replay their inputs
+// or damage files (tests/hardening/test_fuzz_regressions.cpp,
+// test_corrupt_files.cpp); the *_OPTIONS environment variables still
+// override them.
 //
 // HDF5 1.10 leaks on its own error paths when it opens a malformed file: the
 // failing H5Fopen/H5Dopen2 returns no handle that could be closed, and what

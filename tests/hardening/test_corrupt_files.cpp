@@ -439,7 +439,15 @@ TEST_F(CampaignFixture, AFlippedBitInTheMetadataIsAnErrorNamingTheDataset) {
   const std::string message = refusal();
   EXPECT_NE(message.find(path_.string()), std::string::npos) << message;
   EXPECT_NE(message.find("/trials/estimate"), std::string::npos) << message;
+  // HDF5 1.10 leaks what it had read when H5Dopen2 meets a corrupt object
+  // header, a defect of its own that fuzz/sanitizer_defaults.cpp suppresses
+  // for the fuzzers and for this test; a sanitized summary would exit 1 for
+  // that leak instead of 2 for the refusal, so its leak check is off.
+  const char* const asan_options = std::getenv("ASAN_OPTIONS");
+  const std::string saved = asan_options ? asan_options : "";
+  ::setenv("ASAN_OPTIONS", (saved + ":detect_leaks=0").c_str(), 1);
   const testing::ProcessResult result = run("summary");
+  ::setenv("ASAN_OPTIONS", saved.c_str(), 1);
   EXPECT_EQ(result.exit_code, 2) << result.out << result.err;
   EXPECT_NE(result.err.find(path_.string()), std::string::npos) << result.err;
   EXPECT_NE(result.err.find("/trials/estimate"), std::string::npos) << result.err;
