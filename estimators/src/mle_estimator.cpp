@@ -187,11 +187,11 @@ MleEstimator::Solution MleEstimator::solve(const Vec2& start) {
 // the estimate stops moving (a fixed point p* = argmin C(·; w(p*))). Never
 // weights that vary with p inside a solve: with σ ∝ d that cost falls as the
 // estimate runs away to infinity.
-MleEstimator::FixedPoint MleEstimator::reweight(const Vec2& start, bool keep_current_weights) {
+MleEstimator::FixedPoint MleEstimator::reweight(const Vec2& start) {
   FixedPoint fixed_point;
   Vec2 point = start;
   for (int pass = 0; pass < options_.max_reweighting_passes; ++pass) {
-    if (pass > 0 || !keep_current_weights) cost_.set_reference(point);
+    cost_.set_reference(point);
     const bool has_reference = cost_.has_reference_point();
     const Vec2 reference = cost_.reference_point();
     fixed_point.solution = solve(point);
@@ -207,6 +207,21 @@ MleEstimator::FixedPoint MleEstimator::reweight(const Vec2& start, bool keep_cur
   }
   fixed_point.solution.valid = fixed_point.solution.valid && in_region(fixed_point.solution.estimate);
   return fixed_point;
+}
+
+// The warm start's first point: one Gauss–Newton step from p̂(k−1) under the
+// weights of its fixed point, at which the new epoch was weighed too. That
+// evaluation only adds the new epoch to the previous epoch's last pass, and
+// the step usually lands on the new fixed point to within the step
+// tolerance, so that the reweighting from there confirms it in one pass over
+// the epochs; solving under the old weights first took two. Where the step
+// cannot be taken or leaves the region, the reweighting starts from p̂(k−1).
+Vec2 MleEstimator::predicted_fixed_point() {
+  NormalEquations normal;
+  ++info_.cost_evaluations;
+  if (!cost_.evaluate(estimate_, normal) || is_singular_fim(normal.jtj)) return estimate_;
+  const Vec2 predicted = estimate_ - normal.jtj.inverse() * normal.jtr;
+  return predicted.allFinite() && in_region(predicted) ? predicted : estimate_;
 }
 
 bool MleEstimator::polish(std::span<const Vec2> seeds) {
@@ -343,7 +358,7 @@ MleEstimator::FixedPoint MleEstimator::global_search() {
     } else {
       break;
     }
-    const FixedPoint fixed_point = reweight(start, false);
+    const FixedPoint fixed_point = reweight(start);
     if (!fixed_point.solution.valid) continue;
     beaten_by_itself = FixedPoint{};  // only the last fixed point may stand so
     seeds_.clear();
@@ -443,7 +458,7 @@ MleEstimator::FixedPoint MleEstimator::incremental_reweight() {
   double deviation = deviation_;
   for (int round = 0; round <= kMaxRelinearizations; ++round) {
     update_summary(at, deviation);
-    FixedPoint fixed_point = reweight(at, round == 0);
+    FixedPoint fixed_point = reweight(round == 0 ? predicted_fixed_point() : at);
     const Solution& solution = fixed_point.solution;
     if (!solution.valid || cost_.summarized_epochs() == 0 || is_singular_fim(solution.normal.jtj)) return fixed_point;
     deviation = std::sqrt(solution.normal.jtj.inverse().trace());
@@ -451,7 +466,7 @@ MleEstimator::FixedPoint MleEstimator::incremental_reweight() {
     at = solution.estimate;
     cost_.drop_summary();
   }
-  return reweight(at, false);
+  return reweight(at);
 }
 
 EstimateResult MleEstimator::add_epoch(std::span<const Vec2> uav_positions, std::span<const Vec2> uav_velocities,
@@ -466,10 +481,9 @@ EstimateResult MleEstimator::add_epoch(std::span<const Vec2> uav_positions, std:
   if (cost_.num_residuals() < 2) return EstimateResult{.status = EstimatorStatus::insufficient_data};
 
   if (has_estimate_ && well_conditioned_) {
-    // Warm start: the weights stay at the last fixed point's reference, where
-    // the new epoch was weighed too, so the first pass rebuilds nothing.
+    // Warm start from a Gauss–Newton step off p̂(k−1) (predicted_fixed_point()).
     const FixedPoint fixed_point =
-        setup_.mode == EstimatorMode::incremental ? incremental_reweight() : reweight(estimate_, true);
+        setup_.mode == EstimatorMode::incremental ? incremental_reweight() : reweight(predicted_fixed_point());
     if (fixed_point.solution.valid && !is_singular_fim(fixed_point.solution.normal.jtj)) {
       const EstimateResult result = finish(fixed_point);
       if (well_conditioned_) return result;

@@ -89,8 +89,8 @@ struct MleEpochInfo {
 
 // One estimator per trial and thread, in the setup's mode (SPEC §18). It
 // keeps every epoch since reset() and the buffers for them: add_epoch() appends that epoch's residual data and,
-// once the estimate is well conditioned, reweights from p̂(k−1) without
-// rebuilding or allocating anything; before that, every epoch runs the global
+// once the estimate is well conditioned, reweights from one Gauss–Newton
+// step off p̂(k−1) without allocating anything; before that, every epoch runs the global
 // search. Statuses: insufficient_data below two scalar measurements;
 // singular_geometry when the FIM at the fixed point is singular (collinear
 // bearings); solver_failure when no fixed point inside the region is the
@@ -135,7 +135,10 @@ class MleEstimator final : public EmitterEstimator {
   // Within the region widened by its own size on every side.
   bool in_reach(const Vec2& point) const;
   Solution solve(const Vec2& start);
-  FixedPoint reweight(const Vec2& start, bool keep_current_weights);
+  // The fixed point of the reweighting from `start`, whose weights its first pass takes.
+  FixedPoint reweight(const Vec2& start);
+  // Where the warm start's reweighting begins (see the .cpp).
+  Vec2 predicted_fixed_point();
   FixedPoint global_search();
   // Whether candidates_ hold a minimum distinct from `fixed_point` whose cost
   // under the same weights is within kAmbiguousCost of its own.

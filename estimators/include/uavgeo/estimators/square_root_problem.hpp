@@ -27,17 +27,19 @@ namespace uavgeo {
 // Parameters: x = (p − origin)/scale with scale the range, so that the
 // solver's step test ‖Δx‖ ≤ tol·(‖x‖ + tol) measures steps in units of the
 // range; the origin puts the start at ‖x‖ = 1, which keeps the test's
-// relative part from vanishing when the emitter sits among the UAVs.
+// relative part from vanishing when the emitter sits among the UAVs. The
+// start maps back to itself exactly (origin + scale would round it), so that
+// the solver's first evaluation is the caller's, from the memo.
 class SquareRootProblem {
  public:
   using Scalar = double;
   enum { NUM_RESIDUALS = 3, NUM_PARAMETERS = 2 };
 
   SquareRootProblem(EmitterCost& cost, const Vec2& start, double scale)
-      : cost_(&cost), origin_(start - scale * Vec2::UnitX()), scale_(scale) {}
+      : cost_(&cost), start_(start), origin_(start - scale * Vec2::UnitX()), scale_(scale) {}
 
   static Eigen::Vector2d start() { return Eigen::Vector2d::UnitX(); }
-  Vec2 position(const Eigen::Vector2d& x) const { return origin_ + scale_ * x; }
+  Vec2 position(const Eigen::Vector2d& x) const { return x == start() ? start_ : Vec2(origin_ + scale_ * x); }
 
   // Normal equations at p. TinySolver evaluates every candidate without and
   // then, once accepted, with the Jacobian, and may end on the point before
@@ -102,6 +104,7 @@ class SquareRootProblem {
   static constexpr double kRankTolerance = 1e-14;
 
   EmitterCost* cost_;
+  Vec2 start_;
   Vec2 origin_;
   double scale_;
   struct Memo {
