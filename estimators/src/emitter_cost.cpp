@@ -60,7 +60,7 @@ EmitterCost::EmitterCost(const SensorSuite& sensors)
   velocity_columns_.set_columns(needs_velocities_ ? 2 * uavs : 0);
   bearing_cache_.set_columns(needs_bearings_ ? uavs : 0);
   aoa_measured_.set_columns(repeats * aoa_uavs_.size());
-  aoa_weight_.set_columns(aoa_uavs_.size());
+  aoa_inverse_variance_.set_columns(aoa_uavs_.size());
   block_scratch_.assign((1 + groups_.size()) * uavs * 3 * kLanes, 0.0);
   residuals_per_epoch_ = repeats_ * (static_cast<int>(aoa_uavs_.size()) + differences);
 }
@@ -95,7 +95,7 @@ void EmitterCost::clear() {
   epochs_ = 0;
   positions_.clear();
   for (EpochColumns* columns :
-       {&uav_columns_, &velocity_columns_, &aoa_measured_, &aoa_weight_, &range_squared_, &bearing_cache_})
+       {&uav_columns_, &velocity_columns_, &aoa_measured_, &aoa_inverse_variance_, &range_squared_, &bearing_cache_})
     columns->clear();
   for (DifferenceGroup& group : groups_) {
     group.measured.clear();
@@ -112,7 +112,7 @@ void EmitterCost::reserve(int epochs) {
   const auto k = static_cast<std::size_t>(epochs);
   positions_.reserve(k * static_cast<std::size_t>(num_uavs_));
   for (EpochColumns* columns :
-       {&uav_columns_, &velocity_columns_, &aoa_measured_, &aoa_weight_, &range_squared_, &bearing_cache_})
+       {&uav_columns_, &velocity_columns_, &aoa_measured_, &aoa_inverse_variance_, &range_squared_, &bearing_cache_})
     columns->reserve(k);
   for (DifferenceGroup& group : groups_) {
     group.measured.reserve(k);
@@ -131,7 +131,7 @@ void EmitterCost::add_epoch(std::span<const Vec2> uav_positions, std::span<const
   const auto epoch = static_cast<std::size_t>(epochs_);
   positions_.insert(positions_.end(), uav_positions.begin(), uav_positions.end());
   for (EpochColumns* columns :
-       {&uav_columns_, &velocity_columns_, &aoa_measured_, &aoa_weight_, &range_squared_, &bearing_cache_})
+       {&uav_columns_, &velocity_columns_, &aoa_measured_, &aoa_inverse_variance_, &range_squared_, &bearing_cache_})
     columns->resize(epoch + 1);
   for (std::size_t i = 0; i < uav_positions.size(); ++i) {
     uav_columns_[2 * i][epoch] = uav_positions[i].x();
@@ -236,13 +236,16 @@ void EmitterCost::add_summary(const Vec2& emitter, NormalEquations& out) const {
 // posterior variance of z and v_i = κ²σ_i²,
 //   c_0 = v_0,  S_j = v_j + c_{j−1},  c_j = c_{j−1} v_j / S_j,
 //   r_j = (u_j − c_{j−1} s_{j−1}) / √S_j,  s_j = s_{j−1} + u_j / v_j,  s_0 = 0.
-// Stored per difference j: a_j = 1/√S_j, b_j = c_{j−1}/√S_j, q_j = 1/v_j,
-// so that r_j = a_j u_j − b_j s_{j−1}.
+// Stored per difference j: its weight ω_j = 1/S_j, c_{j−1} and q_j = 1/v_j,
+// so that r_j = √ω_j ρ_j with ρ_j = u_j − c_{j−1} s_{j−1}. A pass sums only
+// products of two residuals (ω ρ², ω ρ ∂ρ, ω ∂ρ ∂ρᵀ), so no weight needs a
+// square root; nor does AOA's, whose weight is 1/σ². Square roots were a
+// third of the cost of reweighing.
 //
 // The weights of different epochs are independent: each loop below runs over
 // the epochs for one UAV (or difference) with the noise law fixed at compile
-// time, and GCC vectorizes it, so that the square roots and divisions (most
-// of the cost) go two at a time, correctly rounded as one at a time.
+// time, and GCC vectorizes it, so that the divisions (most of the cost) go
+// two at a time, correctly rounded as one at a time.
 void EmitterCost::weigh_epochs(int first, int end) {
   // Each UAV's squared distance from the reference (or the fixed range) once,
   // for every kind that weighs it; a select rather than a branch.
@@ -274,9 +277,9 @@ void EmitterCost::weigh_aoa(int first, int end, const Ranges& ranges_to) {
   const RangeNoise law = aoa_noise_;
   for (std::size_t k = 0; k < aoa_uavs_.size(); ++k) {
     const double* __restrict range_squared = ranges_to(aoa_uavs_[k]);
-    double* __restrict weight = aoa_weight_[k];
+    double* __restrict inverse_variance = aoa_inverse_variance_[k];
     for (auto e = static_cast<std::size_t>(first); e < static_cast<std::size_t>(end); ++e)
-      weight[e] = 1.0 / std::sqrt(law.variance_at_squared_range<kLaw>(range_squared[e]));
+      inverse_variance[e] = 1.0 / law.variance_at_squared_range<kLaw>(range_squared[e]);
   }
 }
 
@@ -291,16 +294,17 @@ void EmitterCost::weigh_differences(DifferenceGroup& group, int first, int end, 
     common_variance[e] = scale_squared * law.variance_at_squared_range<kLaw>(reference_squared[e]);
   for (std::size_t j = 1; j <= group.differences(); ++j) {
     const double* __restrict range_squared = ranges_to(group.uavs[j]);
-    double* __restrict a = group.whitening[3 * (j - 1)];
-    double* __restrict b = group.whitening[3 * (j - 1) + 1];
+    double* __restrict weight = group.whitening[3 * (j - 1)];
+    double* __restrict prior = group.whitening[3 * (j - 1) + 1];
     double* __restrict q = group.whitening[3 * (j - 1) + 2];
     for (std::size_t e = begin; e < stop; ++e) {
       const double variance = scale_squared * law.variance_at_squared_range<kLaw>(range_squared[e]);
-      const double inv_sqrt_innovation = 1.0 / std::sqrt(variance + common_variance[e]);
-      a[e] = inv_sqrt_innovation;
-      b[e] = inv_sqrt_innovation * common_variance[e];
+      const double common = common_variance[e];
+      const double inverse_innovation = 1.0 / (variance + common);
+      weight[e] = inverse_innovation;
+      prior[e] = common;
       q[e] = 1.0 / variance;
-      common_variance[e] *= variance * inv_sqrt_innovation * inv_sqrt_innovation;
+      common_variance[e] = common * variance * inverse_innovation;
     }
   }
 }
@@ -377,10 +381,10 @@ NormalEquations EmitterCost::LaneSums::total() const {
 }
 
 // One pass over every residual at `emitter`, kLanes epochs at a time: the
-// sink takes each residual's lanes r and, with kWithJacobian, ∂r/∂p as
-// (jx, jy), with the block's first epoch and the residual's row within its
-// epoch (repeat, AOA UAVs, then each difference kind's differences), every
-// lane outside [first_epoch, end_epoch) zero; each block works on a copy of
+// sink takes each residual r = √ω ρ as the lanes of ρ, of ∂ρ/∂p as (jx, jy)
+// with kWithJacobian, and of its weight ω, with the block's first epoch and
+// the residual's row within its epoch (repeat, AOA UAVs, then each
+// difference kind's differences), every lane outside [first_epoch, end_epoch) zero; each block works on a copy of
 // the sink and assigns it back. The bearings θ_i(p) come from
 // the cache: as they are when it holds this very point, turned when it holds
 // a nearby one (at most kMaxBearingTurns times in a row, so that round-off
@@ -519,29 +523,29 @@ bool EmitterCost::accumulate(const Vec2& emitter, int first_epoch, int end_epoch
       });
     }
     int row = 0;
-    const auto emit = [&](Lanes residual, Lanes jx, Lanes jy) {
+    const auto emit = [&](Lanes residual, Lanes jx, Lanes jy, Lanes weight) {
       if constexpr (kPartial) {
         for (int l = 0; l < kLanes; ++l) {
           if (in_pass & (1u << l)) continue;
-          residual[l] = jx[l] = jy[l] = 0.0;
+          residual[l] = jx[l] = jy[l] = weight[l] = 0.0;
         }
       }
-      block_sink(block, row++, residual, jx, jy);
+      block_sink(block, row++, residual, jx, jy, weight);
     };
     for (std::size_t repeat = 0; repeat < repeats; ++repeat) {
       for (std::size_t k = 0; k < aoa; ++k) {
         const auto i = static_cast<std::size_t>(aoa_uavs_[k]);
-        const Lanes weight = Loaded(aoa_weight_[k] + e0);
+        const Lanes weight = Loaded(aoa_inverse_variance_[k] + e0);
         const Lanes residual =
-            weight * wrapped_near(Lanes(Loaded(aoa_measured_[repeat * aoa + k] + e0) - Loaded(lanes_of(0, i, 0))));
+            wrapped_near(Lanes(Loaded(aoa_measured_[repeat * aoa + k] + e0) - Loaded(lanes_of(0, i, 0))));
         if constexpr (kWithJacobian) {
-          emit(residual, -weight * Loaded(lanes_of(0, i, 1)), -weight * Loaded(lanes_of(0, i, 2)));
+          emit(residual, -Loaded(lanes_of(0, i, 1)), -Loaded(lanes_of(0, i, 2)), weight);
         } else {
-          emit(residual, zero, zero);
+          emit(residual, zero, zero, weight);
         }
       }
-      // The whitened residuals r_j = a_j u_j − b_j s_{j−1} of each kind's M−1
-      // differences, and their Jacobians by the same recursion.
+      // The whitened residuals ρ_j = u_j − c_{j−1} s_{j−1} of each kind's M−1
+      // differences, of weight ω_j, and their Jacobians by the same recursion.
       for (std::size_t g = 0; g < groups_.size(); ++g) {
         const DifferenceGroup& group = groups_[g];
         const std::size_t set = group.angle ? 0 : 1 + g;
@@ -555,19 +559,19 @@ bool EmitterCost::accumulate(const Vec2& emitter, int first_epoch, int end_epoch
           const Lanes raw = Loaded(group.measured[repeat * differences + j - 1] + e0) -
                             (Loaded(lanes_of(set, i, 0)) - reference_value);
           const Lanes difference = group.angle ? wrapped_near(raw) : raw;
-          const Lanes a = Loaded(group.whitening[3 * (j - 1)] + e0);
-          const Lanes b = Loaded(group.whitening[3 * (j - 1) + 1] + e0);
+          const Lanes weight = Loaded(group.whitening[3 * (j - 1)] + e0);
+          const Lanes prior = Loaded(group.whitening[3 * (j - 1) + 1] + e0);
           const Lanes q = Loaded(group.whitening[3 * (j - 1) + 2] + e0);
-          const Lanes residual = a * difference - b * sum;
+          const Lanes residual = difference - prior * sum;
           sum += q * difference;
           if constexpr (kWithJacobian) {
             const Lanes difference_x = Loaded(lanes_of(set, reference, 1)) - Loaded(lanes_of(set, i, 1));
             const Lanes difference_y = Loaded(lanes_of(set, reference, 2)) - Loaded(lanes_of(set, i, 2));
-            emit(residual, a * difference_x - b * sum_x, a * difference_y - b * sum_y);
+            emit(residual, difference_x - prior * sum_x, difference_y - prior * sum_y, weight);
             sum_x += q * difference_x;
             sum_y += q * difference_y;
           } else {
-            emit(residual, zero, zero);
+            emit(residual, zero, zero, weight);
           }
         }
       }
@@ -595,15 +599,17 @@ bool EmitterCost::accumulate_sums(const Vec2& emitter, int first_epoch, int end_
   using Loaded = Eigen::Map<const Lanes>;
   struct Sink {
     Lanes h00, h01, h11, g0, g1, squared_norm;
-    void operator()(int, int, const Lanes& r, const Lanes& jx, const Lanes& jy) {
+    void operator()(int, int, const Lanes& r, const Lanes& jx, const Lanes& jy, const Lanes& w) {
+      const Lanes weighted = w * r;
       if constexpr (kWithJacobian) {
-        h00 += jx * jx;
-        h01 += jx * jy;
-        h11 += jy * jy;
-        g0 += jx * r;
-        g1 += jy * r;
+        const Lanes weighted_x = w * jx, weighted_y = w * jy;
+        h00 += weighted_x * jx;
+        h01 += weighted_x * jy;
+        h11 += weighted_y * jy;
+        g0 += weighted * jx;
+        g1 += weighted * jy;
       }
-      squared_norm += r * r;
+      squared_norm += weighted * r;
     }
   };
   Sink sink{Loaded(sums.h00.data()), Loaded(sums.h01.data()), Loaded(sums.h11.data()),
@@ -695,7 +701,7 @@ namespace {
 
 // batch_costs() for one repeat of one difference kind: values[i·padded + g]
 // is its model's raw value at point g for UAV i, coefficients(j) the
-// difference's {z̃_0j, a_j, b_j, q_j}.
+// difference's {z̃_0j, ω_j, c_{j−1}, q_j}.
 template <bool kAngle, typename Coefficients>
 void add_batch_differences(const int* uavs, std::size_t differences, const double* values, std::size_t padded,
                            std::size_t count, const Coefficients& coefficients, double* __restrict sum,
@@ -704,13 +710,13 @@ void add_batch_differences(const int* uavs, std::size_t differences, const doubl
   std::fill_n(sum, count, 0.0);
   for (std::size_t j = 1; j <= differences; ++j) {
     const double* __restrict value = values + static_cast<std::size_t>(uavs[j]) * padded;
-    const auto [z, a, b, q] = coefficients(j);
+    const auto [z, weight, prior, q] = coefficients(j);
     for (std::size_t g = 0; g < count; ++g) {
       const double raw = z - (value[g] - reference[g]);
       const double difference = kAngle ? wrap_angle_near(raw) : raw;
-      const double residual = a * difference - b * sum[g];
+      const double residual = difference - prior * sum[g];
       sum[g] += q * difference;
-      squared_norm[g] += residual * residual;
+      squared_norm[g] += weight * residual * residual;
     }
   }
 }
@@ -735,11 +741,11 @@ void EmitterCost::batch_costs(std::span<double> costs) {
     for (std::size_t repeat = 0; repeat < static_cast<std::size_t>(repeats_); ++repeat) {
       for (std::size_t k = 0; k < aoa; ++k) {
         const double* __restrict theta = epoch_bearings + static_cast<std::size_t>(aoa_uavs_[k]) * padded;
-        const double weight = aoa_weight_[k][epoch];
+        const double weight = aoa_inverse_variance_[k][epoch];
         const double measured = aoa_measured_[repeat * aoa + k][epoch];
         for (std::size_t g = 0; g < count; ++g) {
-          const double residual = weight * wrap_angle_near(measured - theta[g]);
-          squared_norm[g] += residual * residual;
+          const double residual = wrap_angle_near(measured - theta[g]);
+          squared_norm[g] += weight * residual * residual;
         }
       }
       for (std::size_t k = 0; k < groups_.size(); ++k) {
@@ -794,11 +800,12 @@ void EmitterCost::residuals(const Vec2& emitter, Eigen::VectorXd& residuals,
     Eigen::VectorXd* residuals;
     Eigen::Matrix<double, Eigen::Dynamic, 2>* jacobian;
     int epochs, per_epoch;
-    void operator()(int block, int row, const Lanes& r, const Lanes& jx, const Lanes& jy) {
+    void operator()(int block, int row, const Lanes& r, const Lanes& jx, const Lanes& jy, const Lanes& w) {
       for (int l = 0; l < kLanes && block + l < epochs; ++l) {
         const Eigen::Index at = static_cast<Eigen::Index>(block + l) * per_epoch + row;
-        (*residuals)[at] = r[l];
-        if (jacobian) jacobian->row(at) << jx[l], jy[l];
+        const double root_weight = std::sqrt(w[l]);
+        (*residuals)[at] = root_weight * r[l];
+        if (jacobian) jacobian->row(at) << root_weight * jx[l], root_weight * jy[l];
       }
     }
   } sink{&residuals, jacobian, epochs_, residuals_per_epoch_};
@@ -837,7 +844,7 @@ bool EmitterCost::pseudo_linear_aoa(Vec2& estimate) const {
         const double measured = aoa_measured_[repeat * aoa + k][epoch];
         const Vec2 normal_to_bearing(std::sin(measured), -std::cos(measured));
         const double range = reference_is_point_ ? std::max((reference_ - uav).norm(), kMinNoiseRange) : 1.0;
-        const double weight = aoa_weight_[k][epoch] * aoa_weight_[k][epoch] / (range * range);
+        const double weight = aoa_inverse_variance_[k][epoch] / (range * range);
         normal.noalias() += weight * normal_to_bearing * normal_to_bearing.transpose();
         rhs += weight * normal_to_bearing * normal_to_bearing.dot(uav);
       }

@@ -53,7 +53,9 @@ class RangeNoise {
   }
 
   // σ(d)² from d², for a law known at compile time, so that loops over many
-  // ranges have no branch left in them. kLaw must be law().
+  // ranges have no branch left in them. kLaw must be law(). The linear and
+  // quadratic laws are a constant times d² or d⁴ (clamped), the constant
+  // written so that a loop computes it once: no division per range.
   template <Law kLaw>
   double variance_at_squared_range(double range_squared) const {
     const double sigma_ref_squared = noise_.sigma_ref * noise_.sigma_ref;
@@ -61,11 +63,13 @@ class RangeNoise {
       return sigma_ref_squared;
     } else {
       constexpr double kMinRangeSquared = kMinNoiseRange * kMinNoiseRange;
-      const double ratio = (range_squared < kMinRangeSquared ? kMinRangeSquared : range_squared) /
-                           (noise_.reference_range * noise_.reference_range);
-      if constexpr (kLaw == Law::linear) return sigma_ref_squared * ratio;
-      if constexpr (kLaw == Law::quadratic) return sigma_ref_squared * ratio * ratio;
-      if constexpr (kLaw == Law::power) return sigma_ref_squared * std::pow(ratio, noise_.range_exponent);
+      const double clamped = range_squared < kMinRangeSquared ? kMinRangeSquared : range_squared;
+      const double reference_squared = noise_.reference_range * noise_.reference_range;
+      if constexpr (kLaw == Law::linear) return (sigma_ref_squared / reference_squared) * clamped;
+      if constexpr (kLaw == Law::quadratic)
+        return (sigma_ref_squared / (reference_squared * reference_squared)) * (clamped * clamped);
+      if constexpr (kLaw == Law::power)
+        return sigma_ref_squared * std::pow(clamped / reference_squared, noise_.range_exponent);
     }
   }
   double variance_at_squared_range(double range_squared) const;

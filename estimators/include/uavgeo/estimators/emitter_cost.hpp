@@ -166,7 +166,7 @@ class EmitterCost {
     RangeNoise noise;          // σ(d) of the raw value's noise, in the model's noise unit
     double scale_squared;      // (noise_scale)²: the raw value's variance is this · σ(d)²
     EpochColumns measured;     // [repeat · (M−1) + j − 1] z̃_0j
-    // [3(j − 1) + {0, 1, 2}] {a_j, b_j, q_j} of the whitening recursion (see .cpp).
+    // [3(j − 1) + {0, 1, 2}] {ω_j, c_{j−1}, q_j} of the whitening recursion (see .cpp).
     EpochColumns whitening;
     std::size_t differences() const { return uavs.size() - 1; }
   };
@@ -211,7 +211,7 @@ class EmitterCost {
   EpochColumns uav_columns_;           // [2 uav] x, [2 uav + 1] y of the positions
   EpochColumns velocity_columns_;      // the same of the velocities, when some kind reads them
   EpochColumns aoa_measured_;          // [repeat · N_aoa + aoa uav] θ̃
-  EpochColumns aoa_weight_;            // [aoa uav] 1/σ_aoa at the reference, rad⁻¹
+  EpochColumns aoa_inverse_variance_;  // [aoa uav] the weight 1/σ_aoa² at the reference, rad⁻²
   EpochColumns range_squared_;         // [uav] squared distance the weights were taken at (scratch)
   std::vector<double> common_variance_scratch_;  // [epoch] c_j of the whitening recursion
   bool reference_is_point_ = false;
