@@ -103,6 +103,7 @@ void EmitterCost::clear() {
   }
   cached_epochs_ = 0;
   cached_turns_ = 0;
+  refold_epochs_ = 0;
   resumable_epochs_ = 0;
   summarized_epochs_ = 0;
   summary_ = NormalEquations{};
@@ -399,8 +400,12 @@ NormalEquations EmitterCost::LaneSums::total() const {
 // A pass from first_epoch past the summarized epochs continues one that
 // ended at this very point (cached bearings) over the epochs before it; the
 // caller holds its sums. A pass that stops short of the latest epoch (a fold
-// into the summary) does not use the cache and leaves it valid for the epochs
-// after its own, which its caller then summarizes.
+// into the summary) leaves the cache valid for the epochs after its own,
+// which its caller then summarizes. The bearings it computes stay in the
+// cache's columns, which the exact passes no longer touch once the epochs
+// are summarized: a relinearization, which folds every epoch again at a new
+// point, turns those of the last one (the bulk of the summary) instead of
+// taking an atan2 of each.
 template <bool kWithJacobian, typename Sink>
 bool EmitterCost::accumulate(const Vec2& emitter, int first_epoch, int end_epoch, Sink& sink) {
   using Lanes = Eigen::Array<double, kLanes, 1>;
@@ -415,14 +420,18 @@ bool EmitterCost::accumulate(const Vec2& emitter, int first_epoch, int end_epoch
   const auto repeats = static_cast<std::size_t>(repeats_);
   const bool full = end_epoch == epochs_;
   const bool needs_bearings = needs_bearings_;
-  const Source cached_source = p == cached_point_               ? Source::cached
-                               : cached_turns_ < kMaxBearingTurns ? Source::turned
-                                                                  : Source::computed;
-  const int cached_epochs = full ? cached_epochs_ : 0;
-  const double step_x = p.x() - cached_point_.x();
-  const double step_y = p.y() - cached_point_.y();
+  // The bearings the pass starts from: the cache's, or for a fold the last relinearization's.
+  const Vec2 origin = full ? cached_point_ : refold_point_;
+  const int origin_turns = full ? cached_turns_ : refold_turns_;
+  const int cached_epochs = full ? cached_epochs_ : refold_epochs_;
+  const Source cached_source = p == origin                      ? Source::cached
+                               : origin_turns < kMaxBearingTurns ? Source::turned
+                                                                 : Source::computed;
+  const double step_x = p.x() - origin.x();
+  const double step_y = p.y() - origin.y();
   assert(first_epoch == summarized_epochs_ || (p == cached_point_ && first_epoch <= cached_epochs));
   if (full) cached_epochs_ = 0;  // until the pass completes
+  refold_epochs_ = std::min(refold_epochs_, first_epoch);  // the pass overwrites the rest
   resumable_epochs_ = 0;
   // A UAV's lanes in block_scratch_: value set 0 the bearings, 1 + g group g's
   // raw values; what 0 the value, 1 and 2 its gradient.
@@ -584,10 +593,18 @@ bool EmitterCost::accumulate(const Vec2& emitter, int first_epoch, int end_epoch
     if (!(partial ? pass_block.template operator()<true>(block) : pass_block.template operator()<false>(block)))
       return false;
   }
-  if (!full) return true;
-  cached_turns_ = cached_source == Source::cached                        ? cached_turns_
-                  : cached_source == Source::turned && cached_epochs > 0 ? cached_turns_ + 1
-                                                                         : 0;
+  const int turns = cached_source == Source::cached                        ? origin_turns
+                    : cached_source == Source::turned && cached_epochs > 0 ? origin_turns + 1
+                                                                           : 0;
+  if (!full) {
+    if (first_epoch == 0) {
+      refold_point_ = p;
+      refold_epochs_ = end_epoch;
+      refold_turns_ = turns;
+    }
+    return true;
+  }
+  cached_turns_ = turns;
   cached_point_ = p;
   cached_epochs_ = epochs_;
   return true;

@@ -615,6 +615,57 @@ TEST(EmitterCost, SummaryIsTheGaussNewtonQuadraticOfTheFoldedEpochs) {
   }
 }
 
+// A relinearization folds every epoch again at a new point, turning the
+// bearings of the previous one instead of taking their atan2: its summary
+// must equal that of a cost folded there from scratch, also after folds of
+// single epochs at other points and after exact passes over every epoch (a
+// global search), which overwrite the bearings it would turn.
+TEST(EmitterCost, RelinearizedSummaryEqualsAFoldFromScratch) {
+  for (const bool every_kind : {false, true}) {
+    CostFixture fixture(every_kind);
+    fixture.trial.positions.resize(23, fixture.trial.positions.front());
+    if (every_kind) fixture.trial.velocities.resize(23, fixture.trial.velocities.front());
+    for (int k = 0; k < 23; ++k)
+      for (Vec2& uav : fixture.trial.positions[static_cast<std::size_t>(k)]) uav += Vec2(400.0 * k, 150.0 * k);
+    measure(fixture.trial, fixture.setup.sensors, TrialNoise(11, 2));
+    const Vec2 first(-8000.0, 12000.0), second(-7993.0, 12009.0), third(-8004.5, 11996.0), p(-7950.0, 12040.0);
+    const auto from_scratch = [&](int end, const Vec2& at) {
+      EmitterCost fresh = fixture.make_cost();
+      EXPECT_TRUE(fresh.summarize(end, at));
+      NormalEquations normal;
+      EXPECT_TRUE(fresh.evaluate(p, normal));
+      return normal;
+    };
+    const auto expect_equal = [&](EmitterCost& cost, const NormalEquations& expected, const char* when) {
+      NormalEquations normal;
+      ASSERT_TRUE(cost.evaluate(p, normal));
+      EXPECT_LT((normal.jtj - expected.jtj).norm(), 1e-13 * expected.jtj.norm()) << when << every_kind;
+      EXPECT_LT((normal.jtr - expected.jtr).norm(), 1e-10 * expected.jtr.norm()) << when << every_kind;
+      EXPECT_NEAR(normal.squared_norm, expected.squared_norm, 1e-12 * expected.squared_norm) << when << every_kind;
+    };
+
+    EmitterCost cost = fixture.make_cost();
+    ASSERT_TRUE(cost.summarize(17, first));
+    cost.drop_summary();
+    ASSERT_TRUE(cost.summarize(17, second));  // turned from `first`
+    expect_equal(cost, from_scratch(17, second), "refold ");
+
+    // Single epochs folded at other points, then a refold at a third.
+    ASSERT_TRUE(cost.summarize(18, first));
+    ASSERT_TRUE(cost.summarize(19, third));
+    cost.drop_summary();
+    ASSERT_TRUE(cost.summarize(19, third));
+    expect_equal(cost, from_scratch(19, third), "after single folds ");
+
+    // An exact pass over every epoch at a far point leaves no bearing to turn.
+    cost.drop_summary();
+    NormalEquations far;
+    ASSERT_TRUE(cost.evaluate(Vec2(30e3, -40e3), far));
+    ASSERT_TRUE(cost.summarize(19, second));
+    expect_equal(cost, from_scratch(19, second), "after an exact pass ");
+  }
+}
+
 TEST(EmitterCost, UavPositionHasNoCost) {
   const CostFixture fixture;
   EmitterCost cost = fixture.make_cost();

@@ -232,6 +232,12 @@ class EmitterCost {
   Vec2 cached_point_ = Vec2::Zero();
   int cached_epochs_ = 0;
   int cached_turns_ = 0;
+  // The bearings of epochs [0, refold_epochs_) in bearing_cache_ are at
+  // refold_point_, from the last fold of every epoch (a relinearization),
+  // turned refold_turns_ times in a row.
+  Vec2 refold_point_ = Vec2::Zero();
+  int refold_epochs_ = 0;
+  int refold_turns_ = 0;
   // One block's values per UAV of a pass, kLanes each: the bearings and their
   // gradients, then per non-angle group the raw values and their gradients.
   std::vector<double> block_scratch_;

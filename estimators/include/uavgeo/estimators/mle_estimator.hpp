@@ -68,8 +68,8 @@ struct MleOptions {
   // range, which bounds that of the weights frozen at the fold and of the
   // dropped second derivatives of the residuals (∝ Δ/range, relative to the
   // deviation). (0, 1] and (0, 0.01].
-  double relinearize_deviations = 0.1;
-  double relinearize_range_fraction = 1e-4;
+  double relinearize_deviations = 0.2;
+  double relinearize_range_fraction = 2e-4;
 
   // Epochs whose buffers are reserved up front (more grow geometrically). >= 0.
   int reserve_epochs = 256;
