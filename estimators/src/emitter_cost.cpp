@@ -316,10 +316,9 @@ namespace {
 constexpr double kSeriesLimit = 0.03;
 
 // atan2(y − from.y, x − from.x) for `count` points (an even count), two at a
-// time with SLEEF's SSE2 atan2 (3.5 ulp): the seeding grid takes thousands of
-// bearings per epoch, where libm's scalar atan2 was the largest single cost.
-// The SSE2 variant is named rather than dispatched at run time, so that every
-// x86-64 machine computes the same bits.
+// time with SLEEF's SSE2 atan2 (3.5 ulp), where libm's scalar atan2 was a
+// large cost. The SSE2 variants here are named rather than dispatched at run
+// time, so that every x86-64 machine computes the same bits.
 void batch_bearings(const double* x, const double* y, std::size_t count, const Vec2& from, double* out) {
 #if defined(__SSE2__)
   const __m128d from_x = _mm_set1_pd(from.x());
@@ -331,6 +330,33 @@ void batch_bearings(const double* x, const double* y, std::size_t count, const V
   }
 #else
   for (std::size_t g = 0; g < count; ++g) out[g] = Sleef_atan2_u35(y[g] - from.y(), x[g] - from.x());
+#endif
+}
+
+// The same for the seeding grid (a count divisible by kGridLanes), four at a
+// time in single precision: the offsets are rounded to float (relative error
+// 6e-8) and SLEEF's float atan2 adds 3.5 ulp, so every bearing is within
+// 1e-6 rad, 3e-5 of the paper's σ_aoa. The grid only ranks points to seed the
+// solver, which polishes every seed with the exact cost; it takes thousands of
+// bearings per epoch, and this halves their cost.
+constexpr std::size_t kGridLanes = 4;
+
+void grid_bearings(const double* x, const double* y, std::size_t count, const Vec2& from, double* out) {
+#if defined(__SSE2__)
+  const __m128d from_x = _mm_set1_pd(from.x());
+  const __m128d from_y = _mm_set1_pd(from.y());
+  const auto offsets = [](const double* at, __m128d origin) {
+    return _mm_movelh_ps(_mm_cvtpd_ps(_mm_sub_pd(_mm_loadu_pd(at), origin)),
+                         _mm_cvtpd_ps(_mm_sub_pd(_mm_loadu_pd(at + 2), origin)));
+  };
+  for (std::size_t g = 0; g < count; g += kGridLanes) {
+    const __m128 theta = Sleef_atan2f4_u35sse2(offsets(y + g, from_y), offsets(x + g, from_x));
+    _mm_storeu_pd(out + g, _mm_cvtps_pd(theta));
+    _mm_storeu_pd(out + g + 2, _mm_cvtps_pd(_mm_movehl_ps(theta, theta)));
+  }
+#else
+  for (std::size_t g = 0; g < count; ++g)
+    out[g] = Sleef_atan2f_u35(static_cast<float>(y[g] - from.y()), static_cast<float>(x[g] - from.x()));
 #endif
 }
 
@@ -664,16 +690,17 @@ void EmitterCost::set_batch(std::span<const Vec2> points, int max_epochs) {
   batch_scale_ = static_cast<double>(epochs_) / static_cast<double>(batch_epochs_.size());
 
   batch_points_ = points.size();
-  const std::size_t padded = batch_points_ + batch_points_ % 2;
+  const std::size_t padded = (batch_points_ + kGridLanes - 1) / kGridLanes * kGridLanes;
   batch_x_.resize(padded);
   batch_y_.resize(padded);
   for (std::size_t g = 0; g < batch_points_; ++g) {
     batch_x_[g] = points[g].x();
     batch_y_[g] = points[g].y();
   }
-  if (padded > batch_points_) {  // a copy of the last point fills the last lane
-    batch_x_.back() = batch_x_[padded - 2];
-    batch_y_.back() = batch_y_[padded - 2];
+  if (batch_points_ > 0) {  // copies of the last point fill the last lanes
+    const auto last = static_cast<std::ptrdiff_t>(batch_points_);
+    std::fill(batch_x_.begin() + last, batch_x_.end(), batch_x_[batch_points_ - 1]);
+    std::fill(batch_y_.begin() + last, batch_y_.end(), batch_y_[batch_points_ - 1]);
   }
   const auto uavs = static_cast<std::size_t>(num_uavs_);
   const std::size_t sampled = batch_epochs_.size();
@@ -686,7 +713,7 @@ void EmitterCost::set_batch(std::span<const Vec2> points, int max_epochs) {
     const std::span<const Vec2> positions = epoch_positions(batch_epochs_[s]);
     for (const Vec2& uav : positions) {
       if (needs_bearings_) {
-        batch_bearings(batch_x_.data(), batch_y_.data(), padded, uav, bearings);
+        grid_bearings(batch_x_.data(), batch_y_.data(), padded, uav, bearings);
         bearings += padded;
       }
       for (std::size_t g = 0; g < padded; ++g)

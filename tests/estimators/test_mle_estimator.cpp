@@ -22,6 +22,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
+#include <Eigen/SVD>
 
 #include "support/test_random.hpp"
 #include "uavgeo/core/fim.hpp"
@@ -310,6 +311,24 @@ class ReferenceCost {
       }
     }
     return true;
+  }
+
+  // B such that, with every bearing off by at most δ rad, the residual
+  // vector moves by at most δ·B: an AOA residual by δ/σ_i, and an angle
+  // difference kind's M−1 differences (of two bearings, each off by at most
+  // 2δ) by ‖L⁻¹‖·2δ·√(M−1) once whitened.
+  double bearing_sensitivity() const {
+    double squared = 0.0;
+    for (const Epoch& epoch : epochs_) {
+      for (std::size_t i = 0; i < epoch.uavs.size(); ++i)
+        if (setup_.sensors.layout()[i].has(SensorKind::aoa)) squared += 1.0 / (epoch.aoa_sigma[i] * epoch.aoa_sigma[i]);
+      for (const Group& group : epoch.groups) {
+        if (!group.angle) continue;
+        const double gain = Eigen::JacobiSVD<Eigen::MatrixXd>(group.whitening).singularValues()(0);
+        squared += gain * gain * 4.0 * static_cast<double>(group.whitening.rows());
+      }
+    }
+    return std::sqrt(squared * setup_.sensors.repeats());
   }
 
   double cost(const Vec2& p) const {
@@ -697,6 +716,13 @@ TEST(EmitterCost, BatchCostsAreTheScaledCostsOfTheSampledEpochs) {
   // one on a sampled UAV.
   const std::vector<Vec2> points{Vec2(4000.0, 1500.0), Vec2(-70e3, 80e3), Vec2(10.0, -30e3),
                                  sampled.positions[2][3], Vec2(150e3, -190e3)};
+  // The grid's bearings are single precision, within 1e-6 rad (see
+  // grid_bearings()): with the sampled cost C and bearing sensitivity B of
+  // the reference, a batch cost lies within √(2C)·δB + ½(δB)² of it, scaled.
+  const auto tolerance = [](const ReferenceCost& reference, double sampled_cost, double scale) {
+    const double moved = 1e-6 * reference.bearing_sensitivity();
+    return scale * (std::sqrt(2.0 * sampled_cost) * moved + 0.5 * moved * moved + 1e-12 * sampled_cost);
+  };
   cost.set_batch(points, 4);
   for (const Vec2& weight_point : {fixture.weight_point, Vec2(-20e3, 35e3)}) {
     cost.set_reference(weight_point);
@@ -708,15 +734,17 @@ TEST(EmitterCost, BatchCostsAreTheScaledCostsOfTheSampledEpochs) {
         EXPECT_EQ(costs[g], std::numeric_limits<double>::infinity());
         continue;
       }
-      const double expected = reference.cost(points[g]) * 11.0 / 4.0;
-      EXPECT_NEAR(costs[g], expected, 1e-12 * expected) << "point " << g << " weights at " << weight_point.transpose();
+      const double sampled_cost = reference.cost(points[g]);
+      EXPECT_NEAR(costs[g], sampled_cost * 11.0 / 4.0, tolerance(reference, sampled_cost, 11.0 / 4.0))
+          << "point " << g << " weights at " << weight_point.transpose();
     }
   }
   // With no more epochs than the limit, every epoch counts once.
   cost.set_batch(points, 11);
   std::vector<double> costs(points.size());
   cost.batch_costs(costs);
-  EXPECT_NEAR(costs[1], cost.cost(points[1]), 1e-12 * costs[1]);
+  const ReferenceCost every_epoch(fixture.setup, fixture.trial, 11, Vec2(-20e3, 35e3));
+  EXPECT_NEAR(costs[1], cost.cost(points[1]), tolerance(every_epoch, cost.cost(points[1]), 1.0));
 }
 
 TEST(EmitterCost, PseudoLinearAoaIsExactOnExactBearings) {

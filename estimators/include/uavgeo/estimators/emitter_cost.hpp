@@ -106,7 +106,8 @@ class EmitterCost {
   // over at most max_epochs epochs evenly spaced back from the latest, scaled
   // to all of them (a subset of epochs spanning the same geometry already
   // shows the cost's shape). set_batch() fixes the points and takes their
-  // bearings from the sampled epochs, vectorized; batch_costs() then weighs
+  // bearings from the sampled epochs, vectorized and in single precision
+  // (within 1e-6 rad, see the .cpp); batch_costs() then weighs
   // them under the current weights, as often as the weights change, without
   // trigonometry. The batch lasts until the next add_epoch() or clear().
   // max_epochs >= 1; without a summary.
@@ -246,8 +247,8 @@ class EmitterCost {
   LaneSums resumable_;
   int resumable_epochs_ = 0;
 
-  // The batch of set_batch(): its points' coordinates (padded to an even
-  // count for the two-lane atan2), the epochs sampled, their bearings
+  // The batch of set_batch(): its points' coordinates (padded to whole
+  // blocks of the four-lane atan2), the epochs sampled, their bearings
   // [sampled epoch][uav][point] and the non-angle groups' raw values
   // [group][sampled epoch][uav][point], the cost scale, and +∞ at points that
   // sit on a sampled UAV position (0 elsewhere).
