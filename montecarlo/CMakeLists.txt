@@ -1,6 +1,6 @@
 # uavgeo::montecarlo — campaigns: random streams, threads, MPI, HDF5 files.
-# zlib: the per-trial chunks are deflated by hand, on the threads (chunk_filter.hpp).
-find_package(ZLIB REQUIRED)
+# libdeflate: the per-trial chunks are deflated by hand, on the threads (chunk_filter.hpp).
+pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)
 # Boost.Math (headers only): the χ² quantiles of the NEES band (SPEC §16).
 find_package(Boost 1.74 REQUIRED)
 add_library(uavgeo_montecarlo
@@ -22,7 +22,7 @@ add_library(uavgeo::montecarlo ALIAS uavgeo_montecarlo)
 target_include_directories(uavgeo_montecarlo PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(uavgeo_montecarlo
   PUBLIC uavgeo::core
-  PRIVATE uavgeo::estimators HDF5::HDF5 ${HDF5_HL_LIBRARIES} ZLIB::ZLIB Boost::headers OpenMP::OpenMP_CXX uavgeo_build_flags)
+  PRIVATE uavgeo::estimators HDF5::HDF5 ${HDF5_HL_LIBRARIES} PkgConfig::LIBDEFLATE Boost::headers OpenMP::OpenMP_CXX uavgeo_build_flags)
 # Provenance attributes of every campaign file (SPEC §11).
 target_compile_definitions(uavgeo_montecarlo PRIVATE
   UAVGEO_VERSION="${PROJECT_VERSION}" UAVGEO_GIT_REVISION="${UAVGEO_GIT_REVISION}")

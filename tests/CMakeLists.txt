@@ -1,4 +1,6 @@
 include(GoogleTest)
+# zlib: test_hardening_corrupt_files inflates the writer's chunks as HDF5 does.
+find_package(ZLIB REQUIRED)
 
 # uavgeo_add_test(NAME SOURCES... LIBS ... [LABELS ...]): one GoogleTest
 # executable, each TEST registered with ctest; UAVGEO_TEST_DATA_DIR points at
@@ -80,7 +82,7 @@ add_dependencies(test_hardening_faults uavgeo)  # runs the executable
 uavgeo_add_test(test_hardening_numerics SOURCES hardening/test_numerical_faults.cpp LIBS uavgeo::core uavgeo::estimators)
 # Issue #11: campaign files with a damaged index, shape or table.
 uavgeo_add_test(test_hardening_corrupt_files SOURCES hardening/test_corrupt_files.cpp
-  ${PROJECT_SOURCE_DIR}/fuzz/sanitizer_defaults.cpp LIBS uavgeo::montecarlo HDF5::HDF5)
+  ${PROJECT_SOURCE_DIR}/fuzz/sanitizer_defaults.cpp LIBS uavgeo::montecarlo HDF5::HDF5 ZLIB::ZLIB)
 add_dependencies(test_hardening_corrupt_files uavgeo)  # runs summary and compare
 uavgeo_add_test(test_hardening_fuzz_regressions SOURCES hardening/test_fuzz_regressions.cpp
   ${PROJECT_SOURCE_DIR}/fuzz/sanitizer_defaults.cpp LIBS uavgeo::analysis)

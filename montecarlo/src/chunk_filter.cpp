@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include <libdeflate.h>
+
 namespace uavgeo {
 
 std::uint32_t fletcher32(std::span<const std::byte> data) {
@@ -32,11 +34,11 @@ std::uint32_t fletcher32(std::span<const std::byte> data) {
   return (sum2 << 16) | sum1;
 }
 
-TrialChunkFilter::TrialChunkFilter(int deflate_level) {
-  if (deflateInit(&stream_, deflate_level) != Z_OK) throw std::runtime_error("zlib: cannot initialize deflate");
+TrialChunkFilter::TrialChunkFilter(int deflate_level) : compressor_(libdeflate_alloc_compressor(deflate_level)) {
+  if (!compressor_) throw std::runtime_error("libdeflate: cannot allocate a compressor");
 }
 
-TrialChunkFilter::~TrialChunkFilter() { deflateEnd(&stream_); }
+TrialChunkFilter::~TrialChunkFilter() { libdeflate_free_compressor(compressor_); }
 
 void TrialChunkFilter::encode(std::span<const std::byte> raw, std::size_t element_size, std::vector<std::byte>& out) {
   // HDF5's shuffle: byte j of element i goes to j·n + i, grouping bytes of
@@ -50,14 +52,10 @@ void TrialChunkFilter::encode(std::span<const std::byte> raw, std::size_t elemen
     }
     input = shuffled_;
   }
-  if (deflateReset(&stream_) != Z_OK) throw std::runtime_error("zlib: cannot reset deflate");
-  out.resize(deflateBound(&stream_, static_cast<uLong>(input.size())) + sizeof(std::uint32_t));
-  stream_.next_in = reinterpret_cast<Bytef*>(const_cast<std::byte*>(input.data()));
-  stream_.avail_in = static_cast<uInt>(input.size());
-  stream_.next_out = reinterpret_cast<Bytef*>(out.data());
-  stream_.avail_out = static_cast<uInt>(out.size());
-  if (deflate(&stream_, Z_FINISH) != Z_STREAM_END) throw std::runtime_error("zlib: deflate failed");
-  const std::size_t deflated = stream_.total_out;
+  const std::size_t bound = libdeflate_zlib_compress_bound(compressor_, input.size());
+  out.resize(bound + sizeof(std::uint32_t));
+  const std::size_t deflated = libdeflate_zlib_compress(compressor_, input.data(), input.size(), out.data(), bound);
+  if (deflated == 0) throw std::runtime_error("libdeflate: deflate failed");
   // HDF5's Fletcher-32 filter, the last of the pipeline, appends the sum of
   // what the filters before it produced, least significant byte first.
   const std::uint32_t sum = fletcher32(std::span<const std::byte>(out.data(), deflated));

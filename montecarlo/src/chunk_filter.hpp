@@ -10,7 +10,7 @@
 #include <span>
 #include <vector>
 
-#include <zlib.h>
+struct libdeflate_compressor;
 
 namespace uavgeo {
 
@@ -28,13 +28,15 @@ class TrialChunkFilter {
   TrialChunkFilter& operator=(const TrialChunkFilter&) = delete;
 
   // `out` = fletcher32(deflate(shuffle(raw))) for elements of `element_size`
-  // bytes: the deflated bytes, then their checksum, little-endian.
+  // bytes: the deflated bytes (a zlib stream, as HDF5's deflate filter
+  // writes), then their checksum, little-endian.
   void encode(std::span<const std::byte> raw, std::size_t element_size, std::vector<std::byte>& out);
 
  private:
-  // One stream reset per chunk: zlib's ~300 kB of state is allocated once,
-  // not per chunk (glibc would hand it back to the OS each time).
-  z_stream stream_{};
+  // libdeflate, not zlib: at level 1 it deflates a campaign's chunks in well
+  // under half of zlib's time (deflate was 15 % of a full-store campaign's
+  // CPU), and smaller. Its state is allocated once, not per chunk.
+  libdeflate_compressor* compressor_;
   std::vector<std::byte> shuffled_;
 };
 

@@ -25,6 +25,7 @@
 
 #include <gtest/gtest.h>
 #include <hdf5.h>
+#include <zlib.h>
 
 #include "montecarlo/synthetic_trials.hpp"
 #include "support/h5_edit.hpp"
@@ -470,8 +471,11 @@ TEST_F(CampaignFixture, TrialChunksCarryHdf5sOwnFletcher32) {
   std::vector<double> stored(static_cast<std::size_t>(kTrials * mission.total_epochs() * 2));
   ASSERT_GE(H5Dread(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, stored.data()), 0);
   // HDF5 filters the same values itself, with the same pipeline: its chunks
-  // must be the writer's, byte for byte (the checksum's byte order too, which
-  // HDF5's reader would accept either way round).
+  // and the writer's inflate (zlib, as HDF5's filter does) to the same
+  // shuffled bytes; the deflated bytes differ, the writer's being
+  // libdeflate's. The writer's checksum is HDF5's Fletcher-32 of its
+  // deflated bytes, in HDF5's byte order (which its reader would accept
+  // either way round): that of a byte dataset holding them with only that filter.
   const fs::path own = directory_ / "hdf5s-own.h5";
   const hid_t own_file = H5Fcreate(own.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
   const hid_t space = H5Dget_space(set);
@@ -488,7 +492,41 @@ TEST_F(CampaignFixture, TrialChunksCarryHdf5sOwnFletcher32) {
       EXPECT_GE(H5Dread_chunk(dataset, H5P_DEFAULT, offset.data(), &mask, chunk.data()), 0);
       return chunk;
     };
-    EXPECT_EQ(raw_chunk(set), raw_chunk(own_set)) << "trial " << n;
+    const std::size_t shuffled_bytes = static_cast<std::size_t>(mission.total_epochs()) * 2 * sizeof(double);
+    const auto inflated = [&](const std::vector<unsigned char>& chunk) {
+      std::vector<unsigned char> out(shuffled_bytes);
+      uLongf size = static_cast<uLongf>(out.size());
+      EXPECT_EQ(uncompress(out.data(), &size, chunk.data(), static_cast<uLong>(chunk.size() - 4)), Z_OK);
+      EXPECT_EQ(size, out.size());
+      return out;
+    };
+    const auto trailer = [](const std::vector<unsigned char>& chunk) {
+      return std::vector<unsigned char>(chunk.end() - 4, chunk.end());
+    };
+    const auto hdf5s_checksum = [&](const std::vector<unsigned char>& chunk) {
+      const hsize_t bytes = chunk.size() - 4;
+      const hid_t checksummed = H5Pcreate(H5P_DATASET_CREATE);
+      H5Pset_chunk(checksummed, 1, &bytes);
+      H5Pset_fletcher32(checksummed);
+      const hid_t byte_space = H5Screate_simple(1, &bytes, nullptr);
+      const std::string name = "checksum-" + std::to_string(n);
+      const hid_t payload =
+          H5Dcreate2(own_file, name.c_str(), H5T_NATIVE_UCHAR, byte_space, H5P_DEFAULT, checksummed, H5P_DEFAULT);
+      EXPECT_GE(H5Dwrite(payload, H5T_NATIVE_UCHAR, H5S_ALL, H5S_ALL, H5P_DEFAULT, chunk.data()), 0);
+      const hsize_t origin = 0;
+      std::vector<unsigned char> stored_chunk(static_cast<std::size_t>(bytes) + 4);
+      std::uint32_t mask = 0;
+      EXPECT_GE(H5Dread_chunk(payload, H5P_DEFAULT, &origin, &mask, stored_chunk.data()), 0);
+      H5Dclose(payload);
+      H5Sclose(byte_space);
+      H5Pclose(checksummed);
+      return trailer(stored_chunk);
+    };
+    const std::vector<unsigned char> written = raw_chunk(set), hdf5s = raw_chunk(own_set);
+    ASSERT_GT(written.size(), 4u);
+    ASSERT_GT(hdf5s.size(), 4u);
+    EXPECT_EQ(inflated(written), inflated(hdf5s)) << "trial " << n;
+    EXPECT_EQ(trailer(written), hdf5s_checksum(written)) << "trial " << n;
   }
   H5Dclose(own_set);
   H5Sclose(space);
