@@ -7,12 +7,11 @@
 #include <string>
 #include <vector>
 
-#include <unistd.h>
-
 #include <gtest/gtest.h>
 #include <hdf5.h>
 
 #include "support/run_process.hpp"
+#include "support/test_files.hpp"
 #include "uavgeo/analysis/figures.hpp"
 
 namespace uavgeo {
@@ -23,11 +22,7 @@ namespace fs = std::filesystem;
 class FiguresTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    scratch_ = fs::temp_directory_path() /
-               ("uavgeo-figures-" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "-" +
-                std::to_string(getpid()));
-    fs::remove_all(scratch_);
-    fs::create_directories(scratch_);
+    scratch_ = testing::fresh_test_directory("uavgeo_figures");
   }
   void TearDown() override { fs::remove_all(scratch_); }
 

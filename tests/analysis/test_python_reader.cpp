@@ -8,13 +8,12 @@
 #include <string>
 #include <vector>
 
-#include <unistd.h>
-
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include "support/h5_edit.hpp"
 #include "support/run_process.hpp"
+#include "support/test_files.hpp"
 #include "uavgeo/montecarlo/campaign_file.hpp"
 #include "uavgeo/montecarlo/campaign_statistics.hpp"
 
@@ -26,11 +25,7 @@ namespace fs = std::filesystem;
 class PythonReader : public ::testing::Test {
  protected:
   void SetUp() override {
-    scratch_ = fs::temp_directory_path() /
-               ("uavgeo-python-reader-" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) +
-                "-" + std::to_string(getpid()));
-    fs::remove_all(scratch_);
-    fs::create_directories(scratch_);
+    scratch_ = testing::fresh_test_directory("uavgeo_python_reader");
     ASSERT_NO_FATAL_FAILURE(campaign("fig7a", "full.h5", {}));
     ASSERT_NO_FATAL_FAILURE(campaign("mix-aoa-tdoa", "summary.h5", {"--store", "summary"}));
     fs::copy_file(scratch_ / "full.h5", scratch_ / "masked.h5");

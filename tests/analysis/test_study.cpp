@@ -9,11 +9,10 @@
 #include <string>
 #include <vector>
 
-#include <unistd.h>
-
 #include <gtest/gtest.h>
 
 #include "support/run_process.hpp"
+#include "support/test_files.hpp"
 #include "uavgeo/analysis/study.hpp"
 #include "uavgeo/montecarlo/campaign_file.hpp"
 
@@ -90,11 +89,7 @@ double mean_of_finite(const std::vector<double>& values) {
 class StudyTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    scratch_ = fs::temp_directory_path() /
-               ("uavgeo-study-" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "-" +
-                std::to_string(getpid()));
-    fs::remove_all(scratch_);
-    fs::create_directories(scratch_);
+    scratch_ = testing::fresh_test_directory("uavgeo_study");
     // Panel 7(a) with two phases of 8 waypoints: every path a study takes, in seconds.
     std::string base = testing::read_text(std::string(UAVGEO_CONFIGS_DIR) + "/fig7a.yaml");
     for (std::size_t at; (at = base.find("waypoints: 250")) != std::string::npos;) base.replace(at, 14, "waypoints: 8");

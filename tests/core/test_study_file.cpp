@@ -7,10 +7,9 @@
 #include <string>
 #include <vector>
 
-#include <unistd.h>
-
 #include <gtest/gtest.h>
 
+#include "support/test_files.hpp"
 #include "uavgeo/core/study.hpp"
 
 namespace uavgeo {
@@ -37,11 +36,7 @@ factors:
 class StudyFileTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    folder_ = fs::temp_directory_path() /
-              ("uavgeo-study-file-" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) +
-               "-" + std::to_string(getpid()));
-    fs::remove_all(folder_);
-    fs::create_directories(folder_);
+    folder_ = testing::fresh_test_directory("uavgeo_study_file");
   }
   void TearDown() override { fs::remove_all(folder_); }
 

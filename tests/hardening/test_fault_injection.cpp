@@ -24,6 +24,7 @@
 #include <unistd.h>
 
 #include "montecarlo/h5_compare.hpp"
+#include "support/test_files.hpp"
 #include "support/run_process.hpp"
 #include "uavgeo/montecarlo/campaign.hpp"
 #include "uavgeo/montecarlo/campaign_file.hpp"
@@ -42,12 +43,9 @@ const std::string kConfig = std::string(UAVGEO_CONFIGS_DIR) + "/fig7a.yaml";
 constexpr int kTrials = 60;
 constexpr int kSignalled = 128;  // statuses above this are deaths by a signal: crashes here
 
-std::vector<std::string> campaign_command(const fs::path& out, std::vector<std::string> extra = {}, int threads = 2) {
-  std::vector<std::string> argv{UAVGEO_EXECUTABLE, "campaign", kConfig, "--trials", std::to_string(kTrials),
-                                "--seed", "77", "--out", out.string(), "--threads", std::to_string(threads),
-                                "--set", "emitters[0].waypoints=20", "--set", "emitters[1].waypoints=20"};
-  argv.insert(argv.end(), extra.begin(), extra.end());
-  return argv;
+std::vector<std::string> campaign_command(const fs::path& out, const std::vector<std::string>& extra = {},
+                                          int threads = 2) {
+  return testing::short_campaign_command(out, kTrials, "77", threads, extra);
 }
 
 std::string file_bytes(const fs::path& path) {
@@ -85,9 +83,7 @@ std::int64_t expect_completed_trials_match(const fs::path& file_path, const fs::
 class FaultInjectionTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    root_ = fs::temp_directory_path() / ("uavgeo_fault_" + std::string(info->name()) + "_" + std::to_string(getpid()));
-    fs::remove_all(root_);
+    root_ = testing::fresh_test_directory("uavgeo_fault");
     fs::create_directories(scratch());
     fs::create_directories(output_dir());
   }

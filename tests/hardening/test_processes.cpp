@@ -16,6 +16,7 @@
 #include <unistd.h>
 
 #include "montecarlo/h5_compare.hpp"
+#include "support/test_files.hpp"
 #include "support/run_process.hpp"
 #include "uavgeo/montecarlo/campaign.hpp"
 #include "uavgeo/montecarlo/campaign_file.hpp"
@@ -38,12 +39,8 @@ constexpr int kTrials = 400;
 constexpr int kManyTrials = 100'000;
 
 std::vector<std::string> campaign_command(const fs::path& out, int trials = kTrials,
-                                          std::vector<std::string> extra = {}) {
-  std::vector<std::string> argv{UAVGEO_EXECUTABLE, "campaign", kConfig, "--trials", std::to_string(trials),
-                                "--seed", "77", "--out", out.string(), "--threads", "2",
-                                "--set", "emitters[0].waypoints=20", "--set", "emitters[1].waypoints=20"};
-  argv.insert(argv.end(), extra.begin(), extra.end());
-  return argv;
+                                          const std::vector<std::string>& extra = {}) {
+  return testing::short_campaign_command(out, trials, "77", 2, extra);
 }
 
 std::string host_name() {
@@ -55,10 +52,7 @@ std::string host_name() {
 class ProcessTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    root_ = fs::temp_directory_path() / ("uavgeo_processes_" + std::string(info->name()) + "_" + std::to_string(getpid()));
-    fs::remove_all(root_);
-    fs::create_directories(root_);
+    root_ = testing::fresh_test_directory("uavgeo_processes");
   }
   void TearDown() override { fs::remove_all(root_); }
 

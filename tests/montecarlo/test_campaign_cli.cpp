@@ -15,6 +15,7 @@
 #include <hdf5.h>
 
 #include "montecarlo/h5_compare.hpp"
+#include "support/test_files.hpp"
 #include "support/run_process.hpp"
 #include "uavgeo/analysis/campaign_confidence.hpp"
 #include "uavgeo/montecarlo/campaign_file.hpp"
@@ -28,18 +29,14 @@ namespace fs = std::filesystem;
 using testing::compare_h5_files;
 using testing::ProcessResult;
 using testing::run_process;
+using testing::sorted_listing;
 using testing::SignalWhen;
 
 const std::string kConfig = std::string(UAVGEO_CONFIGS_DIR) + "/fig7a.yaml";
-const std::vector<std::string> kShortMission{"--set", "emitters[0].waypoints=20", "--set", "emitters[1].waypoints=20"};
 
 std::vector<std::string> campaign_command(const fs::path& out, int trials, int threads,
-                                          std::vector<std::string> extra = {}) {
-  std::vector<std::string> argv{UAVGEO_EXECUTABLE, "campaign", kConfig, "--trials", std::to_string(trials),
-                                "--seed", "2024", "--out", out.string(), "--threads", std::to_string(threads)};
-  argv.insert(argv.end(), kShortMission.begin(), kShortMission.end());
-  argv.insert(argv.end(), extra.begin(), extra.end());
-  return argv;
+                                          const std::vector<std::string>& extra = {}) {
+  return testing::short_campaign_command(out, trials, "2024", threads, extra);
 }
 
 #ifdef UAVGEO_WITH_MPI
@@ -52,13 +49,6 @@ std::vector<std::string> on_two_ranks(const std::vector<std::string>& command) {
   return argv;
 }
 #endif
-
-std::vector<std::string> listing(const fs::path& directory) {
-  std::vector<std::string> names;
-  for (const auto& entry : fs::directory_iterator(directory)) names.push_back(entry.path().filename().string());
-  std::sort(names.begin(), names.end());
-  return names;
-}
 
 constexpr int kTrials = 24;
 
@@ -77,10 +67,7 @@ class CampaignCliTest : public ::testing::Test {
 
   void SetUp() override {
     ASSERT_EQ(reference_result_.exit_code, 0) << reference_result_.err;
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    directory_ = fs::temp_directory_path() / (std::string("uavgeo_cli_") + info->name() + "_" + std::to_string(getpid()));
-    fs::remove_all(directory_);
-    fs::create_directories(directory_);
+    directory_ = testing::fresh_test_directory("uavgeo_cli");
   }
   void TearDown() override { fs::remove_all(directory_); }
 
@@ -143,7 +130,7 @@ TEST_F(CampaignCliTest, ResumeWithMoreTrialsGrowsTheCampaignIntoAFreshRun) {
       << grown.err;
   EXPECT_NE(grown.err.find("campaign: 14 trials in"), std::string::npos) << grown.err;
   EXPECT_EQ(compare_h5_files(reference().string(), out.string()), "");
-  EXPECT_EQ(listing(directory_), std::vector<std::string>{"grown.h5"});
+  EXPECT_EQ(sorted_listing(directory_), std::vector<std::string>{"grown.h5"});
 
   const auto before = fs::last_write_time(out);
   const ProcessResult shrunk = run(campaign_command(out, 10, 1, {"--resume"}));
@@ -190,7 +177,7 @@ TEST_F(CampaignCliTest, InterruptedCampaignResumesToTheUninterruptedResult) {
   EXPECT_NE(resumed.err.find("campaign: " + std::to_string(200 - kept) + " trials in"), std::string::npos)
       << resumed.err;
   EXPECT_EQ(compare_h5_files(whole.string(), split.string()), "");
-  EXPECT_EQ(listing(directory_), (std::vector<std::string>{"split.h5", "whole.h5"}));
+  EXPECT_EQ(sorted_listing(directory_), (std::vector<std::string>{"split.h5", "whole.h5"}));
 }
 
 TEST_F(CampaignCliTest, SigtermStopsWithStatus143) {
@@ -246,7 +233,7 @@ TEST_F(CampaignCliTest, BadInputIsRefusedWithStatus2AndNothingWritten) {
     const ProcessResult result = run(c.argv);
     EXPECT_EQ(result.exit_code, 2) << result.err;
     EXPECT_NE(result.err.find(c.message), std::string::npos) << result.err;
-    EXPECT_EQ(listing(directory_), std::vector<std::string>{"bad.yaml"});
+    EXPECT_EQ(sorted_listing(directory_), std::vector<std::string>{"bad.yaml"});
   }
 }
 
@@ -264,7 +251,7 @@ TEST_F(CampaignCliTest, ExistingOutputNeedsForceAndResumeNeedsTheSameCampaign) {
   EXPECT_EQ(refused.exit_code, 2);
   EXPECT_NE(refused.err.find("never shrunk"), std::string::npos) << refused.err;
   EXPECT_EQ(fs::last_write_time(out), before);
-  EXPECT_EQ(listing(directory_), std::vector<std::string>{"out.h5"});
+  EXPECT_EQ(sorted_listing(directory_), std::vector<std::string>{"out.h5"});
 
   const ProcessResult complete = run(campaign_command(out, kTrials, 1, {"--resume"}));
   EXPECT_EQ(complete.exit_code, 0) << complete.err;

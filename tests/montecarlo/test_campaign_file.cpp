@@ -12,14 +12,13 @@
 #include <string>
 #include <vector>
 
-#include <unistd.h>
-
 #include <Eigen/LU>
 #include <gtest/gtest.h>
 #include <hdf5.h>
 
 #include "montecarlo/synthetic_trials.hpp"
 #include "support/run_process.hpp"
+#include "support/test_files.hpp"
 #include "uavgeo/analysis/campaign_report.hpp"
 #include "uavgeo/montecarlo/campaign.hpp"
 #include "uavgeo/montecarlo/campaign_file.hpp"
@@ -35,10 +34,7 @@ using testing::small_mission_config;
 class CampaignFileTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    directory_ = fs::temp_directory_path() / (std::string("uavgeo_file_") + info->name() + "_" + std::to_string(getpid()));
-    fs::remove_all(directory_);
-    fs::create_directories(directory_);
+    directory_ = testing::fresh_test_directory("uavgeo_file");
   }
   void TearDown() override { fs::remove_all(directory_); }
 

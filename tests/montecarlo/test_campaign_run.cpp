@@ -16,6 +16,7 @@
 
 #include "montecarlo/h5_compare.hpp"
 #include "montecarlo/synthetic_trials.hpp"
+#include "support/test_files.hpp"
 #include "uavgeo/montecarlo/campaign.hpp"
 #include "uavgeo/montecarlo/campaign_lock.hpp"
 #include "support/run_process.hpp"
@@ -34,10 +35,7 @@ constexpr std::int64_t kTrials = 60;
 class CampaignRunTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    directory_ = fs::temp_directory_path() / (std::string("uavgeo_run_") + info->name() + "_" + std::to_string(getpid()));
-    fs::remove_all(directory_);
-    fs::create_directories(directory_);
+    directory_ = testing::fresh_test_directory("uavgeo_run");
   }
   void TearDown() override { fs::remove_all(directory_); }
 

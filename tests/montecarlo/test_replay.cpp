@@ -22,6 +22,7 @@
 
 #include "support/h5_edit.hpp"
 #include "support/run_process.hpp"
+#include "support/test_files.hpp"
 #include "uavgeo/montecarlo/campaign_file.hpp"
 #include "uavgeo/montecarlo/replay.hpp"
 
@@ -81,11 +82,7 @@ class ReplayTest : public ::testing::Test {
 
   void SetUp() override {
     ASSERT_EQ(setup_error_, "");
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    directory_ = fs::temp_directory_path() / (std::string("uavgeo_replay_") + info->name() + "_" +
-                                              std::to_string(getpid()));
-    fs::remove_all(directory_);
-    fs::create_directories(directory_);
+    directory_ = testing::fresh_test_directory("uavgeo_replay");
   }
   void TearDown() override { fs::remove_all(directory_); }
 

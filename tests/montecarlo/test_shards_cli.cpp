@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include "montecarlo/h5_compare.hpp"
+#include "support/test_files.hpp"
 #include "support/h5_edit.hpp"
 #include "support/run_process.hpp"
 #include "uavgeo/montecarlo/campaign_file.hpp"
@@ -24,20 +25,15 @@ using testing::compare_h5_files;
 using testing::ProcessResult;
 using testing::run_process;
 using testing::SignalWhen;
-
-const std::string kConfig = std::string(UAVGEO_CONFIGS_DIR) + "/fig7a.yaml";
+using testing::sorted_listing;
 
 // 23 trials in 4 shards: trials 0-4, 5-10, 11-16, 17-22 (floor(I*23/4)).
 constexpr int kTrials = 23;
 constexpr int kShards = 4;
 
-std::vector<std::string> campaign_command(const fs::path& out, int trials, std::vector<std::string> extra = {},
+std::vector<std::string> campaign_command(const fs::path& out, int trials, const std::vector<std::string>& extra = {},
                                           int threads = 2) {
-  std::vector<std::string> argv{UAVGEO_EXECUTABLE, "campaign", kConfig, "--trials", std::to_string(trials),
-                                "--seed", "2024", "--out", out.string(), "--threads", std::to_string(threads),
-                                "--set", "emitters[0].waypoints=20", "--set", "emitters[1].waypoints=20"};
-  argv.insert(argv.end(), extra.begin(), extra.end());
-  return argv;
+  return testing::short_campaign_command(out, trials, "2024", threads, extra);
 }
 
 std::vector<std::string> shard_command(const fs::path& out, int index, int count, std::vector<std::string> extra = {},
@@ -52,13 +48,6 @@ std::vector<std::string> merge_command(const fs::path& out, const std::vector<fs
   for (const fs::path& shard : shards) argv.push_back(shard.string());
   argv.insert(argv.end(), extra.begin(), extra.end());
   return argv;
-}
-
-std::vector<std::string> listing(const fs::path& directory) {
-  std::vector<std::string> names;
-  for (const auto& entry : fs::directory_iterator(directory)) names.push_back(entry.path().filename().string());
-  std::sort(names.begin(), names.end());
-  return names;
 }
 
 // A single run and its four shards (at other thread counts) for the suite.
@@ -80,10 +69,7 @@ class ShardsCliTest : public ::testing::Test {
 
   void SetUp() override {
     ASSERT_EQ(setup_.exit_code, 0) << setup_.err;
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    directory_ = fs::temp_directory_path() / (std::string("uavgeo_shards_") + info->name() + "_" + std::to_string(getpid()));
-    fs::remove_all(directory_);
-    fs::create_directories(directory_);
+    directory_ = testing::fresh_test_directory("uavgeo_shards");
   }
   void TearDown() override { fs::remove_all(directory_); }
 
@@ -94,12 +80,12 @@ class ShardsCliTest : public ::testing::Test {
   // A refused merge: status 2, `message` on stderr, nothing written.
   void expect_refused(const std::vector<fs::path>& shards, const std::string& message,
                       std::vector<std::string> extra = {}) {
-    const std::vector<std::string> before = listing(directory_);
+    const std::vector<std::string> before = sorted_listing(directory_);
     const fs::path out = directory_ / "merged.h5";
     const ProcessResult result = run(merge_command(out, shards, extra));
     EXPECT_EQ(result.exit_code, 2) << result.err;
     EXPECT_NE(result.err.find(message), std::string::npos) << result.err;
-    EXPECT_EQ(listing(directory_), before);
+    EXPECT_EQ(sorted_listing(directory_), before);
   }
 
   inline static fs::path shared_;
@@ -142,7 +128,7 @@ TEST_F(ShardsCliTest, FourUnevenShardsMergeIntoTheSingleRunsFile) {
   EXPECT_NE(result.err.find("4 shards into " + out.string()), std::string::npos) << result.err;
   // Every dataset and attribute but `created`, /summary included.
   EXPECT_EQ(compare_h5_files(reference().string(), out.string()), "");
-  EXPECT_EQ(listing(directory_), std::vector<std::string>{"merged.h5"});
+  EXPECT_EQ(sorted_listing(directory_), std::vector<std::string>{"merged.h5"});
   const CampaignFile merged = CampaignFile::open(out, false);
   EXPECT_FALSE(merged.header().shard.has_value());
   // How it was made: by the merge, from shards of the single run's overrides.
@@ -261,7 +247,7 @@ TEST_F(ShardsCliTest, ABadShardIsRefusedBeforeAnythingRuns) {
   EXPECT_EQ(result.exit_code, 2);
   EXPECT_NE(result.err.find("--shard 3/30: a shard I/N has 0 <= I < N, and N at most --trials 23"), std::string::npos)
       << result.err;
-  EXPECT_TRUE(listing(directory_).empty());
+  EXPECT_TRUE(sorted_listing(directory_).empty());
 }
 
 // Resume works per shard: an interrupted shard goes on to the shard an
@@ -312,13 +298,13 @@ TEST_F(ShardsCliTest, AnInterruptedMergeLeavesNothing) {
     std::vector<std::string> command = campaign_command(halves.back(), 1000, {"--shard", std::to_string(i) + "/2"});
     ASSERT_EQ(run(command).exit_code, 0);
   }
-  const std::vector<std::string> before = listing(directory_);
+  const std::vector<std::string> before = sorted_listing(directory_);
   const ProcessResult result = run(merge_command(directory_ / "merged.h5", halves), SignalWhen{SIGINT, "progress: "});
   ASSERT_TRUE(result.signal_sent);
   EXPECT_EQ(result.exit_code, 130) << result.err;
   EXPECT_NE(result.err.find("uavgeo merge: interrupted by SIGINT: nothing was written"), std::string::npos)
       << result.err;
-  EXPECT_EQ(listing(directory_), before);
+  EXPECT_EQ(sorted_listing(directory_), before);
 }
 
 #ifdef UAVGEO_WITH_MPI

@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include "montecarlo/h5_compare.hpp"
+#include "support/test_files.hpp"
 #include "support/run_process.hpp"
 
 namespace uavgeo {
@@ -49,9 +50,7 @@ echo 4242
 class SlurmArrayTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    directory_ = fs::temp_directory_path() / (std::string("uavgeo_slurm_") + info->name() + "_" + std::to_string(getpid()));
-    fs::remove_all(directory_);
+    directory_ = testing::fresh_test_directory("uavgeo_slurm");
     fs::create_directories(directory_ / "bin");
     std::ofstream(directory_ / "bin" / "sbatch") << kFakeSbatch;
     fs::permissions(directory_ / "bin" / "sbatch", fs::perms::owner_all);
