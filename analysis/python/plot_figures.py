@@ -171,9 +171,16 @@ def mse_panel(name, data, out_dir, formats):
         fig, ax = plt.subplots(figsize=(3.5, 2.6), constrained_layout=True)
         ax.set_xlabel("waypoint")
     ax.semilogy(k, data["mse"], label="MSE", linewidth=1.0)
-    ax.fill_between(k, np.maximum(data["mse"] - 2 * data["mse_stderr"], 1e-12), data["mse"] + 2 * data["mse_stderr"],
+    # The curves set the foot of the axis; where MSE − 2 SE is not positive
+    # (the first epochs of a phase), the band reaches down to it. A fixed
+    # floor of 1e-12 had set the axis itself, squeezing the curves.
+    values = np.concatenate([data["mse"], data["crlb_trace"]])
+    positive = values[np.isfinite(values) & (values > 0)]
+    foot = 0.5 * positive.min() if positive.size else 1e-12
+    ax.fill_between(k, np.maximum(data["mse"] - 2 * data["mse_stderr"], foot), data["mse"] + 2 * data["mse_stderr"],
                     alpha=0.25, linewidth=0)
     ax.semilogy(k, data["crlb_trace"], label="mean trace CRLB", linewidth=1.0, linestyle="--")
+    ax.set_ylim(bottom=foot)
     mark_phases(ax, data["phase"])
     ax.set_ylabel("MSE (m$^2$)")
     ax.set_title(TITLES.get(name, name), fontsize=9)
