@@ -28,7 +28,7 @@ int run_merge_command(const MergeArguments& arguments, const std::string& comman
   options.force = arguments.force;
   options.command_line = command_line;
   options.progress = stderr;
-  const InterruptScope interrupts;
+  const InterruptScope interrupts("\nuavgeo merge: stopping: nothing will be written\n");
   options.stop = interrupts.token();
   const CampaignResult result = merge_shards(options);
   if (!result.message.empty()) {

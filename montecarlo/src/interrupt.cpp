@@ -10,8 +10,10 @@
 namespace uavgeo {
 namespace {
 
-// The handler's only state: a lock-free atomic.
+// The handler's state: a lock-free atomic, and what it says at the first
+// signal (set before the handler is installed, and a string constant).
 StopSource g_stop;
+const char* g_stopping = nullptr;
 
 constexpr std::array kStopSignals{SIGINT, SIGTERM, SIGHUP};
 constexpr std::array kIgnoredSignals{SIGPIPE, SIGXFSZ};
@@ -28,8 +30,7 @@ void say(const char* text) {
 extern "C" void request_stop_on_signal(int signal_number) {
   const bool first = !g_stop.token().stop_requested();
   g_stop.request_stop(signal_number);
-  say(first ? "\nuavgeo: stopping: the running trials end at their next waypoint; every completed trial is kept\n"
-            : "\nuavgeo: already stopping; the completed trials are being saved\n");
+  say(first ? g_stopping : "\nuavgeo: already stopping\n");
 }
 
 }  // namespace
@@ -41,8 +42,9 @@ std::string signal_name(int signal) {
   return "signal " + std::to_string(signal);
 }
 
-InterruptScope::InterruptScope() {
+InterruptScope::InterruptScope(const char* stopping) {
   g_stop.reset();
+  g_stopping = stopping;
   struct sigaction action {};
   action.sa_handler = request_stop_on_signal;
   // One stop signal at a time, so that the first to arrive is the one reported.

@@ -304,6 +304,8 @@ TEST_F(ShardsCliTest, AnInterruptedMergeLeavesNothing) {
   EXPECT_EQ(result.exit_code, 130) << result.err;
   EXPECT_NE(result.err.find("uavgeo merge: interrupted by SIGINT: nothing was written"), std::string::npos)
       << result.err;
+  EXPECT_NE(result.err.find("uavgeo merge: stopping: nothing will be written"), std::string::npos) << result.err;
+  EXPECT_EQ(result.err.find("the running trials"), std::string::npos) << result.err;  // a campaign's words
   EXPECT_EQ(sorted_listing(directory_), before);
 }
 

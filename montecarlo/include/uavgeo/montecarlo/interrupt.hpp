@@ -19,9 +19,15 @@
 
 namespace uavgeo {
 
+// What a campaign says at the first stop signal.
+inline constexpr const char* kCampaignStopping =
+    "\nuavgeo: stopping: the running trials end at their next waypoint; every completed trial is kept\n";
+
 class InterruptScope {
  public:
-  InterruptScope();
+  // `stopping` (a string constant: a signal handler writes it) is said at
+  // the first stop signal.
+  explicit InterruptScope(const char* stopping = kCampaignStopping);
   ~InterruptScope();
   InterruptScope(const InterruptScope&) = delete;
   InterruptScope& operator=(const InterruptScope&) = delete;
