@@ -90,21 +90,8 @@ class StudyTest : public ::testing::Test {
  protected:
   void SetUp() override {
     scratch_ = testing::fresh_test_directory("uavgeo_study");
-    // Panel 7(a) with two phases of 8 waypoints: every path a study takes, in seconds.
-    std::string base = testing::read_text(std::string(UAVGEO_CONFIGS_DIR) + "/fig7a.yaml");
-    for (std::size_t at; (at = base.find("waypoints: 250")) != std::string::npos;) base.replace(at, 14, "waypoints: 8");
-    std::ofstream(scratch_ / "base.yaml") << base;
-    std::ofstream(study_file()) << R"(name: small
-base: base.yaml
-trials: 6
-seed: 3
-factors:
-  - name: mix
-    variants:
-      - {name: aoa_only, set: {"uavs[0].sensors": [aoa], "uavs[1].sensors": [aoa], "uavs[2].sensors": [aoa]}}
-      - {name: hybrid, set: {"uavs[0].sensors": [aoa, scan], "uavs[1].sensors": [aoa, scan], "uavs[2].sensors": [aoa, scan]}}
-  - {key: planner.beta_max, name: beta, values: [0, 10]}
-)";
+    // Two phases of 8 waypoints: every path a study takes, in seconds.
+    testing::write_small_study(scratch_, 6);
   }
   void TearDown() override { fs::remove_all(scratch_); }
 

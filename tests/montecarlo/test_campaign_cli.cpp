@@ -57,9 +57,7 @@ class CampaignCliTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     // Per process: ctest runs each test in its own process, maybe in parallel.
-    shared_ = fs::temp_directory_path() / ("uavgeo_cli_shared_" + std::to_string(getpid()));
-    fs::remove_all(shared_);
-    fs::create_directories(shared_);
+    shared_ = testing::fresh_process_directory("uavgeo_cli_shared");
     reference_result_ = run_process(campaign_command(reference(), kTrials, 2), shared_);
   }
   static void TearDownTestSuite() { fs::remove_all(shared_); }

@@ -27,6 +27,7 @@
 #include <gtest/gtest.h>
 
 #include "support/run_process.hpp"
+#include "support/test_files.hpp"
 #include "uavgeo/montecarlo/campaign_file.hpp"
 
 namespace uavgeo {
@@ -38,9 +39,7 @@ constexpr int kTrials = 500;
 constexpr int kLastEpochs = 20;
 
 TEST(CampaignStatistics, Fig7aMseMatchesTheCrlbAndNeesIsTwoAtTheEndOfEachPhase) {
-  const fs::path directory = fs::temp_directory_path() / ("uavgeo_statistics_" + std::to_string(getpid()));
-  fs::remove_all(directory);
-  fs::create_directories(directory);
+  const fs::path directory = testing::fresh_process_directory("uavgeo_statistics");
   const fs::path out = directory / "fig7a.h5";
   const testing::ProcessResult result = testing::run_process(
       {UAVGEO_EXECUTABLE, "campaign", std::string(UAVGEO_CONFIGS_DIR) + "/fig7a.yaml", "--trials",

@@ -16,8 +16,6 @@
 #include <string>
 #include <vector>
 
-#include <unistd.h>
-
 #include <gtest/gtest.h>
 
 #include "support/h5_edit.hpp"
@@ -56,9 +54,7 @@ std::string file_bytes(const fs::path& path) {
 class ReplayTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    shared_ = fs::temp_directory_path() / ("uavgeo_replay_shared_" + std::to_string(getpid()));
-    fs::remove_all(shared_);
-    fs::create_directories(shared_);
+    shared_ = testing::fresh_process_directory("uavgeo_replay_shared");
     const auto campaign = [](const char* config, const fs::path& out, int threads, std::vector<std::string> extra) {
       std::vector<std::string> argv{UAVGEO_EXECUTABLE, "campaign", std::string(UAVGEO_CONFIGS_DIR) + "/" + config,
                                     "--trials", std::to_string(kTrials), "--seed", "11", "--out", out.string(),

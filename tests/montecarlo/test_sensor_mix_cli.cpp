@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include "support/run_process.hpp"
+#include "support/test_files.hpp"
 #include "uavgeo/core/config_yaml.hpp"
 #include "uavgeo/estimators/mle_estimator.hpp"
 #include "uavgeo/montecarlo/campaign_file.hpp"
@@ -28,9 +29,7 @@ constexpr int kTrials = 6;
 class SensorMixCliTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    directory_ = fs::temp_directory_path() / ("uavgeo_mix_cli_" + std::to_string(getpid()));
-    fs::remove_all(directory_);
-    fs::create_directories(directory_);
+    directory_ = testing::fresh_process_directory("uavgeo_mix_cli");
   }
   void TearDown() override { fs::remove_all(directory_); }
   ProcessResult run(const std::vector<std::string>& argv) { return run_process(argv, directory_); }

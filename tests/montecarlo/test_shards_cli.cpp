@@ -54,9 +54,7 @@ std::vector<std::string> merge_command(const fs::path& out, const std::vector<fs
 class ShardsCliTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    shared_ = fs::temp_directory_path() / ("uavgeo_shards_shared_" + std::to_string(getpid()));
-    fs::remove_all(shared_);
-    fs::create_directories(shared_);
+    shared_ = testing::fresh_process_directory("uavgeo_shards_shared");
     setup_ = run_process(campaign_command(reference(), kTrials), shared_);
     for (int i = 0; i < kShards && setup_.exit_code == 0; ++i) {
       setup_ = run_process(shard_command(shard(i), i, kShards, {}, 1 + i % 2), shared_);

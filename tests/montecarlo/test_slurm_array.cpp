@@ -127,21 +127,7 @@ TEST_F(SlurmArrayTest, SubmitAsksForTheArrayThenAMergeAfterIt) {
 }
 
 TEST_F(SlurmArrayTest, AStudyEmitsTheArrayOfAllItsPointsAndItsLastJobWritesTheStudy) {
-  std::string base = read_text(kConfig);
-  for (std::size_t at; (at = base.find("waypoints: 250")) != std::string::npos;) base.replace(at, 14, "waypoints: 8");
-  std::ofstream(directory_ / "base.yaml") << base;
-  const fs::path study = directory_ / "small.yaml";
-  std::ofstream(study) << R"(name: small
-base: base.yaml
-trials: 5
-seed: 3
-factors:
-  - name: mix
-    variants:
-      - {name: aoa_only, set: {"uavs[0].sensors": [aoa], "uavs[1].sensors": [aoa], "uavs[2].sensors": [aoa]}}
-      - {name: hybrid, set: {"uavs[0].sensors": [aoa, scan], "uavs[1].sensors": [aoa, scan], "uavs[2].sensors": [aoa, scan]}}
-  - {key: planner.beta_max, name: beta, values: [0, 10]}
-)";
+  const fs::path study = testing::write_small_study(directory_, 5);
   const fs::path here = directory_ / "here", array = directory_ / "array";
   const ProcessResult direct = run_process({UAVGEO_EXECUTABLE, "study", study.string(), "--out", here.string()}, directory_);
   ASSERT_EQ(direct.exit_code, 0) << direct.err;

@@ -1,10 +1,13 @@
 // Test helpers for suites that work with files: a directory of the running
-// test's own, the sorted listing that shows what a command left there, and
-// the short real campaign that the suites running the executable run.
+// test's (or process's) own, the sorted listing that shows what a command
+// left there, and the short real campaign and study that the suites running
+// the executable run.
 #pragma once
 
 #include <algorithm>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -14,16 +17,22 @@
 
 namespace uavgeo::testing {
 
-// <temporary directory>/<prefix>_<test name>_<pid>, made empty: ctest runs
-// each test in its own process, maybe in parallel with the others.
-inline std::filesystem::path fresh_test_directory(std::string_view prefix) {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+// <temporary directory>/<name>_<pid>, made empty: ctest runs each test in
+// its own process, maybe in parallel with the others. For what a whole suite
+// shares (made in SetUpTestSuite).
+inline std::filesystem::path fresh_process_directory(std::string_view name) {
   const std::filesystem::path directory =
-      std::filesystem::temp_directory_path() /
-      (std::string(prefix) + "_" + info->name() + "_" + std::to_string(getpid()));
+      std::filesystem::temp_directory_path() / (std::string(name) + "_" + std::to_string(getpid()));
   std::filesystem::remove_all(directory);
   std::filesystem::create_directories(directory);
   return directory;
+}
+
+// <temporary directory>/<prefix>_<test name>_<pid>, made empty: the running
+// test's own.
+inline std::filesystem::path fresh_test_directory(std::string_view prefix) {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  return fresh_process_directory(std::string(prefix) + "_" + info->name());
 }
 
 // The names of the entries of `directory`, sorted.
@@ -47,6 +56,27 @@ inline std::vector<std::string> short_campaign_command(const std::filesystem::pa
                                 "--set", "emitters[0].waypoints=20", "--set", "emitters[1].waypoints=20"};
   argv.insert(argv.end(), extra.begin(), extra.end());
   return argv;
+}
+
+// Writes `directory`/small.yaml, a study of fig7a cut to two phases of 8
+// waypoints (`directory`/base.yaml) over two sensor mixes and two β_max,
+// `trials` trials a point; returns its path.
+inline std::filesystem::path write_small_study(const std::filesystem::path& directory, int trials) {
+  std::ifstream in(std::string(UAVGEO_CONFIGS_DIR) + "/fig7a.yaml");
+  std::string base{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  for (std::size_t at; (at = base.find("waypoints: 250")) != std::string::npos;) base.replace(at, 14, "waypoints: 8");
+  std::ofstream(directory / "base.yaml") << base;
+  const std::filesystem::path study = directory / "small.yaml";
+  std::ofstream(study) << "name: small\nbase: base.yaml\ntrials: " << trials << R"(
+seed: 3
+factors:
+  - name: mix
+    variants:
+      - {name: aoa_only, set: {"uavs[0].sensors": [aoa], "uavs[1].sensors": [aoa], "uavs[2].sensors": [aoa]}}
+      - {name: hybrid, set: {"uavs[0].sensors": [aoa, scan], "uavs[1].sensors": [aoa, scan], "uavs[2].sensors": [aoa, scan]}}
+  - {key: planner.beta_max, name: beta, values: [0, 10]}
+)";
+  return study;
 }
 #endif
 
