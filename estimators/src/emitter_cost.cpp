@@ -101,9 +101,8 @@ void EmitterCost::clear() {
     group.measured.clear();
     group.whitening.clear();
   }
-  cached_epochs_ = 0;
-  cached_turns_ = 0;
-  refold_epochs_ = 0;
+  cached_ = CachedBearings{};
+  refolded_ = CachedBearings{};
   resumable_epochs_ = 0;
   summarized_epochs_ = 0;
   summary_ = NormalEquations{};
@@ -193,7 +192,7 @@ bool EmitterCost::summarize(int end, const Vec2& at) {
   if (end == summarized_epochs_) return true;
   LaneSums sums;
   if (!accumulate_sums<true>(at, summarized_epochs_, end, sums)) {
-    cached_epochs_ = 0;  // the pass overwrote some of the bearings it holds
+    cached_.end = 0;  // the pass overwrote some of the bearings it holds
     return false;
   }
   const NormalEquations folded = sums.total();
@@ -215,7 +214,7 @@ void EmitterCost::drop_summary() {
   if (summarized == 0) return;  // leaves the caches, and so exact mode's bits, alone
   summarized_epochs_ = 0;
   summary_ = NormalEquations{};
-  cached_epochs_ = 0;  // the cache never held the summarized epochs' bearings
+  cached_.end = 0;  // the cache never held the summarized epochs' bearings
   resumable_epochs_ = 0;
   weigh_epochs(0, summarized);
 }
@@ -411,7 +410,8 @@ NormalEquations EmitterCost::LaneSums::total() const {
 // sink takes each residual r = √ω ρ as the lanes of ρ, of ∂ρ/∂p as (jx, jy)
 // with kWithJacobian, and of its weight ω, with the block's first epoch and
 // the residual's row within its epoch (repeat, AOA UAVs, then each
-// difference kind's differences), every lane outside [first_epoch, end_epoch) zero; each block works on a copy of
+// difference kind's differences), every lane outside [first_epoch,
+// end_epoch) zero; each block works on a copy of
 // the sink and assigns it back. The bearings θ_i(p) come from
 // the cache: as they are when it holds this very point, turned when it holds
 // a nearby one (at most kMaxBearingTurns times in a row, so that round-off
@@ -446,18 +446,17 @@ bool EmitterCost::accumulate(const Vec2& emitter, int first_epoch, int end_epoch
   const auto repeats = static_cast<std::size_t>(repeats_);
   const bool full = end_epoch == epochs_;
   const bool needs_bearings = needs_bearings_;
-  // The bearings the pass starts from: the cache's, or for a fold the last relinearization's.
-  const Vec2 origin = full ? cached_point_ : refold_point_;
-  const int origin_turns = full ? cached_turns_ : refold_turns_;
-  const int cached_epochs = full ? cached_epochs_ : refold_epochs_;
-  const Source cached_source = p == origin                      ? Source::cached
-                               : origin_turns < kMaxBearingTurns ? Source::turned
+  // The bearings the pass starts from: the last evaluation's, or for a fold the last relinearization's.
+  const CachedBearings origin = full ? cached_ : refolded_;
+  const int cached_epochs = origin.end;
+  const Source cached_source = p == origin.point                  ? Source::cached
+                               : origin.turns < kMaxBearingTurns ? Source::turned
                                                                  : Source::computed;
-  const double step_x = p.x() - origin.x();
-  const double step_y = p.y() - origin.y();
-  assert(first_epoch == summarized_epochs_ || (p == cached_point_ && first_epoch <= cached_epochs));
-  if (full) cached_epochs_ = 0;  // until the pass completes
-  refold_epochs_ = std::min(refold_epochs_, first_epoch);  // the pass overwrites the rest
+  const double step_x = p.x() - origin.point.x();
+  const double step_y = p.y() - origin.point.y();
+  assert(first_epoch == summarized_epochs_ || (p == cached_.point && first_epoch <= cached_epochs));
+  if (full) cached_.end = 0;  // until the pass completes
+  refolded_.end = std::min(refolded_.end, first_epoch);  // the pass overwrites the rest
   resumable_epochs_ = 0;
   // A UAV's lanes in block_scratch_: value set 0 the bearings, 1 + g group g's
   // raw values; what 0 the value, 1 and 2 its gradient.
@@ -619,20 +618,14 @@ bool EmitterCost::accumulate(const Vec2& emitter, int first_epoch, int end_epoch
     if (!(partial ? pass_block.template operator()<true>(block) : pass_block.template operator()<false>(block)))
       return false;
   }
-  const int turns = cached_source == Source::cached                        ? origin_turns
-                    : cached_source == Source::turned && cached_epochs > 0 ? origin_turns + 1
+  const int turns = cached_source == Source::cached                        ? origin.turns
+                    : cached_source == Source::turned && cached_epochs > 0 ? origin.turns + 1
                                                                            : 0;
-  if (!full) {
-    if (first_epoch == 0) {
-      refold_point_ = p;
-      refold_epochs_ = end_epoch;
-      refold_turns_ = turns;
-    }
-    return true;
+  if (full) {
+    cached_ = CachedBearings{.point = p, .end = epochs_, .turns = turns};
+  } else if (first_epoch == 0) {
+    refolded_ = CachedBearings{.point = p, .end = end_epoch, .turns = turns};
   }
-  cached_turns_ = turns;
-  cached_point_ = p;
-  cached_epochs_ = epochs_;
   return true;
 }
 
@@ -821,7 +814,7 @@ void EmitterCost::batch_costs(std::span<double> costs) {
 bool EmitterCost::evaluate(const Vec2& emitter, NormalEquations& out) {
   LaneSums sums;
   int first_epoch = summarized_epochs_;
-  if (resumable_epochs_ > 0 && emitter == cached_point_) {
+  if (resumable_epochs_ > 0 && emitter == cached_.point) {
     sums = resumable_;
     first_epoch = resumable_epochs_;
   }

@@ -192,15 +192,14 @@ MleEstimator::FixedPoint MleEstimator::reweight(const Vec2& start) {
   Vec2 point = start;
   for (int pass = 0; pass < options_.max_reweighting_passes; ++pass) {
     cost_.set_reference(point);
-    const bool has_reference = cost_.has_reference_point();
-    const Vec2 reference = cost_.reference_point();
+    const Vec2 reference = point;
     fixed_point.solution = solve(point);
     fixed_point.passes = pass + 1;
     // A pass may end outside the region, as long as the reweighting can still
     // bring it back: weights at a farther point move the minimum inwards.
     if (!fixed_point.solution.valid || !in_reach(fixed_point.solution.estimate)) break;
     point = fixed_point.solution.estimate;
-    if (has_reference && (point - reference).norm() < options_.reweighting_tolerance * cost_.mean_range(point)) {
+    if ((point - reference).norm() < options_.reweighting_tolerance * cost_.mean_range(point)) {
       fixed_point.converged = true;
       break;
     }

@@ -82,9 +82,6 @@ class EmitterCost {
   // The point the summary is expanded about: its first fold's.
   const Vec2& summary_anchor() const { return summary_anchor_; }
 
-  bool has_reference_point() const { return reference_is_point_; }
-  const Vec2& reference_point() const { return reference_; }
-
   int num_epochs() const { return epochs_; }
   // N_aoa + Σ_kinds (M_kind − 1) per epoch and repeat: the scalar
   // measurements that carry information about p.
@@ -225,25 +222,26 @@ class EmitterCost {
   NormalEquations summary_;
   Vec2 summary_anchor_ = Vec2::Zero();
 
-  // Bearings θ_i of the last evaluation, [uav][epoch], valid for epochs
-  // [summarized_epochs_, cached_epochs_) at cached_point_; cached_turns_ of the last passes
-  // updated them incrementally instead of by atan2.
+  // Bearings θ_i, [uav][epoch], held in bearing_cache_ for a run of epochs
+  // ending at `end`: at `point`, where the last `turns` passes in a row
+  // turned them instead of taking their atan2.
+  struct CachedBearings {
+    Vec2 point = Vec2::Zero();
+    int end = 0;
+    int turns = 0;
+  };
   static constexpr int kMaxBearingTurns = 64;
   EpochColumns bearing_cache_;
-  Vec2 cached_point_ = Vec2::Zero();
-  int cached_epochs_ = 0;
-  int cached_turns_ = 0;
-  // The bearings of epochs [0, refold_epochs_) in bearing_cache_ are at
-  // refold_point_, from the last fold of every epoch (a relinearization),
-  // turned refold_turns_ times in a row.
-  Vec2 refold_point_ = Vec2::Zero();
-  int refold_epochs_ = 0;
-  int refold_turns_ = 0;
+  // Those of the last evaluation, for epochs [summarized_epochs_, cached_.end).
+  CachedBearings cached_;
+  // Those of the last fold of every epoch (a relinearization), for epochs
+  // [0, refolded_.end): summarized since, so no exact pass overwrote them.
+  CachedBearings refolded_;
   // One block's values per UAV of a pass, kLanes each: the bearings and their
   // gradients, then per non-angle group the raw values and their gradients.
   std::vector<double> block_scratch_;
   // The lane sums of the last evaluate() over epochs [summarized_epochs_,
-  // resumable_epochs_), at cached_point_ with the current weights (0: none).
+  // resumable_epochs_), at cached_.point with the current weights (0: none).
   LaneSums resumable_;
   int resumable_epochs_ = 0;
 
