@@ -98,9 +98,10 @@ class PythonReader : public ::testing::Test {
 // every case together.
 TEST_F(PythonReader, AgreesWithTheAppOnItsFiles) {
   const testing::ProcessResult run =
-      testing::run_process({"/usr/bin/python3", UAVGEO_PYTHON_READER_TEST, scratch_.string(), "-v"}, scratch_);
+      testing::run_process({"/usr/bin/python3", UAVGEO_PYTHON_READER_TEST, scratch_.string(), UAVGEO_EXECUTABLE, "-v"},
+                           scratch_);
   EXPECT_EQ(run.exit_code, 0) << run.out << run.err;
-  EXPECT_NE(run.err.find("Ran 8 tests"), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find("Ran 10 tests"), std::string::npos) << run.err;
 }
 
 }  // namespace

@@ -12,13 +12,17 @@ writes into DIRECTORY:
                            definite here and there, statuses to match, its `summary --csv`, and in
                            holes.json the per-epoch statistics the app computes from it
   format1.h5, format1.csv  tests/data/campaign-format1.h5 (campaign format 1)
+and gives the uavgeo executable, whose `summary` must refuse the damaged
+copies of full.h5 that the reader refuses.
 
-    /usr/bin/python3 tests/analysis/test_uavgeo_io.py DIRECTORY [unittest arguments]
+    /usr/bin/python3 tests/analysis/test_uavgeo_io.py DIRECTORY UAVGEO [unittest arguments]
 """
 
+import hashlib
 import json
 import os
 import shutil
+import subprocess
 import sys
 import tempfile
 import unittest
@@ -31,6 +35,7 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 import uavgeo_io  # noqa: E402
 
 DIRECTORY = None
+UAVGEO = None
 RTOL = 1e-12
 DIMENSIONS = {"trial", "epoch", "position_epoch", "uav", "repeat", "slot", "emitter", "threat", "axis", "axis_col",
               "bound", "column"}
@@ -216,6 +221,96 @@ class Masking(unittest.TestCase):
         self.assertFalse(np.allclose(uavgeo_io.epoch_statistics(masked).mse[-1], full.summary.mse[-1]))
 
 
+def set_element(name, index, value):
+    def edit(h5):
+        h5[name][index] = value
+    return edit
+
+
+def replace_dataset(name, data):
+    def edit(h5):
+        del h5[name]
+        h5[name] = data
+    return edit
+
+
+def flip_byte_in_chunk(name, row):
+    """As a bad sector would: one byte in the middle of row `row`'s chunk, which its Fletcher-32 checksum covers."""
+    def edit(h5):
+        info = h5[name].id.get_chunk_info_by_coord((row,) + (0,) * (h5[name].ndim - 1))
+        return info.byte_offset + info.size // 2
+    return edit
+
+
+# full.h5 (K = 20 epochs of phases 0 and 1, 6 trials) damaged as tests/hardening/test_corrupt_files.cpp damages
+# its files: name, edit, what both refusals name.
+CORRUPTIONS = [
+    ("phase_beyond_the_emitters", set_element("epochs/phase", 15, 7), "/epochs/phase[15] = 7"),
+    ("phase_negative", set_element("epochs/phase", 2, -1), "/epochs/phase[2] = -1"),
+    ("phase_out_of_order", set_element("epochs/phase", 2, 1), "/epochs/phase[3] = 0 after /epochs/phase[2] = 1"),
+    ("phase_missing_an_emitter", replace_dataset("epochs/phase", np.zeros(20, np.int32)),
+     "/epochs/phase ends in phase 0"),
+    ("phase_of_another_rank", replace_dataset("epochs/phase", np.zeros((20, 1), np.int32)),
+     "/epochs/phase has shape [20, 1]"),
+    ("waypoint_in_phase_not_counting", set_element("epochs/waypoint_in_phase", 12, 7),
+     "/epochs/waypoint_in_phase[12] = 7"),
+    ("time_going_back", set_element("epochs/time", 4, 1.0), "/epochs/time[4] = 1 is not after /epochs/time[3]"),
+    ("beta_negative", set_element("epochs/beta", 1, -0.5), "/epochs/beta[1] = -0.5"),
+    ("emitter_moved", set_element("truth/emitters", (0, 1), 5.0), "/truth/emitters[0] = (0, 5)"),
+    ("threat_kappa_negative", set_element("truth/threats", (1, 2), -1.0), "/truth/threats[1]"),
+    ("estimate_of_another_shape", replace_dataset("trials/estimate", np.zeros((6, 20, 3))),
+     "/trials/estimate has shape [6, 20, 3]"),
+    ("completed_two", set_element("trials/completed", 1, 2), "/trials/completed[1] = 2"),
+    ("status_no_code", set_element("trials/estimator_status", (2, 3), 9), "/trials/estimator_status[2, 3] = 9"),
+    ("summary_count_above_the_trials", set_element("summary/trials_with_estimate", 2, 9),
+     "/summary/trials_with_estimate[2] = 9"),
+    ("summary_short", replace_dataset("summary/mse", np.ones(19)), "/summary/mse has shape [19]"),
+    ("estimate_chunk_checksum", flip_byte_in_chunk("trials/estimate", 2), "/trials/estimate"),
+    ("crlb_chunk_checksum", flip_byte_in_chunk("trials/crlb", 4), "/trials/crlb"),
+]
+
+
+def digest(file):
+    with open(file, "rb") as source:
+        return hashlib.sha256(source.read()).hexdigest()
+
+
+class Corruption(unittest.TestCase):
+    """What `uavgeo summary` refuses the reader refuses, naming the file and the dataset: never statistics."""
+
+    def test_refuses_the_files_summary_refuses(self):
+        with tempfile.TemporaryDirectory() as scratch:
+            for name, edit, message in CORRUPTIONS:
+                with self.subTest(name):
+                    damaged = os.path.join(scratch, name + ".h5")
+                    shutil.copy(path("full.h5"), damaged)
+                    with h5py.File(damaged, "r+") as h5:
+                        flip_at = edit(h5)
+                    if flip_at is not None:
+                        with open(damaged, "r+b") as raw:
+                            raw.seek(flip_at)
+                            byte = raw.read(1)[0]
+                            raw.seek(flip_at)
+                            raw.write(bytes([byte ^ 0x10]))
+                    before = digest(damaged)
+                    for completed_only in (True, False):
+                        with self.assertRaises(uavgeo_io.CampaignFileError) as raised:
+                            uavgeo_io.open_campaign(damaged, completed_only=completed_only)
+                        self.assertIn(damaged, str(raised.exception))
+                        self.assertIn(message, str(raised.exception))
+                    summary = subprocess.run([UAVGEO, "summary", damaged], capture_output=True, text=True)
+                    self.assertEqual(summary.returncode, 2, summary.stdout + summary.stderr)
+                    self.assertIn(damaged, summary.stderr)
+                    self.assertIn(message, summary.stderr)
+                    self.assertEqual(summary.stdout, "")
+                    self.assertEqual(digest(damaged), before, "reading changed the file")
+
+    def test_the_undamaged_copy_is_read_by_both(self):
+        self.assertEqual(subprocess.run([UAVGEO, "summary", path("full.h5")], capture_output=True).returncode, 0)
+        self.assertEqual(len(uavgeo_io.open_campaign(path("full.h5")).trials.trial), 6)
+
+
 if __name__ == "__main__":
     DIRECTORY = sys.argv.pop(1)
+    UAVGEO = sys.argv.pop(1)
     unittest.main()
