@@ -98,3 +98,7 @@ add_dependencies(test_hardening_processes uavgeo)  # runs the executable
 add_test(NAME netcdf_conventions
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/check_netcdf_conventions.py $<TARGET_FILE:uavgeo>
           ${PROJECT_SOURCE_DIR}/configs/mix-all-four.yaml ${CMAKE_CURRENT_BINARY_DIR}/netcdf_conventions)
+# Issue 24: the README's notebook snippet, taken from README.md, runs as written.
+add_test(NAME readme_notebook
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/test_readme_notebook.py $<TARGET_FILE:uavgeo>
+          ${PROJECT_SOURCE_DIR}/README.md ${CMAKE_CURRENT_BINARY_DIR}/readme_notebook)
