@@ -28,8 +28,18 @@
 #   SEED           the campaign seed (default 1)
 #   STORE          full or summary (default full)
 #   OUT_DIR        where NAME.h5 goes; the shards go to OUT_DIR/shards (default: .)
-#   THREADS        OpenMP threads per task (default: $SLURM_CPUS_PER_TASK, else 1)
+#   THREADS        OpenMP threads per task (default: $SLURM_CPUS_PER_TASK in a task,
+#                  else CPUS_PER_TASK, so that print-task shows what a task will run)
 #   CPUS_PER_TASK  what `submit` asks Slurm for per task (default 1)
+#   MEM            memory per task, sbatch --mem (e.g. 4G; default: the cluster's)
+#   LOG_DIR        where the jobs' logs go, one per task: LOG_DIR/uavgeo-shards-JOB_TASK.out
+#                  and .err, LOG_DIR/uavgeo-merge-JOB.out and .err (default: sbatch's,
+#                  slurm-JOB_TASK.out in the submit directory)
+#   MAX_ARRAY_SIZE the cluster's MaxArraySize (scontrol show config), which bounds
+#                  an array's indices; more tasks are submitted as several arrays
+#                  of at most that many, the merge after all of them (default 1001,
+#                  Slurm's default)
+#   THROTTLE       at most this many tasks of an array running at once (--array=...%THROTTLE)
 #   SBATCH_ARGS    more sbatch options for both jobs, e.g. "--partition=short --time=2:00:00"
 #   AFTER_MERGE    a bash array: a command the merge job runs last (a study's report)
 # A task runs its shard with --resume, so a task that Slurm requeues (or that
@@ -51,15 +61,21 @@ SHARDS=${SHARDS:-4}
 SEED=${SEED:-1}
 STORE=${STORE:-full}
 OUT_DIR=${OUT_DIR:-.}
-THREADS=${THREADS:-${SLURM_CPUS_PER_TASK:-1}}
 CPUS_PER_TASK=${CPUS_PER_TASK:-1}
+THREADS=${THREADS:-${SLURM_CPUS_PER_TASK:-$CPUS_PER_TASK}}
+MAX_ARRAY_SIZE=${MAX_ARRAY_SIZE:-1001}
 
 fail() {
   echo "slurm-array.sh: error: $*" >&2
   exit 2
 }
 [[ -n ${TRIALS:-} ]] || fail "TRIALS is not set"
-[[ $SHARDS =~ ^[1-9][0-9]*$ ]] || fail "SHARDS must be a whole number >= 1, got '$SHARDS'"
+whole() { [[ $2 =~ ^[1-9][0-9]*$ ]] || fail "$1 must be a whole number >= 1, got '$2'"; }
+whole SHARDS "$SHARDS"
+whole CPUS_PER_TASK "$CPUS_PER_TASK"
+whole THREADS "$THREADS"
+whole MAX_ARRAY_SIZE "$MAX_ARRAY_SIZE"
+[[ -z ${THROTTLE:-} ]] || whole THROTTLE "$THROTTLE"
 
 # The campaigns, one "NAME<tab>CONFIG" line each.
 points() {
@@ -87,6 +103,8 @@ run() {
 task() {
   local t=${1:-${SLURM_ARRAY_TASK_ID:-}}
   [[ $t =~ ^[0-9]+$ ]] || fail "task needs an array index (or SLURM_ARRAY_TASK_ID)"
+  # The arrays after the first of a split submission (MAX_ARRAY_SIZE) count from their offset.
+  [[ -z ${1:-} ]] && t=$((t + ${TASK_OFFSET:-0}))
   local count
   count=$(point_count)
   ((t < count * SHARDS)) || fail "task $t: the array has $((count * SHARDS)) tasks (0 to $((count * SHARDS - 1)))"
@@ -112,30 +130,56 @@ merge() {
   if [[ -n ${AFTER_MERGE+x} ]]; then run "${AFTER_MERGE[@]}"; fi
 }
 
-# The array job, then the merge job once every task has succeeded.
+# The array job (several, of at most MAX_ARRAY_SIZE tasks each, where the
+# cluster's limit needs it), then the merge job once every task has succeeded.
 submit() {
   local tasks again=("$script")
   tasks=$(($(point_count) * SHARDS))
   [[ -n $settings ]] && again+=(--settings "$settings")
-  local wrap_task wrap_merge
-  wrap_task=$(printf '%q ' "${again[@]}" task)
-  wrap_merge=$(printf '%q ' "${again[@]}" merge)
-  local common=(--export=ALL) extra
+  if ((!print)) && ! command -v sbatch >/dev/null; then
+    fail "submit needs Slurm's sbatch, which is not on the PATH;" \
+      "without a scheduler run 'task I' for each of the $tasks tasks, then 'merge'"
+  fi
+  local common=(--export=ALL) extra logs_task=() logs_merge=()
   read -r -a extra <<<"${SBATCH_ARGS:-}"
   common+=("${extra[@]}")
+  [[ -n ${MEM:-} ]] && common+=(--mem="$MEM")
+  if [[ -n ${LOG_DIR:-} ]]; then
+    ((print)) || mkdir -p "$LOG_DIR"
+    logs_task=(--output="$LOG_DIR/%x-%A_%a.out" --error="$LOG_DIR/%x-%A_%a.err")
+    logs_merge=(--output="$LOG_DIR/%x-%j.out" --error="$LOG_DIR/%x-%j.err")
+  fi
+  local wrap_merge jobs=() arrays=0
+  wrap_merge=$(printf '%q ' "${again[@]}" merge)
+  for ((offset = 0; offset < tasks; offset += MAX_ARRAY_SIZE)); do
+    local size=$((tasks - offset < MAX_ARRAY_SIZE ? tasks - offset : MAX_ARRAY_SIZE))
+    local wrap_task
+    wrap_task=$(printf '%q ' "${again[@]}" task)
+    ((offset > 0)) && wrap_task="TASK_OFFSET=$offset $wrap_task"
+    local job
+    job=$(run sbatch --parsable "${common[@]}" "${logs_task[@]}" --job-name=uavgeo-shards \
+      --array="0-$((size - 1))${THROTTLE:+%$THROTTLE}" --cpus-per-task="$CPUS_PER_TASK" --wrap="$wrap_task")
+    if ((print)); then
+      echo "$job"
+      job=JOB$((arrays + 1))  # what the merge's dependency names
+    fi
+    jobs+=("${job%%;*}")  # --parsable prints "JOB" or "JOB;CLUSTER"
+    arrays=$((arrays + 1))
+  done
+  local after merge_job
+  after=$(IFS=:; echo "${jobs[*]}")
+  merge_job=$(run sbatch --parsable "${common[@]}" "${logs_merge[@]}" --job-name=uavgeo-merge \
+    --dependency="afterok:$after" --wrap="$wrap_merge")
   if ((print)); then
-    run sbatch --parsable "${common[@]}" --job-name=uavgeo-shards --array="0-$((tasks - 1))" \
-      --cpus-per-task="$CPUS_PER_TASK" --wrap="$wrap_task"
-    run sbatch --parsable "${common[@]}" --job-name=uavgeo-merge --dependency=afterok:JOB --wrap="$wrap_merge"
+    echo "$merge_job"
     return
   fi
-  local job
-  job=$(sbatch --parsable "${common[@]}" --job-name=uavgeo-shards --array="0-$((tasks - 1))" \
-    --cpus-per-task="$CPUS_PER_TASK" --wrap="$wrap_task")
-  job=${job%%;*}  # --parsable prints "JOB" or "JOB;CLUSTER"
-  local merge_job
-  merge_job=$(sbatch --parsable "${common[@]}" --job-name=uavgeo-merge --dependency="afterok:$job" --wrap="$wrap_merge")
-  echo "submitted array job $job ($tasks tasks) and merge job ${merge_job%%;*}"
+  if ((arrays == 1)); then
+    echo "submitted array job ${jobs[0]} ($tasks tasks) and merge job ${merge_job%%;*}"
+  else
+    echo "submitted $arrays array jobs ${jobs[*]} ($tasks tasks, at most $MAX_ARRAY_SIZE each)" \
+      "and merge job ${merge_job%%;*}"
+  fi
 }
 
 case $mode in
