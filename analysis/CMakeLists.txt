@@ -10,6 +10,7 @@ add_library(uavgeo_analysis
   src/mission_metrics.cpp
   src/plotter.cpp
   src/study.cpp
+  src/trial_table.cpp
 )
 add_library(uavgeo::analysis ALIAS uavgeo_analysis)
 target_include_directories(uavgeo_analysis PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

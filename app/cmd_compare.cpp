@@ -1,7 +1,5 @@
 // uavgeo compare FILE.h5... [--plot OUT.png] [--paths OUT.png [--trial N]] [--csv FILE]   (SPEC §10, §16)
 // Wires the command line to analysis/comparison.hpp.
-#include <algorithm>
-#include <cctype>
 #include <cstdint>
 #include <filesystem>
 #include <memory>
@@ -23,17 +21,6 @@ struct CompareArguments {
   std::string csv;
   std::string plotter = UAVGEO_DEFAULT_PLOTTER;
 };
-
-// matplotlib takes the format from the extension and fails on one it lacks
-// only after the table; these are the two the figures are made in (SPEC §12).
-const CLI::Validator kFigureFile(
-    [](std::string& path) {
-      std::string extension = std::filesystem::path(path).extension().string();
-      std::ranges::transform(extension, extension.begin(),
-                             [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-      return extension == ".png" || extension == ".pdf" ? std::string() : "expected a .png or .pdf file, got " + path;
-    },
-    "PNG|PDF");
 
 int run_compare_command(const CompareArguments& arguments) {
   const auto trial = parse_integer_option<std::int64_t>("compare", "--trial", arguments.trial, 0, kMaxTrials - 1);

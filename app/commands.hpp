@@ -4,6 +4,8 @@
 // of SPEC §10.
 #pragma once
 
+#include <algorithm>
+#include <cctype>
 #include <charconv>
 #include <filesystem>
 #include <functional>
@@ -73,6 +75,18 @@ inline CLI::Option* add_csv_option(CLI::App& subcommand, std::string& path) {
   return subcommand.add_option("--csv", path, "Also write the statistics as tidy CSV to this file")
       ->check(kInAnExistingFolder);
 }
+
+// A figure file of compare --plot/--paths and replay --plot. matplotlib takes
+// the format from the extension and fails on one it lacks only after the
+// table; these are the two the figures are made in (SPEC §12).
+inline const CLI::Validator kFigureFile(
+    [](std::string& path) {
+      std::string extension = std::filesystem::path(path).extension().string();
+      std::ranges::transform(extension, extension.begin(),
+                             [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+      return extension == ".png" || extension == ".pdf" ? std::string() : "expected a .png or .pdf file, got " + path;
+    },
+    "PNG|PDF");
 
 // `--set key.path=value` (SPEC §9). One value per occurrence, so that
 // `--set a=1 config.yaml` leaves config.yaml to the positional argument.

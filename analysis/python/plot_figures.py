@@ -53,9 +53,11 @@ def dataset(h5, path, source):
     return h5[path][()]
 
 
-def read_campaign(path, trial=None):
+def read_campaign(path, trial=None, with_summary=True):
     """The datasets the figures draw. UAV paths: of `trial` alone when given, else
-    of the first completed trial and up to MAX_BACKGROUND_TRIALS more."""
+    of the first completed trial and up to MAX_BACKGROUND_TRIALS more; with a
+    trial, its estimates and CRLBs too. /summary's curves unless with_summary
+    is False (a partial file has none)."""
     try:
         h5 = h5py.File(path, "r")
     except OSError as error:
@@ -67,12 +69,12 @@ def read_campaign(path, trial=None):
             "phase": dataset(h5, "/epochs/phase", path),
             "emitters": dataset(h5, "/truth/emitters", path),
             "threats": dataset(h5, "/truth/threats", path),
-            "mse": dataset(h5, "/summary/mse", path),
-            "mse_stderr": dataset(h5, "/summary/mse_stderr", path),
-            "crlb_trace": dataset(h5, "/summary/crlb_trace", path),
         }
+        if with_summary:
+            for name in ("mse", "mse_stderr", "crlb_trace"):
+                data[name] = dataset(h5, f"/summary/{name}", path)
         # Campaign format 6 added the NEES (SPEC §16); older files draw without it.
-        if "/summary/nees" in h5:
+        if with_summary and "/summary/nees" in h5:
             for name in ("nees", "nees_crlb", "nees_band", "nees_crlb_band"):
                 data[name] = dataset(h5, f"/summary/{name}", path)
         config = dataset(h5, "/config", path)
@@ -91,6 +93,9 @@ def read_campaign(path, trial=None):
             else:
                 raise BadCampaignFile(f"{path}: no completed trial {trial} (the file holds {len(completed)} trials)")
             data["paths"] = positions[trials, ...] if len(trials) else None
+            if trial is not None:
+                data["estimate"] = h5["/trials/estimate"][trial]  # [K, 2]
+                data["crlb"] = h5["/trials/crlb"][trial]  # [K, 2, 2]
         else:
             data["paths"] = None
     k = len(data["phase"])
@@ -246,8 +251,13 @@ def overlay(paths, out_path):
         line, = ax.semilogy(k, data["mse"], linewidth=1.0, label=f"MSE, {os.path.basename(path)}")
         ax.semilogy(k, data["crlb_trace"], "--", color=line.get_color(), linewidth=0.8)
         mark_phases(ax, data["phase"])
+    save_curves(fig, ax, "MSE (m$^2$); dashed: mean trace CRLB", out_path)
+
+
+def save_curves(fig, ax, ylabel, out_path):
+    """Labels, grid and legend of a panel of curves over the waypoints, then `fig` into out_path."""
     ax.set_xlabel("waypoint")
-    ax.set_ylabel("MSE (m$^2$); dashed: mean trace CRLB")
+    ax.set_ylabel(ylabel)
     ax.grid(True, which="both", linewidth=0.3)
     ax.legend(fontsize=7)
     fig.savefig(out_path, dpi=SETTINGS["dpi"])
@@ -273,6 +283,32 @@ def path_overlay(files, trial, out_path):
     plt.close(fig)
 
 
+def trial_figure(path, trial, out_path):
+    """One trial of one campaign (uavgeo replay --plot): its UAV paths with the
+    estimates over the scene, and below, its error |p̂(k) − p_e| against
+    sqrt(trace CRLB(k)) per waypoint."""
+    data = read_campaign(path, trial, with_summary=False)
+    if data["paths"] is None:
+        raise BadCampaignFile(f"{path}: the trial figure needs /trials/uav_positions (run with --store full)")
+    fig, (ax, error_ax) = plt.subplots(2, 1, figsize=(5.0, 7.5), constrained_layout=True,
+                                       gridspec_kw={"height_ratios": [5.0, 2.5]})
+    paths_km = data["paths"][0] / 1000.0  # [K+1, U, 2]
+    for u in range(paths_km.shape[1]):
+        draw_path(ax, paths_km[:, u, :], PATH_COLOURS[u % len(PATH_COLOURS)], f"UAV {u + 1}", 1.0)
+    estimate_km = data["estimate"] / 1000.0
+    ax.plot(estimate_km[:, 0], estimate_km[:, 1], ".", color="k", markersize=2, alpha=0.5, label="estimate")
+    draw_scene(ax, [data])
+    ax.set_title(f"{os.path.basename(path)}, trial {trial}", fontsize=9)
+    k = np.arange(len(data["phase"]))
+    truth = data["emitters"][data["phase"]]
+    error = np.sqrt(((data["estimate"] - truth) ** 2).sum(axis=-1))
+    bound = np.sqrt(data["crlb"][:, 0, 0] + data["crlb"][:, 1, 1])
+    error_ax.semilogy(k, error, linewidth=1.0, label="error")
+    error_ax.semilogy(k, bound, linewidth=1.0, linestyle="--", label="sqrt trace CRLB")
+    mark_phases(error_ax, data["phase"])
+    save_curves(fig, error_ax, "m", out_path)
+
+
 def main(argv):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--campaigns", help="folder holding PANEL.h5 for every panel")
@@ -281,7 +317,9 @@ def main(argv):
     parser.add_argument("--panels", default=",".join(PANELS), help="comma-separated subset of the panels")
     parser.add_argument("--overlay", metavar="FILE", help="draw the MSE curves of --files into FILE instead")
     parser.add_argument("--paths", metavar="FILE", help="draw one trial's UAV paths of --files into FILE instead")
-    parser.add_argument("--trial", type=int, default=0, help="the trial --paths draws")
+    parser.add_argument("--trial-figure", metavar="FILE",
+                        help="draw --trial of the one campaign in --files into FILE instead")
+    parser.add_argument("--trial", type=int, default=0, help="the trial --paths and --trial-figure draw")
     parser.add_argument("--files", nargs="*", default=[], help="campaign files for --overlay and --paths")
     parser.add_argument("--study", metavar="CSV", help="draw a study's plots from its study.csv into --out instead")
     parser.add_argument("--dpi", type=int, default=SETTINGS["dpi"], help="resolution of raster figures")
@@ -292,6 +330,11 @@ def main(argv):
             if not args.out:
                 parser.error("--study needs --out")
             plot_study(args.study, args.out, [f for f in args.formats.split(",") if f], args.dpi)
+            return 0
+        if args.trial_figure:
+            if len(args.files) != 1:
+                parser.error("--trial-figure needs one campaign file in --files")
+            trial_figure(args.files[0], args.trial, args.trial_figure)
             return 0
         if args.overlay or args.paths:
             if not args.files:

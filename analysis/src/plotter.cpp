@@ -57,4 +57,8 @@ int Plotter::draw_path_overlay(const std::vector<std::string>& campaign_files, s
   return run(arguments);
 }
 
+int Plotter::draw_trial(const std::string& campaign_file, std::int64_t trial, const std::string& output) const {
+  return run({"--trial-figure", output, "--trial", std::to_string(trial), "--files", campaign_file});
+}
+
 }  // namespace uavgeo

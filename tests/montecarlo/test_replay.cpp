@@ -13,7 +13,9 @@
 #include <fstream>
 #include <iterator>
 #include <limits>
+#include <sstream>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -330,6 +332,120 @@ TEST_F(ReplayTest, ATrialThatCannotBeReplayedIsRefusedWithStatus2) {
   EXPECT_EQ(no_trial.exit_code, 2);
   // The completed trial of the interrupted campaign replays.
   EXPECT_EQ(replay(partial, "0").exit_code, 0);
+}
+
+// replay --print and --plot (issue 24): the trial itself, not only the verdict.
+std::vector<std::vector<std::string>> table_rows(const std::string& out, const std::string& header) {
+  std::vector<std::vector<std::string>> rows;
+  const std::size_t start = out.find(header + "\n");
+  if (start == std::string::npos) return rows;
+  std::istringstream lines(out.substr(start + header.size() + 1));
+  for (std::string line; std::getline(lines, line);) {
+    std::vector<std::string> cells;
+    std::istringstream fields(line);
+    for (std::string cell; fields >> cell;) cells.push_back(cell);
+    rows.push_back(cells);
+  }
+  return rows;
+}
+
+TEST_F(ReplayTest, PrintShowsTheStoredTrialEpochByEpoch) {
+  const std::string before = file_bytes(two_threads());
+  const ProcessResult printed = replay(two_threads(), "2", {"--print"});
+  ASSERT_EQ(printed.exit_code, 0) << printed.err;
+  EXPECT_NE(printed.out.find("equal to the stored datasets, bit for bit"), std::string::npos) << printed.out;
+  const std::vector<std::vector<std::string>> rows = table_rows(
+      printed.out,
+      "epoch phase waypoint     estimate_x_m     estimate_y_m        error_m sqrt_trace_crlb_m  status");
+  ASSERT_EQ(rows.size(), 20u) << printed.out;
+  const CampaignFile file = CampaignFile::open(two_threads(), false);
+  TrialRecord record;
+  file.read_trial(2, record);
+  const Vec2 emitters[] = {file.header().emitters[0], file.header().emitters[1]};
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const std::vector<std::string>& row = rows[k];
+    ASSERT_EQ(row.size(), 8u) << k;
+    const std::size_t phase = k < 10 ? 0 : 1;
+    EXPECT_EQ(row[0], std::to_string(k));
+    EXPECT_EQ(row[1], std::to_string(phase));
+    EXPECT_EQ(row[2], std::to_string(k % 10));
+    const Vec2 estimate(std::stod(row[3]), std::stod(row[4]));
+    if (std::isnan(record.estimates[k].x())) {
+      EXPECT_TRUE(std::isnan(estimate.x()) && std::isnan(std::stod(row[5]))) << k;
+    } else {
+      EXPECT_NEAR(estimate.x(), record.estimates[k].x(), 1e-9 * std::abs(record.estimates[k].x()) + 1e-6) << k;
+      EXPECT_NEAR(estimate.y(), record.estimates[k].y(), 1e-9 * std::abs(record.estimates[k].y()) + 1e-6) << k;
+      const double error = std::hypot(record.estimates[k].x() - emitters[phase].x(),
+                                      record.estimates[k].y() - emitters[phase].y());
+      EXPECT_NEAR(std::stod(row[5]), error, 1e-7 * error) << k;
+    }
+    const double bound = std::sqrt(record.crlb[k](0, 0) + record.crlb[k](1, 1));
+    EXPECT_NEAR(std::stod(row[6]), bound, 1e-7 * bound) << k;
+    EXPECT_EQ(row[7], to_string(static_cast<EstimatorStatus>(record.estimator_status[k]))) << k;
+  }
+  // The last epoch of each phase converged: these missions end close to the emitter.
+  EXPECT_EQ(rows[9][7], "converged");
+  EXPECT_LT(std::stod(rows[19][5]), 5.0 * std::stod(rows[19][6]) + 1.0);
+  EXPECT_EQ(file_bytes(two_threads()), before);
+  EXPECT_TRUE(fs::is_empty(directory_));
+}
+
+bool starts_with(const std::string& bytes, std::string_view magic) { return bytes.rfind(magic, 0) == 0; }
+
+TEST_F(ReplayTest, PlotDrawsTheTrialsPathsEstimatesAndErrorAgainstTheBound) {
+  const std::string before = file_bytes(two_threads());
+  for (const char* name : {"trial.png", "trial.pdf"}) {
+    const fs::path figure = directory_ / name;
+    const ProcessResult drawn = replay(two_threads(), "1", {"--plot", figure.string()});
+    ASSERT_EQ(drawn.exit_code, 0) << drawn.err;
+    EXPECT_NE(drawn.out.find("equal to the stored datasets"), std::string::npos) << drawn.out;
+    const std::string bytes = file_bytes(figure);
+    EXPECT_TRUE(starts_with(bytes, name[6] == 'p' && name[7] == 'n' ? "\x89PNG" : "%PDF")) << name;
+    EXPECT_GT(bytes.size(), 15000u) << name << ": a figure of paths and two curves, not an empty canvas";
+  }
+  EXPECT_EQ(file_bytes(two_threads()), before);
+}
+
+TEST_F(ReplayTest, APlotThatCannotBeDrawnIsRefusedWithStatus2AndNothingWritten) {
+  const fs::path campaign = copy_of_campaign("campaign.h5");
+  const fs::path summary = directory_ / "summary.h5";
+  fs::copy_file(summary_store(), summary);
+  fs::create_symlink(campaign, directory_ / "link.png");
+  fs::create_hard_link(campaign, directory_ / "hard.pdf");
+  // A campaign file named as a figure: the figure would replace it.
+  fs::copy_file(two_threads(), directory_ / "itself.png");
+  const std::string bytes = file_bytes(campaign);
+  struct Refusal {
+    fs::path file;
+    std::string trial;
+    std::string plot;
+    std::string message;
+  };
+  const std::vector<Refusal> refusals{
+      {campaign, "0", (directory_ / "trial.jpg").string(), "expected a .png or .pdf file"},
+      {campaign, "0", (directory_ / "link.png").string(), "is the campaign file it would draw"},
+      {campaign, "0", (directory_ / "hard.pdf").string(), "is the campaign file it would draw"},
+      {directory_ / "itself.png", "0", (directory_ / "." / "itself.png").string(),
+       "is the campaign file it would draw"},
+      {summary, "0", (directory_ / "summary.png").string(), "keeps no UAV positions to draw"},
+      {campaign, "9", (directory_ / "late.png").string(), "no trial 9 to draw: the file holds 4 trials"},
+  };
+  const auto listing = [&] {
+    std::vector<std::string> names;
+    for (const auto& entry : fs::directory_iterator(directory_)) names.push_back(entry.path().filename().string());
+    std::ranges::sort(names);
+    return names;
+  };
+  const std::vector<std::string> before = listing();
+  for (const Refusal& refusal : refusals) {
+    const ProcessResult result = replay(refusal.file, refusal.trial, {"--plot", refusal.plot});
+    EXPECT_EQ(result.exit_code, 2) << refusal.plot << ": " << result.err;
+    EXPECT_NE(result.err.find(refusal.message), std::string::npos) << result.err;
+    EXPECT_EQ(result.out, "");
+  }
+  EXPECT_EQ(listing(), before);
+  EXPECT_EQ(file_bytes(campaign), bytes);
+  EXPECT_EQ(file_bytes(directory_ / "itself.png"), bytes);
 }
 
 }  // namespace

@@ -25,6 +25,11 @@ struct Plotter {
   // positions (path_overlay_refusal).
   int draw_path_overlay(const std::vector<std::string>& campaign_files, std::int64_t trial,
                         const std::string& output) const;
+  // Trial `trial` of `campaign_file` alone (replay --plot): its UAV paths and
+  // estimates over the scene, and its error against sqrt(trace CRLB) per
+  // epoch, into `output`. As draw_path_overlay, the file must hold the trial's
+  // positions.
+  int draw_trial(const std::string& campaign_file, std::int64_t trial, const std::string& output) const;
 };
 
 // Why `formats` cannot be drawn (none, or one other than png and pdf); empty when they can.
