@@ -34,9 +34,9 @@ struct ReplayArguments {
   std::string plotter = UAVGEO_DEFAULT_PLOTTER;
 };
 
-// Why --plot cannot go to `plot`, empty when it can. The figure would replace
-// the campaign it draws, under whatever name reaches it.
-// TODO(harden): switch to the shared output-vs-input check once it lands.
+// Why --plot cannot go to `plot`, empty when it can. By file identity, so
+// that no symlink, hard link or other spelling of the campaign's path lets
+// the figure replace the campaign it draws.
 std::string plot_refusal(const std::string& plot, const CampaignFile& file, std::int64_t trial) {
   std::error_code ec;
   if (std::filesystem::equivalent(plot, file.path(), ec)) {
