@@ -7,10 +7,13 @@ add_library(uavgeo_analysis
   src/campaign_cache.cpp
   src/comparison.cpp
   src/figures.cpp
+  src/html_report.cpp
   src/mission_metrics.cpp
   src/plotter.cpp
   src/study.cpp
 )
 add_library(uavgeo::analysis ALIAS uavgeo_analysis)
 target_include_directories(uavgeo_analysis PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(uavgeo_analysis PUBLIC uavgeo::montecarlo PRIVATE uavgeo_build_flags)
+# Boost's base64 iterators (headers only) encode the report's embedded figures.
+find_package(Boost 1.74 REQUIRED)
+target_link_libraries(uavgeo_analysis PUBLIC uavgeo::montecarlo PRIVATE Boost::headers uavgeo_build_flags)

@@ -9,6 +9,7 @@ add_executable(uavgeo
   cmd_study.cpp
   cmd_replay.cpp
   cmd_merge.cpp
+  cmd_report.cpp
 )
 target_link_libraries(uavgeo PRIVATE uavgeo::montecarlo uavgeo::analysis)
 target_link_libraries(uavgeo PRIVATE uavgeo::core CLI11::CLI11 uavgeo_build_flags)

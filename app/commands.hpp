@@ -140,5 +140,6 @@ void register_figures(CLI::App& app, const std::string& command_line);
 void register_study(CLI::App& app, const std::string& command_line);
 void register_replay(CLI::App& app);
 void register_merge(CLI::App& app, const std::string& command_line);
+void register_report(CLI::App& app);
 
 }  // namespace uavgeo::cli

@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   cli::register_study(app, command_line);
   cli::register_replay(app);
   cli::register_merge(app, command_line);
+  cli::register_report(app);
 
   try {
     app.parse(argc, argv);
