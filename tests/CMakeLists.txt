@@ -70,6 +70,14 @@ uavgeo_add_test(test_analysis SOURCES analysis/test_campaign_confidence.cpp anal
   analysis/test_mission_metrics.cpp analysis/test_study.cpp LIBS uavgeo::analysis uavgeo::estimators HDF5::HDF5)
 target_compile_definitions(test_analysis PRIVATE UAVGEO_PLOTTER="${PROJECT_SOURCE_DIR}/analysis/python/plot_figures.py")
 add_dependencies(test_analysis uavgeo)
+# Issue 24 (SPEC §23): `uavgeo report`'s HTML, and the page in headless
+# Chromium (Debian chromium; the script fails without it).
+uavgeo_add_test(test_analysis_report SOURCES analysis/test_html_report.cpp LIBS uavgeo::analysis HDF5::HDF5)
+target_compile_definitions(test_analysis_report PRIVATE UAVGEO_PLOTTER="${PROJECT_SOURCE_DIR}/analysis/python/plot_figures.py")
+add_dependencies(test_analysis_report uavgeo)  # runs the executable
+add_test(NAME report_in_browser
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/analysis/test_report_in_browser.py $<TARGET_FILE:uavgeo>
+          ${PROJECT_SOURCE_DIR}/configs ${CMAKE_CURRENT_BINARY_DIR}/report_in_browser)
 # Issue 15 item 6: the Python reader against the files and statistics of the app.
 uavgeo_add_test(test_python_reader SOURCES analysis/test_python_reader.cpp LIBS uavgeo::montecarlo HDF5::HDF5)
 target_compile_definitions(test_python_reader PRIVATE
