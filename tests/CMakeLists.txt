@@ -78,6 +78,8 @@ add_dependencies(test_analysis_report uavgeo)  # runs the executable
 add_test(NAME report_in_browser
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/analysis/test_report_in_browser.py $<TARGET_FILE:uavgeo>
           ${PROJECT_SOURCE_DIR}/configs ${CMAKE_CURRENT_BINARY_DIR}/report_in_browser)
+# The page's code runs sanitized in test_analysis_report; a browser adds nothing there.
+set_tests_properties(report_in_browser PROPERTIES LABELS slow)
 # Issue 15 item 6: the Python reader against the files and statistics of the app.
 uavgeo_add_test(test_python_reader SOURCES analysis/test_python_reader.cpp LIBS uavgeo::montecarlo HDF5::HDF5)
 target_compile_definitions(test_python_reader PRIVATE
