@@ -554,21 +554,28 @@ HtmlReport comparison_page(const std::vector<fs::path>& paths, const Plotter& pl
     const ScratchFolder scratch;
     std::vector<std::string> names;
     for (const fs::path& path : paths) names.push_back(path.string());
-    const fs::path mse = scratch.path() / "mse.png";
-    draw(plotter, [&] {
+    const auto unfinished = std::find_if(files.begin(), files.end(),
+                                         [](const CampaignFile& file) { return !file.statistics(); });
+    if (unfinished != files.end()) {
+      page.paragraph("No figures: " + unfinished->path().string() +
+                         " is unfinished (or a shard), and the figures draw the per-epoch statistics of finished "
+                         "campaigns (/summary).",
+                     "note");
+    } else {
+      const fs::path mse = scratch.path() / "mse.png";
       std::vector<std::string> arguments{"--dpi", "140", "--overlay", mse.string(), "--files"};
       arguments.insert(arguments.end(), names.begin(), names.end());
-      return arguments;
-    }(), "the MSE overlay");
-    page.figure(mse, "MSE (solid) and mean trace CRLB (dashed) per waypoint of every campaign");
-    if (paths_drawable) {
-      const fs::path overlay = scratch.path() / "paths.png";
-      std::vector<std::string> arguments{"--dpi", "140", "--paths", overlay.string(), "--trial", "0", "--files"};
-      arguments.insert(arguments.end(), names.begin(), names.end());
-      draw(plotter, arguments, "the path overlay");
-      page.figure(overlay, "Trial 0's UAV paths of every campaign, over the emitters and threats");
-    } else {
-      page.paragraph("No path figure: a file keeps no UAV positions of trial 0 (run with --store full).", "note");
+      draw(plotter, arguments, "the MSE overlay");
+      page.figure(mse, "MSE (solid) and mean trace CRLB (dashed) per waypoint of every campaign");
+      if (paths_drawable) {
+        const fs::path overlay = scratch.path() / "paths.png";
+        arguments = {"--dpi", "140", "--paths", overlay.string(), "--trial", "0", "--files"};
+        arguments.insert(arguments.end(), names.begin(), names.end());
+        draw(plotter, arguments, "the path overlay");
+        page.figure(overlay, "Trial 0's UAV paths of every campaign, over the emitters and threats");
+      } else {
+        page.paragraph("No path figure: a file keeps no UAV positions of trial 0 (run with --store full).", "note");
+      }
     }
   }
   page.heading(2, "uavgeo compare");

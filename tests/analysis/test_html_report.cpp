@@ -178,6 +178,40 @@ TEST_F(ReportCommand, WritesThePageThroughAPartialFileAndARename) {
   expect_self_contained(read_text(out_dir() / "page.html"), 2);
 }
 
+// A --store summary file has no paths to draw, and a shard no per-epoch
+// statistics (/summary) to draw at all: the page says so, and holds the rest.
+TEST_F(ReportCommand, DrawsWhatAFileKeepsAndSaysWhatItCannot) {
+  const fs::path summary = scratch_ / "summary.h5";
+  const fs::path shard = scratch_ / "shard.h5";
+  for (const auto& [file, extra] : {std::pair{summary, std::vector<std::string>{"--store", "summary"}},
+                                    std::pair{shard, std::vector<std::string>{"--shard", "0/2"}}}) {
+    const testing::ProcessResult ran = run_process(testing::short_campaign_command(file, 4, "5", 1, extra), scratch_);
+    ASSERT_EQ(ran.exit_code, 0) << ran.err;
+  }
+  ASSERT_EQ(report({summary.string(), "--out", (scratch_ / "summary.html").string()}).exit_code, 0);
+  const std::string summary_page = read_text(scratch_ / "summary.html");
+  expect_self_contained(summary_page, 1);  // the MSE/CRLB/NEES panel alone
+  EXPECT_NE(summary_page.find("<td>final RMSE (m)</td>"), std::string::npos);
+
+  ASSERT_EQ(report({shard.string(), "--out", (scratch_ / "shard.html").string()}).exit_code, 0);
+  const std::string shard_page = read_text(scratch_ / "shard.html");
+  expect_self_contained(shard_page, 0);
+  EXPECT_NE(shard_page.find("No figures: the campaign is unfinished (or a shard)"), std::string::npos);
+  EXPECT_NE(shard_page.find("<td>0/2</td>"), std::string::npos);  // its provenance names the shard
+
+  // A comparison of files without trajectories draws the MSE overlay alone.
+  ASSERT_EQ(report({summary.string(), first().string(), "--out", (scratch_ / "both.html").string()}).exit_code, 0);
+  const std::string comparison = read_text(scratch_ / "both.html");
+  expect_self_contained(comparison, 1);
+  EXPECT_NE(comparison.find("No path figure"), std::string::npos);
+  // and with a shard none, but the tables.
+  ASSERT_EQ(report({shard.string(), first().string(), "--out", (scratch_ / "shards.html").string()}).exit_code, 0);
+  const std::string with_shard = read_text(scratch_ / "shards.html");
+  expect_self_contained(with_shard, 0);
+  EXPECT_NE(with_shard.find("No figures: " + shard.string() + " is unfinished"), std::string::npos);
+  EXPECT_NE(with_shard.find("<td>final RMSE (m)</td>"), std::string::npos);
+}
+
 TEST_F(ReportCommand, RefusesBadInputWithStatus2AndWritesNothing) {
   fs::create_directories(out_dir());
   const fs::path text = scratch_ / "notes.h5";
