@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <functional>
 #include <iterator>
 #include <map>
 #include <optional>
@@ -19,6 +20,7 @@
 
 #include "uavgeo/analysis/campaign_report.hpp"
 #include "uavgeo/analysis/comparison.hpp"
+#include "uavgeo/analysis/study.hpp"
 #include "uavgeo/core/study.hpp"
 #include "uavgeo/montecarlo/campaign.hpp"
 #include "uavgeo/montecarlo/campaign_file.hpp"
@@ -619,11 +621,18 @@ std::vector<std::string> shell_words(std::string_view line) {
 }
 
 // The study file that `uavgeo study FILE …` names in a point's command_line,
-// when it is still where the study ran from.
-std::optional<Study> study_of(const CampaignFile& point) {
+// when it is still where the study ran from (the path is the command's,
+// relative to where it ran) and still the study of `folder`'s points.
+std::optional<Study> study_of(const CampaignFile& point, const fs::path& folder,
+                              const std::vector<fs::path>& point_files) {
   const std::vector<std::string> words = shell_words(point.header().command_line);
   if (words.size() < 3 || words[1] != "study") return std::nullopt;
   StudyLoadResult loaded = load_study(words[2], kMaxTrials);
+  if (!loaded.study || loaded.study->points.size() != point_files.size()) return std::nullopt;
+  for (const StudyPoint& study_point : loaded.study->points) {
+    if (std::find(point_files.begin(), point_files.end(), point_path(folder, study_point)) == point_files.end())
+      return std::nullopt;
+  }
   return std::move(loaded.study);
 }
 
@@ -665,7 +674,7 @@ HtmlReport study_page(const fs::path& folder) {
   report.inputs.insert(report.inputs.end(), point_paths.begin(), point_paths.end());
   report.inputs.insert(report.inputs.end(), plots.begin(), plots.end());
 
-  const std::optional<Study> study = study_of(points.front());
+  const std::optional<Study> study = study_of(points.front(), folder, point_paths);
   if (study) {
     report.inputs.push_back(study->file);
     report.inputs.push_back(study->base);
@@ -677,7 +686,13 @@ HtmlReport study_page(const fs::path& folder) {
   Page page;
   const std::string title = "Study “" + name + "”";
   page.heading(1, title);
-  page.paragraph(folder.string() + ": " + std::to_string(points.size()) + " points, " + campaign_lead(points.front()),
+  // The points differ in what the factors set (sensors, say): only what
+  // they share is said of them all.
+  const CampaignHeader& first_point = points.front().header();
+  page.paragraph(folder.string() + ": " + std::to_string(points.size()) + " points of " +
+                     std::to_string(first_point.trials) + " trials, seed " + std::to_string(first_point.seed) +
+                     ", store " + std::string(to_string(first_point.store)) + "; " +
+                     std::to_string(first_point.emitters.size()) + " phases.",
                  "lead");
 
   page.heading(2, "The question");

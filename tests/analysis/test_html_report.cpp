@@ -284,6 +284,15 @@ TEST_F(ReportCommand, StudyPageAsksTheStudysQuestionAndRefusesToOverwriteItsTabl
   EXPECT_EQ(contents({dir / "study.csv"}), before);
   EXPECT_EQ(contents({dir / "report.txt"}), text_before);
 
+  // With the study file gone, the page names the study by its folder and
+  // still holds every point's config.
+  fs::rename(study, scratch_ / "moved.yaml");
+  ASSERT_EQ(report({dir.string(), "--out", (scratch_ / "moved.html").string()}).exit_code, 0);
+  const std::string moved = read_text(scratch_ / "moved.html");
+  EXPECT_NE(moved.find("<h1>Study “study”</h1>"), std::string::npos);
+  EXPECT_NE(moved.find("is not where it was"), std::string::npos);
+  EXPECT_NE(moved.find("The resolved config of point mix=hybrid,beta=10.h5"), std::string::npos);
+
   const testing::ProcessResult mixed = report({dir.string(), first().string(), "--out", (scratch_ / "x.html").string()});
   EXPECT_EQ(mixed.exit_code, 2);
   EXPECT_NE(mixed.err.find("reported alone"), std::string::npos) << mixed.err;
