@@ -78,9 +78,10 @@ void register_report(CLI::App& app) {
   auto arguments = std::make_shared<ReportArguments>();
   CLI::App* report = app.add_subcommand(
       "report", "Write one self-contained HTML page of a campaign, a comparison of several, or a study folder");
-  report->add_option("paths", arguments->paths,
-                     "A campaign file (summary), several (compare), or a study's --out folder (study.csv, report.txt, "
-                     "points/, plots/)")
+  report
+      ->add_option("paths", arguments->paths,
+                   "A campaign file (summary), several (compare), or a study's --out folder (study.csv, report.txt, "
+                   "points/, plots/)")
       ->required();
   report->add_option("--out", arguments->out, "The page to write (.html), through FILE.partial and a rename")
       ->required()

@@ -12,6 +12,7 @@
 #include <iterator>
 #include <map>
 #include <optional>
+#include <set>
 #include <sstream>
 #include <system_error>
 
@@ -68,8 +69,8 @@ class ScratchFolder {
  public:
   ScratchFolder() {
     std::string pattern = (fs::temp_directory_path() / "uavgeo-report-XXXXXX").string();
-    if (mkdtemp(pattern.data()) == nullptr) throw std::runtime_error("cannot create a folder for the figures in " +
-                                                                     fs::temp_directory_path().string());
+    if (mkdtemp(pattern.data()) == nullptr)
+      throw std::runtime_error("cannot create a folder for the figures in " + fs::temp_directory_path().string());
     path_ = pattern;
   }
   ScratchFolder(const ScratchFolder&) = delete;
@@ -145,8 +146,9 @@ TidyTable tidy_table(std::string_view csv, const std::string& source) {
   std::vector<std::vector<std::string>> records = csv_records(csv);
   if (records.empty() || records.front().size() < kTidyNumberColumns ||
       records.front()[records.front().size() - kTidyNumberColumns] != "phase") {
-    throw ReportInputError(source + ": not a uavgeo table (expected the columns ...,phase,metric,value,"
-                                    "standard_error,ci95_low,ci95_high)");
+    throw ReportInputError(source +
+                           ": not a uavgeo table (expected the columns ...,phase,metric,value,"
+                           "standard_error,ci95_low,ci95_high)");
   }
   TidyTable table;
   const std::size_t keys = records.front().size() - kTidyNumberColumns;
@@ -205,12 +207,12 @@ struct Cell {
 Cell text_cell(std::string text) { return {std::move(text), false}; }
 Cell number_cell(std::string text) { return {std::move(text), true}; }
 
-// An estimate as three cells, value, "± SE" and "[low, high]", so that each
-// lines up in its column; an interval's missing bound of a waypoint is one
-// never reached. Empty cells for no row.
 constexpr std::size_t kEstimateCells = 3;
-// `standard_error` false leaves the SE out (an interval says as much where
-// space is short).
+
+// An estimate as kEstimateCells cells, value, "± SE" and "[low, high]", so
+// that each lines up in its column; an interval's missing bound of a
+// waypoint is one never reached. Empty cells for no row; `standard_error`
+// false leaves the SE out (the interval says as much where space is short).
 void add_estimate_cells(std::vector<Cell>& cells, const TidyRow* row, bool standard_error = true) {
   if (row == nullptr) {
     cells.insert(cells.end(), kEstimateCells, number_cell(""));
@@ -218,9 +220,8 @@ void add_estimate_cells(std::vector<Cell>& cells, const TidyRow* row, bool stand
   }
   const char* missing = row->metric.starts_with("waypoints_") ? "never" : "n/a";
   cells.push_back(number_cell(number_text(row->value, missing)));
-  cells.push_back(number_cell(row->standard_error.empty() || !standard_error
-                                  ? ""
-                                  : "± " + number_text(row->standard_error, "n/a")));
+  cells.push_back(number_cell(
+      row->standard_error.empty() || !standard_error ? "" : "± " + number_text(row->standard_error, "n/a")));
   std::string interval;
   if (!row->low.empty() || !row->high.empty()) {
     interval = "[";
@@ -260,19 +261,48 @@ std::string metric_title(const std::string& metric) {
 }
 
 // The answer's columns: a point's accuracy, consistency and speed.
+// A table past this many rows is a file to open, not a page to read.
+constexpr std::size_t kMaxRowsShown = 5000;
+
 const std::vector<std::string> kHeadlineMetrics{"final_rmse_m", "final_mse_m2", "final_crlb_trace_m2",
                                                 "efficiency",   "final_nees",   "waypoints_to_rmse_100m"};
 
-// Distinct values in first-seen order.
+// Distinct values in first-seen order; a study's table has a row per
+// point × phase × metric, so membership is a set's, not a scan's.
 template <typename T>
-void add_once(std::vector<T>& values, const T& value) {
-  if (std::find(values.begin(), values.end(), value) == values.end()) values.push_back(value);
-}
+class FirstSeen {
+ public:
+  void add(const T& value) {
+    if (seen_.insert(value).second) values_.push_back(value);
+  }
+  const std::vector<T>& values() const { return values_; }
+
+ private:
+  std::set<T> seen_;
+  std::vector<T> values_;
+};
 
 std::vector<std::string> phases_of(const TidyTable& table) {
-  std::vector<std::string> phases;
-  for (const TidyRow& row : table.rows) add_once(phases, row.phase);
-  return phases;
+  FirstSeen<std::string> phases;
+  for (const TidyRow& row : table.rows) phases.add(row.phase);
+  return phases.values();
+}
+
+// The rows of a table by phase, first key, last key and metric: a point's
+// row (last key `versus` empty) or a pair's, or a campaign's (one key).
+using RowIndex = std::map<std::array<std::string, 4>, const TidyRow*>;
+
+RowIndex index_of(const TidyTable& table) {
+  RowIndex index;
+  for (const TidyRow& row : table.rows)
+    index.emplace(std::array{row.phase, row.key.front(), row.key.back(), row.metric}, &row);
+  return index;
+}
+
+const TidyRow* find_row(const RowIndex& index, const std::string& phase, const std::string& first,
+                        const std::string& last, const std::string& metric) {
+  const auto found = index.find({phase, first, last, metric});
+  return found == index.end() ? nullptr : found->second;
 }
 
 // --- the page --------------------------------------------------------------
@@ -297,7 +327,8 @@ class Page {
     html_ += "<tbody>\n";
     for (const std::vector<Cell>& row : rows) {
       html_ += "<tr>";
-      for (const Cell& cell : row) html_ += (cell.numeric ? "<td class=\"n\">" : "<td>") + html_escaped(cell.text) + "</td>";
+      for (const Cell& cell : row)
+        html_ += (cell.numeric ? "<td class=\"n\">" : "<td>") + html_escaped(cell.text) + "</td>";
       html_ += "</tr>\n";
     }
     html_ += "</tbody>\n</table>\n";
@@ -345,8 +376,7 @@ class Page {
   }
   void figure(const fs::path& png, std::string_view caption) {
     html_ += "<figure><img alt=\"" + html_escaped(caption) + "\" src=\"data:image/png;base64," +
-             base64_encoded(file_bytes(png)) + "\"><figcaption>" + html_escaped(caption) +
-             "</figcaption></figure>\n";
+             base64_encoded(file_bytes(png)) + "\"><figcaption>" + html_escaped(caption) + "</figcaption></figure>\n";
   }
 
   std::string document(std::string_view title) const {
@@ -363,7 +393,8 @@ class Page {
       "h1{font-size:1.6rem;border-bottom:2px solid #2a5d8f;padding-bottom:.3rem}\n"
       "h2{font-size:1.25rem;margin-top:2rem;color:#2a5d8f}\nh3{font-size:1.05rem}\n"
       "p.lead{font-size:1.05rem}\np.note{color:#555;font-size:.9rem}\n"
-      "table{border-collapse:collapse;margin:.5rem 0 1rem;font-size:.9rem;display:block;max-width:100%;overflow-x:auto}\n"
+      "table{border-collapse:collapse;margin:.5rem 0 "
+      "1rem;font-size:.9rem;display:block;max-width:100%;overflow-x:auto}\n"
       "th,td{border:1px solid #ccc;padding:.25rem .5rem;text-align:left;vertical-align:top}\n"
       "th{background:#eef3f8}\ntbody tr:nth-child(even){background:#fafafa}\n"
       "td.n{text-align:right;font-variant-numeric:tabular-nums;white-space:nowrap}\n"
@@ -379,25 +410,25 @@ class Page {
 // compare's (a table per phase, a column per campaign).
 void metric_table(Page& page, const TidyTable& table, const std::function<bool(const TidyRow&)>& in_table,
                   const std::function<std::string(const TidyRow&)>& column) {
-  std::vector<std::string> metrics;
-  std::vector<std::string> columns;
+  FirstSeen<std::string> metrics;
+  FirstSeen<std::string> columns;
+  std::map<std::pair<std::string, std::string>, const TidyRow*> cell_rows;  // (metric, column)
   for (const TidyRow& row : table.rows) {
     if (!in_table(row)) continue;
-    add_once(metrics, row.metric);
-    add_once(columns, column(row));
+    metrics.add(row.metric);
+    columns.add(column(row));
+    cell_rows.emplace(std::pair{row.metric, column(row)}, &row);
   }
   std::vector<std::vector<Cell>> rows;
-  for (const std::string& metric : metrics) {
+  for (const std::string& metric : metrics.values()) {
     std::vector<Cell> cells{text_cell(metric_title(metric))};
-    for (const std::string& name : columns) {
-      const auto found = std::find_if(table.rows.begin(), table.rows.end(), [&](const TidyRow& row) {
-        return in_table(row) && row.metric == metric && column(row) == name;
-      });
-      add_estimate_cells(cells, found == table.rows.end() ? nullptr : &*found);
+    for (const std::string& name : columns.values()) {
+      const auto found = cell_rows.find({metric, name});
+      add_estimate_cells(cells, found == cell_rows.end() ? nullptr : found->second);
     }
     rows.push_back(std::move(cells));
   }
-  page.estimate_table({"metric"}, columns, rows);
+  page.estimate_table({"metric"}, columns.values(), rows);
 }
 
 std::string trials_text(const CampaignFile& file) {
@@ -424,8 +455,7 @@ void provenance_table(Page& page, const std::vector<const CampaignFile*>& files)
 
 void config_blocks(Page& page, const std::vector<const CampaignFile*>& files, const std::string& what) {
   for (const CampaignFile* file : files) {
-    page.details(what + " " + file->path().filename().string(),
-                 [&] { page.preformatted(file->header().config_yaml); });
+    page.details(what + " " + file->path().filename().string(), [&] { page.preformatted(file->header().config_yaml); });
   }
 }
 
@@ -485,9 +515,10 @@ HtmlReport campaign_page(const fs::path& path, const Plotter& plotter) {
 
   page.heading(2, "Figures");
   if (!file.statistics()) {
-    page.paragraph("No figures: the campaign is unfinished (or a shard), and the figures draw the per-epoch "
-                   "statistics of a finished one (/summary).",
-                   "note");
+    page.paragraph(
+        "No figures: the campaign is unfinished (or a shard), and the figures draw the per-epoch "
+        "statistics of a finished one (/summary).",
+        "note");
   } else {
     const ScratchFolder scratch;
     const Plotter panels{.python = plotter.python, .script = plotter.script.parent_path() / "report_figures.py"};
@@ -531,12 +562,12 @@ HtmlReport comparison_page(const std::vector<fs::path>& paths, const Plotter& pl
   const std::string title = "Comparison of " + std::to_string(paths.size()) + " campaigns";
   page.heading(1, title);
   std::vector<std::vector<Cell>> rows;
-  std::vector<std::string> labels;
+  FirstSeen<std::string> labels;
   for (const CampaignComparison& c : campaigns) {
-    add_once(labels, c.label);
-    rows.push_back({text_cell(c.label), text_cell(c.mission_name), text_cell(c.sensors), number_cell(std::to_string(c.uavs)),
-                    number_cell(std::to_string(c.trials_completed)), number_cell(std::to_string(c.header.seed)),
-                    text_cell(std::string(to_string(c.header.store)))});
+    labels.add(c.label);
+    rows.push_back({text_cell(c.label), text_cell(c.mission_name), text_cell(c.sensors),
+                    number_cell(std::to_string(c.uavs)), number_cell(std::to_string(c.trials_completed)),
+                    number_cell(std::to_string(c.header.seed)), text_cell(std::string(to_string(c.header.store)))});
   }
   page.table({"campaign", "mission", "sensors", "UAVs", "trials", "seed", "store"}, rows);
   page.heading(2, "Final statistics per phase, side by side");
@@ -556,8 +587,8 @@ HtmlReport comparison_page(const std::vector<fs::path>& paths, const Plotter& pl
     const ScratchFolder scratch;
     std::vector<std::string> names;
     for (const fs::path& path : paths) names.push_back(path.string());
-    const auto unfinished = std::find_if(files.begin(), files.end(),
-                                         [](const CampaignFile& file) { return !file.statistics(); });
+    const auto unfinished =
+        std::find_if(files.begin(), files.end(), [](const CampaignFile& file) { return !file.statistics(); });
     if (unfinished != files.end()) {
       page.paragraph("No figures: " + unfinished->path().string() +
                          " is unfinished (or a shard), and the figures draw the per-epoch statistics of finished "
@@ -682,6 +713,7 @@ HtmlReport study_page(const fs::path& folder) {
   const std::string name = study ? study->name : fs::absolute(folder).lexically_normal().filename().string();
   const std::vector<std::string> factors(table.key_columns.begin() + 1, table.key_columns.end() - 1);
   const auto is_point_row = [](const TidyRow& row) { return row.key.back().empty(); };
+  const RowIndex index = index_of(table);
 
   Page page;
   const std::string title = "Study “" + name + "”";
@@ -698,42 +730,44 @@ HtmlReport study_page(const fs::path& folder) {
   page.heading(2, "The question");
   std::vector<std::vector<Cell>> factor_rows;
   for (std::size_t f = 0; f < factors.size(); ++f) {
-    std::vector<std::string> levels;
+    FirstSeen<std::string> levels;
     for (const TidyRow& row : table.rows)
-      if (is_point_row(row)) add_once(levels, row.key[f + 1]);
+      if (is_point_row(row)) levels.add(row.key[f + 1]);
     std::string joined;
-    for (const std::string& level : levels) joined += (joined.empty() ? "" : ", ") + level;
+    for (const std::string& level : levels.values()) joined += (joined.empty() ? "" : ", ") + level;
     const std::string key = study && f < study->factors.size() ? study->factors[f].key : "";
     factor_rows.push_back({text_cell(factors[f]), text_cell(key.empty() ? "variants" : key), text_cell(joined)});
   }
-  page.paragraph("Which point of the grid of these factors localizes best, and how sure is that? Every point runs "
-                 "the same trials (one seed), so points pair trial by trial.");
+  page.paragraph(
+      "Which point of the grid of these factors localizes best, and how sure is that? Every point runs "
+      "the same trials (one seed), so points pair trial by trial.");
   page.table({"factor", "key", "levels"}, factor_rows);
 
   page.heading(2, "The answer");
-  page.paragraph("Each phase's points, lowest final MSE first, with 95 % intervals (mean ± 1.96 SE; waypoints: "
-                 "bootstrap percentiles); the standard errors are in study.csv's rows below.",
-                 "note");
+  page.paragraph(
+      "Each phase's points, lowest final MSE first, with 95 % intervals (mean ± 1.96 SE; waypoints: "
+      "bootstrap percentiles); the standard errors are in study.csv's rows below.",
+      "note");
   // The ranked table of the study's report (ranks and all-pairwise
   // comparisons) is in report.txt below and, as rows, in the tables here.
   for (const std::string& phase : phases_of(table)) {
     page.heading(3, "Phase " + phase);
-    std::vector<std::string> names;
-    std::vector<std::string> metrics;
+    FirstSeen<std::string> points_seen;
+    FirstSeen<std::string> metrics_seen;
     for (const TidyRow& row : table.rows) {
       if (row.phase != phase || !is_point_row(row)) continue;
-      add_once(names, row.key.front());
+      points_seen.add(row.key.front());
       if (std::find(kHeadlineMetrics.begin(), kHeadlineMetrics.end(), row.metric) != kHeadlineMetrics.end())
-        add_once(metrics, row.metric);
+        metrics_seen.add(row.metric);
     }
+    std::vector<std::string> names = points_seen.values();
+    std::vector<std::string> metrics = metrics_seen.values();
     std::sort(metrics.begin(), metrics.end(), [](const std::string& a, const std::string& b) {
       return std::find(kHeadlineMetrics.begin(), kHeadlineMetrics.end(), a) <
              std::find(kHeadlineMetrics.begin(), kHeadlineMetrics.end(), b);
     });
-    const auto row_of = [&](const std::string& point, const std::string& metric) -> const TidyRow* {
-      for (const TidyRow& row : table.rows)
-        if (row.phase == phase && is_point_row(row) && row.key.front() == point && row.metric == metric) return &row;
-      return nullptr;
+    const auto row_of = [&](const std::string& point, const std::string& metric) {
+      return find_row(index, phase, point, "", metric);
     };
     const auto final_mse = [&](const std::string& point) {
       const TidyRow* row = row_of(point, "final_mse_m2");
@@ -754,50 +788,50 @@ HtmlReport study_page(const fs::path& folder) {
     page.estimate_table(factors, titles, rows);
 
     // Every row that compares two points (those with a `versus`), a metric a column.
-    std::vector<std::vector<std::string>> pairs;
-    std::vector<std::string> pair_metrics;
+    FirstSeen<std::pair<std::string, std::string>> pairs;
+    FirstSeen<std::string> pair_metrics;
     for (const TidyRow& row : table.rows) {
       if (row.phase != phase || is_point_row(row)) continue;
-      add_once(pairs, std::vector<std::string>{row.key.front(), row.key.back()});
-      add_once(pair_metrics, row.metric);
+      pairs.add({row.key.front(), row.key.back()});
+      pair_metrics.add(row.metric);
     }
-    if (pairs.empty()) continue;
+    if (pairs.values().empty()) continue;
     std::vector<std::vector<Cell>> pair_rows;
-    for (const std::vector<std::string>& pair : pairs) {
-      std::vector<Cell> cells{text_cell(pair[0]), text_cell(pair[1])};
-      for (const std::string& metric : pair_metrics) {
-        const auto found = std::find_if(table.rows.begin(), table.rows.end(), [&](const TidyRow& row) {
-          return row.phase == phase && row.metric == metric && row.key.front() == pair[0] && row.key.back() == pair[1];
-        });
-        add_estimate_cells(cells, found == table.rows.end() ? nullptr : &*found);
-      }
+    for (const auto& [point, versus] : pairs.values()) {
+      std::vector<Cell> cells{text_cell(point), text_cell(versus)};
+      for (const std::string& metric : pair_metrics.values())
+        add_estimate_cells(cells, find_row(index, phase, point, versus, metric));
       pair_rows.push_back(std::move(cells));
     }
     std::vector<std::string> titles_of_pairs;
-    for (const std::string& metric : pair_metrics) titles_of_pairs.push_back(metric_title(metric));
+    for (const std::string& metric : pair_metrics.values()) titles_of_pairs.push_back(metric_title(metric));
     page.paragraph("Paired differences, point − versus:", "note");
     page.estimate_table({"point", "versus"}, titles_of_pairs, pair_rows);
   }
   page.heading(3, "The study's report (report.txt)");
   page.preformatted(report_text);
-  page.details("Every row of study.csv", [&] {
-    for (const std::string& phase : phases_of(table)) {
-      std::vector<std::vector<Cell>> rows;
-      for (const TidyRow& row : table.rows) {
-        if (row.phase != phase) continue;
-        std::vector<Cell> cells;
-        for (const std::string& key : row.key) cells.push_back(text_cell(key));
-        cells.push_back(text_cell(row.metric));
-        for (const std::string* field : {&row.value, &row.standard_error, &row.low, &row.high})
-          cells.push_back(number_cell(number_text(*field, "")));
-        rows.push_back(std::move(cells));
+  if (table.rows.size() > kMaxRowsShown) {
+    page.paragraph("study.csv has " + std::to_string(table.rows.size()) + " rows, too many to show here.", "note");
+  } else {
+    page.details("Every row of study.csv", [&] {
+      for (const std::string& phase : phases_of(table)) {
+        std::vector<std::vector<Cell>> rows;
+        for (const TidyRow& row : table.rows) {
+          if (row.phase != phase) continue;
+          std::vector<Cell> cells;
+          for (const std::string& key : row.key) cells.push_back(text_cell(key));
+          cells.push_back(text_cell(row.metric));
+          for (const std::string* field : {&row.value, &row.standard_error, &row.low, &row.high})
+            cells.push_back(number_cell(number_text(*field, "")));
+          rows.push_back(std::move(cells));
+        }
+        std::vector<std::string> headers = table.key_columns;
+        headers.insert(headers.end(), {"metric", "value", "standard error", "95 % low", "95 % high"});
+        page.heading(3, "Phase " + phase);
+        page.table(headers, rows);
       }
-      std::vector<std::string> headers = table.key_columns;
-      headers.insert(headers.end(), {"metric", "value", "standard error", "95 % low", "95 % high"});
-      page.heading(3, "Phase " + phase);
-      page.table(headers, rows);
-    }
-  });
+    });
+  }
 
   page.heading(2, "Figures");
   if (plots.empty()) page.paragraph("No PNG figure in " + (folder / "plots").string() + ".", "note");
@@ -808,9 +842,10 @@ HtmlReport study_page(const fs::path& folder) {
     page.details("The study file " + study->file.string(), [&] { page.preformatted(file_bytes(study->file)); });
     page.details("The base config " + study->base.string(), [&] { page.preformatted(file_bytes(study->base)); });
   } else {
-    page.paragraph("The study file that the points' command line names is not where it was; each point's resolved "
-                   "config follows.",
-                   "note");
+    page.paragraph(
+        "The study file that the points' command line names is not where it was; each point's resolved "
+        "config follows.",
+        "note");
   }
   std::vector<const CampaignFile*> file_list;
   for (const CampaignFile& file : points) file_list.push_back(&file);

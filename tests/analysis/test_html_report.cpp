@@ -117,8 +117,9 @@ TEST_F(HtmlReportOfCampaigns, CampaignPageEscapesTheConfigsStringsAndEmbedsItsFi
   const HtmlReport report = make_html_report({first()}, kPlotter);
   // The MSE/CRLB/NEES panel and the trajectories of a --store full file.
   expect_self_contained(report.html, 2);
-  EXPECT_NE(report.html.find("<h1>Campaign “&lt;script&gt;alert(1)&lt;/script&gt; &amp; &#39;q&#39; &quot;r&quot;”</h1>"),
-            std::string::npos);
+  EXPECT_NE(
+      report.html.find("<h1>Campaign “&lt;script&gt;alert(1)&lt;/script&gt; &amp; &#39;q&#39; &quot;r&quot;”</h1>"),
+      std::string::npos);
   // summary's statistics as rows, and its text.
   EXPECT_NE(report.html.find("<td>final MSE (m²)</td>"), std::string::npos);
   EXPECT_NE(report.html.find("uavgeo summary"), std::string::npos);
@@ -242,7 +243,8 @@ TEST_F(ReportCommand, RefusesAnOutputThatIsAnInputHoweverItIsSpelled) {
   fs::create_hard_link(campaign, scratch_ / "hard.html");
   const std::vector<std::string> before = contents({campaign});
   const std::vector<std::string> listing = sorted_listing(scratch_);
-  for (const fs::path& out : {campaign, scratch_ / "." / "campaign.html", scratch_ / "link.html", scratch_ / "hard.html"}) {
+  for (const fs::path& out :
+       {campaign, scratch_ / "." / "campaign.html", scratch_ / "link.html", scratch_ / "hard.html"}) {
     const testing::ProcessResult result = report({campaign.string(), "--out", out.string()});
     EXPECT_EQ(result.exit_code, 2) << out;
     EXPECT_NE(result.err.find("which the report reads"), std::string::npos) << result.err;
@@ -258,9 +260,9 @@ TEST_F(ReportCommand, RefusesAnOutputThatIsAnInputHoweverItIsSpelled) {
 TEST_F(ReportCommand, StudyPageAsksTheStudysQuestionAndRefusesToOverwriteItsTables) {
   const fs::path study = testing::write_small_study(scratch_, 2);
   const fs::path dir = scratch_ / "study";
-  const testing::ProcessResult ran = run_process(
-      {UAVGEO_EXECUTABLE, "study", study.string(), "--out", dir.string(), "--threads", "1", "--plotter", UAVGEO_PLOTTER},
-      scratch_);
+  const testing::ProcessResult ran = run_process({UAVGEO_EXECUTABLE, "study", study.string(), "--out", dir.string(),
+                                                  "--threads", "1", "--plotter", UAVGEO_PLOTTER},
+                                                 scratch_);
   ASSERT_EQ(ran.exit_code, 0) << ran.err;
   const testing::ProcessResult result = report({dir.string(), "--out", (dir / "report.html").string()});
   ASSERT_EQ(result.exit_code, 0) << result.err;
@@ -293,7 +295,8 @@ TEST_F(ReportCommand, StudyPageAsksTheStudysQuestionAndRefusesToOverwriteItsTabl
   EXPECT_NE(moved.find("is not where it was"), std::string::npos);
   EXPECT_NE(moved.find("The resolved config of point mix=hybrid,beta=10.h5"), std::string::npos);
 
-  const testing::ProcessResult mixed = report({dir.string(), first().string(), "--out", (scratch_ / "x.html").string()});
+  const testing::ProcessResult mixed =
+      report({dir.string(), first().string(), "--out", (scratch_ / "x.html").string()});
   EXPECT_EQ(mixed.exit_code, 2);
   EXPECT_NE(mixed.err.find("reported alone"), std::string::npos) << mixed.err;
   EXPECT_FALSE(fs::exists(scratch_ / "x.html"));
