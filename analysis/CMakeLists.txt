@@ -1,6 +1,8 @@
 # uavgeo::analysis — what `uavgeo summary`, `compare`, the figures and
 # studies report, computed from campaign files, with its uncertainty; and the
 # figures pipeline.
+# Boost.Math (headers only): Student's t of Welch's comparison (ranking.cpp).
+find_package(Boost 1.74 REQUIRED)
 add_library(uavgeo_analysis
   src/campaign_report.cpp
   src/campaign_confidence.cpp
@@ -9,8 +11,9 @@ add_library(uavgeo_analysis
   src/figures.cpp
   src/mission_metrics.cpp
   src/plotter.cpp
+  src/ranking.cpp
   src/study.cpp
 )
 add_library(uavgeo::analysis ALIAS uavgeo_analysis)
 target_include_directories(uavgeo_analysis PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(uavgeo_analysis PUBLIC uavgeo::montecarlo PRIVATE uavgeo_build_flags)
+target_link_libraries(uavgeo_analysis PUBLIC uavgeo::montecarlo PRIVATE Boost::headers uavgeo_build_flags)

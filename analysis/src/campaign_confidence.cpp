@@ -98,8 +98,9 @@ Estimate mean_estimate(const std::vector<double>& values) {
   return estimate_of(m);
 }
 
-std::vector<PhaseConfidence> phase_confidence(const CampaignFile& file) {
+std::vector<PhaseConfidence> phase_confidence(const CampaignFile& file, std::int64_t trial_limit) {
   const CampaignHeader& header = file.header();
+  const std::int64_t trials = std::min(header.trials, trial_limit);
   std::vector<PhaseAccumulator> phases;
   for (int k = 0; k < header.num_epochs();) {
     PhaseAccumulator phase;
@@ -115,7 +116,7 @@ std::vector<PhaseConfidence> phase_confidence(const CampaignFile& file) {
     }
     phase.all_sum.assign(cells, 0.0);
     phase.all_count.assign(cells, 0.0);
-    phase.result.final_squared_error.assign(static_cast<std::size_t>(header.trials), kNaN);
+    phase.result.final_squared_error.assign(static_cast<std::size_t>(trials), kNaN);
     phases.push_back(std::move(phase));
   }
 
@@ -123,6 +124,7 @@ std::vector<PhaseConfidence> phase_confidence(const CampaignFile& file) {
   std::vector<int> weights(kBootstrapResamples);
   std::vector<double> errors;
   for_each_completed_trial(file, true, [&](const CompletedTrial& t) {
+    if (t.trial >= trials) return;
     for (PhaseAccumulator& phase : phases) {
       if (phase.bootstrapping()) {
         for (int& w : weights) w = poisson_one(engine);
@@ -232,7 +234,7 @@ PairedDifference paired_difference(const std::vector<double>& first, const std::
 }
 
 bool pairs_with(const CampaignHeader& first, const CampaignHeader& other) {
-  return first.seed == other.seed && first.trials == other.trials;
+  return first.seed == other.seed;
 }
 
 }  // namespace uavgeo

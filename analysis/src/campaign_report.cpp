@@ -126,9 +126,6 @@ std::string csv_number(double value) {
   return text;
 }
 
-Estimate plain_number(double value) { return {value, kNaN, kNaN, kNaN}; }
-Estimate count_estimate(std::int64_t count) { return plain_number(static_cast<double>(count)); }
-
 // Labels are file names and study levels, which may hold a comma or a quote:
 // every text field is quoted as RFC 4180 says.
 std::string csv_field(std::string_view text) {
@@ -151,6 +148,9 @@ Estimate waypoint_estimate(const WaypointEstimate& waypoint) {
 }
 
 }  // namespace
+
+Estimate plain_number(double value) { return {value, kNaN, kNaN, kNaN}; }
+Estimate count_estimate(std::int64_t count) { return plain_number(static_cast<double>(count)); }
 
 void write_csv_header(std::ostream& out, const std::vector<std::string>& key_columns) {
   // A study's factor names may hold a comma or a quote; plain names stay bare.
@@ -189,14 +189,6 @@ void write_confidence_csv(const CsvKey& key, const std::vector<PhaseConfidence>&
     write_csv_row(out, key, phase, "final_carried_forward", count_estimate(c.statuses.final_carried_forward));
     write_csv_row(out, key, phase, "final_without_estimate", count_estimate(c.statuses.final_without_estimate));
   }
-}
-
-void write_paired_csv(const CsvKey& key, int phase, const PairedDifference& difference, std::ostream& out) {
-  write_csv_row(out, key, phase, "paired_diff_final_sq_error_m2", difference.difference);
-  write_csv_row(out, key, phase, "paired_p_value", plain_number(difference.p_value));
-  write_csv_row(out, key, phase, "paired_trials", count_estimate(difference.pairs));
-  write_csv_row(out, key, phase, "unpaired_trials_for_same_width",
-                plain_number(difference.unpaired_trials_for_the_same_width));
 }
 
 void write_file_atomically(const std::filesystem::path& path, const std::function<void(std::ostream&)>& write) {

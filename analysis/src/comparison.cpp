@@ -7,6 +7,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "uavgeo/analysis/ranking.hpp"
 #include "uavgeo/core/config_yaml.hpp"
 
 namespace uavgeo {
@@ -122,7 +123,8 @@ CampaignComparison compare_campaign(const CampaignFile& file) {
   const std::vector<std::uint8_t> completed = file.completed();
 
   CampaignComparison comparison;
-  comparison.label = file.path().filename().string();
+  comparison.file_name = file.path().filename().string();
+  comparison.path = file.path().string();
   comparison.mission_name = header.mission_name;
   comparison.sensors = sensors_text(config);
   comparison.uavs = static_cast<int>(config.uavs.size());
@@ -143,22 +145,62 @@ CampaignComparison compare_campaign(const CampaignFile& file) {
   return comparison;
 }
 
-void write_comparison_csv(std::span<const CampaignComparison> campaigns, std::ostream& out) {
-  write_csv_header(out, {"campaign"});
+std::vector<std::string> campaign_labels(std::span<const CampaignComparison> campaigns) {
+  const auto count = [&](auto field, const std::string& value) {
+    return std::ranges::count(campaigns, value, field);
+  };
+  std::vector<std::string> labels;
   for (const CampaignComparison& c : campaigns) {
-    std::vector<PhaseConfidence> phases;
-    for (const PhaseComparison& p : c.phases) phases.push_back(p.confidence);
-    write_confidence_csv({c.label}, phases, out);
+    if (!c.mission_name.empty() && count(&CampaignComparison::mission_name, c.mission_name) == 1) {
+      labels.push_back(c.mission_name);
+    } else if (count(&CampaignComparison::file_name, c.file_name) == 1) {
+      labels.push_back(c.file_name);
+    } else {
+      labels.push_back(c.path);
+    }
   }
-  if (campaigns.empty()) return;
-  const CampaignComparison& first = campaigns.front();
-  for (const CampaignComparison& c : campaigns.subspan(1)) {
-    if (!pairs_with(first.header, c.header)) continue;
-    for (std::size_t p = 0; p < std::min(first.phases.size(), c.phases.size()); ++p) {
-      write_paired_csv({c.label}, static_cast<int>(p),
-                       paired_difference(first.phases[p].confidence.final_squared_error,
-                                         c.phases[p].confidence.final_squared_error),
-                       out);
+  // A name that is another's file name, or one file given twice: the place
+  // on the command line tells them apart.
+  std::vector<std::string> unique = labels;
+  for (std::size_t i = 0; i < labels.size(); ++i) {
+    if (std::ranges::count(labels, labels[i]) > 1) unique[i] += " (" + std::to_string(i + 1) + ")";
+  }
+  return unique;
+}
+
+namespace {
+
+std::vector<std::vector<PhaseConfidence>> confidences(std::span<const CampaignComparison> campaigns) {
+  std::vector<std::vector<PhaseConfidence>> all;
+  for (const CampaignComparison& c : campaigns) {
+    std::vector<PhaseConfidence>& phases = all.emplace_back();
+    for (const PhaseComparison& p : c.phases) phases.push_back(p.confidence);
+  }
+  return all;
+}
+
+std::vector<std::vector<MetricRanking>> rank_campaigns(std::span<const CampaignComparison> campaigns,
+                                                        const std::vector<std::vector<PhaseConfidence>>& phases) {
+  std::vector<RankedCampaign> ranked;
+  for (std::size_t c = 0; c < campaigns.size(); ++c) ranked.push_back({campaigns[c].header.seed, &phases[c]});
+  return rank_phases(ranked);
+}
+
+}  // namespace
+
+void write_comparison_csv(std::span<const CampaignComparison> campaigns, std::ostream& out) {
+  const std::vector<std::string> labels = campaign_labels(campaigns);
+  write_csv_header(out, {"campaign", "versus"});
+  const std::vector<std::vector<PhaseConfidence>> phases = confidences(campaigns);
+  for (std::size_t c = 0; c < campaigns.size(); ++c) write_confidence_csv({labels[c], ""}, phases[c], out);
+  const std::vector<std::vector<MetricRanking>> rankings = rank_campaigns(campaigns, phases);
+  for (std::size_t phase = 0; phase < rankings.size(); ++phase) {
+    for (std::size_t m = 0; m < kRankedMetrics.size(); ++m) {
+      write_ranking_csv(kRankedMetrics[m], static_cast<int>(phase), rankings[phase][m],
+                        [&](std::size_t of, const std::size_t* versus) {
+                          return CsvKey{labels[of], versus ? labels[*versus] : ""};
+                        },
+                        out);
     }
   }
 }
@@ -174,21 +216,6 @@ void print_comparison(std::span<const CampaignComparison> campaigns, std::ostrea
       return c.has_trajectories ? cell(c, p) : std::string("(summary store)");
     };
   };
-  const CampaignComparison* first = campaigns.empty() ? nullptr : &campaigns.front();
-  // Against the first file's same phase, trial by trial (SPEC §16).
-  const auto paired = [first](const CampaignComparison& c, const PhaseComparison& p) -> std::optional<PairedDifference> {
-    if (&c == first || !pairs_with(first->header, c.header)) return std::nullopt;
-    const auto index = static_cast<std::size_t>(&p - c.phases.data());
-    if (index >= first->phases.size()) return std::nullopt;
-    return paired_difference(first->phases[index].confidence.final_squared_error, p.confidence.final_squared_error);
-  };
-  const auto paired_cell = [first, paired](const CampaignComparison& c, auto text) {
-    return [&c, first, paired, text](const PhaseComparison& p) {
-      if (&c == first) return std::string("(reference)");
-      const std::optional<PairedDifference> d = paired(c, p);
-      return d ? text(*d) : std::string("(other seed or trials)");
-    };
-  };
   const std::vector<Row> rows{
       {"final MSE (m^2), +/- SE [95%]", [](auto&, auto& p) { return estimate_text(p.confidence.mse); }},
       {"final RMSE (m) [95%]", [](auto&, auto& p) { return interval_text(p.confidence.rmse); }},
@@ -202,17 +229,6 @@ void print_comparison(std::span<const CampaignComparison> campaigns, std::ostrea
          const StatusCounts& s = p.confidence.statuses;
          return std::to_string(s.final_converged) + "/" + std::to_string(s.final_carried_forward) + "/" +
                 std::to_string(s.final_without_estimate);
-       }},
-      {"paired d final sq. error (m^2) [95%]", [paired_cell](auto& c, auto& p) {
-         return paired_cell(c, [](const PairedDifference& d) {
-           return interval_text(d.difference) + ", p " + formatted("%.2g", d.p_value);
-         })(p);
-       }},
-      {"unpaired trials for that width", [paired_cell](auto& c, auto& p) {
-         return paired_cell(c, [](const PairedDifference& d) {
-           return formatted("%.0f", d.unpaired_trials_for_the_same_width) + " (paired: " + std::to_string(d.pairs) +
-                  ")";
-         })(p);
        }},
       {"waypoints to d_min circle", geometric([](auto& c, auto& p) {
          if (!p.mean_waypoints_to_min_range) return std::string("never");
@@ -239,11 +255,16 @@ void print_comparison(std::span<const CampaignComparison> campaigns, std::ostrea
 
   std::size_t name_width = 0;
   for (const Row& row : rows) name_width = std::max(name_width, std::string(row.name).size());
+  const std::vector<std::string> labels = campaign_labels(campaigns);
   std::vector<std::size_t> widths;
-  for (const CampaignComparison& c : campaigns)
-    widths.push_back(std::max({c.label.size(), c.sensors.size(), std::size_t{12}}));
+  for (std::size_t c = 0; c < campaigns.size(); ++c) {
+    widths.push_back(
+        std::max({labels[c].size(), campaigns[c].file_name.size(), campaigns[c].sensors.size(), std::size_t{12}}));
+  }
   std::size_t phases = 0;
   for (const CampaignComparison& c : campaigns) phases = std::max(phases, c.phases.size());
+  const std::vector<std::vector<PhaseConfidence>> confidence = confidences(campaigns);
+  const std::vector<std::vector<MetricRanking>> rankings = rank_campaigns(campaigns, confidence);
   // Every cell first, so that the columns can be as wide as their widest cell.
   std::vector<std::vector<std::vector<std::string>>> cells(phases);
   for (std::size_t p = 0; p < phases; ++p) {
@@ -258,7 +279,11 @@ void print_comparison(std::span<const CampaignComparison> campaigns, std::ostrea
   }
   const auto pad = [](const std::string& text, std::size_t width) { return text + std::string(width - text.size(), ' '); };
   out << pad("", name_width + 2);
-  for (std::size_t c = 0; c < campaigns.size(); ++c) out << "  " << pad(campaigns[c].label, widths[c]);
+  for (std::size_t c = 0; c < campaigns.size(); ++c) out << "  " << pad(labels[c], widths[c]);
+  out << "\n" << pad("file", name_width + 2);
+  for (std::size_t c = 0; c < campaigns.size(); ++c) out << "  " << pad(campaigns[c].file_name, widths[c]);
+  out << "\n" << pad("seed", name_width + 2);
+  for (std::size_t c = 0; c < campaigns.size(); ++c) out << "  " << pad(std::to_string(campaigns[c].header.seed), widths[c]);
   out << "\n" << pad("trials", name_width + 2);
   for (std::size_t c = 0; c < campaigns.size(); ++c)
     out << "  " << pad(std::to_string(campaigns[c].trials_completed), widths[c]);
@@ -272,6 +297,8 @@ void print_comparison(std::span<const CampaignComparison> campaigns, std::ostrea
       for (std::size_t c = 0; c < campaigns.size(); ++c) out << "  " << pad(cells[p][r][c], widths[c]);
       out << "\n";
     }
+    if (p >= rankings.size()) continue;
+    for (std::size_t m = 0; m < kRankedMetrics.size(); ++m) print_ranking(labels, kRankedMetrics[m], rankings[p][m], "  ", out);
   }
 }
 

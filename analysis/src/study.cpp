@@ -7,6 +7,7 @@
 
 #include "uavgeo/analysis/campaign_cache.hpp"
 #include "uavgeo/analysis/campaign_report.hpp"
+#include "uavgeo/analysis/ranking.hpp"
 #include "uavgeo/core/config_yaml.hpp"
 #include "uavgeo/montecarlo/campaign_file.hpp"
 
@@ -32,13 +33,6 @@ std::filesystem::path point_path(const std::filesystem::path& out_dir, const Stu
   return out_dir / "points" / (point.file_stem + ".h5");
 }
 
-std::size_t baseline_point(const Study& study, std::size_t point, std::size_t factor) {
-  // Points are in odometer order, the last factor fastest.
-  std::size_t stride = 1;
-  for (std::size_t f = study.factors.size(); f-- > factor + 1;) stride *= study.factors[f].levels.size();
-  return point - study.points.at(point).levels.at(factor) * stride;
-}
-
 namespace {
 
 CsvKey point_key(const Study& study, const StudyPoint& point, const std::string& versus) {
@@ -48,24 +42,16 @@ CsvKey point_key(const Study& study, const StudyPoint& point, const std::string&
   return key;
 }
 
-// Each pair once: a point against its twin at each factor's first level.
-template <typename Visit>
-void for_each_pair(const Study& study, Visit visit) {
-  for (std::size_t p = 0; p < study.points.size(); ++p) {
-    for (std::size_t f = 0; f < study.factors.size(); ++f) {
-      if (study.points[p].levels[f] != 0) visit(p, baseline_point(study, p, f));
-    }
-  }
+// Every point ranked per phase and metric. A study's points share one
+// seed, so that every pair is paired trial by trial.
+std::vector<std::vector<MetricRanking>> rank_points(const std::vector<PointStatistics>& points) {
+  std::vector<RankedCampaign> campaigns;
+  for (const PointStatistics& point : points) campaigns.push_back({0, &point});
+  return rank_phases(campaigns);
 }
 
 std::string padded(std::string text, std::size_t width) {
   if (text.size() < width) text.append(width - text.size(), ' ');
-  return text;
-}
-
-std::string p_value_text(double p) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.2g", p);
   return text;
 }
 
@@ -84,16 +70,16 @@ void write_study_csv(const Study& study, const std::vector<PointStatistics>& poi
   write_csv_header(out, columns);
   for (std::size_t p = 0; p < study.points.size(); ++p)
     write_confidence_csv(point_key(study, study.points[p], ""), points.at(p), out);
-  for_each_pair(study, [&](std::size_t point, std::size_t baseline) {
-    const CsvKey key = point_key(study, study.points[point], study.points[baseline].name);
-    const std::size_t phases = std::min(points.at(point).size(), points.at(baseline).size());
-    for (std::size_t phase = 0; phase < phases; ++phase) {
-      write_paired_csv(key, static_cast<int>(phase),
-                       paired_difference(points[baseline][phase].final_squared_error,
-                                         points[point][phase].final_squared_error),
-                       out);
+  const std::vector<std::vector<MetricRanking>> rankings = rank_points(points);
+  for (std::size_t phase = 0; phase < rankings.size(); ++phase) {
+    for (std::size_t m = 0; m < kRankedMetrics.size(); ++m) {
+      write_ranking_csv(kRankedMetrics[m], static_cast<int>(phase), rankings[phase][m],
+                        [&](std::size_t of, const std::size_t* versus) {
+                          return point_key(study, study.points[of], versus ? study.points[*versus].name : "");
+                        },
+                        out);
     }
-  });
+  }
 }
 
 void print_study_report(const Study& study, const std::vector<PointStatistics>& points, std::ostream& out) {
@@ -103,6 +89,9 @@ void print_study_report(const Study& study, const std::vector<PointStatistics>& 
     name_width = std::max(name_width, study.points[p].name.size());
     phases = std::max(phases, points.at(p).size());
   }
+  const std::vector<std::vector<MetricRanking>> rankings = rank_points(points);
+  std::vector<std::string> names;
+  for (const StudyPoint& point : study.points) names.push_back(point.name);
   const std::vector<std::string> headers{"trials", "final RMSE (m) [95%]", "final MSE (m^2) +/- SE [95%]",
                                          "waypoints to RMSE < 100 m [95%]", "last solve converged/carried/none"};
   for (std::size_t phase = 0; phase < phases; ++phase) {
@@ -128,22 +117,7 @@ void print_study_report(const Study& study, const std::vector<PointStatistics>& 
       for (std::size_t i = 0; i < row.size(); ++i) line += "  " + padded(row[i], widths[i]);
       out << line.substr(0, line.find_last_not_of(' ') + 1) << "\n";
     }
-    bool heading = false;
-    for_each_pair(study, [&](std::size_t point, std::size_t baseline) {
-      if (phase >= points[point].size() || phase >= points[baseline].size()) return;
-      if (!heading) {
-        out << "  paired differences of the final squared error, point - baseline (m^2) [95%], p-value, and the "
-               "trials an unpaired comparison would need for that width:\n";
-        heading = true;
-      }
-      const PairedDifference d =
-          paired_difference(points[baseline][phase].final_squared_error, points[point][phase].final_squared_error);
-      char unpaired[32];
-      std::snprintf(unpaired, sizeof unpaired, "%.0f", d.unpaired_trials_for_the_same_width);
-      out << "    " << study.points[point].name << " - " << study.points[baseline].name << ": "
-          << interval_text(d.difference) << ", p " << p_value_text(d.p_value) << ", unpaired " << unpaired
-          << " (paired " << d.pairs << ")\n";
-    });
+    for (std::size_t m = 0; m < kRankedMetrics.size(); ++m) print_ranking(names, kRankedMetrics[m], rankings[phase][m], "  ", out);
   }
 }
 
@@ -179,7 +153,7 @@ StudyResult run_study(const Study& study, const StudyOptions& options, const Mpi
     campaign.progress = options.progress;
     campaign.stop = options.stop;
     campaign.inputs = {study.file, study.base};
-    const CampaignResult run = run_cached_campaign(point.config, campaign, mpi);
+    const CampaignResult run = run_cached_campaign(point.config, campaign, mpi, IfMoreTrials::keep);
     if (run.status != CampaignStatus::completed) {
       result.status = run.status;
       result.signal = run.signal;
@@ -197,7 +171,7 @@ StudyResult run_study(const Study& study, const StudyOptions& options, const Mpi
   }
   try {
     for (const std::filesystem::path& file : result.point_files)
-      result.points.push_back(phase_confidence(CampaignFile::open(file, false)));
+      result.points.push_back(phase_confidence(CampaignFile::open(file, false), options.trials));
     write_file_atomically(options.out_dir / "study.csv",
                           [&](std::ostream& out) { write_study_csv(study, result.points, out); });
     write_file_atomically(options.out_dir / "report.txt",

@@ -134,6 +134,28 @@ TEST_F(CampaignConfidenceTest, EqualsARecomputationFromTheTrials) {
 
 // A phase whose every last solve failed reads as such, not as "N trials with
 // an estimate".
+// Trial n's noise depends on (seed, n) only: the first 25 trials of a
+// 40-trial file are the 25-trial campaign, bootstrap intervals included.
+TEST_F(CampaignConfidenceTest, ATrialLimitGivesTheStatisticsOfTheSmallerCampaign) {
+  write(40, 0, [](TrialRecord&) {});
+  const std::vector<PhaseConfidence> limited = phase_confidence(CampaignFile::open(path_, false), 25);
+  fs::remove(path_);
+  write(25, 0, [](TrialRecord&) {});
+  const std::vector<PhaseConfidence> fresh = phase_confidence(CampaignFile::open(path_, false));
+  ASSERT_EQ(limited.size(), fresh.size());
+  for (std::size_t p = 0; p < fresh.size(); ++p) {
+    EXPECT_EQ(limited[p].trials, 25);
+    EXPECT_EQ(limited[p].final_squared_error, fresh[p].final_squared_error);
+    EXPECT_EQ(limited[p].mse.value, fresh[p].mse.value);
+    EXPECT_EQ(limited[p].mse.standard_error, fresh[p].mse.standard_error);
+    EXPECT_EQ(limited[p].efficiency.value, fresh[p].efficiency.value);
+    EXPECT_EQ(limited[p].nees.value, fresh[p].nees.value);
+    EXPECT_EQ(limited[p].waypoints_to_1km.low, fresh[p].waypoints_to_1km.low);
+    EXPECT_EQ(limited[p].waypoints_to_1km.high, fresh[p].waypoints_to_1km.high);
+    EXPECT_EQ(limited[p].statuses.solves, fresh[p].statuses.solves);
+  }
+}
+
 TEST_F(CampaignConfidenceTest, APhaseWhoseLastSolvesAllFailedSaysSo) {
   const int last_of_phase_0 = config_.emitters[0].waypoints - 1;
   write(6, 0, [&](TrialRecord& r) {

@@ -36,9 +36,9 @@ fs::path scratch_file(const std::string& stem) {
 }
 
 CampaignResult run_small_campaign(const MissionConfig& config, const fs::path& output, std::int64_t trials,
-                                  StoreMode store = StoreMode::full) {
+                                  StoreMode store = StoreMode::full, std::uint64_t seed = 77) {
   CampaignOptions options;
-  options.seed = 77;
+  options.seed = seed;
   options.trials = trials;
   options.threads = 2;
   options.store = store;
@@ -140,31 +140,36 @@ TEST_F(ComparisonTest, NumbersEqualARecomputationFromTheTrials) {
   }
 }
 
-// compare --csv: each campaign's rows, then the paired rows of every later
-// campaign of the same seed and trials, with the numbers paired_difference
-// gives.
-TEST_F(ComparisonTest, CsvHoldsEveryCampaignAndThePairedDifferences) {
+// compare --csv: each campaign's rows, then per phase the ranks and every
+// pair's rows, with the numbers paired_difference gives. One file given
+// twice: its place on the command line tells the two apart.
+TEST_F(ComparisonTest, CsvHoldsEveryCampaignTheRanksAndEveryPair) {
   const CampaignFile file = CampaignFile::open(*path_, false);
   const std::vector<CampaignComparison> campaigns{compare_campaign(file), compare_campaign(file)};
   std::ostringstream out;
   write_comparison_csv(campaigns, out);
   const std::string csv = out.str();
-  EXPECT_EQ(csv.substr(0, csv.find('\n')), "campaign,phase,metric,value,standard_error,ci95_low,ci95_high");
-  std::string label = "\"";  // quoted, as RFC 4180 lets any name be
-  label += path_->filename().string();
-  label += '"';
-  EXPECT_NE(csv.find(label + ",0,final_mse_m2,"), std::string::npos) << csv;
-  EXPECT_NE(csv.find(label + ",1,final_converged,"), std::string::npos) << csv;
-  // A campaign against itself: the difference is exactly 0, p 1.
-  EXPECT_NE(csv.find(label + ",0,paired_diff_final_sq_error_m2,0,0,0,0\n"), std::string::npos) << csv;
-  EXPECT_NE(csv.find(label + ",1,paired_p_value,1,,,\n"), std::string::npos) << csv;
+  EXPECT_EQ(csv.substr(0, csv.find('\n')), "campaign,versus,phase,metric,value,standard_error,ci95_low,ci95_high");
+  // Quoted, as RFC 4180 lets any name be.
+  const std::string first = "\"" + path_->string() + " (1)\"";
+  const std::string second = "\"" + path_->string() + " (2)\"";
+  EXPECT_NE(csv.find(first + ",\"\",0,final_mse_m2,"), std::string::npos) << csv;
+  EXPECT_NE(csv.find(second + ",\"\",1,final_converged,"), std::string::npos) << csv;
+  // A campaign against itself: the difference is exactly 0, p 1, and both rank first.
+  EXPECT_NE(csv.find(second + "," + first + ",0,paired_diff_final_sq_error_m2,0,0,0,0\n"), std::string::npos) << csv;
+  EXPECT_NE(csv.find(second + "," + first + ",1,paired_p_value,1,,,\n"), std::string::npos) << csv;
+  EXPECT_NE(csv.find(second + "," + first + ",1,paired_p_holm,1,,,\n"), std::string::npos) << csv;
+  EXPECT_NE(csv.find(second + "," + first + ",1,paired_trials,6,,,\n"), std::string::npos) << csv;
+  EXPECT_NE(csv.find(second + ",\"\",0,rank_final_sq_error_m2,1,,,\n"), std::string::npos) << csv;
+  EXPECT_NE(csv.find(first + ",\"\",0,best_group_final_sq_error_m2,1,,,\n"), std::string::npos) << csv;
   std::size_t rows = 0;
   for (const char c : csv) rows += c == '\n';
   const std::size_t per_phase = 10 + kEstimatorStatuses.size() + 4;
-  EXPECT_EQ(rows, 1 + 2 * 2 * per_phase + 2 * 4);
+  // Per phase: 2 campaigns' rows, their rank and group, one pair's 5 rows.
+  EXPECT_EQ(rows, 1 + 2 * 2 * per_phase + 2 * (2 * 2 + 5));
 }
 
-TEST_F(ComparisonTest, TableHasAColumnPerCampaignAndEveryRow) {
+TEST_F(ComparisonTest, TableHasAColumnPerCampaignEveryRowAndTheRanking) {
   const CampaignFile file = CampaignFile::open(*path_, false);
   const std::vector<CampaignComparison> campaigns{compare_campaign(file), compare_campaign(file)};
   std::ostringstream out;
@@ -173,16 +178,48 @@ TEST_F(ComparisonTest, TableHasAColumnPerCampaignAndEveryRow) {
   for (const char* row :
        {"final MSE (m^2), +/- SE [95%]", "final RMSE (m) [95%]", "final sqrt(CRLB) (m)", "efficiency CRLB/MSE [95%]",
         "waypoints to RMSE < 1 km [95%]", "waypoints to RMSE < 100 m [95%]", "last solve: converged/carried/none",
-        "paired d final sq. error (m^2) [95%]", "unpaired trials for that width", "waypoints to d_min circle",
-        "final gaps (deg)", "min threat clearance (m)", "min UAV separation (m)", "phase 0", "phase 1"})
+        "waypoints to d_min circle", "final gaps (deg)", "min threat clearance (m)", "min UAV separation (m)",
+        "phase 0", "phase 1", "final squared error (m^2), lower is better", "(best)", "paired on 6 trials"})
     EXPECT_NE(table.find(row), std::string::npos) << row << "\n" << table;
-  const std::string label = path_->filename().string();
   const std::string header = table.substr(0, table.find('\n'));
-  EXPECT_NE(header.find(label, header.find(label) + 1), std::string::npos) << table;
+  EXPECT_NE(header.find(path_->string() + " (1)"), std::string::npos) << table;
+  EXPECT_NE(header.find(path_->string() + " (2)"), std::string::npos) << table;
   EXPECT_NE(table.find(interval_text(campaigns[0].phases[0].confidence.rmse)), std::string::npos) << table;
-  // A campaign against itself: the reference, then an exact zero difference.
-  EXPECT_NE(table.find("(reference)"), std::string::npos) << table;
-  EXPECT_NE(table.find("0.00 [0.00, 0.00], p 1"), std::string::npos) << table;
+  // A campaign against itself: an exact zero difference, and both in the best group.
+  EXPECT_NE(table.find("0.00 [0.00, 0.00], p 1 (Holm 1)"), std::string::npos) << table;
+  EXPECT_NE(table.find("  1 *  "), std::string::npos) << table;
+}
+
+// Columns are named by the mission, the file name where two share a
+// mission; campaigns of one seed but fewer trials pair on the shared
+// trials, those of another seed are compared unpaired, and the table says so.
+TEST_F(ComparisonTest, LabelsAreMissionNamesAndThePairingIsSaid) {
+  const fs::path fewer = scratch_file("fewer"), other_seed = scratch_file("seed"), renamed = scratch_file("renamed");
+  MissionConfig other_name = *config_;
+  other_name.name = "other-mission";
+  ASSERT_EQ(run_small_campaign(*config_, fewer, 4).status, CampaignStatus::completed);
+  ASSERT_EQ(run_small_campaign(*config_, other_seed, 5, StoreMode::full, 78).status, CampaignStatus::completed);
+  ASSERT_EQ(run_small_campaign(other_name, renamed, 6).status, CampaignStatus::completed);
+  const std::vector<CampaignComparison> campaigns{
+      compare_campaign(CampaignFile::open(*path_, false)), compare_campaign(CampaignFile::open(fewer, false)),
+      compare_campaign(CampaignFile::open(other_seed, false)), compare_campaign(CampaignFile::open(renamed, false))};
+  EXPECT_EQ(campaign_labels(campaigns),
+            (std::vector<std::string>{path_->filename().string(), fewer.filename().string(),
+                                      other_seed.filename().string(), "other-mission"}));
+  std::ostringstream out;
+  print_comparison(campaigns, out);
+  const std::string table = out.str();
+  const std::string a = path_->filename().string(), b = fewer.filename().string(), c = other_seed.filename().string();
+  EXPECT_NE(table.find(b + " - " + a + ": "), std::string::npos) << table;
+  EXPECT_NE(table.find("paired on the 4 shared trials"), std::string::npos) << table;
+  EXPECT_NE(table.find(c + " - " + a + ": "), std::string::npos) << table;
+  EXPECT_NE(table.find("unpaired (Welch: other seeds), 5 and 6 trials"), std::string::npos) << table;
+  EXPECT_NE(table.find("other-mission - " + a + ": "), std::string::npos) << table;
+  std::ostringstream csv;
+  write_comparison_csv(campaigns, csv);
+  EXPECT_NE(csv.str().find("\"" + c + "\",\"" + a + "\",0,welch_diff_final_sq_error_m2,"), std::string::npos);
+  EXPECT_NE(csv.str().find("\"" + b + "\",\"" + a + "\",0,paired_trials,4,,,"), std::string::npos);
+  for (const fs::path& path : {fewer, other_seed, renamed}) fs::remove(path);
 }
 
 TEST_F(ComparisonTest, SeparationRowShowsTheClosestPairOverTrialsAndTheMeanOfEachTrialsClosest) {

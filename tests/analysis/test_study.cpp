@@ -1,6 +1,8 @@
-// `uavgeo study` (SPEC §16) end to end: the grid run as campaign files,
-// study.csv against a recomputation from those files, reuse, resume after
-// an interruption, and the command line's refusals.
+// `uavgeo study` (SPEC §16, §23) end to end: the grid run as campaign
+// files, study.csv (every pair, Holm, ranks) against a recomputation from
+// those files, reuse (of more trials too), resume after an interruption, and
+// the command line's refusals.
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -122,15 +124,6 @@ class StudyTest : public ::testing::Test {
   fs::path scratch_;
 };
 
-TEST_F(StudyTest, BaselineIsTheTwinAtTheFactorsFirstLevel) {
-  const Study study = load();
-  ASSERT_EQ(study.points.size(), 4u);  // (aoa_only, hybrid) x (0, 10)
-  EXPECT_EQ(baseline_point(study, 3, 0), 1u);  // hybrid,10 -> aoa_only,10
-  EXPECT_EQ(baseline_point(study, 3, 1), 2u);  // hybrid,10 -> hybrid,0
-  EXPECT_EQ(baseline_point(study, 1, 1), 0u);
-  EXPECT_EQ(baseline_point(study, 2, 0), 0u);
-}
-
 TEST_F(StudyTest, StudyCsvEqualsARecomputationFromThePointFiles) {
   const Study study = load();
   const StudyResult result = run_study(study, options(scratch_ / "out"), MpiSession());
@@ -148,6 +141,10 @@ TEST_F(StudyTest, StudyCsvEqualsARecomputationFromThePointFiles) {
   ASSERT_FALSE(rows.empty());
   EXPECT_EQ(rows[0], (std::vector<std::string>{"point", "mix", "beta", "versus", "phase", "metric", "value",
                                                 "standard_error", "ci95_low", "ci95_high"}));
+  std::map<std::string, std::size_t> index_of;
+  for (std::size_t p = 0; p < study.points.size(); ++p) index_of[study.points[p].name] = p;
+  std::map<std::pair<std::size_t, std::string>, double> p_values, holm;  // (phase, "point|versus")
+  std::map<std::size_t, std::map<std::string, int>> ranks, best_group;  // phase -> point
   int mse_rows = 0, paired_rows = 0;
   for (std::size_t r = 1; r < rows.size(); ++r) {
     const std::vector<std::string>& row = rows[r];
@@ -172,17 +169,46 @@ TEST_F(StudyTest, StudyCsvEqualsARecomputationFromThePointFiles) {
         differences.push_back(errors[point][phase][n] - errors[versus][phase][n]);
       EXPECT_NEAR(std::stod(row[6]), mean_of_finite(differences), 1e-9 * std::abs(std::stod(row[6])) + 1e-15)
           << point << " vs " << versus;
-      // The baseline differs in one factor, which is at its first level there.
-      const bool mix_differs = versus.find("mix=" + row[1] + ",") == std::string::npos;
-      const bool beta_differs = !versus.ends_with(",beta=" + row[2]);
-      EXPECT_NE(mix_differs, beta_differs) << point << " vs " << versus;
-      EXPECT_TRUE(!mix_differs || versus.starts_with("mix=aoa_only,")) << versus;
-      EXPECT_TRUE(!beta_differs || versus.ends_with(",beta=0")) << versus;
+      // Each pair once: the point after versus in the study's order.
+      EXPECT_LT(index_of.at(versus), index_of.at(point)) << point << " vs " << versus;
     }
+    if (metric == "paired_p_value") p_values[{phase, point + "|" + row[3]}] = std::stod(row[6]);
+    if (metric == "paired_p_holm") holm[{phase, point + "|" + row[3]}] = std::stod(row[6]);
+    if (metric == "rank_final_sq_error_m2") {
+      EXPECT_TRUE(row[3].empty());
+      ranks[phase][point] = std::stoi(row[6]);
+    }
+    if (metric == "best_group_final_sq_error_m2") best_group[phase][point] = std::stoi(row[6]);
   }
   EXPECT_EQ(mse_rows, 4 * 2);  // 4 points x 2 phases
-  // aoa_only,10 and hybrid,0 have one baseline each, hybrid,10 two: 4 pairs x 2 phases.
-  EXPECT_EQ(paired_rows, 4 * 2);
+  EXPECT_EQ(paired_rows, 6 * 2);  // every pair of 4 points, 2 phases
+  ASSERT_EQ(p_values.size(), 12u);
+  ASSERT_EQ(holm.size(), 12u);
+  for (std::size_t phase = 0; phase < 2; ++phase) {
+    // Holm over the phase's 6 pairs, recomputed: the k-th smallest p times
+    // (7 - k), never below the one before, at most 1.
+    std::vector<std::pair<double, std::string>> sorted;
+    for (const auto& [key, p] : p_values)
+      if (key.first == phase) sorted.emplace_back(p, key.second);
+    std::sort(sorted.begin(), sorted.end());
+    double running = 0.0;
+    for (std::size_t k = 0; k < sorted.size(); ++k) {
+      running = std::max(running, std::min(1.0, static_cast<double>(6 - k) * sorted[k].first));
+      EXPECT_NEAR((holm[{phase, sorted[k].second}]), running, 1e-12) << sorted[k].second;
+    }
+    // Ranks follow the MSE, lowest first; the best is in its own group.
+    ASSERT_EQ(ranks[phase].size(), 4u);
+    for (const auto& [a, rank_a] : ranks[phase]) {
+      for (const auto& [b, rank_b] : ranks[phase]) {
+        if (mean_of_finite(errors[a][phase]) < mean_of_finite(errors[b][phase])) {
+          EXPECT_LT(rank_a, rank_b) << a << " " << b;
+        }
+      }
+      if (rank_a == 1) {
+        EXPECT_EQ(best_group[phase][a], 1) << a;
+      }
+    }
+  }
 }
 
 TEST_F(StudyTest, ASecondRunReusesEveryPointFile) {
@@ -207,6 +233,31 @@ TEST_F(StudyTest, MoreTrialsGrowThePointFilesIntoAFreshRunsResult) {
   ASSERT_EQ(run_study(study, more, MpiSession()).status, CampaignStatus::completed);
   EXPECT_EQ(CampaignFile::open(point_path(scratch_ / "grown", study.points[0]), false).header().trials, 9);
   EXPECT_EQ(testing::read_text(scratch_ / "grown" / "study.csv"), testing::read_text(scratch_ / "fresh" / "study.csv"));
+}
+
+// Nothing finished is thrown away: a study asked for fewer trials than its
+// point files hold keeps them byte for byte and uses their first trials,
+// which are exactly the smaller campaign's.
+TEST_F(StudyTest, FewerTrialsReuseThePointFilesFirstTrialsAndKeepTheFiles) {
+  const std::string study = study_file().string();
+  const std::string kept = (scratch_ / "kept").string();
+  ASSERT_EQ(uavgeo({"study", study, "--out", kept, "--trials", "30", "--threads", "2"}).exit_code, 0);
+  const Study loaded = load();
+  std::vector<std::string> bytes;
+  for (const StudyPoint& point : loaded.points) bytes.push_back(testing::read_text(point_path(kept, point)));
+
+  const auto fewer = uavgeo({"study", study, "--out", kept, "--trials", "20", "--threads", "2"});
+  ASSERT_EQ(fewer.exit_code, 0) << fewer.err;
+  EXPECT_NE(fewer.err.find("holds 30 trials of this campaign: kept as it is, reusing the first 20 of 30"),
+            std::string::npos)
+      << fewer.err;
+  for (std::size_t p = 0; p < loaded.points.size(); ++p)
+    EXPECT_EQ(testing::read_text(point_path(kept, loaded.points[p])), bytes[p]) << loaded.points[p].name;
+
+  const std::string fresh = (scratch_ / "fresh").string();
+  ASSERT_EQ(uavgeo({"study", study, "--out", fresh, "--trials", "20", "--threads", "2"}).exit_code, 0);
+  EXPECT_EQ(testing::read_text(fs::path(kept) / "study.csv"), testing::read_text(fs::path(fresh) / "study.csv"));
+  EXPECT_EQ(testing::read_text(fs::path(kept) / "report.txt"), testing::read_text(fs::path(fresh) / "report.txt"));
 }
 
 TEST_F(StudyTest, AnInterruptedStudyGoesOnWhereItStoppedAndEqualsAnUninterruptedOne) {

@@ -17,6 +17,7 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <vector>
 
@@ -81,8 +82,12 @@ struct PhaseConfidence {
   std::vector<double> final_squared_error;
 };
 
-// One entry per phase, in phase order, from every completed trial.
-std::vector<PhaseConfidence> phase_confidence(const CampaignFile& file);
+// One entry per phase, in phase order, from every completed trial of the
+// first `trial_limit` (all by default). Trial n's noise depends on (seed, n)
+// only, so the first N trials of a larger file are exactly an N-trial
+// campaign: a study asked for fewer trials than a point holds uses them.
+std::vector<PhaseConfidence> phase_confidence(const CampaignFile& file,
+                                              std::int64_t trial_limit = std::numeric_limits<std::int64_t>::max());
 
 // Other − first of the per-trial final squared errors, over the trials both
 // have (SPEC §16), with a two-sided p-value of "no difference" (normal
@@ -96,7 +101,9 @@ struct PairedDifference {
 };
 PairedDifference paired_difference(const std::vector<double>& first, const std::vector<double>& other);
 
-// Whether two campaigns pair trial by trial: the same seed and trial count.
+// Whether two campaigns pair trial by trial: the same seed, so that trial n
+// of the one saw the noise of trial n of the other. Of different trial
+// counts they pair on their shared trials (the first of the smaller count).
 bool pairs_with(const CampaignHeader& first, const CampaignHeader& other);
 
 }  // namespace uavgeo

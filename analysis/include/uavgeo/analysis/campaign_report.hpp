@@ -66,14 +66,15 @@ std::string waypoint_interval_text(const WaypointEstimate& waypoint);
 // mean is over as its interval), waypoints_to_rmse_1km,
 // waypoints_to_rmse_100m, solves_<status> for every
 // EstimatorStatus, solves_carried_forward, final_converged,
-// final_carried_forward, final_without_estimate; and for a paired
-// difference paired_diff_final_sq_error_m2 (other − first), paired_p_value,
-// paired_trials, unpaired_trials_for_same_width.
+// final_carried_forward, final_without_estimate; and the ranks and pairs of
+// write_ranking_csv (ranking.hpp).
 using CsvKey = std::vector<std::string>;
 void write_csv_header(std::ostream& out, const std::vector<std::string>& key_columns);
 void write_csv_row(std::ostream& out, const CsvKey& key, int phase, std::string_view metric, const Estimate& estimate);
+// A row's value without a standard error or interval: a number, a count.
+Estimate plain_number(double value);
+Estimate count_estimate(std::int64_t count);
 void write_confidence_csv(const CsvKey& key, const std::vector<PhaseConfidence>& phases, std::ostream& out);
-void write_paired_csv(const CsvKey& key, int phase, const PairedDifference& difference, std::ostream& out);
 // Writes `write(stream)` to `path` through path.partial and a rename, so
 // that `path` never holds half a table; throws std::runtime_error naming the
 // file when it cannot.

@@ -1,7 +1,8 @@
 // `uavgeo compare` (SPEC §10, §16): what a user needs to set sensor mixes and
 // planner settings side by side, per phase, from campaign files alone, each
-// statistic with its standard error or 95 % interval, and against the first
-// file the paired differences that campaigns of one seed allow.
+// statistic with its standard error or 95 % interval, and per phase the
+// campaigns ranked, with every pair's difference (ranking.hpp): paired
+// for campaigns of one seed, on their shared trials, Welch's otherwise.
 #pragma once
 
 #include <cstdint>
@@ -34,7 +35,8 @@ struct PhaseComparison {
 };
 
 struct CampaignComparison {
-  std::string label;  // the file name
+  std::string file_name;
+  std::string path;  // as given
   std::string mission_name;
   std::string sensors;  // e.g. "3 x aoa+tdoa", from the stored config
   int uavs = 0;  // U, from the stored config
@@ -48,13 +50,21 @@ struct CampaignComparison {
 // the stored config does not parse.
 CampaignComparison compare_campaign(const CampaignFile& file);
 
-// The side-by-side table: one column per campaign, one block of rows per phase.
+// What names each campaign in the table and the CSV: its mission name, the
+// file name where two campaigns share one, the path where two files share
+// that, and its place on the command line where they are still not unique.
+std::vector<std::string> campaign_labels(std::span<const CampaignComparison> campaigns);
+
+// The side-by-side table: one column per campaign (named by
+// campaign_labels, with its file, seed, trials and sensors below), one block
+// of rows per phase, each ending with the ranking of print_ranking.
 void print_comparison(std::span<const CampaignComparison> campaigns, std::ostream& out);
 
-// `compare --csv`: every campaign's rows as summary's (write_confidence_csv),
-// then for each campaign after the first that pairs with it, per phase,
-// paired_diff_final_sq_error_m2 (other − first), paired_p_value,
-// paired_trials and unpaired_trials_for_same_width.
+// `compare --csv`: columns campaign and versus (campaign_labels); every
+// campaign's rows as summary's (write_confidence_csv) with versus empty,
+// then per phase and ranked metric the ranks and every pair's difference
+// (write_ranking_csv: campaign − versus, campaign after versus on the
+// command line).
 void write_comparison_csv(std::span<const CampaignComparison> campaigns, std::ostream& out);
 
 // Why `compare --paths` cannot draw trial `trial` of `file` (its store mode

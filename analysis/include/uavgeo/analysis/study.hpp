@@ -4,8 +4,10 @@
 // DIR/study.csv, DIR/report.txt and one plot per factor in DIR/plots.
 //
 // A point's file is reused when it holds the same campaign, finished when
-// interrupted, and replaced when it is another (run_cached_campaign), so a
-// study grows a factor level or re-plots without rerunning what it has.
+// interrupted, grown when it holds fewer trials, kept when it holds more (the
+// study then uses its first N), and replaced when it is another
+// (run_cached_campaign), so a study grows a factor level or re-plots without
+// rerunning what it has, and never throws finished trials away.
 #pragma once
 
 #include <cstddef>
@@ -58,20 +60,17 @@ int exit_status(const StudyResult& result);
 
 std::filesystem::path point_path(const std::filesystem::path& out_dir, const StudyPoint& point);
 
-// The point that has `point`'s levels except factor `factor`'s first: what
-// a paired difference compares it with.
-std::size_t baseline_point(const Study& study, std::size_t point, std::size_t factor);
-
 // study.csv: the rows of write_confidence_csv for every point, keyed by
 // point, one column per factor (its level) and `versus`, empty for them;
-// then, for every point and every factor at a level other than its first,
-// the paired difference against baseline_point (write_paired_csv), with
-// `versus` naming that point.
+// then per phase and ranked metric (ranking.hpp) each point's rank and best
+// group, and every pair's difference (point − versus, point after versus in
+// the study's order), with `versus` naming the other point
+// (write_ranking_csv).
 void write_study_csv(const Study& study, const std::vector<PointStatistics>& points, std::ostream& out);
 
 // What `uavgeo study` prints: per phase, each point's final RMSE and MSE,
-// time to 100 m and last solves, with their intervals, then the paired
-// differences.
+// time to 100 m and last solves, with their intervals, then per ranked
+// metric the points best first and every pair's difference (print_ranking).
 void print_study_report(const Study& study, const std::vector<PointStatistics>& points, std::ostream& out);
 
 // Runs every point (every rank calls it; rank 0 writes the tables and draws).
