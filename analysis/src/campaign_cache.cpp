@@ -52,7 +52,8 @@ std::int64_t trials_to_run(const MissionConfig& config, const CampaignOptions& o
     const std::int64_t interrupted = trials_of_this_campaign(partial_path(options.output), expected);
     const std::int64_t held = std::max(finished, interrupted);
     if (held > trials && options.progress != nullptr) {
-      std::fprintf(options.progress, "uavgeo: %s holds %lld trials of this campaign: %s, reusing the first %lld of %lld\n",
+      std::fprintf(options.progress,
+                   "uavgeo: %s holds %lld trials of this campaign: %s, reusing the first %lld of %lld\n",
                    options.output.string().c_str(), static_cast<long long>(held),
                    finished == held ? "kept as it is" : "finishing its interrupted run rather than discarding it",
                    static_cast<long long>(options.trials), static_cast<long long>(held));

@@ -11,15 +11,15 @@
 #include <string>
 
 namespace uavgeo {
-namespace {
 
-// NaN is a statistic with no trial to count.
 std::string format(const char* pattern, double value) {
   if (std::isnan(value)) return "n/a";
   char text[64];
   std::snprintf(text, sizeof text, pattern, value);
   return text;
 }
+
+namespace {
 
 // Where some estimates have no finite CRLB (the FIM at the truth is
 // singular), the CRLB and efficiency are over the others.

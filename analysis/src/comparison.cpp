@@ -283,7 +283,8 @@ void print_comparison(std::span<const CampaignComparison> campaigns, std::ostrea
   out << "\n" << pad("file", name_width + 2);
   for (std::size_t c = 0; c < campaigns.size(); ++c) out << "  " << pad(campaigns[c].file_name, widths[c]);
   out << "\n" << pad("seed", name_width + 2);
-  for (std::size_t c = 0; c < campaigns.size(); ++c) out << "  " << pad(std::to_string(campaigns[c].header.seed), widths[c]);
+  for (std::size_t c = 0; c < campaigns.size(); ++c)
+    out << "  " << pad(std::to_string(campaigns[c].header.seed), widths[c]);
   out << "\n" << pad("trials", name_width + 2);
   for (std::size_t c = 0; c < campaigns.size(); ++c)
     out << "  " << pad(std::to_string(campaigns[c].trials_completed), widths[c]);
@@ -298,7 +299,8 @@ void print_comparison(std::span<const CampaignComparison> campaigns, std::ostrea
       out << "\n";
     }
     if (p >= rankings.size()) continue;
-    for (std::size_t m = 0; m < kRankedMetrics.size(); ++m) print_ranking(labels, kRankedMetrics[m], rankings[p][m], "  ", out);
+    for (std::size_t m = 0; m < kRankedMetrics.size(); ++m)
+      print_ranking(labels, "campaign", kRankedMetrics[m], rankings[p][m], "  ", out);
   }
 }
 

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <numeric>
 
 #include <boost/math/distributions/students_t.hpp>
@@ -29,26 +28,19 @@ MetricDifference paired(const std::vector<double>& of, const std::vector<double>
 
 Estimate negated(const Estimate& e) { return {-e.value, e.standard_error, -e.high, -e.low}; }
 
-std::string formatted(const char* pattern, double value) {
-  if (std::isnan(value)) return "n/a";
-  char text[64];
-  std::snprintf(text, sizeof text, pattern, value);
-  return text;
-}
-
 // "0.0025 (Holm 0.01)"
 std::string p_text(const MetricDifference& d) {
-  return formatted("%.2g", d.p_value) + " (Holm " + formatted("%.2g", d.p_holm) + ")";
+  return format("%.2g", d.p_value) + " (Holm " + format("%.2g", d.p_holm) + ")";
 }
 
 std::string method_text(const MetricDifference& d) {
   if (d.pairing == Pairing::welch) {
     return "unpaired (Welch: other seeds), " + std::to_string(d.trials_of) + " and " +
-           std::to_string(d.trials_versus) + " trials, df " + formatted("%.1f", d.welch_df);
+           std::to_string(d.trials_versus) + " trials, df " + format("%.1f", d.welch_df);
   }
   return std::string("paired on ") + (d.shared_trials_only ? "the " : "") + std::to_string(d.pairs) +
          (d.shared_trials_only ? " shared" : "") + " trials, unpaired " +
-         formatted("%.0f", d.unpaired_trials_for_the_same_width) + " for that width";
+         format("%.0f", d.unpaired_trials_for_the_same_width) + " for that width";
 }
 
 std::string padded(std::string text, std::size_t width) {
@@ -184,19 +176,19 @@ std::vector<std::vector<MetricRanking>> rank_phases(std::span<const RankedCampai
   return rankings;
 }
 
-void print_ranking(std::span<const std::string> names, const RankedMetric& metric, const MetricRanking& ranking,
-                   std::string_view indent, std::ostream& out) {
+void print_ranking(std::span<const std::string> names, std::string_view noun, const RankedMetric& metric,
+                   const MetricRanking& ranking, std::string_view indent, std::ostream& out) {
   const std::string unit(metric.unit);
   out << indent << metric.label << " (" << unit << "), " << (metric.better == Better::lower ? "lower" : "higher")
       << " is better; * = not significantly different from the best (Holm-adjusted p >= "
-      << formatted("%g", kRankingAlpha) << " over the " << ranking.family << " pairs)\n";
+      << format("%g", kRankingAlpha) << " over the " << ranking.family << " pairs)\n";
   std::vector<std::vector<std::string>> rows{
-      {"rank", "", "mean (" + unit + ") [95%]", "- best (" + unit + ") [95%]", "p (Holm)"}};
+      {"rank", std::string(noun), "mean (" + unit + ") [95%]", "- best (" + unit + ") [95%]", "p (Holm)"}};
   const std::size_t best = ranking.order.empty() ? 0 : ranking.order.front();
   for (const std::size_t c : ranking.order) {
-    std::vector<std::string> row{ranking.rank[c] > 0 ? std::to_string(ranking.rank[c]) + (ranking.with_best[c] ? " *" : "")
-                                                     : "-",
-                                 names[c], interval_text(ranking.means[c])};
+    const std::string rank =
+        ranking.rank[c] > 0 ? std::to_string(ranking.rank[c]) + (ranking.with_best[c] ? " *" : "") : "-";
+    std::vector<std::string> row{rank, names[c], interval_text(ranking.means[c])};
     if (ranking.rank[c] == 0) {
       row.insert(row.end(), {"", ""});
     } else if (c == best) {

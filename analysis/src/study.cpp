@@ -117,7 +117,8 @@ void print_study_report(const Study& study, const std::vector<PointStatistics>& 
       for (std::size_t i = 0; i < row.size(); ++i) line += "  " + padded(row[i], widths[i]);
       out << line.substr(0, line.find_last_not_of(' ') + 1) << "\n";
     }
-    for (std::size_t m = 0; m < kRankedMetrics.size(); ++m) print_ranking(names, kRankedMetrics[m], rankings[phase][m], "  ", out);
+    for (std::size_t m = 0; m < kRankedMetrics.size(); ++m)
+      print_ranking(names, "point", kRankedMetrics[m], rankings[phase][m], "  ", out);
   }
 }
 

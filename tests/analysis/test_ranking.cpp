@@ -113,8 +113,9 @@ TEST(Ranking, OneSeedOfOtherTrialCountsPairsOnTheSharedTrialsAndOtherSeedsAreWel
 
   std::ostringstream text;
   const std::vector<std::string> names{"a", "b", "c"};
-  print_ranking(names, kRankedMetrics[0], r, "  ", text);
+  print_ranking(names, "campaign", kRankedMetrics[0], r, "  ", text);
   EXPECT_NE(text.str().find("b - a: "), std::string::npos) << text.str();
+  EXPECT_NE(text.str().find("rank  campaign"), std::string::npos) << text.str();
   EXPECT_NE(text.str().find("paired on the 20 shared trials"), std::string::npos) << text.str();
   EXPECT_NE(text.str().find("unpaired (Welch: other seeds), 20 and 30 trials"), std::string::npos) << text.str();
 

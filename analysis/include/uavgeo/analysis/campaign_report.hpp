@@ -43,6 +43,9 @@ std::optional<int> waypoints_until_below(const std::vector<double>& rmse, int fi
 
 std::vector<PhaseSummary> summarize_phases(const CampaignHeader& header, const EpochStatistics& statistics);
 
+// One number by a printf pattern; "n/a" for NaN, a statistic with no trial
+// to count.
+std::string format(const char* pattern, double value);
 // "1.33 +/- 0.0620 [1.21, 1.45]" and "1.15 [1.10, 1.20]": three significant
 // digits; "n/a" where no trial counts.
 std::string estimate_text(const Estimate& estimate);

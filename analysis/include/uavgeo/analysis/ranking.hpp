@@ -116,9 +116,10 @@ std::vector<std::vector<MetricRanking>> rank_phases(std::span<const RankedCampai
 
 // The ranked table of one metric and phase: rank (with * for the best
 // group), name, mean [95%], difference from the best [95%] and its p-value
-// (Holm); then every pair's difference. Each line starts with `indent`.
-void print_ranking(std::span<const std::string> names, const RankedMetric& metric, const MetricRanking& ranking,
-                   std::string_view indent, std::ostream& out);
+// (Holm); then every pair's difference. `noun` heads the names' column
+// ("point", "campaign"); each line starts with `indent`.
+void print_ranking(std::span<const std::string> names, std::string_view noun, const RankedMetric& metric,
+                   const MetricRanking& ranking, std::string_view indent, std::ostream& out);
 
 // Its CSV rows (SPEC §16): per candidate rank_<key> and best_group_<key>
 // (1 or 0), keyed by key(c, nullptr); per pair the difference rows, keyed
