@@ -181,7 +181,8 @@ void print_ranking(std::span<const std::string> names, std::string_view noun, co
   const std::string unit(metric.unit);
   out << indent << metric.label << " (" << unit << "), " << (metric.better == Better::lower ? "lower" : "higher")
       << " is better; * = not significantly different from the best (Holm-adjusted p >= "
-      << format("%g", kRankingAlpha) << " over the " << ranking.family << " pairs)\n";
+      << format("%g", kRankingAlpha) << " over the " << ranking.family << (ranking.family == 1 ? " pair" : " pairs")
+      << ")\n";
   std::vector<std::vector<std::string>> rows{
       {"rank", std::string(noun), "mean (" + unit + ") [95%]", "- best (" + unit + ") [95%]", "p (Holm)"}};
   const std::size_t best = ranking.order.empty() ? 0 : ranking.order.front();
