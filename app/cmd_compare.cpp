@@ -81,7 +81,9 @@ int run_compare_command(const CompareArguments& arguments) {
 
 void register_compare(CLI::App& app) {
   auto arguments = std::make_shared<CompareArguments>();
-  CLI::App* compare = app.add_subcommand("compare", "Side-by-side table of several campaigns (sensor mixes, beta, kappa)");
+  CLI::App* compare = app.add_subcommand("compare",
+                                         "Side-by-side table of several campaigns (sensor mixes, beta, kappa), "
+                                         "ranked per phase with every pair's difference");
   compare->add_option("files", arguments->files, "Campaign files (HDF5)")->required();
   compare->add_option("--plot", arguments->plot, "Also draw the overlaid MSE curves into this PNG/PDF file")
       ->check(kFigureFile);

@@ -233,8 +233,4 @@ PairedDifference paired_difference(const std::vector<double>& first, const std::
   return result;
 }
 
-bool pairs_with(const CampaignHeader& first, const CampaignHeader& other) {
-  return first.seed == other.seed;
-}
-
 }  // namespace uavgeo

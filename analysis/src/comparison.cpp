@@ -193,16 +193,11 @@ void write_comparison_csv(std::span<const CampaignComparison> campaigns, std::os
   write_csv_header(out, {"campaign", "versus"});
   const std::vector<std::vector<PhaseConfidence>> phases = confidences(campaigns);
   for (std::size_t c = 0; c < campaigns.size(); ++c) write_confidence_csv({labels[c], ""}, phases[c], out);
-  const std::vector<std::vector<MetricRanking>> rankings = rank_campaigns(campaigns, phases);
-  for (std::size_t phase = 0; phase < rankings.size(); ++phase) {
-    for (std::size_t m = 0; m < kRankedMetrics.size(); ++m) {
-      write_ranking_csv(kRankedMetrics[m], static_cast<int>(phase), rankings[phase][m],
-                        [&](std::size_t of, const std::size_t* versus) {
-                          return CsvKey{labels[of], versus ? labels[*versus] : ""};
-                        },
-                        out);
-    }
-  }
+  write_rankings_csv(rank_campaigns(campaigns, phases),
+                     [&](std::size_t of, const std::size_t* versus) {
+                       return CsvKey{labels[of], versus ? labels[*versus] : ""};
+                     },
+                     out);
 }
 
 void print_comparison(std::span<const CampaignComparison> campaigns, std::ostream& out) {

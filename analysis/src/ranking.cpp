@@ -246,4 +246,13 @@ void write_ranking_csv(const RankedMetric& metric, int phase, const MetricRankin
   }
 }
 
+void write_rankings_csv(const std::vector<std::vector<MetricRanking>>& rankings,
+                        const std::function<CsvKey(std::size_t of, const std::size_t* versus)>& key,
+                        std::ostream& out) {
+  for (std::size_t phase = 0; phase < rankings.size(); ++phase) {
+    for (std::size_t m = 0; m < kRankedMetrics.size(); ++m)
+      write_ranking_csv(kRankedMetrics[m], static_cast<int>(phase), rankings[phase][m], key, out);
+  }
+}
+
 }  // namespace uavgeo

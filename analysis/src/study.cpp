@@ -70,16 +70,11 @@ void write_study_csv(const Study& study, const std::vector<PointStatistics>& poi
   write_csv_header(out, columns);
   for (std::size_t p = 0; p < study.points.size(); ++p)
     write_confidence_csv(point_key(study, study.points[p], ""), points.at(p), out);
-  const std::vector<std::vector<MetricRanking>> rankings = rank_points(points);
-  for (std::size_t phase = 0; phase < rankings.size(); ++phase) {
-    for (std::size_t m = 0; m < kRankedMetrics.size(); ++m) {
-      write_ranking_csv(kRankedMetrics[m], static_cast<int>(phase), rankings[phase][m],
-                        [&](std::size_t of, const std::size_t* versus) {
-                          return point_key(study, study.points[of], versus ? study.points[*versus].name : "");
-                        },
-                        out);
-    }
-  }
+  write_rankings_csv(rank_points(points),
+                     [&](std::size_t of, const std::size_t* versus) {
+                       return point_key(study, study.points[of], versus ? study.points[*versus].name : "");
+                     },
+                     out);
 }
 
 void print_study_report(const Study& study, const std::vector<PointStatistics>& points, std::ostream& out) {

@@ -124,6 +124,34 @@ class StudyTest : public ::testing::Test {
   fs::path scratch_;
 };
 
+// study_plots.py's documented rules: a logarithmic y axis for a decade, or
+// for neighbours a linear axis would merge; differences from the best point
+// read from either direction of a pair's row.
+TEST_F(StudyTest, PlotsUseTheirLogAxisRuleAndDifferFromTheBest) {
+  const std::string script = R"(
+import sys
+sys.path.insert(0, sys.argv[1])
+from study_plots import uses_log_axis, differences_from_best, PAIRED
+assert uses_log_axis([0.045, 0.047, 2.4])      # a decade: 4.5 and 4.7 cm beside 2.4 m
+assert uses_log_axis([1.0, 1.01, 5.0])         # merged on a linear axis, apart on a log one
+assert not uses_log_axis([1.0, 2.0, 3.0])
+assert not uses_log_axis([-1.0, 5.0])          # not all positive
+assert not uses_log_axis([2.0, 2.0])
+row = lambda point, versus, value, low, high: {"phase": 0, "metric": PAIRED[0], "point": point,
+                                               "versus": versus, "value": value, "low": low, "high": high}
+table = [row("b", "a", 2.0, 1.0, 3.0), row("c", "b", -1.0, -1.5, -0.5), row("c", "a", 1.0, 0.5, 1.5)]
+d = differences_from_best(table, 0, "b")
+assert d["a"] == (-2.0, -3.0, -1.0), d
+assert d["c"] == (-1.0, -1.5, -0.5), d
+assert d["b"][0] == 0.0, d
+print("ok")
+)";
+  const fs::path scripts = fs::path(UAVGEO_PLOTTER).parent_path();
+  const auto run = testing::run_process({"/usr/bin/python3", "-c", script, scripts.string()}, scratch_);
+  EXPECT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_EQ(run.out, "ok\n") << run.err;
+}
+
 TEST_F(StudyTest, StudyCsvEqualsARecomputationFromThePointFiles) {
   const Study study = load();
   const StudyResult result = run_study(study, options(scratch_ / "out"), MpiSession());

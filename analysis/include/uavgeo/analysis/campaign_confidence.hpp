@@ -101,9 +101,4 @@ struct PairedDifference {
 };
 PairedDifference paired_difference(const std::vector<double>& first, const std::vector<double>& other);
 
-// Whether two campaigns pair trial by trial: the same seed, so that trial n
-// of the one saw the noise of trial n of the other. Of different trial
-// counts they pair on their shared trials (the first of the smaller count).
-bool pairs_with(const CampaignHeader& first, const CampaignHeader& other);
-
 }  // namespace uavgeo

@@ -41,7 +41,7 @@ struct CampaignComparison {
   std::string sensors;  // e.g. "3 x aoa+tdoa", from the stored config
   int uavs = 0;  // U, from the stored config
   std::int64_t trials_completed = 0;
-  CampaignHeader header;  // its seed and trial count say whether it pairs with another
+  CampaignHeader header;  // its seed says whether it pairs with another (ranking.hpp)
   bool has_trajectories = false;
   std::vector<PhaseComparison> phases;
 };

@@ -131,5 +131,9 @@ void print_ranking(std::span<const std::string> names, std::string_view noun, co
 void write_ranking_csv(const RankedMetric& metric, int phase, const MetricRanking& ranking,
                        const std::function<CsvKey(std::size_t of, const std::size_t* versus)>& key,
                        std::ostream& out);
+// write_ranking_csv of every phase and metric of rank_phases.
+void write_rankings_csv(const std::vector<std::vector<MetricRanking>>& rankings,
+                        const std::function<CsvKey(std::size_t of, const std::size_t* versus)>& key,
+                        std::ostream& out);
 
 }  // namespace uavgeo
