@@ -43,6 +43,9 @@ std::optional<int> waypoints_until_below(const std::vector<double>& rmse, int fi
 
 std::vector<PhaseSummary> summarize_phases(const CampaignHeader& header, const EpochStatistics& statistics);
 
+// One number by a printf pattern; "n/a" for NaN, a statistic with no trial
+// to count.
+std::string format(const char* pattern, double value);
 // "1.33 +/- 0.0620 [1.21, 1.45]" and "1.15 [1.10, 1.20]": three significant
 // digits; "n/a" where no trial counts.
 std::string estimate_text(const Estimate& estimate);
@@ -66,14 +69,15 @@ std::string waypoint_interval_text(const WaypointEstimate& waypoint);
 // mean is over as its interval), waypoints_to_rmse_1km,
 // waypoints_to_rmse_100m, solves_<status> for every
 // EstimatorStatus, solves_carried_forward, final_converged,
-// final_carried_forward, final_without_estimate; and for a paired
-// difference paired_diff_final_sq_error_m2 (other − first), paired_p_value,
-// paired_trials, unpaired_trials_for_same_width.
+// final_carried_forward, final_without_estimate; and the ranks and pairs of
+// write_ranking_csv (ranking.hpp).
 using CsvKey = std::vector<std::string>;
 void write_csv_header(std::ostream& out, const std::vector<std::string>& key_columns);
 void write_csv_row(std::ostream& out, const CsvKey& key, int phase, std::string_view metric, const Estimate& estimate);
+// A row's value without a standard error or interval: a number, a count.
+Estimate plain_number(double value);
+Estimate count_estimate(std::int64_t count);
 void write_confidence_csv(const CsvKey& key, const std::vector<PhaseConfidence>& phases, std::ostream& out);
-void write_paired_csv(const CsvKey& key, int phase, const PairedDifference& difference, std::ostream& out);
 // Writes `write(stream)` to `path` through path.partial and a rename, so
 // that `path` never holds half a table; throws std::runtime_error naming the
 // file when it cannot.
