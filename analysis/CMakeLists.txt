@@ -7,8 +7,8 @@ add_library(uavgeo_analysis
   src/campaign_cache.cpp
   src/comparison.cpp
   src/figures.cpp
-  src/mission_metrics.cpp
   src/plotter.cpp
+  src/safety_confidence.cpp
   src/study.cpp
 )
 add_library(uavgeo::analysis ALIAS uavgeo_analysis)

@@ -16,6 +16,7 @@ add_library(uavgeo_core
   src/planner.cpp
   src/mission.cpp
   src/trial_record.cpp
+  src/mission_metrics.cpp
 )
 add_library(uavgeo::core ALIAS uavgeo_core)
 target_include_directories(uavgeo_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

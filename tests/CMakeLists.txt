@@ -67,7 +67,8 @@ add_dependencies(test_montecarlo_sensor_mixes uavgeo)  # runs the executable
 uavgeo_add_test(test_montecarlo_statistics SOURCES montecarlo/test_campaign_statistics.cpp LIBS uavgeo::montecarlo LABELS slow)
 add_dependencies(test_montecarlo_statistics uavgeo)  # runs the executable
 uavgeo_add_test(test_analysis SOURCES analysis/test_campaign_confidence.cpp analysis/test_comparison.cpp analysis/test_figures.cpp
-  analysis/test_mission_metrics.cpp analysis/test_study.cpp LIBS uavgeo::analysis uavgeo::estimators HDF5::HDF5)
+  analysis/test_mission_metrics.cpp analysis/test_safety_confidence.cpp analysis/test_study.cpp
+  LIBS uavgeo::analysis uavgeo::estimators HDF5::HDF5)
 target_compile_definitions(test_analysis PRIVATE UAVGEO_PLOTTER="${PROJECT_SOURCE_DIR}/analysis/python/plot_figures.py")
 add_dependencies(test_analysis uavgeo)
 # Issue 15 item 6: the Python reader against the files and statistics of the app.

@@ -20,6 +20,10 @@ METRICS = [
     ("final_rmse_m", "final RMSE (m)"),
     ("efficiency", "efficiency CRLB/MSE"),
     ("waypoints_to_rmse_100m", "waypoints to RMSE < 100 m"),
+    # The mission metrics (safety_confidence.hpp); threat 0's clearance stands for the threats.
+    ("min_threat_clearance_m_threat0", "min clearance to threat 0 (m)"),
+    ("min_uav_separation_m", "min UAV separation (m)"),
+    ("waypoints_to_min_range", "waypoints to the d_min circle"),
 ]
 PAIRED = ("paired_diff_final_sq_error_m2", "paired d final sq. error (m$^2$)\nvs first level")
 COLOURS = ["tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown", "tab:pink", "tab:grey"]

@@ -9,8 +9,12 @@
 open_campaign reads every group with h5py into one xarray.Dataset each, with
 the dimensions SPEC §17 names (trial, epoch, position_epoch for the K+1
 positions, uav, repeat, slot, emitter, threat, axis, axis_col; bound for the
-low/high of a NEES band, column for x, y, kappa of a threat) and units
-and long_name on every variable. Files of format 6 and older carry no
+low/high of a NEES band, column for x, y, kappa of a threat; phase for the
+mission metrics of format 8, /trials/min_threat_clearance [trial, phase,
+threat], min_uav_separation and waypoints_to_min_range [trial, phase],
+final_gaps [trial, phase, uav]) and units and long_name on every variable
+but /trials/measurements of slots of different units, which has no units
+(CF's units are one unit) and the coordinate slot_units instead. Files of format 6 and older carry no
 dimension scales, so the names come from the layout documented in
 montecarlo/include/uavgeo/montecarlo/campaign_file.hpp; a dimension scale or
 a units/long_name attribute the file has takes precedence.
@@ -73,6 +77,10 @@ LAYOUT = {
                        "the estimator's own covariance of the estimate of epoch k"),
         "estimator_status": (("trial", "epoch"), "1", "estimator status code of epoch k (codes in attribute codes)"),
         "estimator_iterations": (("trial", "epoch"), "1", "solver iterations spent on epoch k"),
+        "min_threat_clearance": (("trial", "phase", "threat"), "m", "smallest UAV distance to the threat in the phase"),
+        "min_uav_separation": (("trial", "phase"), "m", "smallest distance between two UAVs in the phase"),
+        "waypoints_to_min_range": (("trial", "phase"), "1", "first waypoint of the phase within d_min; -1 never"),
+        "final_gaps": (("trial", "phase", "uav"), "degree", "angular gaps about the emitter at the phase's end"),
         "completed": (("trial",), "1", "1 once every dataset of the trial is written"),
     },
     "summary": {
@@ -222,8 +230,12 @@ def _slot_coordinates(source, trials, format_version):
         raise CampaignFileError(f"{source}: /trials/measurements has {trials.sizes['slot']} slots but its "
                                 f"attributes name {names} in {units}")
     trials = trials.assign_coords(slot=names, slot_units=("slot", units))
-    if trials.measurements.attrs["units"] is None:
-        trials.measurements.attrs["units"] = units[0] if len(set(units)) == 1 else "per slot: slot_units"
+    # One unit, or none: format 7 wrote "rad, s" for mixed slots, which is no
+    # CF unit; slot_units says each slot's.
+    if len(set(units)) == 1:
+        trials.measurements.attrs["units"] = units[0]
+    else:
+        trials.measurements.attrs.pop("units", None)
     return trials
 
 
@@ -391,9 +403,32 @@ def _waypoints_until_below(rmse, threshold):
     return float(last_above[-1] + 2) if len(last_above) else 1.0
 
 
+def _mission_metric_rows(trials, p, row):
+    """Phase p's rows of the mission metrics (safety_confidence.cpp), from the datasets of format 8."""
+    def stat(metric, values, smallest=False):
+        values = np.asarray(values, dtype=float)
+        row(p, metric, *_estimate(*_mean(values, np.isfinite(values))))
+        if smallest:
+            kept = values[~np.isnan(values)]
+            row(p, "smallest_" + metric, kept.min() if kept.size else np.nan)
+
+    if "min_threat_clearance" in trials:
+        clearance = trials.min_threat_clearance.isel(phase=p).transpose("trial", "threat").values
+        for t in range(clearance.shape[1]):
+            stat(f"min_threat_clearance_m_threat{t}", clearance[:, t], smallest=True)
+    stat("min_uav_separation_m", trials.min_uav_separation.isel(phase=p).values, smallest=True)
+    waypoints = trials.waypoints_to_min_range.isel(phase=p).values
+    stat("waypoints_to_min_range", np.where(waypoints >= 0, waypoints, np.nan))
+    stat("fraction_reaching_min_range", (waypoints >= 0).astype(float))
+    gaps = trials.final_gaps.isel(phase=p).transpose("trial", "uav").values
+    for j in range(gaps.shape[1]):
+        stat(f"final_gap_deg_{j}", gaps[:, j])
+
+
 def phase_statistics(campaign):
     """Per phase, what `uavgeo summary --csv` writes (campaign_confidence.cpp), as a pandas DataFrame with columns
-    phase, metric, value, standard_error, ci95_low, ci95_high; the waypoint rows without their bootstrap interval."""
+    phase, metric, value, standard_error, ci95_low, ci95_high; the waypoint rows without their bootstrap interval,
+    the mission metrics only from a file of format 8 (the app computes an older full file's from its positions)."""
     estimate, crlb, covariance, status, truth = _arrays(campaign)
     deviation = estimate - truth
     error = (deviation * deviation).sum(axis=-1)
@@ -453,4 +488,6 @@ def phase_statistics(campaign):
         row(p, "final_converged", converged.sum())
         row(p, "final_carried_forward", (~converged & final).sum())
         row(p, "final_without_estimate", (~converged & ~final).sum())
+        if "min_uav_separation" in campaign.trials:
+            _mission_metric_rows(_completed(campaign), p, row)
     return pd.DataFrame(rows, columns=["phase", "metric", "value", "standard_error", "ci95_low", "ci95_high"])

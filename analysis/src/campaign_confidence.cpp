@@ -203,6 +203,8 @@ std::vector<PhaseConfidence> phase_confidence(const CampaignFile& file) {
     out.waypoints_to_100m = waypoint_estimate(phase, 100.0);
     results.push_back(std::move(out));
   }
+  std::vector<PhaseSafety> safety = safety_confidence(file);
+  for (std::size_t p = 0; p < results.size(); ++p) results[p].safety = std::move(safety[p]);
   return results;
 }
 

@@ -188,6 +188,7 @@ void write_confidence_csv(const CsvKey& key, const std::vector<PhaseConfidence>&
     write_csv_row(out, key, phase, "final_converged", count_estimate(c.statuses.final_converged));
     write_csv_row(out, key, phase, "final_carried_forward", count_estimate(c.statuses.final_carried_forward));
     write_csv_row(out, key, phase, "final_without_estimate", count_estimate(c.statuses.final_without_estimate));
+    write_safety_csv(key, phase, c.safety, out);
   }
 }
 
@@ -299,6 +300,7 @@ void print_campaign_report(const CampaignFile& file, const std::vector<PhaseConf
     out << "  RMSE < 1 km " << time_to_accuracy(c.waypoints_to_1km, header, phase.first_epoch) << "\n";
     out << "  RMSE < 100 m " << time_to_accuracy(c.waypoints_to_100m, header, phase.first_epoch) << "\n";
     out << "  solves " << solve_counts(c.statuses) << "\n";
+    print_safety_report(c.safety, out);
   }
 }
 

@@ -21,46 +21,20 @@ MissionConfig stored_config(const CampaignFile& file) {
   return *loaded.config;
 }
 
-void add_trajectory_metrics(const CampaignFile& file, const MissionGeometry& geometry,
-                            std::vector<PhaseComparison>& phases) {
-  const std::vector<std::uint8_t> completed = file.completed();
-  std::vector<double> waypoint_sums(phases.size(), 0.0);
-  std::vector<std::vector<double>> gap_sums(phases.size());
-  std::vector<double> separation_sums(phases.size(), 0.0);
-  std::vector<double> separation_mins(phases.size(), std::numeric_limits<double>::infinity());
-  std::int64_t trials = 0;
-  TrialRecord record;
-  for (std::size_t n = 0; n < completed.size(); ++n) {
-    if (!completed[n]) continue;
-    file.read_trial(static_cast<std::int64_t>(n), record);
-    ++trials;
-    for (std::size_t p = 0; p < phases.size(); ++p) {
-      const int phase = static_cast<int>(p);
-      if (const auto w = waypoints_to_min_range(geometry, record, phase)) {
-        waypoint_sums[p] += *w;
-        ++phases[p].trials_reaching_min_range;
-      }
-      const std::vector<double> gaps = final_angular_gaps_deg(geometry, record, phase);
-      gap_sums[p].resize(gaps.size(), 0.0);
-      for (std::size_t g = 0; g < gaps.size(); ++g) gap_sums[p][g] += gaps[g];
-      phases[p].min_threat_clearance.resize(geometry.threats.size(), std::numeric_limits<double>::infinity());
-      for (std::size_t t = 0; t < geometry.threats.size(); ++t) {
-        phases[p].min_threat_clearance[t] =
-            std::min(phases[p].min_threat_clearance[t], min_threat_clearance(geometry, record, phase, geometry.threats[t]));
-      }
-      const double separation = min_pairwise_distance(geometry, record, phase);
-      separation_sums[p] += separation;
-      // A trial without its positions leaves no minimum over all of them; std::min would skip it.
-      separation_mins[p] = std::isnan(separation) ? separation : std::min(separation_mins[p], separation);
-    }
-  }
-  for (std::size_t p = 0; p < phases.size() && trials > 0; ++p) {
-    if (phases[p].trials_reaching_min_range > 0)
-      phases[p].mean_waypoints_to_min_range = waypoint_sums[p] / static_cast<double>(phases[p].trials_reaching_min_range);
-    for (double& sum : gap_sums[p]) sum /= static_cast<double>(trials);
-    phases[p].mean_final_gaps_deg = gap_sums[p];
-    phases[p].min_uav_separation = separation_mins[p];
-    phases[p].mean_min_uav_separation = separation_sums[p] / static_cast<double>(trials);
+// The geometric rows, from the mission metrics phase_confidence() read
+// (safety_confidence.hpp): stored per trial, so in every store mode.
+void add_mission_metrics(std::vector<PhaseComparison>& phases) {
+  for (PhaseComparison& p : phases) {
+    const PhaseSafety& safety = p.confidence.safety;
+    if (safety.trials == 0) continue;
+    p.trials_reaching_min_range = std::ranges::count(safety.reaches_min_range.per_trial, 1.0);
+    if (p.trials_reaching_min_range > 0) p.mean_waypoints_to_min_range = safety.waypoints_to_min_range.mean.value;
+    for (const SafetyMetric& clearance : safety.threat_clearance) p.min_threat_clearance.push_back(clearance.smallest);
+    for (const SafetyMetric& gap : safety.final_gaps) p.mean_final_gaps_deg.push_back(gap.mean.value);
+    p.min_uav_separation = safety.uav_separation.smallest;
+    // One UAV's +inf has no mean of finite values, and is its own mean.
+    p.mean_min_uav_separation =
+        std::isinf(p.min_uav_separation) ? p.min_uav_separation : safety.uav_separation.mean.value;
   }
 }
 
@@ -117,7 +91,6 @@ std::string sensors_text(const MissionConfig& config) {
 
 CampaignComparison compare_campaign(const CampaignFile& file) {
   const MissionConfig config = stored_config(file);
-  const MissionGeometry geometry = MissionGeometry::from_config(config);
   const CampaignHeader& header = file.header();
   const std::vector<std::uint8_t> completed = file.completed();
 
@@ -128,7 +101,7 @@ CampaignComparison compare_campaign(const CampaignFile& file) {
   comparison.uavs = static_cast<int>(config.uavs.size());
   comparison.trials_completed = std::count(completed.begin(), completed.end(), std::uint8_t{1});
   comparison.header = header;
-  comparison.has_trajectories = header.store == StoreMode::full;
+  comparison.has_trajectories = file.has_mission_metrics();
   const std::optional<EpochStatistics> stored = file.statistics();
   const EpochStatistics statistics = stored ? *stored : compute_epoch_statistics(file);
   std::vector<PhaseConfidence> confidence = phase_confidence(file);
@@ -139,7 +112,7 @@ CampaignComparison compare_campaign(const CampaignFile& file) {
     phase.confidence = std::move(confidence.at(p));
     comparison.phases.push_back(std::move(phase));
   }
-  if (comparison.has_trajectories) add_trajectory_metrics(file, geometry, comparison.phases);
+  if (comparison.has_trajectories) add_mission_metrics(comparison.phases);
   return comparison;
 }
 

@@ -51,7 +51,9 @@ std::vector<SensorSet> MissionConfig::sensor_layout() const {
 TrialSizes MissionConfig::trial_sizes() const {
   TrialSizes sizes{.uavs = static_cast<std::int64_t>(uavs.size()),
                    .repeats = measurements_per_waypoint,
-                   .slots = static_cast<std::int64_t>(sensor_kinds_present().size())};
+                   .slots = static_cast<std::int64_t>(sensor_kinds_present().size()),
+                   .phases = static_cast<std::int64_t>(emitters.size()),
+                   .threats = static_cast<std::int64_t>(threats.size())};
   for (const EmitterConfig& emitter : emitters) sizes.epochs += emitter.waypoints;
   return sizes;
 }

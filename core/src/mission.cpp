@@ -165,8 +165,7 @@ void MissionRunner::estimate_epoch(int epoch, std::span<const Vec2> positions, s
 bool MissionRunner::run(const TrialNoise& noise, TrialRecord& record, StopToken stop) {
   const int uavs = static_cast<int>(config_.uavs.size());
   const int epochs = schedule_.num_epochs();
-  const SensorSuite& sensors = simulator_.suite();
-  record.resize(epochs, uavs, config_.measurements_per_waypoint, sensors.num_slots());
+  record.resize(config_.trial_sizes());
   positions_.resize(config_.uavs.size());
   std::transform(config_.uavs.begin(), config_.uavs.end(), positions_.begin(),
                  [](const UavConfig& uav) { return uav.position; });
@@ -228,7 +227,7 @@ void MissionRunner::reestimate(const TrialRecord& stored, TrialRecord& record) {
       stored.slots != slots) {
     throw std::logic_error("MissionRunner::reestimate: the record is not of this mission");
   }
-  record.resize(epochs, uavs, stored.repeats, slots);
+  record.resize(config_.trial_sizes());
   record.uav_positions = stored.uav_positions;
   record.measurements = stored.measurements;
   record.projected = stored.projected;

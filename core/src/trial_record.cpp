@@ -4,12 +4,14 @@
 
 namespace uavgeo {
 
-void TrialRecord::resize(int epochs, int uavs, int measurements_per_waypoint, int measurement_slots) {
-  num_epochs = epochs;
-  num_uavs = uavs;
-  repeats = measurements_per_waypoint;
-  slots = measurement_slots;
-  for (const TrialField& field : kTrialFields) field.resize(*this, static_cast<std::size_t>(field.row_values(sizes())));
+void TrialRecord::resize(const TrialSizes& sizes) {
+  num_epochs = static_cast<int>(sizes.epochs);
+  num_uavs = static_cast<int>(sizes.uavs);
+  repeats = static_cast<int>(sizes.repeats);
+  slots = static_cast<int>(sizes.slots);
+  phases = static_cast<int>(sizes.phases);
+  threats = static_cast<int>(sizes.threats);
+  for (const TrialField& field : kTrialFields) field.resize(*this, static_cast<std::size_t>(field.row_values(sizes)));
 }
 
 std::uint64_t trial_record_bytes(const TrialSizes& sizes) {

@@ -17,6 +17,7 @@
 
 #include "uavgeo/core/config_yaml.hpp"
 #include "uavgeo/core/estimator.hpp"
+#include "uavgeo/core/mission_metrics.hpp"
 #include "uavgeo/core/planner.hpp"
 #include "uavgeo/core/random.hpp"
 #include "uavgeo/montecarlo/campaign_lock.hpp"
@@ -104,6 +105,12 @@ constexpr std::array<TrialDatasetSpec, kTrialFieldCount> kTrialDatasets{{
     // -1 marks a trial not run: no estimator status has that code.
     {kTrialFields[kEstimatorStatus], -1.0, false, 1},
     {kTrialFields[kEstimatorIterations], 0.0, false, 1},
+    // The mission metrics: all a --store summary file keeps of the
+    // trajectories, so kept by both modes.
+    {kTrialFields[kMinThreatClearance], kNaN, false, 8},
+    {kTrialFields[kMinUavSeparation], kNaN, false, 8},
+    {kTrialFields[kWaypointsToMinRange], static_cast<double>(kNeverReachedMinRange), false, 8},
+    {kTrialFields[kFinalGaps], kNaN, false, 8},
 }};
 constexpr bool datasets_follow_fields() {
   for (std::size_t d = 0; d < kTrialFieldCount; ++d)
@@ -114,11 +121,10 @@ static_assert(datasets_follow_fields());
 
 // The file's dimensions besides the record's (kTrialDimNames), by their
 // SPEC §17 names; the meaning is each dimension scale's long_name.
-enum class CampaignDim : std::uint8_t { trial, emitter, threat, column, bound };
-constexpr EnumNames<CampaignDim, 5> kCampaignDimNames{{
+enum class CampaignDim : std::uint8_t { trial, emitter, column, bound };
+constexpr EnumNames<CampaignDim, 4> kCampaignDimNames{{
     {CampaignDim::trial, "trial", "trial index n; its noise is a function of (seed, n) alone"},
     {CampaignDim::emitter, "emitter", "emitter index, in config order: phase e measures emitter e"},
-    {CampaignDim::threat, "threat", "threat index, in config order"},
     {CampaignDim::column, "column", "column of /truth/threats: x, y, kappa"},
     {CampaignDim::bound, "bound", "end of a band: 0 low, 1 high"},
 }};
@@ -133,8 +139,11 @@ static_assert(dimension_names_are_distinct());
 constexpr std::string_view dim(TrialDim d) { return to_string(d); }
 constexpr std::string_view dim(CampaignDim d) { return name_of(kCampaignDimNames, d); }
 
-bool is_stored(const TrialDatasetSpec& spec, StoreMode store, int format_version) {
-  return (store == StoreMode::full || !spec.full_only) && format_version >= spec.first_format;
+// A mission without threats has no /trials/min_threat_clearance: HDF5
+// cannot chunk an empty row, and a row of nothing has nothing to keep.
+bool is_stored(const TrialDatasetSpec& spec, const CampaignHeader& header, int format_version) {
+  return (header.store == StoreMode::full || !spec.full_only) && format_version >= spec.first_format &&
+         spec.row_values(header.trial_sizes()) > 0;
 }
 
 std::string dataset_path(const TrialDatasetSpec& spec) {
@@ -161,13 +170,13 @@ std::vector<std::string> slot_units(std::span<const SensorKind> slots) {
 }
 
 // The units attribute of /trials/measurements: its slots' unit where they
-// share one, else each slot's in slot order (as the attribute slot_units).
-std::string measurement_units(std::span<const SensorKind> slots) {
+// share one. Slots of different units have none, because no one UDUNITS
+// string says "rad, s" (CF); the attribute slot_units gives each slot's.
+std::optional<std::string> measurement_units(std::span<const SensorKind> slots) {
   std::vector<std::string> units = slot_units(slots);
-  if (std::ranges::adjacent_find(units, std::not_equal_to<>()) == units.end()) return units.empty() ? "1" : units[0];
-  std::string joined;
-  for (const std::string& unit : units) joined += (joined.empty() ? "" : ", ") + unit;
-  return joined;
+  if (units.empty()) return "1";
+  if (std::ranges::adjacent_find(units, std::not_equal_to<>()) != units.end()) return std::nullopt;
+  return units[0];
 }
 
 std::string list_text(const std::vector<std::string>& items) {
@@ -179,7 +188,9 @@ std::string list_text(const std::vector<std::string>& items) {
 // The sizes of `header`'s records; `stored_slots`: how many measurement
 // slots the file has (the header's in the current format).
 TrialSizes trial_sizes(const CampaignHeader& header, std::size_t stored_slots) {
-  return {header.num_epochs(), header.num_uavs, header.repeats, static_cast<std::int64_t>(stored_slots)};
+  TrialSizes sizes = header.trial_sizes();
+  sizes.slots = static_cast<std::int64_t>(stored_slots);
+  return sizes;
 }
 
 std::vector<hsize_t> trial_dims(const TrialDatasetSpec& spec, const CampaignHeader& header, std::size_t stored_slots) {
@@ -317,8 +328,8 @@ void check_truth(const std::filesystem::path& path, const CampaignHeader& header
 
 // The resolved /config says again what the header and the datasets say;
 // `compare` takes the mission's geometry from it, so the two must agree.
-// Returns the measurement slots the config gives a trial record.
-std::vector<SensorKind> check_config(const std::filesystem::path& path, const CampaignHeader& header) {
+// Returns the config.
+MissionConfig check_config(const std::filesystem::path& path, const CampaignHeader& header) {
   const ConfigLoadResult loaded = parse_mission_config(header.config_yaml, path.string() + ":/config");
   if (!loaded.ok()) refuse(path, "/config does not parse: " + loaded.errors.front().format());
   const MissionConfig& config = *loaded.config;
@@ -367,7 +378,7 @@ std::vector<SensorKind> check_config(const std::filesystem::path& path, const Ca
                        point_text({configured.position.x(), configured.position.y(), configured.kappa}));
     }
   }
-  return config.sensor_kinds_present();
+  return config;
 }
 
 // The index in a per-trial dataset of element `offset` of trial `trial`'s
@@ -479,7 +490,7 @@ std::string resume_mismatch(const CampaignHeader& stored, const CampaignHeader& 
 std::vector<std::string> stored_trial_datasets(const CampaignHeader& header) {
   std::vector<std::string> paths;
   for (const TrialDatasetSpec& spec : kTrialDatasets)
-    if (is_stored(spec, header.store, header.format_version)) paths.push_back(dataset_path(spec));
+    if (is_stored(spec, header, header.format_version)) paths.push_back(dataset_path(spec));
   return paths;
 }
 
@@ -542,6 +553,21 @@ std::string element_words(const TrialDatasetSpec& spec, const CampaignHeader& he
   return words;
 }
 
+// The epoch a difference at `index` of `spec` first shows in: its epoch, or
+// for a metric of a phase, s(last + 1) of the phase, the last position it
+// is computed from, so that a changed position, not the metric it carries
+// on into, is the cause reported.
+hsize_t difference_epoch(const CampaignHeader& header, const TrialDatasetSpec& spec, std::span<const hsize_t> index) {
+  if (spec.dims[0] != TrialDim::phase) return index[1];
+  const auto phase = static_cast<std::int32_t>(index[1]);
+  return static_cast<hsize_t>(std::ranges::count_if(header.epochs.phase, [phase](std::int32_t p) { return p <= phase; }));
+}
+hsize_t difference_epoch(const CampaignHeader& header, const TrialDifference& difference) {
+  const auto spec = std::ranges::find(kTrialDatasets, difference.dataset, dataset_path);
+  const std::vector<hsize_t> index(difference.index.begin(), difference.index.end());
+  return difference_epoch(header, *spec, index);
+}
+
 }  // namespace
 
 TrialComparison compare_trial_rows(const CampaignHeader& header, std::int64_t trial, const TrialRecord& a,
@@ -571,7 +597,9 @@ TrialComparison compare_trial_rows(const CampaignHeader& header, std::int64_t tr
     const std::vector<hsize_t> dims = trial_dims(spec, header);
     const std::vector<hsize_t> index =
         element_index(std::span<const hsize_t>(dims).subspan(1), trial, static_cast<hsize_t>(at / size));
-    if (comparison.first && comparison.first->index[1] <= index[1]) continue;
+    if (comparison.first && difference_epoch(header, *comparison.first) <= difference_epoch(header, spec, index)) {
+      continue;
+    }
     comparison.first = TrialDifference{.dataset = path,
                                        .index = std::vector<std::uint64_t>(index.begin(), index.end()),
                                        .element = element_words(spec, header, index),
@@ -584,7 +612,7 @@ TrialComparison compare_trial_rows(const CampaignHeader& header, std::int64_t tr
 struct TrialEncoder::Impl {
   explicit Impl(const CampaignHeader& header) : filter(kDeflateLevel) {
     for (std::size_t d = 0; d < kTrialFieldCount; ++d) {
-      if (!is_stored(kTrialDatasets[d], header.store, kCampaignFormatVersion)) continue;
+      if (!is_stored(kTrialDatasets[d], header, kCampaignFormatVersion)) continue;
       stored.push_back(d);
       row_bytes.push_back(row_byte_count(kTrialDatasets[d], header));
     }
@@ -626,6 +654,8 @@ struct CampaignFile::Impl {
   std::vector<std::int64_t> unmarked;
   std::optional<TrialEncoder> encoder;  // for write_trial(TrialRecord)
   EncodedTrial encoded;
+  // Set where read_trial() computes the mission metrics from the positions.
+  std::optional<MissionGeometry> geometry;
 
   bool full() const { return header.store == StoreMode::full; }
   std::int64_t epochs() const { return header.num_epochs(); }
@@ -635,9 +665,10 @@ struct CampaignFile::Impl {
 
   void write_header();
   void create_dimensions();
-  // units and long_name (netCDF-4, CF), and the dimension scales of its axes.
-  void describe(const h5::Handle& dataset, const std::vector<std::string_view>& dims, std::string_view units,
-                std::string_view long_name);
+  // units (none for a quantity of no one unit) and long_name (netCDF-4,
+  // CF), and the dimension scales of its axes.
+  void describe(const h5::Handle& dataset, const std::vector<std::string_view>& dims,
+                const std::optional<std::string_view>& units, std::string_view long_name);
   void create_trial_datasets();
   // The measurement slots /trials/measurements has: the header's, or [aoa,
   // scan] in formats 1 and 2.
@@ -652,6 +683,12 @@ struct CampaignFile::Impl {
   void open_trial_datasets();
   void check_slot_attributes(const h5::Handle& measurements) const;
   void read_measurements(hsize_t row, std::vector<double>& out) const;
+  // Trial `trial`'s row of dataset `d` into `record` (sized already); the
+  // fill value where the file lacks the dataset.
+  void read_row(TrialFieldId d, std::int64_t trial, TrialRecord& record) const;
+  // Computes an older file's mission metrics from the positions read, or
+  // checks a newer file's.
+  void finish_mission_metrics(std::int64_t trial, TrialRecord& record) const;
   // Rows [first, first + count) of a [N,K,2,2] dataset, [count·K] matrices.
   void read_matrices(TrialFieldId dataset, std::int64_t first, std::int64_t count, std::vector<Mat2>& out) const;
   std::optional<EpochStatistics> read_statistics() const;
@@ -667,17 +704,22 @@ void CampaignFile::Impl::create_dimensions() {
     dimensions.emplace_back(entry.name, std::move(scale));
   };
   const auto campaign_dim = [](CampaignDim d) { return *find_name(kCampaignDimNames, d); };
+  const auto trial_dim = [&](TrialDim d) { add(*find_name(kTrialDimNames, d), sizes.extent(d)); };
+  // In format 7's order, which numbered them (_Netcdf4Dimid); phase, added
+  // by format 8, last.
   add(campaign_dim(CampaignDim::trial), header.trials);
-  for (const EnumName<TrialDim>& d : kTrialDimNames) add(d, sizes.extent(d.value));
+  for (const EnumName<TrialDim>& d : kTrialDimNames)
+    if (d.value != TrialDim::phase && d.value != TrialDim::threat) trial_dim(d.value);
   add(campaign_dim(CampaignDim::emitter), static_cast<std::int64_t>(header.emitters.size()));
-  add(campaign_dim(CampaignDim::threat), static_cast<std::int64_t>(header.threats.size()));
+  trial_dim(TrialDim::threat);
   add(campaign_dim(CampaignDim::column), 3);
   add(campaign_dim(CampaignDim::bound), 2);
+  trial_dim(TrialDim::phase);
 }
 
 void CampaignFile::Impl::describe(const h5::Handle& dataset, const std::vector<std::string_view>& dims,
-                                  std::string_view units, std::string_view long_name) {
-  h5::write_attribute(dataset, "units", units);
+                                  const std::optional<std::string_view>& units, std::string_view long_name) {
+  if (units) h5::write_attribute(dataset, "units", *units);
   h5::write_attribute(dataset, "long_name", long_name);
   unsigned axis = 0;
   for (const std::string_view name : dims) {
@@ -742,7 +784,7 @@ void CampaignFile::Impl::write_header() {
   const std::array<hsize_t, 2> threat_dims{header.threats.size(), 3};
   h5::Handle threat_set = h5::write_dataset<double>(truth, "threats", threat_dims, as_span(threats));
   h5::write_attribute(threat_set, "columns", "x (m), y (m), kappa (m)");
-  describe(threat_set, {dim(CampaignDim::threat), dim(CampaignDim::column)}, "m",
+  describe(threat_set, {dim(TrialDim::threat), dim(CampaignDim::column)}, "m",
            "threats: position x, y and the soft constraint's range kappa");
 }
 
@@ -773,7 +815,7 @@ void CampaignFile::Impl::create_trial_datasets() {
   h5::write_scalar_attribute<std::int32_t>(trials_group, "uavs", header.num_uavs);
   h5::write_scalar_attribute<std::int32_t>(trials_group, "measurements_per_waypoint", header.repeats);
   for (std::size_t d = 0; d < kTrialFieldCount; ++d) {
-    if (is_stored(kTrialDatasets[d], header.store, kCampaignFormatVersion)) {
+    if (is_stored(kTrialDatasets[d], header, kCampaignFormatVersion)) {
       datasets[d] = create_trial_dataset(trials_group, kTrialDatasets[d], trial_dims(kTrialDatasets[d], header));
     }
   }
@@ -782,8 +824,9 @@ void CampaignFile::Impl::create_trial_datasets() {
     const TrialDatasetSpec& spec = kTrialDatasets[d];
     std::vector<std::string_view> dims{dim(CampaignDim::trial)};
     for (const TrialDim row_dim : spec.row_dims()) dims.push_back(dim(row_dim));
-    describe(datasets[d], dims, d == kMeasurements ? measurement_units(header.slots) : std::string(spec.units),
-             spec.long_name);
+    const std::optional<std::string> units =
+        d == kMeasurements ? measurement_units(header.slots) : std::string(spec.units);
+    describe(datasets[d], dims, units, spec.long_name);
   }
   if (full()) {
     h5::write_string_list_attribute(datasets[kMeasurements], "slots", slot_names(header.slots));
@@ -923,7 +966,13 @@ void CampaignFile::Impl::read_shard() {
 void CampaignFile::Impl::check_header() {
   check_truth(path, header);
   check_schedule(path, header.epochs, header.emitters.size());
-  header.slots = check_config(path, header);
+  const MissionConfig config = check_config(path, header);
+  header.slots = config.sensor_kinds_present();
+  // Files older than format 8 lack the mission metrics; where they hold the
+  // trajectories, read_trial() computes them as format 8 stores them.
+  if (format_version < kTrialDatasets[kMinUavSeparation].first_format && full()) {
+    geometry = MissionGeometry::from_config(config);
+  }
   const std::vector<SensorKind> stored = stored_slots();
   for (const SensorKind kind : header.slots) {
     if (std::ranges::find(stored, kind) == stored.end()) {
@@ -953,7 +1002,7 @@ void CampaignFile::Impl::check_slot_attributes(const h5::Handle& measurements) c
 void CampaignFile::Impl::open_trial_datasets() {
   std::array<hsize_t, kTrialFieldCount> chunks{};
   for (std::size_t d = 0; d < kTrialFieldCount; ++d) {
-    if (!is_stored(kTrialDatasets[d], header.store, format_version)) continue;
+    if (!is_stored(kTrialDatasets[d], header, format_version)) continue;
     if (!h5::exists(trials_group, std::string(kTrialDatasets[d].name).c_str())) {
       refuse(path, dataset_path(kTrialDatasets[d]) + " is missing, but a campaign file of format " +
                        std::to_string(format_version) + " and store " + std::string(to_string(header.store)) +
@@ -1292,21 +1341,14 @@ void CampaignFile::Impl::read_measurements(hsize_t row, std::vector<double>& out
 void CampaignFile::read_trial(std::int64_t trial, TrialRecord& record) const {
   const Impl& f = *impl_;
   const hsize_t row = to_hsize(trial);
-  record.resize(f.header.num_epochs(), f.header.num_uavs, f.header.repeats, static_cast<int>(f.header.slots.size()));
   const TrialSizes sizes = f.header.trial_sizes();
+  record.resize(sizes);
   for (std::size_t d = 0; d < kTrialFieldCount; ++d) {
-    const TrialDatasetSpec& spec = kTrialDatasets[d];
     if (d == kMeasurements && f.datasets[d]) {
       read_rows_of(f.path, [&] { f.read_measurements(row, record.measurements); });
       continue;
     }
-    visit_element(spec.element, [&]<typename T>(T) {
-      // A dataset the store mode dropped, or newer than the file, reads as
-      // rows not yet run do.
-      std::vector<T> values(static_cast<std::size_t>(spec.row_values(sizes)), static_cast<T>(spec.fill));
-      if (f.datasets[d]) read_trial_rows<T>(f.path, f.datasets[d], trial, 1, std::span<T>(values));
-      spec.assign(record, std::as_bytes(std::span<const T>(values)));
-    });
+    f.read_row(static_cast<TrialFieldId>(d), trial, record);
   }
   // Per-trial data, so checked here rather than over every trial at open.
   const auto check = [&](TrialFieldId d, const auto& values, auto valid, std::string_view rule) {
@@ -1324,6 +1366,43 @@ void CampaignFile::read_trial(std::int64_t trial, TrialRecord& record) const {
     check(kProjected, record.projected, [known_bits](std::uint8_t flag) { return (flag & ~known_bits) == 0; },
           f.format_version >= 4 ? flag_rule : std::string("a flag of campaign format 1 to 3 is 0 or 1"));
   }
+  f.finish_mission_metrics(trial, record);
+}
+
+void CampaignFile::read_mission_metrics(std::int64_t trial, TrialRecord& record) const {
+  const Impl& f = *impl_;
+  record.resize(f.header.trial_sizes());
+  if (f.geometry) f.read_row(kUavPositions, trial, record);
+  for (const TrialFieldId d : {kMinThreatClearance, kMinUavSeparation, kWaypointsToMinRange, kFinalGaps})
+    f.read_row(d, trial, record);
+  f.finish_mission_metrics(trial, record);
+}
+
+void CampaignFile::Impl::read_row(TrialFieldId d, std::int64_t trial, TrialRecord& record) const {
+  const TrialDatasetSpec& spec = kTrialDatasets[d];
+  visit_element(spec.element, [&]<typename T>(T) {
+    // A dataset the store mode dropped, or newer than the file, reads as
+    // rows not yet run do.
+    std::vector<T> values(static_cast<std::size_t>(spec.row_values(header.trial_sizes())), static_cast<T>(spec.fill));
+    if (datasets[d]) read_trial_rows<T>(path, datasets[d], trial, 1, std::span<T>(values));
+    spec.assign(record, std::as_bytes(std::span<const T>(values)));
+  });
+}
+
+void CampaignFile::Impl::finish_mission_metrics(std::int64_t trial, TrialRecord& record) const {
+  if (geometry) {
+    record_mission_metrics(*geometry, record);
+  } else if (datasets[kWaypointsToMinRange]) {
+    const std::vector<hsize_t> dims = trial_dims(kTrialDatasets[kWaypointsToMinRange], header);
+    check_row(path, kTrialDatasets[kWaypointsToMinRange], std::vector<hsize_t>(dims.begin() + 1, dims.end()), trial,
+              std::span<const std::int32_t>(record.waypoints_to_min_range),
+              [](std::int32_t w) { return w >= kNeverReachedMinRange; },
+              "a waypoint index is >= 0, or -1 where the UAVs never reach d_min");
+  }
+}
+
+bool CampaignFile::has_mission_metrics() const {
+  return impl_->geometry.has_value() || impl_->datasets[kMinUavSeparation];
 }
 
 void CampaignFile::read_estimates(std::int64_t first, std::int64_t count, std::vector<Vec2>& estimates) const {

@@ -160,7 +160,11 @@ TEST_F(ComparisonTest, CsvHoldsEveryCampaignAndThePairedDifferences) {
   EXPECT_NE(csv.find(label + ",1,paired_p_value,1,,,\n"), std::string::npos) << csv;
   std::size_t rows = 0;
   for (const char c : csv) rows += c == '\n';
-  const std::size_t per_phase = 10 + kEstimatorStatuses.size() + 4;
+  // The mission metrics of fig7a's 2 threats and 3 UAVs: a clearance and its
+  // smallest per threat, the separation and its smallest, the waypoint to
+  // d_min and the fraction reaching it, and the 3 gaps.
+  const std::size_t mission_metrics = 2 * 2 + 2 + 2 + 3;
+  const std::size_t per_phase = 10 + kEstimatorStatuses.size() + 4 + mission_metrics;
   EXPECT_EQ(rows, 1 + 2 * 2 * per_phase + 2 * 4);
 }
 
@@ -201,7 +205,9 @@ TEST_F(ComparisonTest, SeparationRowShowsTheClosestPairOverTrialsAndTheMeanOfEac
   }
 }
 
-TEST(ComparisonRows, SeparationNeedsTheTrajectoriesAndTwoUavs) {
+// A --store summary file of format 8 has the mission metrics as stored per
+// trial (one older than 8 says "(summary store)": test_safety_confidence).
+TEST(ComparisonRows, SeparationNeedsTwoUavsButNoTrajectories) {
   const fs::path summary_store = scratch_file("summary-store");
   const fs::path one_uav = scratch_file("one-uav");
   const std::vector<std::string> short_phases{"emitters[0].waypoints=10", "emitters[1].waypoints=10"};
@@ -223,8 +229,13 @@ TEST(ComparisonRows, SeparationNeedsTheTrajectoriesAndTwoUavs) {
   print_comparison(campaigns, out);
   for (int phase = 0; phase < 2; ++phase) {
     const std::string row = table_row(out.str(), phase, "min UAV separation (m)");
-    const std::size_t summary_cell = row.find("(summary store)");
-    ASSERT_NE(summary_cell, std::string::npos) << out.str();
+    EXPECT_EQ(row.find("(summary store)"), std::string::npos) << out.str();
+    const PhaseComparison& p = campaigns[0].phases[static_cast<std::size_t>(phase)];
+    ASSERT_GT(p.min_uav_separation, 1.0);
+    char cell[64];
+    std::snprintf(cell, sizeof cell, "%.1f (mean %.1f)", p.min_uav_separation, p.mean_min_uav_separation);
+    const std::size_t summary_cell = row.find(cell);
+    ASSERT_NE(summary_cell, std::string::npos) << cell << "\n" << out.str();
     EXPECT_NE(row.find("one UAV", summary_cell), std::string::npos) << out.str();
   }
   const PhaseComparison& single_phase = campaigns[1].phases[0];

@@ -1,19 +1,20 @@
-// The geometric metrics of one trial (analysis/mission_metrics.hpp) on
+// The geometric metrics of one trial (core/mission_metrics.hpp) on
 // hand-built records whose answers are known.
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 #include <vector>
 
 #include <gtest/gtest.h>
 
-#include "uavgeo/analysis/mission_metrics.hpp"
+#include "uavgeo/core/mission_metrics.hpp"
 
 namespace uavgeo {
 namespace {
 
 TEST(MissionMetrics, PositionsThatAreNotFiniteHaveNoGaps) {
   TrialRecord record;
-  record.resize(1, 4, 1, 1);
+  record.resize({.epochs = 1, .uavs = 4, .repeats = 1, .slots = 1});
   for (std::size_t i = 0; i < record.uav_positions.size(); ++i)
     record.uav_positions[i] = Vec2(std::cos(0.3 * static_cast<double>(i)), std::sin(0.3 * static_cast<double>(i)));
   record.uav_positions[2] = Vec2::Constant(std::numeric_limits<double>::quiet_NaN());
@@ -40,7 +41,7 @@ Vec2 spread_position(int epoch, int uav) {
 // (300 m, both phases) and s(5) (200 m, the position phase 1 ends at).
 TrialRecord three_uav_record() {
   TrialRecord record;
-  record.resize(5, 3, 1, 1);
+  record.resize({.epochs = 5, .uavs = 3, .repeats = 1, .slots = 1, .phases = 2, .threats = 1});
   for (int k = 0; k <= 5; ++k)
     for (int i = 0; i < 3; ++i) record.uav_positions[static_cast<std::size_t>(3 * k + i)] = spread_position(k, i);
   const auto place = [&record](int epoch, int uav, int other, const Vec2& offset) {
@@ -75,12 +76,42 @@ TEST(MissionMetrics, MinPairwiseDistanceIsNanWhenAPositionOfThePhaseIsMissing) {
 TEST(MissionMetrics, MinPairwiseDistanceOfOneUavIsInfinite) {
   const MissionGeometry geometry = two_phase_geometry();
   TrialRecord record;
-  record.resize(5, 1, 1, 1);
+  record.resize({.epochs = 5, .uavs = 1, .repeats = 1, .slots = 1});
   for (int k = 0; k <= 5; ++k) record.uav_positions[static_cast<std::size_t>(k)] = Vec2(100.0 * k, 0.0);
   for (int phase = 0; phase < 2; ++phase) {
     const double distance = min_pairwise_distance(geometry, record, phase);
     EXPECT_TRUE(std::isinf(distance) && distance > 0.0) << distance;
   }
+}
+
+// The record's metric rows are the functions' answers, phase by phase, with
+// -1 for a phase whose UAVs never reach d_min.
+TEST(MissionMetrics, RecordMissionMetricsFillsTheRowsOfEveryPhase) {
+  MissionGeometry geometry = two_phase_geometry();
+  geometry.threats = {ThreatConfig{.position = Vec2(20000.0, -3000.0), .kappa = 1000.0}};
+  // A d_min circle wider than every UAV's distance to either emitter is
+  // reached at the phase's first waypoint; one of 100 m never.
+  geometry.min_range = 60000.0;
+  geometry.step_length = 1000.0;
+  TrialRecord record = three_uav_record();
+  record_mission_metrics(geometry, record);
+  EXPECT_EQ(record.waypoints_to_min_range, (std::vector<std::int32_t>{0, 0}));
+  geometry.min_range = 100.0;
+  record_mission_metrics(geometry, record);
+  EXPECT_EQ(record.waypoints_to_min_range, (std::vector<std::int32_t>{kNeverReachedMinRange, kNeverReachedMinRange}));
+  for (int phase = 0; phase < 2; ++phase) {
+    const auto p = static_cast<std::size_t>(phase);
+    EXPECT_EQ(record.min_threat_clearance[p], min_threat_clearance(geometry, record, phase, geometry.threats[0]));
+    EXPECT_EQ(record.min_uav_separation[p], min_pairwise_distance(geometry, record, phase));
+    const std::vector<double> gaps = final_angular_gaps_deg(geometry, record, phase);
+    EXPECT_EQ(std::vector<double>(record.final_gaps.begin() + 3 * phase, record.final_gaps.begin() + 3 * phase + 3),
+              gaps);
+  }
+  EXPECT_NEAR(record.min_uav_separation[0], 150.0, 1e-9);
+
+  TrialRecord other_mission = three_uav_record();
+  other_mission.resize({.epochs = 5, .uavs = 3, .repeats = 1, .slots = 1, .phases = 2, .threats = 0});
+  EXPECT_THROW(record_mission_metrics(geometry, other_mission), std::logic_error);
 }
 
 }  // namespace

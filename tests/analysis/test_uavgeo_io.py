@@ -33,7 +33,11 @@ import uavgeo_io  # noqa: E402
 DIRECTORY = None
 RTOL = 1e-12
 DIMENSIONS = {"trial", "epoch", "position_epoch", "uav", "repeat", "slot", "emitter", "threat", "axis", "axis_col",
-              "bound", "column"}
+              "bound", "column", "phase"}
+# The rows of the mission metrics in `summary --csv` (safety_confidence.hpp).
+MISSION_METRICS = ("min_threat_clearance_m_threat", "smallest_min_threat_clearance_m_threat", "min_uav_separation_m",
+                   "smallest_min_uav_separation_m", "waypoints_to_min_range", "fraction_reaching_min_range",
+                   "final_gap_deg_")
 
 
 def path(name):
@@ -73,6 +77,9 @@ class Statistics(unittest.TestCase):
             self.assertTrue((csv.campaign == name + ".h5").all())
             # The app lists every status it knows; an old file documents fewer, whose counts are 0.
             missing = set(csv.index) - set(computed.index)
+            # Nor does it compute an older full file's mission metrics from its positions, as the app does.
+            missing = {(p, metric) for p, metric in missing
+                       if campaign.format_version >= 8 or not metric.startswith(MISSION_METRICS)}
             self.assertTrue(all(metric.startswith("solves_") and csv.loc[(p, metric), "value"] == 0
                                 for p, metric in missing), f"{name}: the reader lacks {missing}")
             self.assertEqual(set(computed.index) - set(csv.index), set(), name)
@@ -125,7 +132,7 @@ class Layout(unittest.TestCase):
                          "repeat": config["measurements_per_waypoint"],
                          "slot": len(kinds) if campaign.format_version >= 3 else 2,
                          "emitter": len(config["emitters"]), "threat": len(config.get("threats", [])),
-                         "axis": 2, "axis_col": 2, "bound": 2, "column": 3}
+                         "axis": 2, "axis_col": 2, "bound": 2, "column": 3, "phase": len(config["emitters"])}
                 datasets = {g: set(h5[g]) for g in uavgeo_io.GROUPS if g in h5}
             for group in uavgeo_io.GROUPS:
                 dataset = getattr(campaign, group)

@@ -382,13 +382,20 @@ TEST(ConfigLimits, SearchRegionNeedsAWidthOfAMetre) {
 TEST(ConfigTrialRecord, BytesAreThoseOfTheTrialRecord) {
   MissionConfig config = parse_ok(kMinimal + "measurements_per_waypoint: 3\n");
   config.emitters.push_back(EmitterConfig{.position = Vec2(1, 2), .waypoints = 7});
+  config.threats.push_back(ThreatConfig{.position = Vec2(3, 4), .kappa = 1000.0});
   TrialRecord record;
-  record.resize(config.total_epochs(), static_cast<int>(config.uavs.size()), config.measurements_per_waypoint,
-                static_cast<int>(config.sensor_kinds_present().size()));
+  record.resize({.epochs = config.total_epochs(),
+                 .uavs = static_cast<std::int64_t>(config.uavs.size()),
+                 .repeats = config.measurements_per_waypoint,
+                 .slots = static_cast<std::int64_t>(config.sensor_kinds_present().size()),
+                 .phases = static_cast<std::int64_t>(config.emitters.size()),
+                 .threats = static_cast<std::int64_t>(config.threats.size())});
   const auto bytes = [](const auto& v) { return v.size() * sizeof(v[0]); };
   const std::uint64_t expected = bytes(record.uav_positions) + bytes(record.estimates) + bytes(record.crlb) +
                                  bytes(record.covariance) + bytes(record.measurements) + bytes(record.estimator_status) +
-                                 bytes(record.estimator_iterations) + bytes(record.projected);
+                                 bytes(record.estimator_iterations) + bytes(record.projected) +
+                                 bytes(record.min_threat_clearance) + bytes(record.min_uav_separation) +
+                                 bytes(record.waypoints_to_min_range) + bytes(record.final_gaps);
   EXPECT_EQ(config.trial_record_bytes(), expected);
 }
 

@@ -14,7 +14,7 @@
 #include <Eigen/LU>
 #include <gtest/gtest.h>
 
-#include "uavgeo/analysis/mission_metrics.hpp"
+#include "uavgeo/core/mission_metrics.hpp"
 #include "uavgeo/core/config_yaml.hpp"
 #include "uavgeo/core/fim.hpp"
 #include "uavgeo/core/mission.hpp"

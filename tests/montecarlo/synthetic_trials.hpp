@@ -18,6 +18,7 @@
 #include "uavgeo/core/config_yaml.hpp"
 #include "uavgeo/core/estimator.hpp"
 #include "uavgeo/core/mission.hpp"
+#include "uavgeo/core/mission_metrics.hpp"
 #include "uavgeo/core/stop.hpp"
 #include "uavgeo/montecarlo/trial_worker.hpp"
 
@@ -50,7 +51,7 @@ inline void fill_synthetic_trial(const MissionConfig& config, const TrialNoise& 
   const EpochSchedule schedule = EpochSchedule::from_config(config);
   const int epochs = schedule.num_epochs();
   const int uavs = static_cast<int>(config.uavs.size());
-  record.resize(epochs, uavs, config.measurements_per_waypoint, static_cast<int>(config.sensor_kinds_present().size()));
+  record.resize(config.trial_sizes());
   const double nan = std::numeric_limits<double>::quiet_NaN();
   for (Vec2& position : record.uav_positions) position = Vec2(1e4 * rng.normal(), 1e4 * rng.normal());
   for (double& value : record.measurements) value = rng.uniform() < 0.2 ? nan : rng.normal();
@@ -77,6 +78,7 @@ inline void fill_synthetic_trial(const MissionConfig& config, const TrialNoise& 
     const double scale = 0.8 + 0.4 * rng.uniform();
     record.covariance[e] = record.estimates[e].allFinite() ? Mat2(scale * record.crlb[e]) : Mat2::Constant(nan);
   }
+  record_mission_metrics(MissionGeometry::from_config(config), record);
 }
 
 // Stops a campaign after a number of completed trials over all threads, as

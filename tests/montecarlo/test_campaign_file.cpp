@@ -65,6 +65,10 @@ void expect_same_record(const TrialRecord& read, const TrialRecord& written) {
   EXPECT_EQ(read.estimator_status, written.estimator_status);
   EXPECT_EQ(read.estimator_iterations, written.estimator_iterations);
   EXPECT_EQ(read.projected, written.projected);
+  EXPECT_TRUE(same_bytes(read.min_threat_clearance, written.min_threat_clearance));
+  EXPECT_TRUE(same_bytes(read.min_uav_separation, written.min_uav_separation));
+  EXPECT_EQ(read.waypoints_to_min_range, written.waypoints_to_min_range);
+  EXPECT_TRUE(same_bytes(read.final_gaps, written.final_gaps));
 }
 
 bool h5_has(const fs::path& path, const char* object) {
@@ -228,7 +232,12 @@ TEST_F(CampaignFileTest, SummaryStoreDropsTrajectoriesAndMeasurements) {
   EXPECT_TRUE(h5_has(file("s.h5"), "/trials/estimate"));
   EXPECT_TRUE(h5_has(file("s.h5"), "/trials/crlb"));
   EXPECT_TRUE(h5_has(file("s.h5"), "/trials/covariance"));  // NEES needs it
+  for (const char* metric : {"/trials/min_threat_clearance", "/trials/min_uav_separation",
+                             "/trials/waypoints_to_min_range", "/trials/final_gaps"}) {
+    EXPECT_TRUE(h5_has(file("s.h5"), metric)) << metric;
+  }
   const CampaignFile in = CampaignFile::open(file("s.h5"), false);
+  EXPECT_TRUE(in.has_mission_metrics());
   EXPECT_EQ(in.header().store, StoreMode::summary);
   TrialRecord record;
   in.read_trial(1, record);
@@ -238,13 +247,35 @@ TEST_F(CampaignFileTest, SummaryStoreDropsTrajectoriesAndMeasurements) {
   EXPECT_TRUE(same_bytes(record.covariance, written.covariance));
   EXPECT_EQ(record.estimator_status, written.estimator_status);
   for (const Vec2& position : record.uav_positions) EXPECT_TRUE(position.array().isNaN().all());
+  // The metrics are the full trial's, not recomputed from the NaN positions.
+  EXPECT_TRUE(same_bytes(record.min_threat_clearance, written.min_threat_clearance));
+  EXPECT_TRUE(same_bytes(record.min_uav_separation, written.min_uav_separation));
+  EXPECT_EQ(record.waypoints_to_min_range, written.waypoints_to_min_range);
+  EXPECT_TRUE(same_bytes(record.final_gaps, written.final_gaps));
+  EXPECT_TRUE(std::ranges::all_of(record.min_uav_separation, [](double d) { return std::isfinite(d); }));
+  TrialRecord metrics;
+  in.read_mission_metrics(1, metrics);
+  EXPECT_TRUE(same_bytes(metrics.min_uav_separation, written.min_uav_separation));
+  EXPECT_TRUE(same_bytes(metrics.final_gaps, written.final_gaps));
 }
 
 TEST_F(CampaignFileTest, MissionWithoutThreatsStoresAnEmptyTable) {
   config_.threats.clear();
   const CampaignHeader header = CampaignHeader::from_config(config_, 3, 1, StoreMode::full);
-  CampaignFile(CampaignFile::create(file("t.h5"), header, false)).close();
-  EXPECT_TRUE(CampaignFile::open(file("t.h5"), false).header().threats.empty());
+  {
+    CampaignFile out = CampaignFile::create(file("t.h5"), header, false);
+    out.write_trial(0, synthetic_trial(0));
+    out.close();
+  }
+  const CampaignFile in = CampaignFile::open(file("t.h5"), false);
+  EXPECT_TRUE(in.header().threats.empty());
+  // HDF5 cannot chunk a row of no threats: the dataset is absent, the others kept.
+  EXPECT_FALSE(h5_has(file("t.h5"), "/trials/min_threat_clearance"));
+  EXPECT_TRUE(h5_has(file("t.h5"), "/trials/min_uav_separation"));
+  TrialRecord record;
+  in.read_trial(0, record);
+  EXPECT_TRUE(record.min_threat_clearance.empty());
+  EXPECT_TRUE(same_bytes(record.final_gaps, synthetic_trial(0).final_gaps));
 }
 
 TEST_F(CampaignFileTest, CreateRefusesAnExistingFileUnlessOverwriting) {

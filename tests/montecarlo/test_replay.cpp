@@ -13,6 +13,7 @@
 #include <fstream>
 #include <iterator>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -21,6 +22,8 @@
 #include "support/h5_edit.hpp"
 #include "support/run_process.hpp"
 #include "support/test_files.hpp"
+#include "uavgeo/core/config_yaml.hpp"
+#include "uavgeo/core/mission_metrics.hpp"
 #include "uavgeo/montecarlo/campaign_file.hpp"
 #include "uavgeo/montecarlo/replay.hpp"
 
@@ -34,10 +37,20 @@ using testing::set_element;
 
 constexpr int kTrials = 4;
 const std::vector<std::string> kAllDatasets{
-    "/trials/uav_positions", "/trials/measurements", "/trials/projected",        "/trials/estimate",
-    "/trials/crlb",          "/trials/covariance",   "/trials/estimator_status", "/trials/estimator_iterations"};
-const std::vector<std::string> kEstimatorDatasets{"/trials/estimate", "/trials/crlb", "/trials/covariance",
-                                                  "/trials/estimator_status", "/trials/estimator_iterations"};
+    "/trials/uav_positions",        "/trials/measurements",       "/trials/projected",
+    "/trials/estimate",             "/trials/crlb",               "/trials/covariance",
+    "/trials/estimator_status",     "/trials/estimator_iterations", "/trials/min_threat_clearance",
+    "/trials/min_uav_separation",   "/trials/waypoints_to_min_range", "/trials/final_gaps"};
+// What a re-estimate recomputes, and all a --store summary file keeps.
+const std::vector<std::string> kComputedDatasets{"/trials/estimate",
+                                                 "/trials/crlb",
+                                                 "/trials/covariance",
+                                                 "/trials/estimator_status",
+                                                 "/trials/estimator_iterations",
+                                                 "/trials/min_threat_clearance",
+                                                 "/trials/min_uav_separation",
+                                                 "/trials/waypoints_to_min_range",
+                                                 "/trials/final_gaps"};
 
 std::string text_of(double value) {
   std::array<char, 40> digits{};
@@ -112,10 +125,47 @@ TEST_F(ReplayTest, EveryTrialRerunsAndReestimatesEqual) {
       const ReplayResult reestimated = replay_trial(file, {.trial = n, .mode = ReplayMode::re_estimate});
       EXPECT_TRUE(reestimated.equal()) << path << " trial " << n << ": " << reestimated.comparison.first->dataset
                                        << " " << reestimated.comparison.first->element;
-      EXPECT_EQ(reestimated.compared, kEstimatorDatasets);
+      EXPECT_EQ(reestimated.compared, kComputedDatasets);
       EXPECT_EQ(reestimated.taken,
                 (std::vector<std::string>{"/trials/uav_positions", "/trials/measurements", "/trials/projected"}));
     }
+  }
+}
+
+// The mission metrics the trial worker stored are mission_metrics.hpp's on
+// the positions the file holds (what `compare` computed from the
+// trajectories before format 8), and a --store summary file of the same
+// seed holds the same bits without the positions.
+TEST_F(ReplayTest, MissionMetricsAreStoredInBothModesAsComputedFromThePositions) {
+  const CampaignFile full = CampaignFile::open(two_threads(), false);
+  const CampaignFile summary = CampaignFile::open(summary_store(), false);
+  ASSERT_TRUE(summary.has_mission_metrics());
+  const ConfigLoadResult loaded = parse_mission_config(full.header().config_yaml, "config");
+  ASSERT_TRUE(loaded.ok());
+  const MissionGeometry geometry = MissionGeometry::from_config(*loaded.config);
+  ASSERT_EQ(geometry.threats.size(), 2u);
+  for (std::int64_t n = 0; n < kTrials; ++n) {
+    TrialRecord record, kept;
+    full.read_trial(n, record);
+    summary.read_mission_metrics(n, kept);
+    for (int phase = 0; phase < geometry.num_phases(); ++phase) {
+      const auto p = static_cast<std::size_t>(phase);
+      for (std::size_t t = 0; t < geometry.threats.size(); ++t) {
+        EXPECT_EQ(record.min_threat_clearance[2 * p + t],
+                  min_threat_clearance(geometry, record, phase, geometry.threats[t]));
+      }
+      EXPECT_EQ(record.min_uav_separation[p], min_pairwise_distance(geometry, record, phase));
+      EXPECT_GT(record.min_uav_separation[p], 0.0);
+      const std::optional<int> waypoint = waypoints_to_min_range(geometry, record, phase);
+      EXPECT_EQ(record.waypoints_to_min_range[p], waypoint.value_or(-1));
+      const std::vector<double> gaps = final_angular_gaps_deg(geometry, record, phase);
+      EXPECT_EQ(std::vector<double>(record.final_gaps.begin() + 3 * phase, record.final_gaps.begin() + 3 * phase + 3),
+                gaps);
+    }
+    EXPECT_EQ(kept.min_threat_clearance, record.min_threat_clearance) << "trial " << n;
+    EXPECT_EQ(kept.min_uav_separation, record.min_uav_separation) << "trial " << n;
+    EXPECT_EQ(kept.waypoints_to_min_range, record.waypoints_to_min_range) << "trial " << n;
+    EXPECT_EQ(kept.final_gaps, record.final_gaps) << "trial " << n;
   }
 }
 
@@ -124,7 +174,7 @@ TEST_F(ReplayTest, ASummaryStoreFileRerunsEqualOnTheDatasetsItKeeps) {
   for (std::int64_t n = 0; n < kTrials; ++n) {
     const ReplayResult result = replay_trial(file, {.trial = n});
     EXPECT_TRUE(result.equal()) << "trial " << n;
-    EXPECT_EQ(result.compared, kEstimatorDatasets);
+    EXPECT_EQ(result.compared, kComputedDatasets);
   }
 }
 
@@ -138,7 +188,8 @@ TEST_F(ReplayTest, TheCommandReportsEqualityWithStatus0AndWritesNothing) {
       << rerun.out;
   EXPECT_NE(rerun.out.find("compared: /trials/uav_positions, /trials/measurements, /trials/projected, "
                            "/trials/estimate, /trials/crlb, /trials/covariance, /trials/estimator_status, "
-                           "/trials/estimator_iterations"),
+                           "/trials/estimator_iterations, /trials/min_threat_clearance, /trials/min_uav_separation, "
+                           "/trials/waypoints_to_min_range, /trials/final_gaps"),
             std::string::npos)
       << rerun.out;
   const ProcessResult reestimated = replay(mix(), "1", {"--re-estimate"});

@@ -129,6 +129,10 @@ TEST_F(ShardsCliTest, FourUnevenShardsMergeIntoTheSingleRunsFile) {
   EXPECT_EQ(sorted_listing(directory_), std::vector<std::string>{"merged.h5"});
   const CampaignFile merged = CampaignFile::open(out, false);
   EXPECT_FALSE(merged.header().shard.has_value());
+  // compare_h5_files covered the mission metrics: the merge copied them.
+  const std::vector<std::string> datasets = stored_trial_datasets(merged.header());
+  EXPECT_NE(std::ranges::find(datasets, "/trials/min_uav_separation"), datasets.end());
+  EXPECT_NE(std::ranges::find(datasets, "/trials/final_gaps"), datasets.end());
   // How it was made: by the merge, from shards of the single run's overrides.
   EXPECT_NE(merged.header().command_line.find(" merge " + out.string() + " "), std::string::npos)
       << merged.header().command_line;

@@ -1,6 +1,10 @@
 """SPEC §17: a campaign file opens in xarray (through h5netcdf) group by group,
 every dimension named by a dimension scale and every variable with units and
-long_name; the root records the command line and the --set overrides.
+long_name, except a quantity of no one unit (/trials/measurements of mixed
+slots), which has none and names each slot's in slot_units: CF units are one
+UDUNITS string, never a list such as "rad, s". The mission metrics are there
+in both store modes; the root records the command line and the --set
+overrides.
 
 Usage: check_netcdf_conventions.py UAVGEO CONFIG WORKDIR. Runs two short
 campaigns (--store full and summary) and checks their files. Missing modules
@@ -18,6 +22,19 @@ GROUPS = ["/", "epochs", "truth", "trials", "summary"]
 TRIALS, UAVS, EMITTERS, THREATS, EPOCHS = 3, 3, 2, 2, 10
 
 
+# The mission metrics (format 8), in both store modes.
+METRICS = [("min_threat_clearance", ("trial", "phase", "threat"), "m"),
+           ("min_uav_separation", ("trial", "phase"), "m"),
+           ("waypoints_to_min_range", ("trial", "phase"), "1"),
+           ("final_gaps", ("trial", "phase", "uav"), "degree")]
+
+
+def of_mixed_units(variable, attribute):
+    """Whether `attribute` may be absent: the units of slots that differ."""
+    slot_units = [str(u) for u in variable.attrs.get("slot_units", [])]
+    return attribute == "units" and len(set(slot_units)) > 1
+
+
 def run_campaign(uavgeo, config, out, store):
     command = [uavgeo, "campaign", config, "--trials", str(TRIALS), "--seed", "7", "--out", str(out),
                "--store", store, "--threads", "1",
@@ -31,7 +48,7 @@ def check_file(path, command, store):
     failures = []
     expected_dims = {"trial": TRIALS, "epoch": EPOCHS, "position_epoch": EPOCHS + 1, "uav": UAVS, "axis": 2,
                      "axis_col": 2, "emitter": EMITTERS, "threat": THREATS, "column": 3, "bound": 2,
-                     "repeat": 1, "slot": 4}
+                     "repeat": 1, "slot": 4, "phase": EMITTERS}
     seen_dims = {}
     for group in GROUPS:
         with xarray.open_dataset(path, group=group, engine="h5netcdf") as ds:
@@ -44,8 +61,10 @@ def check_file(path, command, store):
                 seen_dims[name] = size
             for name, variable in ds.variables.items():
                 for attribute in ("units", "long_name"):
-                    if attribute not in variable.attrs:
+                    if attribute not in variable.attrs and not of_mixed_units(variable, attribute):
                         failures.append(f"{path}:{group}/{name}: no {attribute}")
+                if "," in str(variable.attrs.get("units", "")):
+                    failures.append(f"{path}:{group}/{name}: units {variable.attrs['units']!r} is a list")
                 if "time" in str(name) and variable.dtype.kind == "M":
                     failures.append(f"{path}:{group}/{name}: decoded as dates")
             if group == "/":
@@ -60,13 +79,19 @@ def check_file(path, command, store):
                     failures.append(f"{path}: /trials/estimate has dims {estimate.dims}")
                 if ds["crlb"].dims != ("trial", "epoch", "axis", "axis_col"):
                     failures.append(f"{path}: /trials/crlb has dims {ds['crlb'].dims}")
+                for metric, dims, units in METRICS:
+                    if metric not in ds or ds[metric].dims != dims or ds[metric].attrs.get("units") != units:
+                        failures.append(f"{path}: /trials/{metric} is not {dims} in {units}")
                 if store == "full":
                     if ds["uav_positions"].dims != ("trial", "position_epoch", "uav", "axis"):
                         failures.append(f"{path}: /trials/uav_positions has dims {ds['uav_positions'].dims}")
                     if ds["measurements"].dims != ("trial", "epoch", "repeat", "uav", "slot"):
                         failures.append(f"{path}: /trials/measurements has dims {ds['measurements'].dims}")
-                    if ds["measurements"].attrs["units"] != "rad, rad, s, Hz":
-                        failures.append(f"{path}: /trials/measurements units {ds['measurements'].attrs['units']!r}")
+                    measurements = ds["measurements"]
+                    if "units" in measurements.attrs or list(measurements.attrs.get("slot_units", [])) != [
+                            "rad", "rad", "s", "Hz"]:
+                        failures.append(f"{path}: /trials/measurements units {measurements.attrs.get('units')!r}, "
+                                        f"slot_units {measurements.attrs.get('slot_units')!r}")
             if group == "epochs" and ds["time"].attrs["units"] != "s":
                 failures.append(f"{path}: /epochs/time units {ds['time'].attrs['units']!r}")
             if group == "summary" and ds["nees_band"].dims != ("epoch", "bound"):
@@ -81,7 +106,8 @@ def check_file(path, command, store):
     with h5py.File(path, "r") as f:
         def visit(name, obj):
             is_dimension = b"not a netCDF variable" in obj.attrs.get("NAME", b"")
-            if isinstance(obj, h5py.Dataset) and not is_dimension and "units" not in obj.attrs:
+            if (isinstance(obj, h5py.Dataset) and not is_dimension and "units" not in obj.attrs
+                    and not of_mixed_units(obj, "units")):
                 failures.append(f"{path}:/{name}: no units (h5py)")
             if is_dimension and "long_name" not in obj.attrs:
                 failures.append(f"{path}:/{name}: a dimension without long_name")

@@ -20,25 +20,14 @@
 #include <optional>
 #include <vector>
 
+#include "uavgeo/analysis/estimate.hpp"
+#include "uavgeo/analysis/safety_confidence.hpp"
 #include "uavgeo/core/estimator.hpp"
 #include "uavgeo/montecarlo/campaign_file.hpp"
 
 namespace uavgeo {
 
 inline constexpr int kBootstrapResamples = 200;
-inline constexpr double kNormalQuantile975 = 1.959963984540054;  // Φ⁻¹(0.975)
-
-// A mean with its standard error and 95 % interval; NaN where no trial (or,
-// for the error and interval, fewer than two) counts.
-struct Estimate {
-  double value = 0.0;
-  double standard_error = 0.0;
-  double low = 0.0;
-  double high = 0.0;
-};
-
-// Mean, standard error and mean ± 1.96 SE of the finite values.
-Estimate mean_estimate(const std::vector<double>& values);
 
 // The waypoint (1-based, as PhaseSummary's) from which the RMSE stays below
 // a threshold, with the bootstrap's 95 % percentile interval; unset bounds
@@ -79,6 +68,7 @@ struct PhaseConfidence {
   // Per trial (index n of the file, NaN where not completed or without an
   // estimate at the phase's last epoch): what paired differences pair.
   std::vector<double> final_squared_error;
+  PhaseSafety safety;  // the mission metrics, per trial and over them
 };
 
 // One entry per phase, in phase order, from every completed trial.

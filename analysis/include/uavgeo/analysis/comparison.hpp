@@ -14,7 +14,7 @@
 
 #include "uavgeo/analysis/campaign_confidence.hpp"
 #include "uavgeo/analysis/campaign_report.hpp"
-#include "uavgeo/analysis/mission_metrics.hpp"
+#include "uavgeo/core/mission_metrics.hpp"
 #include "uavgeo/montecarlo/campaign_file.hpp"
 
 namespace uavgeo {
@@ -22,7 +22,8 @@ namespace uavgeo {
 struct PhaseComparison {
   PhaseSummary summary;  // final MSE, CRLB, efficiency, time to accuracy
   PhaseConfidence confidence;  // the same with their uncertainty, the status counts and per-trial errors
-  // The geometric outcomes need the trajectories (--store full); unset otherwise.
+  // The geometric outcomes, from the mission metrics (safety_confidence.hpp);
+  // unset for a --store summary file older than format 8, which has none.
   std::optional<double> mean_waypoints_to_min_range;  // over the trials that get there
   std::int64_t trials_reaching_min_range = 0;
   std::vector<double> min_threat_clearance;  // per threat, the smallest over every trial, m
@@ -40,7 +41,7 @@ struct CampaignComparison {
   int uavs = 0;  // U, from the stored config
   std::int64_t trials_completed = 0;
   CampaignHeader header;  // its seed and trial count say whether it pairs with another
-  bool has_trajectories = false;
+  bool has_trajectories = false;  // the mission metrics, stored or computed from them (has_mission_metrics)
   std::vector<PhaseComparison> phases;
 };
 

@@ -22,8 +22,9 @@ namespace uavgeo {
 
 // The dimensions of a trial's row, by their SPEC §17 names; the meaning
 // is the dimension scale's long_name in a campaign file.
-enum class TrialDim : std::uint8_t { position_epoch, epoch, uav, repeat, slot, axis, axis_col };
-inline constexpr EnumNames<TrialDim, 7> kTrialDimNames{{
+// phase and threat index the mission metrics (SPEC §11 format 8).
+enum class TrialDim : std::uint8_t { position_epoch, epoch, uav, repeat, slot, axis, axis_col, phase, threat };
+inline constexpr EnumNames<TrialDim, 9> kTrialDimNames{{
     {TrialDim::position_epoch, "position_epoch", "waypoint index of s(0) ... s(K): s(k) is where epoch k measures"},
     {TrialDim::epoch, "epoch", "epoch (waypoint update) index k over all phases"},
     {TrialDim::uav, "uav", "UAV index, in config order"},
@@ -31,17 +32,21 @@ inline constexpr EnumNames<TrialDim, 7> kTrialDimNames{{
     {TrialDim::slot, "slot", "measurement slot: one per sensor kind present, named by the attribute slots"},
     {TrialDim::axis, "axis", "coordinate: 0 x (east), 1 y (north)"},
     {TrialDim::axis_col, "axis_col", "second index of a 2x2 matrix: 0 x, 1 y"},
+    {TrialDim::phase, "phase", "phase index e: the epochs that measure emitter e (SPEC 7)"},
+    {TrialDim::threat, "threat", "threat index, in config order"},
 }};
 static_assert(names_are_distinct(kTrialDimNames));
 constexpr std::string_view to_string(TrialDim dim) { return name_of(kTrialDimNames, dim); }
 
-// K, U, M, S of one mission; 64-bit so that a config's sizes can be judged
+// K, U, M, S, E, T of one mission; 64-bit so that a config's sizes can be judged
 // before they are known to be small.
 struct TrialSizes {
   std::int64_t epochs = 0;   // K
   std::int64_t uavs = 0;     // U
   std::int64_t repeats = 0;  // M, measurements per waypoint
   std::int64_t slots = 0;    // S, measurement slots
+  std::int64_t phases = 0;   // E, one per emitter
+  std::int64_t threats = 0;  // T
 
   constexpr std::int64_t extent(TrialDim dim) const {
     switch (dim) {
@@ -58,6 +63,10 @@ struct TrialSizes {
       case TrialDim::axis:
       case TrialDim::axis_col:
         return 2;
+      case TrialDim::phase:
+        return phases;
+      case TrialDim::threat:
+        return threats;
     }
     return 0;
   }
@@ -84,6 +93,8 @@ struct TrialRecord {
   int num_uavs = 0;    // U
   int repeats = 0;     // M, measurements per waypoint
   int slots = 0;       // S, measurement slots (SensorSuite::slots())
+  int phases = 0;      // E
+  int threats = 0;     // T
   std::vector<Vec2> uav_positions;                 // [(K+1)·U]: s(0)…s(K)
   std::vector<Vec2> estimates;                     // [K] p̂(k), NaN where none
   std::vector<Mat2> crlb;                          // [K] CRLB(k) at the truth
@@ -95,9 +106,15 @@ struct TrialRecord {
   std::vector<std::int8_t> estimator_status;       // [K] EstimatorStatus
   std::vector<std::int32_t> estimator_iterations;  // [K]
   std::vector<std::uint8_t> projected;             // [K·U] PlannerFlag bits of UAV i's move planning from epoch k
+  // The mission metrics of each phase (mission_metrics.hpp), from the true
+  // positions above: what a --store summary file keeps of the trajectories.
+  std::vector<double> min_threat_clearance;          // [E·T] m
+  std::vector<double> min_uav_separation;            // [E] m, +inf for one UAV
+  std::vector<std::int32_t> waypoints_to_min_range;  // [E] 0-based, kNeverReachedMinRange if never
+  std::vector<double> final_gaps;                    // [E·U] deg, ascending
 
-  void resize(int epochs, int uavs, int measurements_per_waypoint, int measurement_slots);
-  TrialSizes sizes() const { return {num_epochs, num_uavs, repeats, slots}; }
+  void resize(const TrialSizes& sizes);
+  TrialSizes sizes() const { return {num_epochs, num_uavs, repeats, slots, phases, threats}; }
   const Vec2& position(int epoch, int uav) const { return uav_positions[static_cast<std::size_t>(epoch) * num_uavs + uav]; }
 };
 
@@ -147,6 +164,9 @@ inline void matrices_from_row_major(std::span<const double> values, std::vector<
     }
   }
 }
+
+// waypoints_to_min_range of a phase in which the UAVs never reach d_min.
+inline constexpr std::int32_t kNeverReachedMinRange = -1;
 
 namespace trial_field_detail {
 
@@ -205,6 +225,10 @@ enum TrialFieldId : std::size_t {
   kCovariance,
   kEstimatorStatus,
   kEstimatorIterations,
+  kMinThreatClearance,
+  kMinUavSeparation,
+  kWaypointsToMinRange,
+  kFinalGaps,
   kTrialFieldCount
 };
 
@@ -245,6 +269,19 @@ inline constexpr std::array<TrialField, kTrialFieldCount> kTrialFields = [] {
                                             "estimator status code of epoch k (codes in the attributes)"),
       field<&TrialRecord::estimator_iterations>("estimator_iterations", ElementType::int32, {epoch}, 1, "1",
                                                 "solver iterations spent on epoch k"),
+      field<&TrialRecord::min_threat_clearance>(
+          "min_threat_clearance", ElementType::float64, {phase, threat}, 2, "m",
+          "smallest distance of any UAV to the threat over s(first) ... s(last + 1) of the phase"),
+      field<&TrialRecord::min_uav_separation>(
+          "min_uav_separation", ElementType::float64, {phase}, 1, "m",
+          "smallest distance between two UAVs over s(first) ... s(last + 1) of the phase; inf for one UAV"),
+      field<&TrialRecord::waypoints_to_min_range>(
+          "waypoints_to_min_range", ElementType::int32, {phase}, 1, "1",
+          "first waypoint of the phase (0-based) at which every UAV is within one step of the d_min circle "
+          "about the true emitter; -1 if none is (or the trial has not run)"),
+      field<&TrialRecord::final_gaps>("final_gaps", ElementType::float64, {phase, uav}, 2, "degree",
+                                      "angular gaps between neighbouring UAVs about the true emitter at the "
+                                      "phase's end, ascending; they sum to 360"),
   }};
 }();
 

@@ -2,9 +2,9 @@
 // schedule, the truth, one row per trial of every per-trial dataset, and the
 // per-epoch statistics. The HDF5 handles stay inside (pimpl).
 //
-// Layout (N trials, K epochs, U UAVs, M measurements per waypoint, S sensor kinds, E emitters,
-// T threats); "full" marks datasets that only --store full keeps:
-//   /                      attributes format="uavgeo-campaign", format_version=7, version,
+// Layout (N trials, K epochs, U UAVs, M measurements per waypoint, S sensor kinds, E emitters
+// and phases, T threats); "full" marks datasets that only --store full keeps:
+//   /                      attributes format="uavgeo-campaign", format_version=8, version,
 //                          git_revision, created (ISO 8601 UTC), seed (uint64), noise (SPEC §15),
 //                          trials (int64), store, command_line, overrides; a shard's file also
 //                          shard_index, shard_count, shard_first_trial, shard_end_trial (int64, SPEC §17)
@@ -20,11 +20,16 @@
 //   /trials/covariance     [N,K,2,2] float64 m², the estimator's own covariance of p̂(k) (SPEC §16),
 //                          NaN where no estimate or its FIM is singular
 //   /trials/measurements   [N,K,M,U,S] float64, one slot per sensor kind present, attributes
-//                          slots and slot_units (e.g. [aoa, tdoa], [rad, s]) (full)
+//                          slots and slot_units (e.g. [aoa, tdoa], [rad, s]), and units only
+//                          where every slot has the same (full)
 //   /trials/projected      [N,K,U] uint8, PlannerFlag bits of UAV i's move planning from epoch k,
 //                          attributes flag_masks, flag_meanings, flags (full)
 //   /trials/estimator_status [N,K] int8, codes in its attributes
 //   /trials/estimator_iterations [N,K] int32
+//   /trials/min_threat_clearance [N,E,T] float64 m, per phase and threat (absent if T = 0)
+//   /trials/min_uav_separation   [N,E] float64 m, +inf for one UAV
+//   /trials/waypoints_to_min_range [N,E] int32, 0-based; -1 never (and trials not run)
+//   /trials/final_gaps     [N,E,U] float64 degree, ascending
 //   /trials/completed      [N] uint8, 1 once every dataset of the trial is written
 //   /summary/*             [K] per-epoch statistics (campaign_statistics.hpp), once all trials are done
 // Every dataset has the attributes units and long_name and its dimension
@@ -68,9 +73,16 @@ inline constexpr std::string_view kCampaignFormat = "uavgeo-campaign";
 // long_name on every dataset, dimension scales at the root named as SPEC §17
 // lists them, root attributes command_line and overrides, the 1.10 format's
 // metadata checksums, and the per-trial chunks' Fletcher-32 after shuffle
-// and deflate; the datasets and their values are 6's. Every version is still
-// read, and only the current one resumed.
-inline constexpr int kCampaignFormatVersion = 7;
+// and deflate; the datasets and their values are 6's. 8: the mission metrics
+// of SPEC §12 per trial and phase in both store modes (/trials/
+// min_threat_clearance, min_uav_separation, waypoints_to_min_range,
+// final_gaps, with the dimensions phase and threat), and no units attribute
+// on /trials/measurements whose slots have different units (7 had "rad, s",
+// which no CF reader parses; slot_units gives each slot's); every other
+// dataset and value is 7's. An older file's metrics are computed from its
+// trajectories when it has them (has_mission_metrics). Every version is
+// still read, and only the current one resumed.
+inline constexpr int kCampaignFormatVersion = 8;
 // The first format whose trials drew SPEC §15's counter-based noise, the
 // noise this program draws: trials of older files cannot be run again.
 inline constexpr int kCounterNoiseFormatVersion = 5;
@@ -141,7 +153,12 @@ struct CampaignHeader {
 
   int num_epochs() const { return epochs.num_epochs(); }
   TrialSizes trial_sizes() const {
-    return {num_epochs(), num_uavs, repeats, static_cast<std::int64_t>(slots.size())};
+    return {num_epochs(),
+            num_uavs,
+            repeats,
+            static_cast<std::int64_t>(slots.size()),
+            static_cast<std::int64_t>(emitters.size()),
+            static_cast<std::int64_t>(threats.size())};
   }
   // The shard's trials, else all of them.
   TrialRange trial_range() const {
@@ -284,6 +301,14 @@ class CampaignFile {
   // trials_with_crlb = trials_with_estimate, which is what its statistics
   // counted; one of format 5 or older, without NEES, gives empty NEES series.
   std::optional<EpochStatistics> statistics() const;
+  // Whether read_trial() gives the mission metrics (min_threat_clearance,
+  // ..., final_gaps): stored since format 8, computed from the positions of
+  // an older --store full file; an older --store summary file has neither
+  // (its rows read NaN and -1).
+  bool has_mission_metrics() const;
+  // Only the mission metrics of trial `trial` (and the positions they come
+  // from, in an older file): what read_trial() gives of them, cheaply.
+  void read_mission_metrics(std::int64_t trial, TrialRecord& record) const;
 
  private:
   struct Impl;

@@ -1,6 +1,9 @@
 // Geometric outcomes of one trial that the paper's figures show (SPEC §12):
 // how the UAVs spread about the emitter, when they close on it, and how far
-// they stay from the threats and from each other. Analysis may use the truth.
+// they stay from the threats and from each other. They judge the mission
+// against the truth, as analysis may; the estimator and the planner never
+// call them. A campaign stores them per trial (record_mission_metrics), so
+// that a --store summary file, without the trajectories, still has them.
 #pragma once
 
 #include <optional>
@@ -49,5 +52,11 @@ double min_threat_clearance(const MissionGeometry& geometry, const TrialRecord& 
 // is NaN (a trial a file holds without its positions), rather than a minimum
 // over the positions that happen to be there.
 double min_pairwise_distance(const MissionGeometry& geometry, const TrialRecord& record, int phase);
+
+// Fills the record's per-phase metrics (min_threat_clearance, ...,
+// final_gaps) from its positions: the rows of SPEC §11's format-8 datasets.
+// The record must be of `geometry`'s mission (sized for its phases and
+// threats); std::logic_error otherwise.
+void record_mission_metrics(const MissionGeometry& geometry, TrialRecord& record);
 
 }  // namespace uavgeo

@@ -1,8 +1,9 @@
-#include "uavgeo/analysis/mission_metrics.hpp"
+#include "uavgeo/core/mission_metrics.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 namespace uavgeo {
 namespace {
@@ -101,6 +102,23 @@ double min_pairwise_distance(const MissionGeometry& geometry, const TrialRecord&
     }
   }
   return distance;
+}
+
+void record_mission_metrics(const MissionGeometry& geometry, TrialRecord& record) {
+  if (record.phases != geometry.num_phases() || record.threats != static_cast<int>(geometry.threats.size())) {
+    throw std::logic_error("record_mission_metrics: the record is not of this mission");
+  }
+  const auto uavs = static_cast<std::size_t>(record.num_uavs);
+  const auto threats = geometry.threats.size();
+  for (int phase = 0; phase < geometry.num_phases(); ++phase) {
+    const auto p = static_cast<std::size_t>(phase);
+    for (std::size_t t = 0; t < threats; ++t)
+      record.min_threat_clearance[p * threats + t] = min_threat_clearance(geometry, record, phase, geometry.threats[t]);
+    record.min_uav_separation[p] = min_pairwise_distance(geometry, record, phase);
+    record.waypoints_to_min_range[p] = waypoints_to_min_range(geometry, record, phase).value_or(kNeverReachedMinRange);
+    const std::vector<double> gaps = final_angular_gaps_deg(geometry, record, phase);
+    std::copy(gaps.begin(), gaps.end(), record.final_gaps.begin() + static_cast<std::ptrdiff_t>(p * uavs));
+  }
 }
 
 }  // namespace uavgeo
