@@ -35,6 +35,8 @@ class PythonReader : public ::testing::Test {
     }
     ASSERT_NO_FATAL_FAILURE(punch_holes(scratch_ / "holes.h5"));
     fs::copy_file(fs::path(UAVGEO_TEST_DATA_DIR) / "campaign-format1.h5", scratch_ / "format1.h5");
+    ASSERT_NO_FATAL_FAILURE(campaign("mix-all-four", "mixed.h5", {}));
+    fs::copy_file(fs::path(UAVGEO_TEST_DATA_DIR) / "campaign-format7.h5", scratch_ / "format7.h5");
     for (const std::string name : {"full", "summary", "masked", "holes", "format1"}) {
       ASSERT_NO_FATAL_FAILURE(uavgeo({"summary", (scratch_ / (name + ".h5")).string(), "--csv",
                                       (scratch_ / (name + ".csv")).string()}));
@@ -100,7 +102,7 @@ TEST_F(PythonReader, AgreesWithTheAppOnItsFiles) {
   const testing::ProcessResult run =
       testing::run_process({"/usr/bin/python3", UAVGEO_PYTHON_READER_TEST, scratch_.string(), "-v"}, scratch_);
   EXPECT_EQ(run.exit_code, 0) << run.out << run.err;
-  EXPECT_NE(run.err.find("Ran 8 tests"), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find("Ran 9 tests"), std::string::npos) << run.err;
 }
 
 }  // namespace

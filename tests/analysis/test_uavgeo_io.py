@@ -12,6 +12,8 @@ writes into DIRECTORY:
                            definite here and there, statuses to match, its `summary --csv`, and in
                            holes.json the per-epoch statistics the app computes from it
   format1.h5, format1.csv  tests/data/campaign-format1.h5 (campaign format 1)
+  mixed.h5                 mix-all-four, --store full, the same trials: slots of the units rad, rad, s, Hz
+  format7.h5               tests/data/campaign-format7.h5 (format 7, mix-all-four, units "rad, rad, s, Hz")
 
     /usr/bin/python3 tests/analysis/test_uavgeo_io.py DIRECTORY [unittest arguments]
 """
@@ -26,6 +28,7 @@ import unittest
 import h5py
 import numpy as np
 import pandas as pd
+import xarray as xr
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "analysis", "python"))
 import uavgeo_io  # noqa: E402
@@ -44,13 +47,13 @@ def path(name):
     return os.path.join(DIRECTORY, name)
 
 
-def assert_close(test, actual, expected, what):
+def assert_close(test, actual, expected, what, atol=0.0):
     actual, expected = np.asarray(actual, dtype=float), np.asarray(expected, dtype=float)
     test.assertEqual(actual.shape, expected.shape, what)
     test.assertTrue(np.array_equal(np.isnan(actual), np.isnan(expected)), f"{what}: NaN at other places\n"
                     f"reader {actual}\napp    {expected}")
     finite = ~np.isnan(actual)
-    np.testing.assert_allclose(actual[finite], expected[finite], rtol=RTOL, atol=0, err_msg=what)
+    np.testing.assert_allclose(actual[finite], expected[finite], rtol=RTOL, atol=atol, err_msg=what)
 
 
 class Statistics(unittest.TestCase):
@@ -88,7 +91,12 @@ class Statistics(unittest.TestCase):
             for key in computed.index:
                 # The reader gives the time to accuracy without the app's bootstrap interval.
                 used = columns[:1] if key[1].startswith("waypoints_to") else columns
-                assert_close(self, computed.loc[key, used].values, csv.loc[key, used].values, f"{name}: {key}")
+                # The app's running (Welford) variance and numpy's two-pass one agree to the rounding of
+                # the values, not of a standard error far smaller than them (a final gap of 333 deg,
+                # spread 0.001 deg).
+                value = csv.loc[key, "value"]
+                atol = RTOL * abs(value) if key[1].startswith(MISSION_METRICS) and np.isfinite(value) else 0.0
+                assert_close(self, computed.loc[key, used].values, csv.loc[key, used].values, f"{name}: {key}", atol)
 
     def test_epoch_statistics_count_the_trials_the_app_counts(self):
         computed = uavgeo_io.epoch_statistics(uavgeo_io.open_campaign(path("holes.h5")))
@@ -159,6 +167,27 @@ class Layout(unittest.TestCase):
                 self.assertNotIn("measurements", trials)
                 self.assertEqual(campaign.summary.nees_band.dims, ("epoch", "bound"))
             self.assertEqual(campaign.attrs["seed"], 1 if name == "format1.h5" else 3)
+
+    def test_measurements_of_mixed_slots_have_cf_units(self):
+        # CF's units attribute is one UDUNITS unit: slots of several have none, and each slot's is in
+        # slot_units, whether the file says so (format 8) or wrote "rad, rad, s, Hz" (format 7).
+        for name in ("mixed.h5", "format7.h5"):
+            campaign = uavgeo_io.open_campaign(path(name))
+            measurements = campaign.trials.measurements
+            self.assertNotIn("units", measurements.attrs, name)
+            self.assertEqual(list(campaign.trials.slot_units.values), ["rad", "rad", "s", "Hz"], name)
+            self.assertEqual(list(campaign.trials.slot.values), ["aoa", "scan", "tdoa", "fdoa"], name)
+            for variable in campaign.trials.data_vars.values():
+                if variable.name != "measurements":
+                    self.assertTrue(variable.attrs.get("units"), f"{name}: {variable.name}")
+        with xr.open_dataset(path("mixed.h5"), group="trials", engine="h5netcdf") as trials:
+            self.assertNotIn("units", trials.measurements.attrs)
+            self.assertEqual(trials.min_threat_clearance.dims, ("trial", "phase", "threat"))
+            self.assertEqual(trials.final_gaps.dims, ("trial", "phase", "uav"))
+            self.assertEqual(trials.final_gaps.attrs["units"], "degree")
+            np.testing.assert_allclose(trials.final_gaps.sum("uav").values, 360.0, rtol=1e-12)
+        # A format-7 file has no mission metrics; the reader does not invent them.
+        self.assertNotIn("min_uav_separation", uavgeo_io.open_campaign(path("format7.h5")).trials)
 
     def test_dimensions_and_units_the_file_has_take_precedence(self):
         with tempfile.TemporaryDirectory() as scratch:

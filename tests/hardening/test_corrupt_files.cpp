@@ -191,7 +191,11 @@ std::string changed_config(const std::function<void(MissionConfig&)>& change) {
 
 // Where the damage is found: what describes the campaign is checked when the
 // file is opened; a trial's own rows when they are read.
-enum class Found { at_open, reading_the_trial };
+// reading_the_trial_only: by read_trial (replay, --paths), but in a dataset
+// that neither `summary` nor `compare` reads (no statistic uses the planner's
+// flags or the iteration counts; compare takes its geometric rows from the
+// mission metrics, not from every trial's rows).
+enum class Found { at_open, reading_the_trial, reading_the_trial_only };
 
 struct Corruption {
   const char* name;
@@ -276,7 +280,9 @@ const std::vector<Corruption>& corruptions() {
        [](auto& p) { replace_dataset<double>(p, "/trials/covariance", {3, 7, 2}, 0.0); },
        "/trials/covariance has shape [3, 7, 2]"},
       {"CovarianceMissing", [](auto& p) { delete_object(p, "/trials/covariance"); },
-       "/trials/covariance is missing, but a campaign file of format 7"},
+       "/trials/covariance is missing, but a campaign file of format 8"},
+      {"MissionMetricMissing", [](auto& p) { delete_object(p, "/trials/final_gaps"); },
+       "/trials/final_gaps is missing, but a campaign file of format 8"},
       {"CompletedLonger", [](auto& p) { replace_dataset<std::uint8_t>(p, "/trials/completed", {4}, 1); },
        "/trials/completed has shape [4]"},
       {"CompletedTwo", [](auto& p) { set_element<std::uint8_t>(p, "/trials/completed", {1}, 2); },
@@ -318,12 +324,15 @@ const std::vector<Corruption>& corruptions() {
        "/trials/estimator_status[2, 0] = -7", Found::reading_the_trial},
       {"ProjectedUndocumentedBit",
        [](auto& p) { set_element<std::uint8_t>(p, "/trials/projected", {kDamagedTrial, 1, 2}, 16 | 1); },
-       "/trials/projected[2, 1, 2] = 17", Found::reading_the_trial},
+       "/trials/projected[2, 1, 2] = 17", Found::reading_the_trial_only},
       {"ChunkThatDoesNotInflate", [](auto& p) { garble_chunk(p, "/trials/estimate", kDamagedTrial); },
        "HDF5: cannot read rows 2 to 2 of dataset /trials/estimate", Found::reading_the_trial},
       {"IterationsNegative",
        [](auto& p) { set_element<std::int32_t>(p, "/trials/estimator_iterations", {kDamagedTrial, 6}, -3); },
-       "/trials/estimator_iterations[2, 6] = -3", Found::reading_the_trial},
+       "/trials/estimator_iterations[2, 6] = -3", Found::reading_the_trial_only},
+      {"WaypointsToMinRangeBelowNever",
+       [](auto& p) { set_element<std::int32_t>(p, "/trials/waypoints_to_min_range", {kDamagedTrial, 1}, -5); },
+       "/trials/waypoints_to_min_range[2, 1] = -5, but a waypoint index is >= 0, or -1", Found::reading_the_trial},
   };
   return cases;
 }
@@ -403,6 +412,14 @@ TEST_P(CorruptFile, SummaryAndCompareExitTwoNamingTheDataset) {
   const Corruption& corruption = GetParam();
   corruption.apply(path_);
   // `summary` reads no trial's own rows: the statistics are in /summary.
+  if (corruption.found == Found::reading_the_trial_only) {
+    // What reads the trial's every row refuses it.
+    const testing::ProcessResult result = testing::run_process(
+        {UAVGEO_EXECUTABLE, "replay", path_.string(), "--trial", std::to_string(kDamagedTrial)}, directory_);
+    EXPECT_EQ(result.exit_code, 2) << result.out << result.err;
+    EXPECT_NE(result.err.find(corruption.message), std::string::npos) << result.err;
+    return;
+  }
   const std::vector<std::string> commands =
       corruption.found == Found::at_open ? std::vector<std::string>{"summary", "compare"}
                                          : std::vector<std::string>{"compare"};

@@ -402,7 +402,7 @@ TEST_F(CampaignCliTest, SummaryCsvHoldsTheReportsNumbers) {
   EXPECT_EQ(line, "campaign,phase,metric,value,standard_error,ci95_low,ci95_high");
   const std::vector<PhaseConfidence> phases = phase_confidence(CampaignFile::open(reference(), false));
   int rows = 0;
-  bool found_mse = false, found_nees = false;
+  bool found_mse = false, found_nees = false, found_separation = false;
   while (std::getline(in, line)) {
     ++rows;
     std::vector<std::string> fields;
@@ -422,6 +422,11 @@ TEST_F(CampaignCliTest, SummaryCsvHoldsTheReportsNumbers) {
       EXPECT_EQ(std::stod(fields[3]), phases[0].nees.value);
       EXPECT_EQ(std::stod(fields[4]), phases[0].nees.standard_error);
     }
+    if (fields[1] == "1" && fields[2] == "min_uav_separation_m") {
+      found_separation = true;
+      EXPECT_EQ(std::stod(fields[3]), phases[1].safety.uav_separation.mean.value);
+      EXPECT_EQ(std::stod(fields[6]), phases[1].safety.uav_separation.mean.high);
+    }
     if (fields[1] == "0" && fields[2] == "final_nees_band") {
       EXPECT_EQ(std::stod(fields[3]), 2.0);
       EXPECT_TRUE(fields[4].empty());
@@ -430,7 +435,11 @@ TEST_F(CampaignCliTest, SummaryCsvHoldsTheReportsNumbers) {
   }
   EXPECT_TRUE(found_mse);
   EXPECT_TRUE(found_nees);
-  EXPECT_EQ(rows, 2 * (10 + static_cast<int>(kEstimatorStatuses.size()) + 4));
+  EXPECT_TRUE(found_separation);
+  // The mission metrics of fig7a's 2 threats and 3 UAVs: 2 clearances and
+  // their smallest, the separation and its smallest, 2 of d_min, 3 gaps.
+  constexpr int kMissionMetricRows = 2 * 2 + 2 + 2 + 3;
+  EXPECT_EQ(rows, 2 * (10 + static_cast<int>(kEstimatorStatuses.size()) + 4 + kMissionMetricRows));
   EXPECT_FALSE(fs::exists(directory_ / "summary.csv.partial"));
 
   const ProcessResult refused =
