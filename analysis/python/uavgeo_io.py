@@ -53,8 +53,9 @@ LABELS = {
 # without naming them (SPEC §13).
 PART_ONE_SLOTS = (["aoa", "scan"], ["rad", "rad"])
 
-# The layout of formats 1 to 6 (campaign_file.hpp, SPEC §11): per group, per
-# dataset, its dimensions, units and long_name.
+# The layout of formats 1 to 6 (campaign_file.hpp, SPEC §11), and of the
+# datasets added since: per group, per dataset, its dimensions, units and
+# long_name.
 LAYOUT = {
     "epochs": {
         "phase": (("epoch",), "1", "emitter index of epoch k (its phase)"),

@@ -336,6 +336,22 @@ TEST_F(ReplayTest, ComparisonIsBitForBitAndReportsTheEarliestEpoch) {
   EXPECT_EQ(comparison.first->element, "trial 0, s(5), uav 0, y");
   EXPECT_THROW(compare_trial_rows(header, 0, a, b, std::vector<std::string>{"/trials/nothing"}),
                std::invalid_argument);
+
+  // A metric of phase 0 (10 epochs) counts as of s(10), the last position
+  // it is computed from: after an estimate of epoch 5, before one of 15.
+  b = a;
+  b.final_gaps[1] += 1.0;
+  b.estimates[5].x() += 1.0;
+  comparison = compare_trial_rows(header, 0, a, b, kAllDatasets);
+  ASSERT_TRUE(comparison.first);
+  EXPECT_EQ(comparison.first->dataset, "/trials/estimate");
+  EXPECT_EQ(comparison.differing, (std::vector<std::string>{"/trials/estimate", "/trials/final_gaps"}));
+  b.estimates[5] = a.estimates[5];
+  b.estimates[15].x() += 1.0;
+  comparison = compare_trial_rows(header, 0, a, b, kAllDatasets);
+  ASSERT_TRUE(comparison.first);
+  EXPECT_EQ(comparison.first->dataset, "/trials/final_gaps");
+  EXPECT_EQ(comparison.first->element, "trial 0, phase 0, uav 1");
 }
 
 TEST_F(ReplayTest, ATrialThatCannotBeReplayedIsRefusedWithStatus2) {

@@ -66,7 +66,8 @@ std::string waypoint_interval_text(const WaypointEstimate& waypoint);
 // mean is over as its interval), waypoints_to_rmse_1km,
 // waypoints_to_rmse_100m, solves_<status> for every
 // EstimatorStatus, solves_carried_forward, final_converged,
-// final_carried_forward, final_without_estimate; and for a paired
+// final_carried_forward, final_without_estimate, the mission metrics'
+// rows of write_safety_csv (safety_confidence.hpp); and for a paired
 // difference paired_diff_final_sq_error_m2 (other − first), paired_p_value,
 // paired_trials, unpaired_trials_for_same_width.
 using CsvKey = std::vector<std::string>;
