@@ -11,9 +11,9 @@ add_library(uavgeo_analysis
   src/comparison.cpp
   src/figures.cpp
   src/html_report.cpp
-  src/mission_metrics.cpp
   src/plotter.cpp
   src/ranking.cpp
+  src/safety_confidence.cpp
   src/study.cpp
   src/trial_table.cpp
 )

@@ -205,6 +205,8 @@ std::vector<PhaseConfidence> phase_confidence(const CampaignFile& file, std::int
     out.waypoints_to_100m = waypoint_estimate(phase, 100.0);
     results.push_back(std::move(out));
   }
+  std::vector<PhaseSafety> safety = safety_confidence(file, trial_limit);
+  for (std::size_t p = 0; p < results.size(); ++p) results[p].safety = std::move(safety[p]);
   return results;
 }
 

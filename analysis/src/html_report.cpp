@@ -237,6 +237,8 @@ void add_estimate_cells(std::vector<Cell>& cells, const TidyRow* row, bool stand
 // of none of these shows its CSV name.
 const std::map<std::string, std::string, std::less<>>& metric_titles() {
   static const std::map<std::string, std::string, std::less<>> titles{
+      {"rank_final_sq_error_m2", "rank by final squared error"},
+      {"best_group_final_sq_error_m2", "in the best group (1: not significantly different from the best)"},
       {"final_mse_m2", "final MSE (m²)"},
       {"final_rmse_m", "final RMSE (m)"},
       {"final_crlb_trace_m2", "mean trace CRLB (m²)"},
@@ -249,6 +251,11 @@ const std::map<std::string, std::string, std::less<>>& metric_titles() {
       {"waypoints_to_rmse_100m", "waypoints to RMSE < 100 m"},
       {"paired_diff_final_sq_error_m2", "paired difference of the final squared error (m²)"},
       {"paired_p_value", "p-value"},
+      {"paired_p_holm", "Holm-adjusted p-value"},
+      {"welch_diff_final_sq_error_m2", "unpaired (Welch) difference of the final squared error (m²)"},
+      {"welch_p_value", "Welch p-value"},
+      {"welch_p_holm", "Holm-adjusted Welch p-value"},
+      {"welch_df", "Welch degrees of freedom"},
       {"paired_trials", "paired trials"},
       {"unpaired_trials_for_same_width", "unpaired trials for the same width"},
   };
@@ -264,8 +271,11 @@ std::string metric_title(const std::string& metric) {
 // A table past this many rows is a file to open, not a page to read.
 constexpr std::size_t kMaxRowsShown = 5000;
 
-const std::vector<std::string> kHeadlineMetrics{"final_rmse_m", "final_mse_m2", "final_crlb_trace_m2",
-                                                "efficiency",   "final_nees",   "waypoints_to_rmse_100m"};
+// The rank and group of the final squared error (ranking.hpp) come first: the answer is ordered by them.
+const std::vector<std::string> kHeadlineMetrics{"rank_final_sq_error_m2", "best_group_final_sq_error_m2",
+                                                "final_rmse_m",           "final_mse_m2",
+                                                "final_crlb_trace_m2",    "efficiency",
+                                                "final_nees",             "waypoints_to_rmse_100m"};
 
 // Distinct values in first-seen order; a study's table has a row per
 // point × phase × metric, so membership is a set's, not a scan's.
@@ -538,6 +548,32 @@ HtmlReport campaign_page(const fs::path& path, const Plotter& plotter) {
   return {page.document(title), {path}};
 }
 
+// Every row of `phase` that compares two points or campaigns (those with a
+// `versus`: paired or Welch differences, p-values and Holm's), one row a
+// pair and a metric a column; nothing where there is no pair.
+void pairs_table(Page& page, const TidyTable& table, const RowIndex& index, const std::string& phase,
+                 const std::string& of_what) {
+  FirstSeen<std::pair<std::string, std::string>> pairs;
+  FirstSeen<std::string> pair_metrics;
+  for (const TidyRow& row : table.rows) {
+    if (row.phase != phase || row.key.back().empty()) continue;
+    pairs.add({row.key.front(), row.key.back()});
+    pair_metrics.add(row.metric);
+  }
+  if (pairs.values().empty()) return;
+  std::vector<std::vector<Cell>> pair_rows;
+  for (const auto& [of, versus] : pairs.values()) {
+    std::vector<Cell> cells{text_cell(of), text_cell(versus)};
+    for (const std::string& metric : pair_metrics.values())
+      add_estimate_cells(cells, find_row(index, phase, of, versus, metric));
+    pair_rows.push_back(std::move(cells));
+  }
+  std::vector<std::string> titles_of_pairs;
+  for (const std::string& metric : pair_metrics.values()) titles_of_pairs.push_back(metric_title(metric));
+  page.paragraph("Differences of every pair, " + of_what + " − versus:", "note");
+  page.estimate_table({of_what, "versus"}, titles_of_pairs, pair_rows);
+}
+
 HtmlReport comparison_page(const std::vector<fs::path>& paths, const Plotter& plotter) {
   std::vector<CampaignFile> files;
   std::vector<CampaignComparison> campaigns;
@@ -562,24 +598,27 @@ HtmlReport comparison_page(const std::vector<fs::path>& paths, const Plotter& pl
   const std::string title = "Comparison of " + std::to_string(paths.size()) + " campaigns";
   page.heading(1, title);
   std::vector<std::vector<Cell>> rows;
-  FirstSeen<std::string> labels;
-  for (const CampaignComparison& c : campaigns) {
-    labels.add(c.label);
-    rows.push_back({text_cell(c.label), text_cell(c.mission_name), text_cell(c.sensors),
+  const std::vector<std::string> labels = campaign_labels(campaigns);
+  for (std::size_t i = 0; i < campaigns.size(); ++i) {
+    const CampaignComparison& c = campaigns[i];
+    rows.push_back({text_cell(labels[i]), text_cell(c.path), text_cell(c.sensors),
                     number_cell(std::to_string(c.uavs)), number_cell(std::to_string(c.trials_completed)),
                     number_cell(std::to_string(c.header.seed)), text_cell(std::string(to_string(c.header.store)))});
   }
-  page.table({"campaign", "mission", "sensors", "UAVs", "trials", "seed", "store"}, rows);
+  page.table({"campaign", "file", "sensors", "UAVs", "trials", "seed", "store"}, rows);
   page.heading(2, "Final statistics per phase, side by side");
   page.paragraph(std::string(kIntervalNote) +
-                     " Paired differences (a campaign's rows against the first) exist where the campaigns share a "
-                     "seed and their trials.",
+                     " Each phase ranks the campaigns by final squared error and compares every pair: paired on "
+                     "their shared trials where they share a seed, unpaired (Welch) otherwise, with Holm's "
+                     "adjustment over the pairs.",
                  "note");
+  const RowIndex index = index_of(table);
   for (const std::string& phase : phases_of(table)) {
     page.heading(3, "Phase " + phase);
     metric_table(
-        page, table, [&](const TidyRow& row) { return row.phase == phase; },
+        page, table, [&](const TidyRow& row) { return row.phase == phase && row.key.back().empty(); },
         [](const TidyRow& row) { return row.key.front(); });
+    pairs_table(page, table, index, phase, "campaign");
   }
 
   page.heading(2, "Figures");
@@ -745,11 +784,11 @@ HtmlReport study_page(const fs::path& folder) {
 
   page.heading(2, "The answer");
   page.paragraph(
-      "Each phase's points, lowest final MSE first, with 95 % intervals (mean ± 1.96 SE; waypoints: "
-      "bootstrap percentiles); the standard errors are in study.csv's rows below.",
+      "Each phase's points ranked by final squared error, best first; the best group holds the best point and "
+      "those not significantly different from it after Holm's adjustment over every pair (SPEC §23). 95 % "
+      "intervals are mean ± 1.96 SE (waypoints: bootstrap percentiles); the standard errors are in study.csv's "
+      "rows below.",
       "note");
-  // The ranked table of the study's report (ranks and all-pairwise
-  // comparisons) is in report.txt below and, as rows, in the tables here.
   for (const std::string& phase : phases_of(table)) {
     page.heading(3, "Phase " + phase);
     FirstSeen<std::string> points_seen;
@@ -769,12 +808,12 @@ HtmlReport study_page(const fs::path& folder) {
     const auto row_of = [&](const std::string& point, const std::string& metric) {
       return find_row(index, phase, point, "", metric);
     };
-    const auto final_mse = [&](const std::string& point) {
-      const TidyRow* row = row_of(point, "final_mse_m2");
+    const auto rank = [&](const std::string& point) {
+      const TidyRow* row = row_of(point, "rank_final_sq_error_m2");
       return row ? number(row->value).value_or(HUGE_VAL) : HUGE_VAL;
     };
     std::stable_sort(names.begin(), names.end(),
-                     [&](const std::string& a, const std::string& b) { return final_mse(a) < final_mse(b); });
+                     [&](const std::string& a, const std::string& b) { return rank(a) < rank(b); });
     std::vector<std::vector<Cell>> rows;
     for (const std::string& point : names) {
       std::vector<Cell> cells;
@@ -787,26 +826,7 @@ HtmlReport study_page(const fs::path& folder) {
     for (const std::string& metric : metrics) titles.push_back(metric_title(metric));
     page.estimate_table(factors, titles, rows);
 
-    // Every row that compares two points (those with a `versus`), a metric a column.
-    FirstSeen<std::pair<std::string, std::string>> pairs;
-    FirstSeen<std::string> pair_metrics;
-    for (const TidyRow& row : table.rows) {
-      if (row.phase != phase || is_point_row(row)) continue;
-      pairs.add({row.key.front(), row.key.back()});
-      pair_metrics.add(row.metric);
-    }
-    if (pairs.values().empty()) continue;
-    std::vector<std::vector<Cell>> pair_rows;
-    for (const auto& [point, versus] : pairs.values()) {
-      std::vector<Cell> cells{text_cell(point), text_cell(versus)};
-      for (const std::string& metric : pair_metrics.values())
-        add_estimate_cells(cells, find_row(index, phase, point, versus, metric));
-      pair_rows.push_back(std::move(cells));
-    }
-    std::vector<std::string> titles_of_pairs;
-    for (const std::string& metric : pair_metrics.values()) titles_of_pairs.push_back(metric_title(metric));
-    page.paragraph("Paired differences, point − versus:", "note");
-    page.estimate_table({"point", "versus"}, titles_of_pairs, pair_rows);
+    pairs_table(page, table, index, phase, "point");
   }
   page.heading(3, "The study's report (report.txt)");
   page.preformatted(report_text);

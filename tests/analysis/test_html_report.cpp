@@ -15,6 +15,7 @@
 #include "uavgeo/analysis/html_report.hpp"
 #include "uavgeo/core/config_yaml.hpp"
 #include "uavgeo/montecarlo/campaign.hpp"
+#include "uavgeo/montecarlo/campaign_file.hpp"
 
 namespace uavgeo {
 namespace {
@@ -131,8 +132,12 @@ TEST_F(HtmlReportOfCampaigns, ComparisonPageHoldsBothCampaignsAndTheirPairedDiff
   // The MSE overlay and the path overlay.
   expect_self_contained(report.html, 2);
   EXPECT_NE(report.html.find("<h1>Comparison of 2 campaigns</h1>"), std::string::npos);
-  EXPECT_NE(report.html.find("<th colspan=\"3\">beta0.h5</th>"), std::string::npos);
-  EXPECT_NE(report.html.find("<td>paired difference of the final squared error (m²)</td>"), std::string::npos);
+  // A column per campaign, named by its mission as compare names it.
+  const std::string second_mission = CampaignFile::open(second(), false).header().mission_name;
+  EXPECT_NE(report.html.find("<th colspan=\"3\">" + second_mission + "</th>"), std::string::npos) << report.html;
+  // The pair's differences in a table of their own.
+  EXPECT_NE(report.html.find("<th colspan=\"3\">paired difference of the final squared error (m²)</th>"),
+            std::string::npos);
   EXPECT_EQ(report.inputs, (std::vector<fs::path>{first(), second()}));
 }
 

@@ -12,6 +12,8 @@ writes into DIRECTORY:
                            definite here and there, statuses to match, its `summary --csv`, and in
                            holes.json the per-epoch statistics the app computes from it
   format1.h5, format1.csv  tests/data/campaign-format1.h5 (campaign format 1)
+  mixed.h5                 mix-all-four, --store full, the same trials: slots of the units rad, rad, s, Hz
+  format7.h5               tests/data/campaign-format7.h5 (format 7, mix-all-four, units "rad, rad, s, Hz")
 and gives the uavgeo executable, whose `summary` must refuse the damaged
 copies of full.h5 that the reader refuses.
 
@@ -30,6 +32,7 @@ import unittest
 import h5py
 import numpy as np
 import pandas as pd
+import xarray as xr
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "analysis", "python"))
 import uavgeo_io  # noqa: E402
@@ -38,20 +41,24 @@ DIRECTORY = None
 UAVGEO = None
 RTOL = 1e-12
 DIMENSIONS = {"trial", "epoch", "position_epoch", "uav", "repeat", "slot", "emitter", "threat", "axis", "axis_col",
-              "bound", "column"}
+              "bound", "column", "phase"}
+# The rows of the mission metrics in `summary --csv` (safety_confidence.hpp).
+MISSION_METRICS = ("min_threat_clearance_m_threat", "smallest_min_threat_clearance_m_threat",
+                   "nearest_threat_clearance_m", "min_uav_separation_m", "smallest_min_uav_separation_m",
+                   "waypoints_to_min_range", "fraction_reaching_min_range", "final_gap_deg_")
 
 
 def path(name):
     return os.path.join(DIRECTORY, name)
 
 
-def assert_close(test, actual, expected, what):
+def assert_close(test, actual, expected, what, atol=0.0):
     actual, expected = np.asarray(actual, dtype=float), np.asarray(expected, dtype=float)
     test.assertEqual(actual.shape, expected.shape, what)
     test.assertTrue(np.array_equal(np.isnan(actual), np.isnan(expected)), f"{what}: NaN at other places\n"
                     f"reader {actual}\napp    {expected}")
     finite = ~np.isnan(actual)
-    np.testing.assert_allclose(actual[finite], expected[finite], rtol=RTOL, atol=0, err_msg=what)
+    np.testing.assert_allclose(actual[finite], expected[finite], rtol=RTOL, atol=atol, err_msg=what)
 
 
 class Statistics(unittest.TestCase):
@@ -78,6 +85,9 @@ class Statistics(unittest.TestCase):
             self.assertTrue((csv.campaign == name + ".h5").all())
             # The app lists every status it knows; an old file documents fewer, whose counts are 0.
             missing = set(csv.index) - set(computed.index)
+            # Nor does it compute an older full file's mission metrics from its positions, as the app does.
+            missing = {(p, metric) for p, metric in missing
+                       if campaign.format_version >= 8 or not metric.startswith(MISSION_METRICS)}
             self.assertTrue(all(metric.startswith("solves_") and csv.loc[(p, metric), "value"] == 0
                                 for p, metric in missing), f"{name}: the reader lacks {missing}")
             self.assertEqual(set(computed.index) - set(csv.index), set(), name)
@@ -86,7 +96,12 @@ class Statistics(unittest.TestCase):
             for key in computed.index:
                 # The reader gives the time to accuracy without the app's bootstrap interval.
                 used = columns[:1] if key[1].startswith("waypoints_to") else columns
-                assert_close(self, computed.loc[key, used].values, csv.loc[key, used].values, f"{name}: {key}")
+                # The app's running (Welford) variance and numpy's two-pass one agree to the rounding of
+                # the values, not of a standard error far smaller than them (a final gap of 333 deg,
+                # spread 0.001 deg).
+                value = csv.loc[key, "value"]
+                atol = RTOL * abs(value) if key[1].startswith(MISSION_METRICS) and np.isfinite(value) else 0.0
+                assert_close(self, computed.loc[key, used].values, csv.loc[key, used].values, f"{name}: {key}", atol)
 
     def test_epoch_statistics_count_the_trials_the_app_counts(self):
         computed = uavgeo_io.epoch_statistics(uavgeo_io.open_campaign(path("holes.h5")))
@@ -130,7 +145,7 @@ class Layout(unittest.TestCase):
                          "repeat": config["measurements_per_waypoint"],
                          "slot": len(kinds) if campaign.format_version >= 3 else 2,
                          "emitter": len(config["emitters"]), "threat": len(config.get("threats", [])),
-                         "axis": 2, "axis_col": 2, "bound": 2, "column": 3}
+                         "axis": 2, "axis_col": 2, "bound": 2, "column": 3, "phase": len(config["emitters"])}
                 datasets = {g: set(h5[g]) for g in uavgeo_io.GROUPS if g in h5}
             for group in uavgeo_io.GROUPS:
                 dataset = getattr(campaign, group)
@@ -157,6 +172,27 @@ class Layout(unittest.TestCase):
                 self.assertNotIn("measurements", trials)
                 self.assertEqual(campaign.summary.nees_band.dims, ("epoch", "bound"))
             self.assertEqual(campaign.attrs["seed"], 1 if name == "format1.h5" else 3)
+
+    def test_measurements_of_mixed_slots_have_cf_units(self):
+        # CF's units attribute is one UDUNITS unit: slots of several have none, and each slot's is in
+        # slot_units, whether the file says so (format 8) or wrote "rad, rad, s, Hz" (format 7).
+        for name in ("mixed.h5", "format7.h5"):
+            campaign = uavgeo_io.open_campaign(path(name))
+            measurements = campaign.trials.measurements
+            self.assertNotIn("units", measurements.attrs, name)
+            self.assertEqual(list(campaign.trials.slot_units.values), ["rad", "rad", "s", "Hz"], name)
+            self.assertEqual(list(campaign.trials.slot.values), ["aoa", "scan", "tdoa", "fdoa"], name)
+            for variable in campaign.trials.data_vars.values():
+                if variable.name != "measurements":
+                    self.assertTrue(variable.attrs.get("units"), f"{name}: {variable.name}")
+        with xr.open_dataset(path("mixed.h5"), group="trials", engine="h5netcdf") as trials:
+            self.assertNotIn("units", trials.measurements.attrs)
+            self.assertEqual(trials.min_threat_clearance.dims, ("trial", "phase", "threat"))
+            self.assertEqual(trials.final_gaps.dims, ("trial", "phase", "uav"))
+            self.assertEqual(trials.final_gaps.attrs["units"], "degree")
+            np.testing.assert_allclose(trials.final_gaps.sum("uav").values, 360.0, rtol=1e-12)
+        # A format-7 file has no mission metrics; the reader does not invent them.
+        self.assertNotIn("min_uav_separation", uavgeo_io.open_campaign(path("format7.h5")).trials)
 
     def test_dimensions_and_units_the_file_has_take_precedence(self):
         with tempfile.TemporaryDirectory() as scratch:

@@ -69,8 +69,9 @@ std::string waypoint_interval_text(const WaypointEstimate& waypoint);
 // mean is over as its interval), waypoints_to_rmse_1km,
 // waypoints_to_rmse_100m, solves_<status> for every
 // EstimatorStatus, solves_carried_forward, final_converged,
-// final_carried_forward, final_without_estimate; and the ranks and pairs of
-// write_ranking_csv (ranking.hpp).
+// final_carried_forward, final_without_estimate, the mission metrics'
+// rows of write_safety_csv (safety_confidence.hpp); and the ranks and pairs
+// of write_ranking_csv (ranking.hpp).
 using CsvKey = std::vector<std::string>;
 void write_csv_header(std::ostream& out, const std::vector<std::string>& key_columns);
 void write_csv_row(std::ostream& out, const CsvKey& key, int phase, std::string_view metric, const Estimate& estimate);

@@ -33,8 +33,6 @@ namespace uavgeo {
 // The family-wise error rate of "not significantly different from the best".
 inline constexpr double kRankingAlpha = 0.05;
 
-enum class Better { lower, higher };
-
 // One metric that studies and compare rank by. Adding a metric is adding a
 // row to kRankedMetrics.
 struct RankedMetric {
@@ -53,6 +51,22 @@ struct RankedMetric {
 inline const std::array kRankedMetrics{
     RankedMetric{"final_sq_error_m2", "final squared error", "m^2", Better::lower,
                  [](const PhaseConfidence& c) -> const std::vector<double>& { return c.final_squared_error; }, ""},
+    // The mission metrics of SPEC §23 (safety_confidence.hpp): a campaign
+    // file without them (a summary store before format 8) is not ranked.
+    RankedMetric{"nearest_threat_clearance_m", "closest approach to any threat", "m", Better::higher,
+                 [](const PhaseConfidence& c) -> const std::vector<double>& {
+                   return c.safety.nearest_threat_clearance.per_trial;
+                 },
+                 "_nearest_threat_clearance_m"},
+    RankedMetric{"min_uav_separation_m", "minimum UAV separation", "m", Better::higher,
+                 [](const PhaseConfidence& c) -> const std::vector<double>& { return c.safety.uav_separation.per_trial; },
+                 "_min_uav_separation_m"},
+    RankedMetric{"waypoints_to_min_range", "waypoints to the d_min circle (over the trials that reach it)", "waypoints",
+                 Better::lower,
+                 [](const PhaseConfidence& c) -> const std::vector<double>& {
+                   return c.safety.waypoints_to_min_range.per_trial;
+                 },
+                 "_waypoints_to_min_range"},
 };
 
 enum class Pairing { paired, welch };
@@ -102,6 +116,10 @@ struct MetricRanking {
   std::size_t family = 0;            // the pairs with a p-value, over which Holm adjusts
 
   const MetricDifference& between(std::size_t a, std::size_t b) const;
+  // Whether any candidate has a mean: a metric no campaign has (no threats,
+  // one UAV's separation, files without mission metrics) is neither printed
+  // nor written.
+  bool ranks_any() const { return !order.empty() && rank[order.front()] > 0; }
 };
 
 MetricRanking rank_candidates(std::span<const RankCandidate> candidates, Better better, double alpha = kRankingAlpha);
