@@ -437,8 +437,9 @@ TEST_F(CampaignCliTest, SummaryCsvHoldsTheReportsNumbers) {
   EXPECT_TRUE(found_nees);
   EXPECT_TRUE(found_separation);
   // The mission metrics of fig7a's 2 threats and 3 UAVs: 2 clearances and
-  // their smallest, the separation and its smallest, 2 of d_min, 3 gaps.
-  constexpr int kMissionMetricRows = 2 * 2 + 2 + 2 + 3;
+  // their smallest, the nearest of them, the separation and its smallest,
+  // 2 of d_min, 3 gaps.
+  constexpr int kMissionMetricRows = 2 * 2 + 1 + 2 + 2 + 3;
   EXPECT_EQ(rows, 2 * (10 + static_cast<int>(kEstimatorStatuses.size()) + 4 + kMissionMetricRows));
   EXPECT_FALSE(fs::exists(directory_ / "summary.csv.partial"));
 
