@@ -1,21 +1,23 @@
 #include "config_document.hpp"
 
+#include <yaml-cpp/depthguard.h>
 #include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <cstddef>
 #include <sstream>
 #include <tuple>
 
 namespace uavgeo {
 
 std::string ConfigDiagnostic::format() const {
-  std::string out = source;
+  std::string out = config_yaml::escaped(source);
   // Appended piece by piece: gcc 12 misreports `":" + std::string` (-Wrestrict).
   if (line > 0) out.append(":").append(std::to_string(line)).append(":").append(std::to_string(column));
   out += severity == Severity::warning ? ": warning: " : ": error: ";
-  if (!key.empty()) out += key + ": ";
-  return out + message;
+  if (!key.empty()) out += config_yaml::escaped(key) + ": ";
+  return out + config_yaml::escaped(message);
 }
 
 }  // namespace uavgeo
@@ -38,6 +40,26 @@ std::string child_key(std::string_view parent, std::string_view key) {
 
 std::string item_key(std::string_view parent, std::size_t index) {
   return std::string(parent) + "[" + std::to_string(index) + "]";
+}
+
+bool is_control(char c) {
+  const auto byte = static_cast<unsigned char>(c);
+  return byte < 0x20 || byte == 0x7f;
+}
+
+std::string escaped(std::string_view text) {
+  static constexpr std::string_view kHex = "0123456789abcdef";
+  std::string out;
+  out.reserve(text.size());
+  for (const char c : text) {
+    if (!is_control(c)) {
+      out += c;
+      continue;
+    }
+    const auto byte = static_cast<unsigned char>(c);
+    out.append("\\x").append(1, kHex[byte >> 4]).append(1, kHex[byte & 0xf]);
+  }
+  return out;
 }
 
 std::string describe(const Node& node) {
@@ -209,18 +231,97 @@ std::optional<YAML::Mark> second_document(const std::string& text) {
   return handler.mark;
 }
 
+YAML::Mark mark_at(const std::string& text, std::size_t offset) {
+  YAML::Mark mark;
+  mark.pos = static_cast<int>(offset);
+  const std::size_t line_start = text.rfind('\n', offset == 0 ? 0 : offset - 1);
+  mark.line = static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(offset), '\n'));
+  mark.column = static_cast<int>(offset - (line_start == std::string::npos || offset == 0 ? 0 : line_start + 1));
+  return mark;
+}
+
+// The first tab among the spaces that start a line, on the line of a syntax
+// error or before it (`last_line` 0-based, -1 for none known).
+std::optional<YAML::Mark> tab_in_indentation(const std::string& text, int last_line) {
+  std::size_t line_start = 0;
+  for (int line = 0; line_start <= text.size() && (last_line < 0 || line <= last_line); ++line) {
+    const std::size_t content = text.find_first_not_of(" \t", line_start);
+    const std::size_t tab = text.find('\t', line_start);
+    if (tab != std::string::npos && tab < content && content < text.size() && text[content] != '\n' &&
+        text[content] != '\r' && text[content] != '#') {
+      return mark_at(text, tab);
+    }
+    const std::size_t end = text.find('\n', line_start);
+    if (end == std::string::npos) break;
+    line_start = end + 1;
+  }
+  return std::nullopt;
+}
+
+// Where flow brackets first nest more than kMaxFlowDepth deep (outside
+// quotes and comments), the way a text that yaml-cpp refuses as too deep
+// usually is nested; nullopt when they do not.
+constexpr int kMaxFlowDepth = 64;
+std::optional<YAML::Mark> deeply_nested(const std::string& text) {
+  int depth = 0;
+  char quote = 0;
+  bool comment = false;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (comment) {
+      comment = c != '\n';
+    } else if (quote != 0) {
+      if (c == '\\' && quote == '"') ++i;
+      else if (c == quote) quote = 0;
+    } else if (c == '"' || c == '\'') {
+      quote = c;
+    } else if (c == '#') {
+      comment = true;
+    } else if (c == '[' || c == '{') {
+      if (++depth > kMaxFlowDepth) return mark_at(text, i);
+    } else if ((c == ']' || c == '}') && depth > 0) {
+      --depth;
+    }
+  }
+  return std::nullopt;
+}
+
 }  // namespace
 
 std::optional<Node> parse_document(const std::string& text, const TextOrigin& origin, const Location& start,
                                    Diagnostics& diagnostics) {
   TreeBuilder builder(origin, diagnostics);
+  // yaml-cpp takes a NUL for the end of a line or reads on past it ("unknown
+  // escape character"), and keeps other control bytes in values, which then
+  // reach a terminal raw: YAML allows none of them (c-printable).
+  if (const auto at = std::ranges::find_if(text, [](char c) { return is_control(c) && c != '\t' && c != '\n' && c != '\r'; });
+      at != text.end()) {
+    diagnostics.error(builder.locate(mark_at(text, static_cast<std::size_t>(at - text.begin())), start), "",
+                      "control character " + escaped(std::string_view(&*at, 1)) +
+                          ": YAML text holds no control characters but tab and line breaks");
+    return std::nullopt;
+  }
   YAML::Node document;
   std::optional<YAML::Mark> second;
   try {
     document = YAML::Load(text);  // null for an empty text
     second = second_document(text);
+  } catch (const YAML::DeepRecursion& e) {
+    // yaml-cpp's own message is "bad file", at the start of the text.
+    const std::optional<YAML::Mark> deep = deeply_nested(text);
+    diagnostics.error(builder.locate(deep.value_or(e.mark), start), "",
+                      "nested more than " + std::to_string(deep ? kMaxFlowDepth : e.depth()) +
+                          " levels deep, past what the YAML parser reads; configs nest a few levels");
+    return std::nullopt;
   } catch (const YAML::Exception& e) {
-    diagnostics.error(builder.locate(e.mark, start), "", "YAML syntax error: " + e.msg);
+    // yaml-cpp says "illegal map value" or "illegal block entry" for most
+    // tab-indented lines, which names neither the tab nor where it is.
+    if (const std::optional<YAML::Mark> tab = tab_in_indentation(text, e.mark.line)) {
+      diagnostics.error(builder.locate(*tab, start), "",
+                        "tab character in indentation; YAML indents with spaces");
+    } else {
+      diagnostics.error(builder.locate(e.mark, start), "", "YAML syntax error: " + e.msg);
+    }
     return std::nullopt;
   }
   if (second) {

@@ -51,6 +51,12 @@ struct Entry {
 std::string child_key(std::string_view parent, std::string_view key);
 std::string item_key(std::string_view parent, std::size_t index);
 
+// A byte 0x00 to 0x1f or 0x7f.
+bool is_control(char c);
+// `text` with each control byte written as \xNN, so that a diagnostic never
+// puts one raw on a terminal.
+std::string escaped(std::string_view text);
+
 // What a node is, for "expected X, got Y" messages.
 std::string describe(const Node& node);
 
@@ -90,8 +96,9 @@ std::optional<Node> parse_document(const std::string& text, const TextOrigin& or
                                    Diagnostics& diagnostics);
 
 // Why the YAML file at `path` (a config or a study) cannot be read, or empty
-// with its text in `text`: a file that is not a regular one or holds more
-// than kMaxConfigBytes is refused before yaml-cpp sees any of it.
+// with its text in `text`. "-" is standard input; a pipe is read like a
+// file. A directory, a device, or more than kMaxConfigBytes is refused
+// before yaml-cpp sees any of it.
 std::string read_config_file(const std::string& path, std::string& text);
 
 }  // namespace uavgeo::config_yaml

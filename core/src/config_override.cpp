@@ -30,6 +30,16 @@ class OverrideApplier {
 
   // `key.path=value`, the value parsed as YAML.
   void apply_text(const std::string& text, Node& root) {
+    // A campaign file keeps its overrides one a line (root attribute
+    // `overrides`, SPEC §17): a line break in one would read back as two,
+    // and other control bytes are no config text either (parse_document).
+    if (const auto control = std::ranges::find_if(text, is_control); control != text.end()) {
+      const auto offset = static_cast<std::size_t>(control - text.begin());
+      error(offset, "",
+            "control character " + escaped(std::string_view(&*control, 1)) +
+                " in --set: a value holds no line break, tab or other control character");
+      return;
+    }
     const std::size_t equals = text.find('=');
     if (equals == std::string::npos) {
       error(0, "", "expected key.path=value");

@@ -740,7 +740,8 @@ void warn_suspicious(Reader& reader, const Section& top, const MissionConfig& co
            "lies outside the search region [" + brief(region.xmin) + ", " + brief(region.xmax) + "] x [" +
                brief(region.ymin) + ", " + brief(region.ymax) + "]" +
                (config.estimator.search_region ? "" : " (the default 400 km box about the UAVs' starts)") +
-               ": the estimator never looks there, so every estimate sits on the region's edge");
+               ": the estimator searches only inside it, so its solves for this emitter fail and the trials get no "
+               "estimate of it; make estimator.search_region hold the emitter");
     }
   }
   warn_collinear(reader, top, config);

@@ -1,6 +1,7 @@
 #include "uavgeo/core/config_yaml.hpp"
 
 #include <fcntl.h>
+#include <poll.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -73,25 +74,45 @@ ConfigLoadResult parse_mission_config(std::string_view yaml_text, std::string_vi
   return std::move(diagnostics).take_sorted(std::move(config));
 }
 
+std::string config_source_name(const std::string& path) { return path == "-" ? "<stdin>" : path; }
+
 std::string config_yaml::read_config_file(const std::string& path, std::string& text) {
-  // Without O_NONBLOCK, opening a FIFO that has no writer waits forever; the
-  // FIFO is refused below without being read.
-  const FileDescriptor file(::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC));
-  if (file.get() < 0) return system_error("cannot open");
+  const bool standard_input = path == "-";
+  // Without O_NONBLOCK, opening a FIFO that has no writer waits before the
+  // type of the file is known (and a device is refused).
+  const FileDescriptor file(standard_input ? ::dup(STDIN_FILENO)
+                                           : ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC));
+  if (file.get() < 0) return system_error(standard_input ? "cannot read standard input" : "cannot open");
   struct stat status {};
   if (::fstat(file.get(), &status) != 0) return system_error("cannot read");
   if (S_ISDIR(status.st_mode)) return "is a directory, not a config file";
-  // A device or pipe may never end (/dev/zero) or never begin (a FIFO).
-  if (!S_ISREG(status.st_mode)) return "is not a regular file (a device, pipe or socket): give a config file";
+  // A device may never end (/dev/zero) or wait for typing (a terminal); a
+  // pipe (`<(cat x.yaml)`, `-` fed by `cat x.yaml |`) is read like a file,
+  // up to the same cap.
+  if (!S_ISREG(status.st_mode) && !S_ISFIFO(status.st_mode)) {
+    return standard_input ? "standard input is a terminal or device, not a config: pipe one in (cat x.yaml | ...)"
+                          : "is a device or socket, not a config file: give a config file or a pipe";
+  }
   if (static_cast<std::uintmax_t>(status.st_size) > kMaxConfigBytes) return too_large();
-  // One byte past the cap tells a file that grew while being read.
+  // One byte past the cap tells a file that grew while being read, or a
+  // pipe that holds more.
   text.resize(kMaxConfigBytes + 1);
   std::size_t size = 0;
   while (size < text.size()) {
+    // A FIFO opened without blocking reads as ended until its writer comes;
+    // Linux's poll waits for that writer's data or its close (not before
+    // one has been seen), as a blocking open and read would.
+    if (S_ISFIFO(status.st_mode)) {
+      pollfd readable{.fd = file.get(), .events = POLLIN, .revents = 0};
+      if (::poll(&readable, 1, -1) < 0) {
+        if (errno == EINTR) continue;
+        return system_error("cannot read");
+      }
+    }
     const ssize_t got = ::read(file.get(), text.data() + size, text.size() - size);
     if (got == 0) break;
     if (got < 0) {
-      if (errno == EINTR) continue;
+      if (errno == EINTR || errno == EAGAIN) continue;
       return system_error("cannot read");
     }
     size += static_cast<std::size_t>(got);
@@ -103,10 +124,11 @@ std::string config_yaml::read_config_file(const std::string& path, std::string& 
 
 ConfigLoadResult load_mission_config(const std::string& path, const std::vector<std::string>& overrides) {
   std::string text;
+  const std::string name = config_source_name(path);
   if (const std::string refusal = config_yaml::read_config_file(path, text); !refusal.empty()) {
-    return ConfigLoadResult{std::nullopt, {ConfigDiagnostic{path, 0, 0, "", refusal}}, {}};
+    return ConfigLoadResult{std::nullopt, {ConfigDiagnostic{name, 0, 0, "", refusal}}, {}};
   }
-  return parse_mission_config(text, path, overrides);
+  return parse_mission_config(text, name, overrides);
 }
 
 }  // namespace uavgeo

@@ -1,5 +1,6 @@
 #include <algorithm>
 #include <charconv>
+#include <climits>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -250,7 +251,8 @@ class StudyReader {
         ok = false;
         continue;
       }
-      if (set->kind != Node::Kind::mapping || set->entries.empty()) {
+      // `set: {}` is the base itself, a level to measure the others against.
+      if (set->kind != Node::Kind::mapping) {
         error(set->where, config_yaml::child_key(variant_key, "set"),
               "expected a mapping of config key paths to values, such as {planner.beta_max: 20}, got " +
                   config_yaml::describe(*set));
@@ -316,6 +318,55 @@ void merge_unique(std::vector<ConfigDiagnostic>& to, const std::vector<ConfigDia
   }
 }
 
+// Why a point's files cannot be made, or empty: its campaign file, the
+// partial file it is written as and its lock file (SPEC §17) are names in
+// DIR/points, each at most NAME_MAX bytes.
+std::string file_name_problem(const StudyPoint& point) {
+  constexpr std::size_t kNameMax = NAME_MAX;
+  std::size_t longest = 0;
+  std::string longest_name;
+  for (const std::string_view suffix : {".h5", ".h5.partial", ".h5.lock"}) {
+    if (point.file_stem.size() + suffix.size() > longest) {
+      longest = point.file_stem.size() + suffix.size();
+      longest_name = point.file_stem + std::string(suffix);
+    }
+  }
+  if (longest <= kNameMax) return {};
+  return "point " + point.name + " would be written as points/" + longest_name + ", a file name of " +
+         std::to_string(longest) + " bytes, more than the " + std::to_string(kNameMax) +
+         " a file system allows: give its factors or levels shorter names";
+}
+
+// A point's diagnostic at a place in the base config that the base alone
+// does not have (a whole-config check such as "one UAV has a tdoa sensor",
+// failed by the values its levels set) is moved to the study file, to the
+// first setting of the point's levels, naming the point and every setting.
+void blame_levels(std::vector<ConfigDiagnostic>& diagnostics, const std::vector<ConfigDiagnostic>& base_alone,
+                  const std::string& base, const StudyPoint& point,
+                  const std::vector<std::vector<std::vector<LevelSetting>>>& settings) {
+  std::vector<const LevelSetting*> applied;
+  for (std::size_t f = 0; f < point.levels.size(); ++f)
+    for (const LevelSetting& setting : settings[f][point.levels[f]]) applied.push_back(&setting);
+  if (applied.empty()) return;  // the base itself: its own diagnostics stay where they are
+  std::string where;
+  for (const LevelSetting* setting : applied) {
+    where += (where.empty() ? "" : ", ") + setting->key + " at line " + std::to_string(setting->key_where.line) +
+             ":" + std::to_string(setting->key_where.column);
+  }
+  for (ConfigDiagnostic& diagnostic : diagnostics) {
+    if (diagnostic.source != base) continue;
+    const std::string text = diagnostic.format();
+    if (std::ranges::any_of(base_alone, [&](const ConfigDiagnostic& d) { return d.format() == text; })) continue;
+    const Location& at = applied.front()->key_where;
+    diagnostic.message += " (the point's levels set " + where + "; the base " + base + " alone passes)";
+    if (!diagnostic.key.empty()) diagnostic.message.insert(0, diagnostic.key + ": ");
+    diagnostic.key = "point " + point.name;
+    diagnostic.source = at.source;
+    diagnostic.line = at.line;
+    diagnostic.column = at.column;
+  }
+}
+
 std::size_t grid_size(const std::vector<StudyFactor>& factors) {
   std::size_t size = 1;
   for (const StudyFactor& factor : factors) {
@@ -354,7 +405,8 @@ StudyLoadResult parse_study(std::string_view text, const std::string& path, std:
   if (!root) return fail(diagnostics);
   StudyReader reader(path, max_trials, diagnostics);
   std::optional<Study> study = reader.read(*root);
-  if (!study) return fail(diagnostics);
+  // parse_document's errors too: a duplicate key or a second document.
+  if (!study || !diagnostics.empty()) return fail(diagnostics);
   if (const std::size_t points = grid_size(study->factors); points > kMaxStudyPoints) {
     diagnostics.error(root->value_of("factors")->where, "factors",
                       "the grid has more than " + std::to_string(kMaxStudyPoints) +
@@ -371,7 +423,12 @@ StudyLoadResult parse_study(std::string_view text, const std::string& path, std:
   }
   const std::optional<Node> base_root = config_yaml::parse_document(
       base_text, config_yaml::TextOrigin{base, "", 0}, Location{base, 1, 1, ""}, diagnostics);
-  if (!base_root) return fail(diagnostics);
+  if (!base_root || !diagnostics.empty()) return fail(diagnostics);
+  // What the base alone is blamed for; anything else a point's config is
+  // refused or warned for at a place in the base is its levels' doing.
+  Diagnostics base_diagnostics;
+  std::optional<MissionConfig> base_config = config_yaml::read_mission(*base_root, base_diagnostics);
+  const ConfigLoadResult base_alone = std::move(base_diagnostics).take_sorted(std::move(base_config));
 
   std::vector<std::size_t> levels(study->factors.size(), 0);
   for (std::size_t p = 0, points = grid_size(study->factors); p < points; ++p) {
@@ -392,8 +449,15 @@ StudyLoadResult parse_study(std::string_view text, const std::string& path, std:
       point.name += (f == 0 ? "" : ",") + study->factors[f].name + "=" + study->factors[f].levels[levels[f]].name;
     }
     point.file_stem = file_stem_of(point.name);
+    if (const std::string problem = file_name_problem(point); !problem.empty()) {
+      const Location at = root->value_of("factors")->where;
+      result.errors.push_back(ConfigDiagnostic{path, at.line, at.column, "factors", problem});
+      continue;
+    }
     std::optional<MissionConfig> config = config_yaml::read_mission(tree, point_diagnostics);
     ConfigLoadResult checked = std::move(point_diagnostics).take_sorted(std::move(config));
+    blame_levels(checked.errors, base_alone.errors, base, point, reader.settings);
+    blame_levels(checked.warnings, base_alone.warnings, base, point, reader.settings);
     merge_unique(result.errors, checked.errors);
     merge_unique(result.warnings, checked.warnings);
     if (!checked.config) continue;

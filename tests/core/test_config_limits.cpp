@@ -12,6 +12,7 @@
 #include <charconv>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
@@ -20,6 +21,7 @@
 #include <set>
 #include <string>
 #include <string_view>
+#include <thread>
 #include <vector>
 
 #include "core/config_test_support.hpp"
@@ -474,7 +476,9 @@ TEST(ConfigWarnings, UavStartingInsideMinRangeOfTheFirstEmitter) {
 TEST(ConfigWarnings, EmitterOutsideTheSearchRegion) {
   EXPECT_TRUE(has_single_warning(parse(kMinimal + "estimator: {search_region: [-4000, 4000, -4000, 4000]}\n"),
                                  "test.yaml", 5, 16, "emitters[0].position",
-                                 "lies outside the search region [-4000, 4000] x [-4000, 4000]"));
+                                 "lies outside the search region [-4000, 4000] x [-4000, 4000]: the estimator "
+                                 "searches only inside it, so its solves for this emitter fail and the trials get no "
+                                 "estimate of it; make estimator.search_region hold the emitter"));
   // The default region is 400 km about the UAVs' starts.
   EXPECT_TRUE(has_single_warning(parse(std::string(kUavs) + "emitters: [{position: [300000, 5000]}]\n"), "test.yaml", 4,
                                  23, "emitters[0].position", "the default 400 km box"));
@@ -537,13 +541,76 @@ TEST_F(ConfigFile, A60MegabyteFileIsRefusedAtOnce) {
 }
 
 TEST_F(ConfigFile, DevZeroIsRefusedWithoutBeingRead) {
-  EXPECT_TRUE(has_single_error(load_mission_config("/dev/zero"), "/dev/zero", 0, 0, "", "is not a regular file"));
+  EXPECT_TRUE(has_single_error(load_mission_config("/dev/zero"), "/dev/zero", 0, 0, "", "is a device or socket"));
 }
 
-TEST_F(ConfigFile, AFifoWithoutAWriterIsRefusedWithoutWaiting) {
+TEST_F(ConfigFile, AFifoIsReadLikeAFileUpToTheSameCap) {
+  // The reader closes a pipe that holds more than the cap: the writer's
+  // last write then fails with EPIPE instead of killing the test.
+  std::signal(SIGPIPE, SIG_IGN);
   const fs::path fifo = dir_ / "config.yaml";
   ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
-  EXPECT_TRUE(has_single_error(load_mission_config(fifo.string()), fifo.string(), 0, 0, "", "is not a regular file"));
+  for (const std::string& text : {kMinimal, kMinimal + "# " + std::string(kMaxConfigBytes, 'x') + "\n"}) {
+    std::thread writer([&] { std::ofstream(fifo, std::ios::binary) << text; });
+    const ConfigLoadResult result = load_mission_config(fifo.string());
+    writer.join();
+    if (text.size() <= kMaxConfigBytes) {
+      EXPECT_TRUE(result.ok()) << all_errors(result);
+    } else {
+      EXPECT_TRUE(has_single_error(result, fifo.string(), 0, 0, "", "holds more than 1048576 bytes (1 MiB)"));
+    }
+  }
+}
+
+TEST_F(ConfigFile, ADirectoryIsRefused) {
+  EXPECT_TRUE(has_single_error(load_mission_config(dir_.string()), dir_.string(), 0, 0, "", "is a directory"));
+}
+
+// ---------------------------------------------------------------------------
+// Text that YAML refuses, said in the config's terms (issue 24).
+
+TEST(ConfigText, ATabInIndentationIsNamedAtTheTab) {
+  // yaml-cpp calls these "illegal map value" (line 7) and "illegal block entry" (line 3).
+  EXPECT_TRUE(has_single_error(parse(kMinimal + "planner:\n\tbeta_max: 5\n"), "test.yaml", 7, 1, "",
+                               "tab character in indentation; YAML indents with spaces"));
+  EXPECT_TRUE(has_single_error(parse("uavs:\n  - {position: [0, 0], sensors: [aoa]}\n \t- {position: [1000, 0]}\n"),
+                               "test.yaml", 3, 2, "", "tab character in indentation"));
+  // A tab between a key and its value is YAML's separation, not indentation.
+  parse_ok(kMinimal + "planner:\n  beta_max:\t5\n");
+}
+
+TEST(ConfigText, ControlBytesAreRefusedWhereTheyAreAndShownEscaped) {
+  const std::string nul = kMinimal + "name: a" + std::string(1, '\0') + "b\n";
+  const ConfigLoadResult result = parse(nul);
+  EXPECT_TRUE(has_single_error(result, "test.yaml", 6, 8, "", "control character \\x00"));
+  const std::string bell = kMinimal + "name: \"a\x07\"\n";
+  const ConfigLoadResult bell_result = parse(bell);
+  EXPECT_TRUE(has_single_error(bell_result, "test.yaml", 6, 9, "", "control character \\x07"));
+  // The message holds no raw control byte, whatever it quotes.
+  for (const ConfigDiagnostic& d : {result.errors.at(0), bell_result.errors.at(0)}) {
+    const std::string text = d.format();
+    EXPECT_TRUE(std::ranges::none_of(text, [](char c) { return static_cast<unsigned char>(c) < 0x20; })) << text;
+  }
+}
+
+TEST(ConfigText, NestingPastTheParsersLimitIsLocated) {
+  // yaml-cpp throws DeepRecursion ("bad file", at 1:1) for this; the loader
+  // says where the nesting went too deep.
+  const std::string deep = kMinimal + "name: " + std::string(3000, '[') + "\n";
+  EXPECT_TRUE(has_single_error(parse(deep), "test.yaml", 6, 71, "", "nested more than 64 levels deep"));
+}
+
+TEST(ConfigText, ASetValueWithAControlCharacterIsRefusedEscaped) {
+  for (const std::string& value : {std::string("name=a\nb"), std::string("name=a\tb"), std::string("name=\x1b[31m")}) {
+    const ConfigLoadResult result = parse(kMinimal, {value});
+    ASSERT_EQ(result.errors.size(), 1u) << value;
+    const ConfigDiagnostic& d = result.errors[0];
+    EXPECT_EQ(d.source, "--set");
+    EXPECT_EQ(d.column, static_cast<int>(value.find_first_of("\n\t\x1b")) + 1);
+    EXPECT_NE(d.message.find("control character"), std::string::npos) << d.format();
+    const std::string text = d.format();
+    EXPECT_TRUE(std::ranges::none_of(text, [](char c) { return static_cast<unsigned char>(c) < 0x20; })) << text;
+  }
 }
 
 TEST_F(ConfigFile, ASymlinkToAConfigIsRead) {
@@ -564,14 +631,10 @@ TEST_F(CommandTest, ValidatePrintsWarningsAndExitsZero) {
   EXPECT_EQ(result.err.rfind(config.string() + ":6:28: warning: sensors.aoa.sigma_deg: ", 0), 0u) << result.err;
 }
 
-TEST_F(CommandTest, ValidateRefusesAnOversizedOrEndlessConfigWithStatusTwo) {
-  const fs::path fifo = dir_ / "fifo.yaml";
-  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
-  for (const std::string& path : {std::string("/dev/zero"), fifo.string()}) {
-    const CommandResult result = run({"validate", path});
-    EXPECT_EQ(result.status, 2) << path;
-    EXPECT_EQ(result.err, path + ": error: is not a regular file (a device, pipe or socket): give a config file\n");
-  }
+TEST_F(CommandTest, ValidateRefusesADeviceWithStatusTwo) {
+  const CommandResult result = run({"validate", "/dev/zero"});
+  EXPECT_EQ(result.status, 2);
+  EXPECT_EQ(result.err, "/dev/zero: error: is a device or socket, not a config file: give a config file or a pipe\n");
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <numbers>
 #include <string>
 #include <vector>
@@ -158,7 +159,8 @@ TEST_F(StudyFileTest, StructuralErrorsAreLocatedAndExplained) {
       {base + "factors:\n  - {key: planner.beta_max, values: [1, 1]}\n", "3:41", "a second level named '1'"},
       {base + "factors:\n  - {key: \"uavs[0].sensors\", values: [[aoa]]}\n", "3:39", "a variant"},
       {base + "factors:\n  - name: m\n    variants: [{name: a}]\n", "4:16", "needs a name and a set"},
-      {base + "factors:\n  - name: m\n    variants: [{name: a, set: {}}]\n", "4:31", "expected a mapping of config"},
+      {base + "factors:\n  - name: m\n    variants: [{name: a, set: []}]\n", "4:31",
+       "expected a mapping of config key paths to values, such as {planner.beta_max: 20}, got a list"},
       {base + "factors:\n  - {key: planner.beta_max, name: x, values: [1]}\n  - {key: planner.min_range, name: x, "
               "values: [6000]}\n",
        "4:5", "a second factor named 'x'"},
@@ -206,6 +208,65 @@ TEST_F(StudyFileTest, AGridBeyondTheLimitIsRefusedBeforeAnyPointIsResolved) {
   const std::string error = only_error(key_factor_study("  - {key: planner.min_range, values: [" + values +
                                                         "]}\n  - {key: planner.beta_max, values: [" + values + "]}\n"));
   EXPECT_NE(error.find("more than 10000 points"), std::string::npos) << error;
+}
+
+TEST_F(StudyFileTest, ADuplicateKeyOrASecondDocumentIsRefusedWhereItIs) {
+  const std::string factors = "factors:\n  - {key: planner.beta_max, values: [1]}\n";
+  const std::string duplicate = only_error("base: " + kFig7a + "\nseed: 1\nseed: 2\n" + factors);
+  EXPECT_EQ(duplicate.rfind(study_path() + ":3:1: error: seed: duplicate key (first given at line 2, column 1)", 0),
+            0u)
+      << duplicate;
+  const std::string second = only_error("base: " + kFig7a + "\n" + factors + "---\nseed: 2\n");
+  EXPECT_EQ(second.rfind(study_path() + ":5:1: error: ", 0), 0u) << second;
+  EXPECT_NE(second.find("found a second one here"), std::string::npos) << second;
+}
+
+TEST_F(StudyFileTest, ADuplicateKeyInTheBaseIsRefusedInTheBase) {
+  std::ifstream in(kFig7a);
+  const std::string fig7a{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  const std::string base = write("base.yaml", fig7a + "measurements_per_waypoint: 2\n");
+  const StudyLoadResult result = load("base: base.yaml\nfactors:\n  - {key: planner.beta_max, values: [1, 2]}\n");
+  ASSERT_FALSE(result.study.has_value());
+  ASSERT_EQ(result.errors.size(), 1u);
+  EXPECT_EQ(result.errors[0].source, base);
+  EXPECT_NE(result.errors[0].message.find("duplicate key"), std::string::npos) << result.errors[0].format();
+}
+
+TEST_F(StudyFileTest, AVariantThatBreaksAWholeConfigRuleIsBlamedAtItsSetNotTheBase) {
+  // fig7a is valid; one tdoa sensor is not (a difference needs two UAVs).
+  const std::string error =
+      only_error(key_factor_study("  - name: mix\n    variants:\n      - {name: one_tdoa, set: {\"uavs[0].sensors\": [tdoa]}}\n"));
+  EXPECT_EQ(error.rfind(study_path() + ":5:32: error: point mix=one_tdoa: uavs: only one UAV has a tdoa sensor", 0), 0u)
+      << error;
+  EXPECT_NE(error.find("(the point's levels set uavs[0].sensors at line 5:32; the base "), std::string::npos) << error;
+  EXPECT_EQ(error.find(kFig7a + ":"), std::string::npos) << "the valid base is not blamed: " << error;
+}
+
+TEST_F(StudyFileTest, AnEmptySetIsTheBaseItself) {
+  const StudyLoadResult result = load(key_factor_study(
+      "  - name: mix\n    variants: [{name: base, set: {}}, {name: beta5, set: {planner.beta_max: 5}}]\n"));
+  ASSERT_TRUE(result.study.has_value()) << (result.errors.empty() ? "" : result.errors[0].format());
+  ASSERT_EQ(result.study->points.size(), 2u);
+  const ConfigLoadResult base = load_mission_config(kFig7a);
+  ASSERT_TRUE(base.ok());
+  EXPECT_EQ(to_yaml(result.study->points[0].config), to_yaml(*base.config));
+  EXPECT_EQ(result.study->points[1].config.planner.beta_max, 5.0);
+}
+
+TEST_F(StudyFileTest, APointWhoseFileNameExceedsNameMaxIsRefusedAtLoad) {
+  // Four factors of 30-byte names and 30-byte levels: a point's name is
+  // 4 * 61 + 3 = 247 bytes, and points/NAME.h5.partial is 258.
+  std::string factors;
+  const std::string keys[] = {"planner.beta_max", "planner.min_range", "sensors.aoa.sigma_deg", "platform.speed"};
+  const std::string values[] = {"10", "5000", "2.5", "30"};
+  for (int f = 0; f < 4; ++f) {
+    const std::string name = std::string(29, static_cast<char>('a' + f)) + "x";
+    factors += "  - name: " + name + "\n    variants: [{name: " + std::string(30, 'v') + ", set: {" + keys[f] + ": " +
+               values[f] + "}}]\n";
+  }
+  const std::string error = only_error(key_factor_study(factors));
+  EXPECT_EQ(error.rfind(study_path() + ":3:3: error: factors: ", 0), 0u) << error;
+  EXPECT_NE(error.find(".h5.partial, a file name of 258 bytes, more than the 255"), std::string::npos) << error;
 }
 
 TEST(StudyFiles, EveryExampleStudyLoadsWithoutWarnings) {

@@ -85,10 +85,14 @@ inline constexpr std::size_t kMaxConfigBytes = std::size_t{1} << 20;
 inline constexpr double kMinSeparation = 1.0;  // m
 
 // Reads and validates the mission config at `path`, after applying the
-// `--set key.path=value` overrides in order (SPEC §9). An unreadable file, one
-// that is not a regular file, or one larger than kMaxConfigBytes is a
+// `--set key.path=value` overrides in order (SPEC §9). `path` "-" is
+// standard input, and a pipe (`<(cat x.yaml)`) is read like a file. An
+// unreadable file, a directory or device, or more than kMaxConfigBytes is a
 // diagnostic like any other.
 ConfigLoadResult load_mission_config(const std::string& path, const std::vector<std::string>& overrides = {});
+
+// How diagnostics name the config at `path`: "<stdin>" for "-".
+std::string config_source_name(const std::string& path);
 
 // As load_mission_config, from text; `source_name` names it in diagnostics.
 ConfigLoadResult parse_mission_config(std::string_view yaml_text, std::string_view source_name,
