@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "output_paths.hpp"
 #include "uavgeo/analysis/comparison.hpp"
 #include "uavgeo/analysis/plotter.hpp"
 
@@ -38,6 +39,10 @@ const CLI::Validator kFigureFile(
 int run_compare_command(const CompareArguments& arguments) {
   const auto trial = parse_integer_option<std::int64_t>("compare", "--trial", arguments.trial, 0, kMaxTrials - 1);
   if (!trial) return kExitBadInput;
+  const std::vector<std::filesystem::path> inputs(arguments.files.begin(), arguments.files.end());
+  if (!outputs_spare_inputs("compare", {{"--csv", arguments.csv}, {"--plot", arguments.plot}, {"--paths", arguments.paths}},
+                            inputs))
+    return kExitBadInput;
   std::vector<CampaignComparison> campaigns;
   for (const std::string& path : arguments.files) {
     try {
@@ -64,7 +69,7 @@ int run_compare_command(const CompareArguments& arguments) {
       return kExitFailure;
     }
   }
-  const Plotter plotter{.script = arguments.plotter};
+  const Plotter plotter{.script = arguments.plotter, .stop = {}};
   const auto drawn = [](const std::string& output, int status) {
     if (status != 0) std::cerr << "uavgeo compare: error: drawing " << output << " failed (status " << status << ")\n";
     return status == 0;

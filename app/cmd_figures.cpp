@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "commands.hpp"
+#include "output_paths.hpp"
 #include "uavgeo/analysis/figures.hpp"
 #include "uavgeo/montecarlo/interrupt.hpp"
 
@@ -39,6 +40,11 @@ int run_figures_command(FiguresArguments& arguments, const std::string& command_
     std::cerr << "uavgeo figures: error: " << panels_error << '\n';
     return kExitBadInput;
   }
+  std::vector<std::filesystem::path> configs;
+  for (const std::string& panel : options.panels) configs.push_back(std::filesystem::path(arguments.configs_dir) / (panel + ".yaml"));
+  if (!outputs_spare_inputs("figures", {{"--out", std::filesystem::path(arguments.out_dir) / "summary.txt"}},
+                            configs))
+    return kExitBadInput;
   options.trials = *trials;
   options.seed = *seed;
   options.threads = *threads;
@@ -50,6 +56,7 @@ int run_figures_command(FiguresArguments& arguments, const std::string& command_
   options.progress = mpi.is_root() ? stderr : nullptr;
   const InterruptScope interrupts;
   options.stop = interrupts.token();
+  options.plotter.stop = options.stop;
   const FiguresResult result = make_figures(options, mpi);
   report_outcome("figures", result.status, result.message, mpi);
   return exit_status(result);

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "commands.hpp"
+#include "output_paths.hpp"
 #include "uavgeo/analysis/study.hpp"
 #include "uavgeo/core/study.hpp"
 #include "uavgeo/montecarlo/interrupt.hpp"
@@ -80,6 +81,11 @@ int run_study_command(const StudyArguments& arguments, const std::string& comman
                             std::numeric_limits<std::uint64_t>::max());
   const auto threads = parse_integer_option<int>("study", "--threads", arguments.threads, 1, kMaxThreads);
   if (!trials || !seed || !threads) return kExitBadInput;
+  const std::filesystem::path out_dir = arguments.out_dir;
+  const std::filesystem::path inputs[] = {study.file, study.base};
+  if (!outputs_spare_inputs("study", {{"--out", out_dir / "study.csv"}, {"--out", out_dir / "report.txt"}},
+                            inputs))
+    return kExitBadInput;
   options.trials = *trials;
   options.seed = *seed;
   options.threads = *threads;
@@ -96,6 +102,7 @@ int run_study_command(const StudyArguments& arguments, const std::string& comman
   }
   const InterruptScope interrupts;
   options.stop = interrupts.token();
+  options.plotter.stop = options.stop;
   const StudyResult result = run_study(study, options, mpi);
   if (mpi.is_root() && result.status == CampaignStatus::completed) print_study_report(study, result.points, std::cout);
   report_outcome("study", result.status, result.message, mpi);

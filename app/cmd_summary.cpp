@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "output_paths.hpp"
 #include "uavgeo/analysis/campaign_report.hpp"
 #include "uavgeo/montecarlo/campaign_file.hpp"
 
@@ -20,6 +21,8 @@ void register_summary(CLI::App& app) {
   summary->add_option("file", *path, "Campaign file (HDF5), finished or partial")->required();
   add_csv_option(*summary, *csv);
   on_run(*summary, [path, csv] {
+    const std::filesystem::path input = *path;
+    if (!outputs_spare_inputs("summary", {{"--csv", *csv}}, {&input, 1})) return kExitBadInput;
     std::vector<PhaseConfidence> confidence;
     try {
       const CampaignFile file = CampaignFile::open(*path, false);

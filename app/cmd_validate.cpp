@@ -26,7 +26,7 @@ int run_validate(const ValidateOptions& options) {
       for (const ConfigDiagnostic& diagnostic : *diagnostics) std::cerr << diagnostic.format() << '\n';
     }
     if (result.ok()) {
-      std::cout << path << ": ok\n";
+      std::cout << config_source_name(path) << ": ok\n";
     } else {
       status = kExitBadInput;
     }

@@ -93,6 +93,10 @@ target_compile_definitions(test_hardening_fuzz_regressions PRIVATE
 # real processes.
 uavgeo_add_test(test_hardening_processes SOURCES hardening/test_processes.cpp LIBS uavgeo::montecarlo HDF5::HDF5)
 add_dependencies(test_hardening_processes uavgeo)  # runs the executable
+# Issue 24: outputs that would replace an input, configs from pipes, --set
+# control characters, Ctrl-C while plotting.
+uavgeo_add_test(test_hardening_inputs_outputs SOURCES hardening/test_inputs_and_outputs.cpp LIBS uavgeo::core)
+add_dependencies(test_hardening_inputs_outputs uavgeo)  # runs the executable
 # Issue 15 item 2 (SPEC §17): campaign files open in xarray with named
 # dimensions and units everywhere; Debian's python3 with xarray and h5netcdf.
 add_test(NAME netcdf_conventions

@@ -9,7 +9,14 @@ the file and the dataset, and a non-zero exit status.
 
 import argparse
 import os
+import signal
 import sys
+
+if __name__ == "__main__":
+    # Ctrl-C ends the script as it ends any program, by the signal, without a
+    # KeyboardInterrupt traceback (even during the imports below): uavgeo
+    # sees status 128 + SIGINT and reports the interrupt itself.
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 import matplotlib
 

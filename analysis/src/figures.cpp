@@ -129,7 +129,9 @@ FiguresResult make_figures(const FiguresOptions& options, const MpiSession& mpi)
                                                    options.out_dir.string(), "--formats", comma_joined(options.formats),
                                                    "--panels", comma_joined(panels)});
       !failure.empty()) {
-    result.status = CampaignStatus::runtime_failure;
+    // Exit status 128 + the signal, as a campaign stopped by it (Plotter::draw).
+    result.status = options.plotter.stop.stop_requested() ? CampaignStatus::interrupted : CampaignStatus::runtime_failure;
+    result.signal = options.plotter.stop.reason();
     result.message = std::move(failure);
     return result;
   }

@@ -4,6 +4,11 @@
 #include <sys/wait.h>
 
 #include <cerrno>
+#include <chrono>
+#include <csignal>
+#include <thread>
+
+#include "uavgeo/montecarlo/interrupt.hpp"
 
 extern char** environ;
 
@@ -18,8 +23,17 @@ int Plotter::run(const std::vector<std::string>& arguments) const {
   pid_t child = 0;
   if (posix_spawn(&child, argv[0], nullptr, nullptr, argv.data(), environ) != 0) return -1;
   int status = 0;
-  while (waitpid(child, &status, 0) < 0) {
-    if (errno != EINTR) return -1;
+  // Polled: the stop signal's handler restarts a blocking waitpid (SA_RESTART).
+  bool passed_on = false;
+  while (true) {
+    const pid_t waited = waitpid(child, &status, WNOHANG);
+    if (waited == child) break;
+    if (waited < 0 && errno != EINTR) return -1;
+    if (!passed_on && stop.stop_requested()) {
+      kill(child, stop.reason());
+      passed_on = true;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
@@ -27,6 +41,10 @@ int Plotter::run(const std::vector<std::string>& arguments) const {
 std::string Plotter::draw(const std::vector<std::string>& arguments) const {
   const int status = run(arguments);
   if (status == 0) return {};
+  if (stop.stop_requested()) {
+    return "interrupted by " + signal_name(stop.reason()) +
+           " while plotting; run the same command again to draw the plots: the finished campaigns are reused";
+  }
   if (status < 0) return "cannot start " + python.string();
   return "the plotting script " + script.string() + " failed (status " + std::to_string(status) + ")";
 }

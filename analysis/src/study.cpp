@@ -9,6 +9,7 @@
 #include "uavgeo/analysis/campaign_report.hpp"
 #include "uavgeo/core/config_yaml.hpp"
 #include "uavgeo/montecarlo/campaign_file.hpp"
+#include "uavgeo/montecarlo/interrupt.hpp"
 
 namespace uavgeo {
 
@@ -185,7 +186,11 @@ StudyResult run_study(const Study& study, const StudyOptions& options, const Mpi
       result.signal = run.signal;
       result.message = "point " + point.name + ": " + run.message;
       if (run.status == CampaignStatus::interrupted) {
-        result.message += "; run the same study again to go on: finished points are reused";
+        // Not the campaign's own hint, which names --resume: study has none.
+        result.message = "point " + point.name + ": interrupted by " + signal_name(run.signal) + " (" +
+                         std::to_string(run.trials_done) +
+                         " of its trials completed and kept); run the same command again to go on: finished "
+                         "points are reused and this one continues where it stopped";
       }
       return result;
     }
@@ -211,7 +216,9 @@ StudyResult run_study(const Study& study, const StudyOptions& options, const Mpi
                                                    (options.out_dir / "plots").string(), "--formats",
                                                    comma_joined(options.formats)});
       !failure.empty()) {
-    result.status = CampaignStatus::runtime_failure;
+    // Exit status 128 + the signal, as a campaign stopped by it (Plotter::draw).
+    result.status = options.plotter.stop.stop_requested() ? CampaignStatus::interrupted : CampaignStatus::runtime_failure;
+    result.signal = options.plotter.stop.reason();
     result.message = std::move(failure);
     return result;
   }

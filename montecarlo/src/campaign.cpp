@@ -611,6 +611,14 @@ CampaignResult finish_on_root(const CampaignOptions& options, CampaignFile& file
       // A shard's are the merged file's (SPEC §17).
       const std::optional<Shard> shard = file.header().shard;
       if (!shard && !file.statistics()) file.write_statistics(compute_epoch_statistics(file));
+      // (issue 24) Every solve failed: the campaign completes with nothing to show, so it says why.
+      if (const std::optional<EpochStatistics> statistics = shard ? std::nullopt : file.statistics();
+          statistics && std::ranges::all_of(statistics->trials_with_estimate, [](std::int64_t n) { return n == 0; })) {
+        result.message =
+            "warning: every solve failed, so no trial has an estimate at any epoch and the file holds no error "
+            "statistics; make estimator.search_region hold every emitter (uavgeo validate warns when one lies "
+            "outside it) and check that the UAVs' sensors can localize them";
+      }
       file.close();
       std::filesystem::rename(partial, options.output);
       result.status = CampaignStatus::completed;

@@ -8,15 +8,24 @@
 #include <string>
 #include <vector>
 
+#include "uavgeo/core/stop.hpp"
+
 namespace uavgeo {
 
 struct Plotter {
   std::filesystem::path python = "/usr/bin/python3";
   std::filesystem::path script;
+  // A stop requested while the script runs (a signal that reached uavgeo
+  // but not the script: `kill -INT` of uavgeo alone) is passed on to it as
+  // that signal; the command then ends as interrupted (128 + the signal).
+  StopToken stop;
 
-  // The script's exit status; -1 when it could not be started.
+  // The script's exit status, 128 + the signal that ended it; -1 when it
+  // could not be started.
   int run(const std::vector<std::string>& arguments) const;
-  // run(), then empty on success, else what went wrong, for the user.
+  // run(), then empty on success, else what went wrong, for the user; once
+  // `stop` is requested, that the plotting was interrupted and how to go on
+  // (`rerun`: "run the same command again").
   std::string draw(const std::vector<std::string>& arguments) const;
   // Overlaid MSE and CRLB curves of `campaign_files` into `output`.
   int draw_mse_overlay(const std::vector<std::string>& campaign_files, const std::string& output) const;
