@@ -111,6 +111,10 @@ void Diagnostics::sort(std::vector<ConfigDiagnostic>& diagnostics) {
 
 namespace {
 
+// The deepest a config may nest (its own need a few levels), checked on the tree
+// and where yaml-cpp's own, deeper recursion limit stops it.
+constexpr int kMaxDepth = 64;
+
 class TreeBuilder {
  public:
   TreeBuilder(const TextOrigin& origin, Diagnostics& diagnostics) : origin_(origin), diagnostics_(diagnostics) {}
@@ -154,7 +158,6 @@ class TreeBuilder {
   // yaml-cpp resolves an alias to its anchor's node, so an alias inside its
   // own anchor ("a: &x [*x]") is a cycle, and aliases of aliases multiply a
   // short text exponentially. No config comes near these bounds; reported once.
-  static constexpr int kMaxDepth = 64;
   static constexpr std::size_t kMaxNodes = 100000;
   bool within_bounds(const Location& where, const std::string& path) {
     if (depth_ < kMaxDepth && ++nodes_ <= kMaxNodes) return true;
@@ -231,12 +234,14 @@ std::optional<YAML::Mark> second_document(const std::string& text) {
   return handler.mark;
 }
 
+// yaml-cpp's 0-based position of text[offset].
 YAML::Mark mark_at(const std::string& text, std::size_t offset) {
+  const std::string_view before = std::string_view(text).substr(0, offset);
+  const std::size_t last_break = before.rfind('\n');
   YAML::Mark mark;
   mark.pos = static_cast<int>(offset);
-  const std::size_t line_start = text.rfind('\n', offset == 0 ? 0 : offset - 1);
-  mark.line = static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(offset), '\n'));
-  mark.column = static_cast<int>(offset - (line_start == std::string::npos || offset == 0 ? 0 : line_start + 1));
+  mark.line = static_cast<int>(std::ranges::count(before, '\n'));
+  mark.column = static_cast<int>(offset - (last_break == std::string_view::npos ? 0 : last_break + 1));
   return mark;
 }
 
@@ -258,10 +263,9 @@ std::optional<YAML::Mark> tab_in_indentation(const std::string& text, int last_l
   return std::nullopt;
 }
 
-// Where flow brackets first nest more than kMaxFlowDepth deep (outside
-// quotes and comments), the way a text that yaml-cpp refuses as too deep
-// usually is nested; nullopt when they do not.
-constexpr int kMaxFlowDepth = 64;
+// Where flow brackets first nest more than kMaxDepth deep (outside quotes
+// and comments), the way a text that yaml-cpp refuses as too deep usually
+// is nested; nullopt when they do not.
 std::optional<YAML::Mark> deeply_nested(const std::string& text) {
   int depth = 0;
   char quote = 0;
@@ -278,7 +282,7 @@ std::optional<YAML::Mark> deeply_nested(const std::string& text) {
     } else if (c == '#') {
       comment = true;
     } else if (c == '[' || c == '{') {
-      if (++depth > kMaxFlowDepth) return mark_at(text, i);
+      if (++depth > kMaxDepth) return mark_at(text, i);
     } else if ((c == ']' || c == '}') && depth > 0) {
       --depth;
     }
@@ -294,8 +298,8 @@ std::optional<Node> parse_document(const std::string& text, const TextOrigin& or
   // yaml-cpp takes a NUL for the end of a line or reads on past it ("unknown
   // escape character"), and keeps other control bytes in values, which then
   // reach a terminal raw: YAML allows none of them (c-printable).
-  if (const auto at = std::ranges::find_if(text, [](char c) { return is_control(c) && c != '\t' && c != '\n' && c != '\r'; });
-      at != text.end()) {
+  const auto not_yaml = [](char c) { return is_control(c) && c != '\t' && c != '\n' && c != '\r'; };
+  if (const auto at = std::ranges::find_if(text, not_yaml); at != text.end()) {
     diagnostics.error(builder.locate(mark_at(text, static_cast<std::size_t>(at - text.begin())), start), "",
                       "control character " + escaped(std::string_view(&*at, 1)) +
                           ": YAML text holds no control characters but tab and line breaks");
@@ -310,7 +314,7 @@ std::optional<Node> parse_document(const std::string& text, const TextOrigin& or
     // yaml-cpp's own message is "bad file", at the start of the text.
     const std::optional<YAML::Mark> deep = deeply_nested(text);
     diagnostics.error(builder.locate(deep.value_or(e.mark), start), "",
-                      "nested more than " + std::to_string(deep ? kMaxFlowDepth : e.depth()) +
+                      "nested more than " + std::to_string(deep ? kMaxDepth : e.depth()) +
                           " levels deep, past what the YAML parser reads; configs nest a few levels");
     return std::nullopt;
   } catch (const YAML::Exception& e) {

@@ -318,22 +318,14 @@ void merge_unique(std::vector<ConfigDiagnostic>& to, const std::vector<ConfigDia
   }
 }
 
-// Why a point's files cannot be made, or empty: its campaign file, the
-// partial file it is written as and its lock file (SPEC §17) are names in
-// DIR/points, each at most NAME_MAX bytes.
+// Why a point's files cannot be made, or empty: of the names it takes in
+// DIR/points (NAME.h5, NAME.h5.lock, and NAME.h5.partial while it runs),
+// the longest must fit a file name's NAME_MAX bytes.
 std::string file_name_problem(const StudyPoint& point) {
-  constexpr std::size_t kNameMax = NAME_MAX;
-  std::size_t longest = 0;
-  std::string longest_name;
-  for (const std::string_view suffix : {".h5", ".h5.partial", ".h5.lock"}) {
-    if (point.file_stem.size() + suffix.size() > longest) {
-      longest = point.file_stem.size() + suffix.size();
-      longest_name = point.file_stem + std::string(suffix);
-    }
-  }
-  if (longest <= kNameMax) return {};
-  return "point " + point.name + " would be written as points/" + longest_name + ", a file name of " +
-         std::to_string(longest) + " bytes, more than the " + std::to_string(kNameMax) +
+  const std::string longest = point.file_stem + ".h5.partial";
+  if (longest.size() <= NAME_MAX) return {};
+  return "point " + point.name + " would be written as points/" + longest + ", a file name of " +
+         std::to_string(longest.size()) + " bytes, more than the " + std::to_string(NAME_MAX) +
          " a file system allows: give its factors or levels shorter names";
 }
 
@@ -431,6 +423,7 @@ StudyLoadResult parse_study(std::string_view text, const std::string& path, std:
   const ConfigLoadResult base_alone = std::move(base_diagnostics).take_sorted(std::move(base_config));
 
   std::vector<std::size_t> levels(study->factors.size(), 0);
+  bool long_name_reported = false;
   for (std::size_t p = 0, points = grid_size(study->factors); p < points; ++p) {
     // Odometer order: the last factor varies fastest.
     std::size_t rest = p;
@@ -450,8 +443,12 @@ StudyLoadResult parse_study(std::string_view text, const std::string& path, std:
     }
     point.file_stem = file_stem_of(point.name);
     if (const std::string problem = file_name_problem(point); !problem.empty()) {
-      const Location at = root->value_of("factors")->where;
-      result.errors.push_back(ConfigDiagnostic{path, at.line, at.column, "factors", problem});
+      // Once: every point of a grid of long names would say the same.
+      if (!long_name_reported) {
+        const Location at = root->value_of("factors")->where;
+        result.errors.push_back(ConfigDiagnostic{path, at.line, at.column, "factors", problem});
+      }
+      long_name_reported = true;
       continue;
     }
     std::optional<MissionConfig> config = config_yaml::read_mission(tree, point_diagnostics);
