@@ -274,6 +274,21 @@ class ProcessGroupChild {
   bool waited_ = false;
 };
 
+TEST_F(InputsAndOutputsTest, AStudyStoppedInAPointSaysToRunTheSameCommandAgain) {
+  const fs::path study = testing::write_small_study(root_, 100'000);
+  testing::ChildProcess child({UAVGEO_EXECUTABLE, "study", study.string(), "--out", (root_ / "out").string()}, root_);
+  ASSERT_TRUE(child.wait_for_stderr("progress: ")) << child.err_so_far();
+  child.signal(SIGINT);
+  const ProcessResult stopped = child.wait();
+  EXPECT_EQ(stopped.exit_code, 130) << stopped.err;
+  EXPECT_NE(stopped.err.find("uavgeo study: point mix=aoa_only,beta=0: interrupted by SIGINT ("), std::string::npos)
+      << stopped.err;
+  EXPECT_NE(stopped.err.find("of its trials completed and kept); run the same command again to go on"),
+            std::string::npos)
+      << stopped.err;
+  EXPECT_EQ(stopped.err.find("--resume"), std::string::npos) << "study has no --resume: " << stopped.err;
+}
+
 TEST_F(InputsAndOutputsTest, CtrlCWhileAStudyPlotsExits130WithoutATraceback) {
   const fs::path study = testing::write_small_study(root_, 2);
   const fs::path err = root_ / "study.err";
