@@ -40,9 +40,9 @@ int run_compare_command(const CompareArguments& arguments) {
   const auto trial = parse_integer_option<std::int64_t>("compare", "--trial", arguments.trial, 0, kMaxTrials - 1);
   if (!trial) return kExitBadInput;
   const std::vector<std::filesystem::path> inputs(arguments.files.begin(), arguments.files.end());
-  if (!outputs_spare_inputs("compare", {{"--csv", arguments.csv}, {"--plot", arguments.plot}, {"--paths", arguments.paths}},
-                            inputs))
-    return kExitBadInput;
+  const std::initializer_list<NamedOutput> outputs{
+      {"--csv", arguments.csv}, {"--plot", arguments.plot}, {"--paths", arguments.paths}};
+  if (!outputs_spare_inputs("compare", outputs, inputs)) return kExitBadInput;
   std::vector<CampaignComparison> campaigns;
   for (const std::string& path : arguments.files) {
     try {

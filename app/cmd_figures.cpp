@@ -41,7 +41,8 @@ int run_figures_command(FiguresArguments& arguments, const std::string& command_
     return kExitBadInput;
   }
   std::vector<std::filesystem::path> configs;
-  for (const std::string& panel : options.panels) configs.push_back(std::filesystem::path(arguments.configs_dir) / (panel + ".yaml"));
+  for (const std::string& panel : options.panels)
+    configs.push_back(std::filesystem::path(arguments.configs_dir) / (panel + ".yaml"));
   if (!outputs_spare_inputs("figures", {{"--out", std::filesystem::path(arguments.out_dir) / "summary.txt"}},
                             configs))
     return kExitBadInput;

@@ -130,7 +130,8 @@ FiguresResult make_figures(const FiguresOptions& options, const MpiSession& mpi)
                                                    "--panels", comma_joined(panels)});
       !failure.empty()) {
     // Exit status 128 + the signal, as a campaign stopped by it (Plotter::draw).
-    result.status = options.plotter.stop.stop_requested() ? CampaignStatus::interrupted : CampaignStatus::runtime_failure;
+    result.status =
+        options.plotter.stop.stop_requested() ? CampaignStatus::interrupted : CampaignStatus::runtime_failure;
     result.signal = options.plotter.stop.reason();
     result.message = std::move(failure);
     return result;

@@ -217,7 +217,8 @@ StudyResult run_study(const Study& study, const StudyOptions& options, const Mpi
                                                    comma_joined(options.formats)});
       !failure.empty()) {
     // Exit status 128 + the signal, as a campaign stopped by it (Plotter::draw).
-    result.status = options.plotter.stop.stop_requested() ? CampaignStatus::interrupted : CampaignStatus::runtime_failure;
+    result.status =
+        options.plotter.stop.stop_requested() ? CampaignStatus::interrupted : CampaignStatus::runtime_failure;
     result.signal = options.plotter.stop.reason();
     result.message = std::move(failure);
     return result;

@@ -234,8 +234,8 @@ TEST_F(StudyFileTest, ADuplicateKeyInTheBaseIsRefusedInTheBase) {
 
 TEST_F(StudyFileTest, AVariantThatBreaksAWholeConfigRuleIsBlamedAtItsSetNotTheBase) {
   // fig7a is valid; one tdoa sensor is not (a difference needs two UAVs).
-  const std::string error =
-      only_error(key_factor_study("  - name: mix\n    variants:\n      - {name: one_tdoa, set: {\"uavs[0].sensors\": [tdoa]}}\n"));
+  const std::string error = only_error(
+      key_factor_study("  - name: mix\n    variants:\n      - {name: one_tdoa, set: {\"uavs[0].sensors\": [tdoa]}}\n"));
   EXPECT_EQ(error.rfind(study_path() + ":5:32: error: point mix=one_tdoa: uavs: only one UAV has a tdoa sensor", 0), 0u)
       << error;
   EXPECT_NE(error.find("(the point's levels set uavs[0].sensors at line 5:32; the base "), std::string::npos) << error;
