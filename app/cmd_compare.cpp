@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "output_paths.hpp"
 #include "uavgeo/analysis/comparison.hpp"
 #include "uavgeo/analysis/plotter.hpp"
 
@@ -25,6 +26,10 @@ struct CompareArguments {
 int run_compare_command(const CompareArguments& arguments) {
   const auto trial = parse_integer_option<std::int64_t>("compare", "--trial", arguments.trial, 0, kMaxTrials - 1);
   if (!trial) return kExitBadInput;
+  const std::vector<std::filesystem::path> inputs(arguments.files.begin(), arguments.files.end());
+  const std::initializer_list<NamedOutput> outputs{
+      {"--csv", arguments.csv}, {"--plot", arguments.plot}, {"--paths", arguments.paths}};
+  if (!outputs_spare_inputs("compare", outputs, inputs)) return kExitBadInput;
   std::vector<CampaignComparison> campaigns;
   for (const std::string& path : arguments.files) {
     try {
@@ -51,7 +56,7 @@ int run_compare_command(const CompareArguments& arguments) {
       return kExitFailure;
     }
   }
-  const Plotter plotter{.script = arguments.plotter};
+  const Plotter plotter{.script = arguments.plotter, .stop = {}};
   const auto drawn = [](const std::string& output, int status) {
     if (status != 0) std::cerr << "uavgeo compare: error: drawing " << output << " failed (status " << status << ")\n";
     return status == 0;
