@@ -15,6 +15,7 @@
 #include <system_error>
 
 #include "commands.hpp"
+#include "output_paths.hpp"
 #include "uavgeo/analysis/comparison.hpp"
 #include "uavgeo/analysis/plotter.hpp"
 #include "uavgeo/analysis/trial_table.hpp"
@@ -34,14 +35,12 @@ struct ReplayArguments {
   std::string plotter = UAVGEO_DEFAULT_PLOTTER;
 };
 
-// Why --plot cannot go to `plot`, empty when it can. By file identity, so
-// that no symlink, hard link or other spelling of the campaign's path lets
-// the figure replace the campaign it draws.
+// Why --plot cannot go to `plot`, empty when it can: the figure never
+// replaces the campaign it draws (output_paths.hpp), and the file must keep
+// the trial's positions.
 std::string plot_refusal(const std::string& plot, const CampaignFile& file, std::int64_t trial) {
-  std::error_code ec;
-  if (std::filesystem::equivalent(plot, file.path(), ec)) {
-    return plot + " is the campaign file it would draw";
-  }
+  const std::filesystem::path campaign = file.path();
+  if (std::string refusal = output_replaces_input("--plot", plot, {&campaign, 1}); !refusal.empty()) return refusal;
   return path_overlay_refusal(file, trial);
 }
 
@@ -63,7 +62,7 @@ int run_replay_command(const ReplayArguments& arguments) {
     print_replay_report(file, options, result, std::cout);
     if (arguments.print) print_trial_table(file, options.trial, std::cout);
     if (!arguments.plot.empty()) {
-      const Plotter plotter{.script = arguments.plotter};
+      const Plotter plotter{.script = arguments.plotter, .stop = {}};
       if (const int status = plotter.draw_trial(arguments.file, options.trial, arguments.plot); status != 0) {
         std::cerr << "uavgeo replay: error: drawing " << arguments.plot << " failed (status " << status << ")\n";
         return kExitFailure;

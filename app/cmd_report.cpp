@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "output_paths.hpp"
 #include "uavgeo/analysis/campaign_report.hpp"
 #include "uavgeo/analysis/html_report.hpp"
 
@@ -45,7 +46,7 @@ int run_report_command(const ReportArguments& arguments) {
   HtmlReport report;
   try {
     const std::vector<std::filesystem::path> paths(arguments.paths.begin(), arguments.paths.end());
-    report = make_html_report(paths, Plotter{.script = arguments.plotter});
+    report = make_html_report(paths, Plotter{.script = arguments.plotter, .stop = {}});
   } catch (const ReportInputError& e) {
     std::cerr << "uavgeo report: error: " << e.what() << '\n';
     return kExitBadInput;
@@ -53,16 +54,7 @@ int run_report_command(const ReportArguments& arguments) {
     std::cerr << "uavgeo report: error: " << e.what() << '\n';
     return kExitFailure;
   }
-  // Whatever the spelling (./, a symlink, a hard link): the same file is
-  // refused. The integrator replaces this with the shared check of app/.
-  for (const std::filesystem::path& input : report.inputs) {
-    std::error_code ec;
-    if (std::filesystem::equivalent(arguments.out, input, ec)) {
-      std::cerr << "uavgeo report: error: --out " << arguments.out << " is " << input.string()
-                << ", which the report reads; choose another file\n";
-      return kExitBadInput;
-    }
-  }
+  if (!outputs_spare_inputs("report", {{"--out", arguments.out}}, report.inputs)) return kExitBadInput;
   try {
     write_file_atomically(arguments.out, [&](std::ostream& out) { out << report.html; });
   } catch (const std::exception& e) {

@@ -531,7 +531,8 @@ HtmlReport campaign_page(const fs::path& path, const Plotter& plotter) {
         "note");
   } else {
     const ScratchFolder scratch;
-    const Plotter panels{.python = plotter.python, .script = plotter.script.parent_path() / "report_figures.py"};
+    const Plotter panels{.python = plotter.python, .script = plotter.script.parent_path() / "report_figures.py",
+                        .stop = plotter.stop};
     draw(panels, {"--campaign", path.string(), "--title", file.header().mission_name, "--out", scratch.path().string()},
          "the figures of " + path.string());
     page.figure(scratch.path() / "campaign_mse.png",

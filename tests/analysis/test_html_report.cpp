@@ -27,7 +27,7 @@ using testing::read_text;
 using testing::run_process;
 using testing::sorted_listing;
 
-const Plotter kPlotter{.script = UAVGEO_PLOTTER};
+const Plotter kPlotter{.script = UAVGEO_PLOTTER, .stop = {}};
 constexpr const char* kHostileName = "<script>alert(1)</script> & 'q' \"r\"";
 
 TEST(HtmlEscaping, EscapesEveryCharacterThatEndsTextOrAnAttribute) {
