@@ -41,7 +41,8 @@ struct ReplayArguments {
 std::string plot_refusal(const std::string& plot, const CampaignFile& file, std::int64_t trial) {
   const std::filesystem::path campaign = file.path();
   if (std::string refusal = output_replaces_input("--plot", plot, {&campaign, 1}); !refusal.empty()) return refusal;
-  return path_overlay_refusal(file, trial);
+  const std::string undrawable = path_overlay_refusal(file, trial);
+  return undrawable.empty() ? undrawable : "--plot: " + undrawable;
 }
 
 int run_replay_command(const ReplayArguments& arguments) {
@@ -54,7 +55,7 @@ int run_replay_command(const ReplayArguments& arguments) {
     const CampaignFile file = CampaignFile::open(arguments.file, false);
     if (!arguments.plot.empty()) {
       if (const std::string refusal = plot_refusal(arguments.plot, file, options.trial); !refusal.empty()) {
-        std::cerr << "uavgeo replay: error: --plot: " << refusal << '\n';
+        std::cerr << "uavgeo replay: error: " << refusal << '\n';
         return kExitBadInput;
       }
     }

@@ -252,7 +252,7 @@ TEST_F(ReportCommand, RefusesAnOutputThatIsAnInputHoweverItIsSpelled) {
        {campaign, scratch_ / "." / "campaign.html", scratch_ / "link.html", scratch_ / "hard.html"}) {
     const testing::ProcessResult result = report({campaign.string(), "--out", out.string()});
     EXPECT_EQ(result.exit_code, 2) << out;
-    EXPECT_NE(result.err.find("which the report reads"), std::string::npos) << result.err;
+    EXPECT_NE(result.err.find("(the same file)"), std::string::npos) << result.err;
   }
   EXPECT_EQ(contents({campaign}), before);
   // run_process's own capture files aside, nothing new.
@@ -287,7 +287,7 @@ TEST_F(ReportCommand, StudyPageAsksTheStudysQuestionAndRefusesToOverwriteItsTabl
   const std::vector<std::string> text_before = contents({dir / "report.txt"});
   const testing::ProcessResult onto_text = report({dir.string(), "--out", (scratch_ / "report.html").string()});
   EXPECT_EQ(onto_text.exit_code, 2);
-  EXPECT_NE(onto_text.err.find("which the report reads"), std::string::npos) << onto_text.err;
+  EXPECT_NE(onto_text.err.find("(the same file)"), std::string::npos) << onto_text.err;
   EXPECT_EQ(contents({dir / "study.csv"}), before);
   EXPECT_EQ(contents({dir / "report.txt"}), text_before);
 

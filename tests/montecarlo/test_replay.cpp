@@ -490,10 +490,10 @@ TEST_F(ReplayTest, APlotThatCannotBeDrawnIsRefusedWithStatus2AndNothingWritten) 
   };
   const std::vector<Refusal> refusals{
       {campaign, "0", (directory_ / "trial.jpg").string(), "expected a .png or .pdf file"},
-      {campaign, "0", (directory_ / "link.png").string(), "is the campaign file it would draw"},
-      {campaign, "0", (directory_ / "hard.pdf").string(), "is the campaign file it would draw"},
+      {campaign, "0", (directory_ / "link.png").string(), "(the same file)"},
+      {campaign, "0", (directory_ / "hard.pdf").string(), "(the same file)"},
       {directory_ / "itself.png", "0", (directory_ / "." / "itself.png").string(),
-       "is the campaign file it would draw"},
+       "(the same file)"},
       {summary, "0", (directory_ / "summary.png").string(), "keeps no UAV positions to draw"},
       {campaign, "9", (directory_ / "late.png").string(), "no trial 9 to draw: the file holds 4 trials"},
   };
