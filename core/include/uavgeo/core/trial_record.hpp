@@ -197,7 +197,8 @@ template <auto kMember>
 void assign(TrialRecord& record, std::span<const std::byte> bytes) {
   const std::span<std::byte> into = std::as_writable_bytes(std::span(record.*kMember));
   require_row_size(bytes.size(), into.size());
-  std::memcpy(into.data(), bytes.data(), bytes.size());
+  // An empty row (a mission without threats) has no buffer: memcpy's null pointers are undefined even for 0 bytes.
+  if (!bytes.empty()) std::memcpy(into.data(), bytes.data(), bytes.size());
 }
 template <std::vector<Mat2> TrialRecord::*kMember>
 std::span<const std::byte> matrix_row(const TrialRecord& record, std::vector<double>& scratch) {
