@@ -102,6 +102,19 @@ std::string estimate_text(const Estimate& estimate) {
          format("%#.3g", estimate.low) + ", " + format("%#.3g", estimate.high) + "]";
 }
 
+void print_aligned_rows(const std::vector<std::vector<std::string>>& rows, std::string_view indent, std::ostream& out) {
+  std::vector<std::size_t> widths;
+  for (const auto& row : rows) {
+    widths.resize(std::max(widths.size(), row.size()), 0);
+    for (std::size_t i = 0; i < row.size(); ++i) widths[i] = std::max(widths[i], row[i].size());
+  }
+  for (const auto& row : rows) {
+    std::string line;
+    for (std::size_t i = 0; i < row.size(); ++i) line += "  " + row[i] + std::string(widths[i] - row[i].size(), ' ');
+    out << indent << line.substr(0, line.find_last_not_of(' ') + 1) << "\n";
+  }
+}
+
 std::string waypoint_bound_text(const std::optional<int>& waypoint) {
   return waypoint ? std::to_string(*waypoint) : std::string("never");
 }

@@ -43,11 +43,6 @@ std::string method_text(const MetricDifference& d) {
          format("%.0f", d.unpaired_trials_for_the_same_width) + " for that width";
 }
 
-std::string padded(std::string text, std::size_t width) {
-  if (text.size() < width) text.append(width - text.size(), ' ');
-  return text;
-}
-
 }  // namespace
 
 std::string_view to_string(Pairing pairing) { return pairing == Pairing::paired ? "paired" : "welch"; }
@@ -201,14 +196,7 @@ void print_ranking(std::span<const std::string> names, std::string_view noun, co
     }
     rows.push_back(std::move(row));
   }
-  std::vector<std::size_t> widths(rows.front().size(), 0);
-  for (const auto& row : rows)
-    for (std::size_t i = 0; i < row.size(); ++i) widths[i] = std::max(widths[i], row[i].size());
-  for (const auto& row : rows) {
-    std::string line;
-    for (std::size_t i = 0; i < row.size(); ++i) line += "  " + padded(row[i], widths[i]);
-    out << indent << line.substr(0, line.find_last_not_of(' ') + 1) << "\n";
-  }
+  print_aligned_rows(rows, indent, out);
   if (ranking.differences.empty()) return;
   out << indent << "paired differences of the " << metric.label << ", each pair (" << unit
       << ") [95%], p-value (Holm-adjusted):\n";

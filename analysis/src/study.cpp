@@ -51,11 +51,6 @@ std::vector<std::vector<MetricRanking>> rank_points(const std::vector<PointStati
   return rank_phases(campaigns);
 }
 
-std::string padded(std::string text, std::size_t width) {
-  if (text.size() < width) text.append(width - text.size(), ' ');
-  return text;
-}
-
 std::string trials_text(std::int64_t trials) {
   char text[32];
   std::snprintf(text, sizeof text, "%" PRId64, trials);
@@ -79,12 +74,8 @@ void write_study_csv(const Study& study, const std::vector<PointStatistics>& poi
 }
 
 void print_study_report(const Study& study, const std::vector<PointStatistics>& points, std::ostream& out) {
-  std::size_t name_width = std::string("point").size();
   std::size_t phases = 0;
-  for (std::size_t p = 0; p < study.points.size(); ++p) {
-    name_width = std::max(name_width, study.points[p].name.size());
-    phases = std::max(phases, points.at(p).size());
-  }
+  for (std::size_t p = 0; p < study.points.size(); ++p) phases = std::max(phases, points.at(p).size());
   const std::vector<std::vector<MetricRanking>> rankings = rank_points(points);
   std::vector<std::string> names;
   for (const StudyPoint& point : study.points) names.push_back(point.name);
@@ -102,17 +93,9 @@ void print_study_report(const Study& study, const std::vector<PointStatistics>& 
                       std::to_string(s.final_converged) + "/" + std::to_string(s.final_carried_forward) + "/" +
                           std::to_string(s.final_without_estimate)});
     }
-    std::vector<std::size_t> widths{name_width};
-    for (const std::string& header : headers) widths.push_back(header.size());
-    for (const auto& row : rows)
-      for (std::size_t i = 0; i < row.size(); ++i) widths[i] = std::max(widths[i], row[i].size());
     rows.insert(rows.begin(), {"point"});
     rows.front().insert(rows.front().end(), headers.begin(), headers.end());
-    for (const auto& row : rows) {
-      std::string line;
-      for (std::size_t i = 0; i < row.size(); ++i) line += "  " + padded(row[i], widths[i]);
-      out << line.substr(0, line.find_last_not_of(' ') + 1) << "\n";
-    }
+    print_aligned_rows(rows, "", out);
     for (std::size_t m = 0; m < kRankedMetrics.size(); ++m) {
       if (rankings[phase][m].ranks_any()) print_ranking(names, "point", kRankedMetrics[m], rankings[phase][m], "  ", out);
     }

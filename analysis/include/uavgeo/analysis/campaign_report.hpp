@@ -50,6 +50,10 @@ std::string format(const char* pattern, double value);
 // digits; "n/a" where no trial counts.
 std::string estimate_text(const Estimate& estimate);
 std::string interval_text(const Estimate& estimate);
+// The text tables of study and compare: every cell padded to its column's
+// widest, two spaces before each, a line per row after `indent`, without
+// trailing spaces.
+void print_aligned_rows(const std::vector<std::vector<std::string>>& rows, std::string_view indent, std::ostream& out);
 // A bootstrap bound of a waypoint: its number, or "never".
 std::string waypoint_bound_text(const std::optional<int>& waypoint);
 // " [16, 17]", the bootstrap interval of a waypoint; empty without one.
