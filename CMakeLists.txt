@@ -87,6 +87,7 @@ if(_uavgeo_head_ref AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/.git/${_uavgeo_head_
 endif()
 
 add_subdirectory(core)
+add_subdirectory(config)
 add_subdirectory(estimators)
 add_subdirectory(montecarlo)
 add_subdirectory(analysis)

@@ -12,7 +12,7 @@ add_executable(uavgeo
   cmd_report.cpp
 )
 target_link_libraries(uavgeo PRIVATE uavgeo::montecarlo uavgeo::analysis)
-target_link_libraries(uavgeo PRIVATE uavgeo::core CLI11::CLI11 uavgeo_build_flags)
+target_link_libraries(uavgeo PRIVATE uavgeo::core uavgeo::config CLI11::CLI11 uavgeo_build_flags)
 # For `uavgeo --version`; the git revision is the one at configure time.
 target_compile_definitions(uavgeo PRIVATE
   UAVGEO_VERSION="${PROJECT_VERSION}"

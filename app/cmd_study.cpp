@@ -13,7 +13,7 @@
 #include "commands.hpp"
 #include "output_paths.hpp"
 #include "uavgeo/analysis/study.hpp"
-#include "uavgeo/core/study.hpp"
+#include "uavgeo/config/study.hpp"
 #include "uavgeo/montecarlo/interrupt.hpp"
 
 namespace uavgeo::cli {

@@ -21,7 +21,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "uavgeo/core/config_yaml.hpp"
+#include "uavgeo/config/config_yaml.hpp"
 #include "uavgeo/montecarlo/campaign.hpp"
 #include "uavgeo/montecarlo/mpi_session.hpp"
 

@@ -12,7 +12,7 @@
 
 #include <benchmark/benchmark.h>
 
-#include "uavgeo/core/config_yaml.hpp"
+#include "uavgeo/config/config_yaml.hpp"
 #include "uavgeo/core/mission.hpp"
 #include "uavgeo/estimators/mle_estimator.hpp"
 

@@ -1,13 +1,8 @@
-# uavgeo::core — models, Fisher information, planner, mission, configuration.
-# Knows Eigen, yaml-cpp and Random123 only: no Ceres, HDF5, OpenMP or MPI here.
+# uavgeo::core — models, Fisher information, planner, mission, and the
+# MissionConfig they run from (config/ reads and writes it).
+# Knows Eigen and Random123 only: no YAML, Ceres, HDF5, OpenMP or MPI here.
 add_library(uavgeo_core
   src/config.cpp
-  src/config_yaml.cpp
-  src/config_document.cpp
-  src/config_override.cpp
-  src/config_schema.cpp
-  src/config_writer.cpp
-  src/study_file.cpp
   src/measurement.cpp
   src/sensor_models.cpp
   src/fim.cpp
@@ -20,4 +15,4 @@ add_library(uavgeo_core
 )
 add_library(uavgeo::core ALIAS uavgeo_core)
 target_include_directories(uavgeo_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(uavgeo_core PUBLIC Eigen3::Eigen PRIVATE yaml-cpp Random123::Random123 uavgeo_build_flags)
+target_link_libraries(uavgeo_core PUBLIC Eigen3::Eigen PRIVATE Random123::Random123 uavgeo_build_flags)

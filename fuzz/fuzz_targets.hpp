@@ -17,8 +17,8 @@
 
 #include "uavgeo/analysis/campaign_report.hpp"
 #include "uavgeo/analysis/comparison.hpp"
-#include "uavgeo/core/config_yaml.hpp"
-#include "uavgeo/core/study.hpp"
+#include "uavgeo/config/config_yaml.hpp"
+#include "uavgeo/config/study.hpp"
 #include "uavgeo/montecarlo/campaign_file.hpp"
 
 namespace uavgeo::fuzz {

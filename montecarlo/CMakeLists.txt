@@ -21,7 +21,7 @@ add_library(uavgeo_montecarlo
 add_library(uavgeo::montecarlo ALIAS uavgeo_montecarlo)
 target_include_directories(uavgeo_montecarlo PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(uavgeo_montecarlo
-  PUBLIC uavgeo::core
+  PUBLIC uavgeo::core uavgeo::config
   PRIVATE uavgeo::estimators HDF5::HDF5 ${HDF5_HL_LIBRARIES} PkgConfig::LIBDEFLATE Boost::headers OpenMP::OpenMP_CXX uavgeo_build_flags)
 # Provenance attributes of every campaign file (SPEC §11).
 target_compile_definitions(uavgeo_montecarlo PRIVATE

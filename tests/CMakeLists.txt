@@ -33,9 +33,9 @@ uavgeo_add_test(test_core_models SOURCES core/test_angles.cpp core/test_measurem
 # independent reference values.
 uavgeo_add_test(test_core_sensors SOURCES core/test_sensor_models.cpp core/test_sensor_reference.cpp
   LIBS uavgeo::core Ceres::ceres)
-uavgeo_add_test(test_core_config SOURCES core/test_config.cpp core/test_config_limits.cpp core/test_study_file.cpp
-  LIBS uavgeo::core)
-add_dependencies(test_core_config uavgeo)  # its end-to-end tests run the executable
+uavgeo_add_test(test_config SOURCES config/test_config.cpp config/test_config_limits.cpp config/test_study_file.cpp
+  LIBS uavgeo::config)
+add_dependencies(test_config uavgeo)  # its end-to-end tests run the executable
 uavgeo_add_test(test_core_planner SOURCES core/test_planner.cpp core/test_planner_constraints.cpp LIBS uavgeo::core)
 uavgeo_add_test(test_estimators SOURCES estimators/test_mle_estimator.cpp LIBS uavgeo::estimators)
 # Its report tests print what `summary` does, which analysis/ holds.
@@ -44,7 +44,7 @@ uavgeo_add_test(test_montecarlo_run SOURCES montecarlo/test_campaign_run.cpp LIB
 uavgeo_add_test(test_mission SOURCES mission/test_mission.cpp LIBS uavgeo::analysis uavgeo::estimators)
 uavgeo_add_test(test_mission_sensor_mixes SOURCES mission/test_sensor_mix_efficiency.cpp
   LIBS uavgeo::analysis uavgeo::estimators LABELS slow)
-uavgeo_add_test(test_mission_incremental SOURCES mission/test_incremental_estimator.cpp LIBS uavgeo::estimators)
+uavgeo_add_test(test_mission_incremental SOURCES mission/test_incremental_estimator.cpp LIBS uavgeo::estimators uavgeo::config)
 uavgeo_add_test(test_montecarlo_cli SOURCES montecarlo/test_campaign_cli.cpp LIBS uavgeo::analysis HDF5::HDF5)
 add_dependencies(test_montecarlo_cli uavgeo)  # runs the executable
 if(UAVGEO_WITH_MPI)
@@ -90,7 +90,7 @@ add_dependencies(test_python_reader uavgeo)  # runs the executable
 # and the fuzzers' findings replayed.
 uavgeo_add_test(test_hardening_faults SOURCES hardening/test_fault_injection.cpp LIBS uavgeo::montecarlo HDF5::HDF5)
 add_dependencies(test_hardening_faults uavgeo)  # runs the executable
-uavgeo_add_test(test_hardening_numerics SOURCES hardening/test_numerical_faults.cpp LIBS uavgeo::core uavgeo::estimators)
+uavgeo_add_test(test_hardening_numerics SOURCES hardening/test_numerical_faults.cpp LIBS uavgeo::config uavgeo::estimators)
 # Issue #11: campaign files with a damaged index, shape or table.
 uavgeo_add_test(test_hardening_corrupt_files SOURCES hardening/test_corrupt_files.cpp
   ${PROJECT_SOURCE_DIR}/fuzz/sanitizer_defaults.cpp LIBS uavgeo::montecarlo HDF5::HDF5 ZLIB::ZLIB)

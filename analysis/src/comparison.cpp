@@ -8,7 +8,7 @@
 #include <stdexcept>
 
 #include "uavgeo/analysis/ranking.hpp"
-#include "uavgeo/core/config_yaml.hpp"
+#include "uavgeo/config/config_yaml.hpp"
 
 namespace uavgeo {
 namespace {

@@ -7,7 +7,7 @@
 
 #include "uavgeo/analysis/campaign_cache.hpp"
 #include "uavgeo/analysis/comparison.hpp"
-#include "uavgeo/core/config_yaml.hpp"
+#include "uavgeo/config/config_yaml.hpp"
 
 namespace uavgeo {
 namespace {

@@ -22,7 +22,7 @@
 #include "uavgeo/analysis/campaign_report.hpp"
 #include "uavgeo/analysis/comparison.hpp"
 #include "uavgeo/analysis/study.hpp"
-#include "uavgeo/core/study.hpp"
+#include "uavgeo/config/study.hpp"
 #include "uavgeo/montecarlo/campaign.hpp"
 #include "uavgeo/montecarlo/campaign_file.hpp"
 

@@ -8,7 +8,7 @@
 #include "uavgeo/analysis/campaign_cache.hpp"
 #include "uavgeo/analysis/campaign_report.hpp"
 #include "uavgeo/analysis/ranking.hpp"
-#include "uavgeo/core/config_yaml.hpp"
+#include "uavgeo/config/config_yaml.hpp"
 #include "uavgeo/montecarlo/campaign_file.hpp"
 #include "uavgeo/montecarlo/interrupt.hpp"
 

@@ -15,7 +15,7 @@
 #include <system_error>
 #include <utility>
 
-#include "uavgeo/core/config_yaml.hpp"
+#include "uavgeo/config/config_yaml.hpp"
 #include "uavgeo/core/estimator.hpp"
 #include "uavgeo/core/mission_metrics.hpp"
 #include "uavgeo/core/planner.hpp"

@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <string_view>
 
-#include "uavgeo/core/config_yaml.hpp"
+#include "uavgeo/config/config_yaml.hpp"
 #include "uavgeo/core/random.hpp"
 #include "uavgeo/montecarlo/trial_worker.hpp"
 

@@ -16,7 +16,7 @@
 #include "uavgeo/analysis/comparison.hpp"
 #include "uavgeo/analysis/ranking.hpp"
 #include "uavgeo/analysis/figures.hpp"
-#include "uavgeo/core/config_yaml.hpp"
+#include "uavgeo/config/config_yaml.hpp"
 #include "uavgeo/estimators/mle_estimator.hpp"
 #include "uavgeo/montecarlo/campaign.hpp"
 

@@ -13,7 +13,7 @@
 #include "support/run_process.hpp"
 #include "support/test_files.hpp"
 #include "uavgeo/analysis/html_report.hpp"
-#include "uavgeo/core/config_yaml.hpp"
+#include "uavgeo/config/config_yaml.hpp"
 #include "uavgeo/montecarlo/campaign.hpp"
 #include "uavgeo/montecarlo/campaign_file.hpp"
 

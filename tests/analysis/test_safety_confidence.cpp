@@ -21,7 +21,7 @@
 #include "uavgeo/analysis/campaign_report.hpp"
 #include "uavgeo/analysis/comparison.hpp"
 #include "uavgeo/analysis/safety_confidence.hpp"
-#include "uavgeo/core/config_yaml.hpp"
+#include "uavgeo/config/config_yaml.hpp"
 #include "uavgeo/core/mission_metrics.hpp"
 #include "uavgeo/montecarlo/campaign_file.hpp"
 

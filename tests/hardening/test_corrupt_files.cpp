@@ -30,7 +30,7 @@
 #include "montecarlo/synthetic_trials.hpp"
 #include "support/h5_edit.hpp"
 #include "support/run_process.hpp"
-#include "uavgeo/core/config_yaml.hpp"
+#include "uavgeo/config/config_yaml.hpp"
 #include "uavgeo/montecarlo/campaign_file.hpp"
 #include "uavgeo/montecarlo/campaign_statistics.hpp"
 

@@ -14,7 +14,7 @@
 
 #include <gtest/gtest.h>
 
-#include "uavgeo/core/config_yaml.hpp"
+#include "uavgeo/config/config_yaml.hpp"
 #include "uavgeo/core/mission.hpp"
 #include "uavgeo/estimators/mle_estimator.hpp"
 

@@ -15,7 +15,7 @@
 #include <gtest/gtest.h>
 
 #include "uavgeo/core/mission_metrics.hpp"
-#include "uavgeo/core/config_yaml.hpp"
+#include "uavgeo/config/config_yaml.hpp"
 #include "uavgeo/core/fim.hpp"
 #include "uavgeo/core/mission.hpp"
 #include "uavgeo/core/stop.hpp"

@@ -15,7 +15,7 @@
 #include <thread>
 
 #include "support/test_random.hpp"
-#include "uavgeo/core/config_yaml.hpp"
+#include "uavgeo/config/config_yaml.hpp"
 #include "uavgeo/core/estimator.hpp"
 #include "uavgeo/core/mission.hpp"
 #include "uavgeo/core/mission_metrics.hpp"

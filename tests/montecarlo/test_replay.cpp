@@ -24,7 +24,7 @@
 #include "support/h5_edit.hpp"
 #include "support/run_process.hpp"
 #include "support/test_files.hpp"
-#include "uavgeo/core/config_yaml.hpp"
+#include "uavgeo/config/config_yaml.hpp"
 #include "uavgeo/core/mission_metrics.hpp"
 #include "uavgeo/montecarlo/campaign_file.hpp"
 #include "uavgeo/montecarlo/replay.hpp"

@@ -12,7 +12,7 @@
 
 #include "support/run_process.hpp"
 #include "support/test_files.hpp"
-#include "uavgeo/core/config_yaml.hpp"
+#include "uavgeo/config/config_yaml.hpp"
 #include "uavgeo/estimators/mle_estimator.hpp"
 #include "uavgeo/montecarlo/campaign_file.hpp"
 

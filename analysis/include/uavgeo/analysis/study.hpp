@@ -21,7 +21,7 @@
 #include "uavgeo/analysis/campaign_confidence.hpp"
 #include "uavgeo/analysis/plotter.hpp"
 #include "uavgeo/core/stop.hpp"
-#include "uavgeo/core/study.hpp"
+#include "uavgeo/config/study.hpp"
 #include "uavgeo/montecarlo/campaign.hpp"
 #include "uavgeo/montecarlo/mpi_session.hpp"
 

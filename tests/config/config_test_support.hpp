@@ -14,7 +14,7 @@
 #include <string_view>
 #include <vector>
 
-#include "uavgeo/core/config_yaml.hpp"
+#include "uavgeo/config/config_yaml.hpp"
 
 namespace uavgeo {
 

@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "uavgeo/core/config.hpp"
-#include "uavgeo/core/config_yaml.hpp"
+#include "uavgeo/config/config_yaml.hpp"
 
 namespace uavgeo {
 

@@ -12,9 +12,9 @@
 #include <tuple>
 #include <vector>
 
-#include "core/config_test_support.hpp"
+#include "config/config_test_support.hpp"
 #include "uavgeo/core/config.hpp"
-#include "uavgeo/core/config_yaml.hpp"
+#include "uavgeo/config/config_yaml.hpp"
 
 namespace uavgeo {
 namespace {

@@ -11,7 +11,7 @@
 #include <gtest/gtest.h>
 
 #include "support/test_files.hpp"
-#include "uavgeo/core/study.hpp"
+#include "uavgeo/config/study.hpp"
 
 namespace uavgeo {
 namespace {

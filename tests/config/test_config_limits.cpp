@@ -24,9 +24,9 @@
 #include <thread>
 #include <vector>
 
-#include "core/config_test_support.hpp"
+#include "config/config_test_support.hpp"
 #include "uavgeo/core/config.hpp"
-#include "uavgeo/core/config_yaml.hpp"
+#include "uavgeo/config/config_yaml.hpp"
 #include "uavgeo/core/mission.hpp"
 
 namespace uavgeo {

@@ -12,7 +12,7 @@
 #include <utility>
 #include <vector>
 
-#include "uavgeo/core/config_yaml.hpp"
+#include "uavgeo/config/config_yaml.hpp"
 
 namespace uavgeo::config_yaml {
 

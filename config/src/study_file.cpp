@@ -15,7 +15,7 @@
 #include "config_document.hpp"
 #include "config_override.hpp"
 #include "config_schema.hpp"
-#include "uavgeo/core/study.hpp"
+#include "uavgeo/config/study.hpp"
 
 namespace uavgeo {
 

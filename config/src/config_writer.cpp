@@ -1,4 +1,4 @@
-#include "uavgeo/core/config_yaml.hpp"
+#include "uavgeo/config/config_yaml.hpp"
 
 #include <yaml-cpp/yaml.h>
 
