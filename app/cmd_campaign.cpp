@@ -73,9 +73,13 @@ int run_campaign_command(const CampaignArguments& arguments, const std::string& 
   options.command_line = command_line;
   for (const std::string& item : arguments.overrides) options.overrides += (options.overrides.empty() ? "" : "\n") + item;
   options.progress = mpi.is_root() ? stderr : nullptr;
-  const std::string problem = options.validate();
-  if (mpi.is_root() && !problem.empty()) std::cerr << "uavgeo campaign: error: " << problem << '\n';
-  if (!config || !problem.empty()) return kExitBadInput;
+  if (!config) {
+    // run_campaign checks the options itself; here only so that one run names
+    // a bad option beside a bad config.
+    const std::string problem = options.validate();
+    if (mpi.is_root() && !problem.empty()) std::cerr << "uavgeo campaign: error: " << problem << '\n';
+    return kExitBadInput;
+  }
 
   const InterruptScope interrupts;
   options.stop = interrupts.token();
