@@ -27,8 +27,8 @@ function(uavgeo_add_test name)
   gtest_discover_tests(${name} TEST_PREFIX "${name}." DISCOVERY_TIMEOUT 60 ${labels})
 endfunction()
 
-uavgeo_add_test(test_core_models SOURCES core/test_angles.cpp core/test_measurement.cpp core/test_fim.cpp LIBS uavgeo::core Ceres::ceres
-                Random123::Random123)
+uavgeo_add_test(test_core_models SOURCES core/test_angles.cpp core/test_measurement.cpp core/test_noise_purposes.cpp
+                core/test_fim.cpp LIBS uavgeo::core Ceres::ceres Random123::Random123)
 # Issue #12: every sensor model of the list, and the new kinds against
 # independent reference values.
 uavgeo_add_test(test_core_sensors SOURCES core/test_sensor_models.cpp core/test_sensor_reference.cpp

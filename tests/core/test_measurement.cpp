@@ -285,7 +285,14 @@ TEST(TrialNoise, DrawsEqualAnIndependentImplementation) {
     const int repeat = c.at("repeat").get<int>();
     SCOPED_TRACE(c.dump());
     EXPECT_EQ(epoch.measurement(kind, c.at("uav").get<int>(), repeat), c.at("normal").get<double>());
-    EXPECT_EQ(epoch.repeat_uniform(kind, repeat), c.at("repeat_uniform").get<double>());
+    // The reference gives every kind a per-repeat uniform at 4 + its index:
+    // scan's is its beam start; the others' codes are drawn by nothing, but
+    // their values pin the address of codes 4-7 all the same.
+    const NoisePurpose per_repeat{"per-repeat draw", 4 + static_cast<std::uint32_t>(index_of(kind)), "reference"};
+    EXPECT_EQ(epoch.uniform(per_repeat, 0, repeat), c.at("repeat_uniform").get<double>());
+    if (info(kind).repeat_purpose) {
+      EXPECT_EQ(epoch.repeat_uniform(kind, repeat), c.at("repeat_uniform").get<double>());
+    }
   }
 }
 

@@ -1,7 +1,8 @@
 // The noise of one Monte Carlo trial (SPEC §8, §15). Every draw is a pure
-// function of (campaign seed, trial, phase, waypoint in phase, UAV, sensor
-// kind, repeat): Random123's Philox4x32-10, a counter-based generator, keyed
-// by the seed and fed that address as its counter. Nothing is drawn in
+// function of (campaign seed, trial, phase, waypoint in phase, UAV, repeat,
+// purpose): Random123's Philox4x32-10, a counter-based generator, keyed by
+// the seed and fed that address as its counter; the purpose is a code fixed
+// by its name (noise_purpose.hpp), a sensor kind's measurement, say. Nothing is drawn in
 // sequence, so
 //   - a campaign is bit-identical at any thread or rank count and in any
 //     completion order, and trial n can be run alone (a resume, a shard);
@@ -20,6 +21,7 @@
 #include <cstdint>
 #include <string_view>
 
+#include "uavgeo/core/noise_purpose.hpp"
 #include "uavgeo/core/sensor_kind.hpp"
 
 namespace uavgeo {
@@ -51,24 +53,29 @@ class TrialNoise {
 
 class EpochNoise {
  public:
+  // The draws of `purpose` (noise_purpose.hpp) for UAV `uav` in repeat
+  // `repeat`: a unit normal, or a uniform on [0, 1), from the same bits.
+  double normal(NoisePurpose purpose, int uav, int repeat) const;
+  double uniform(NoisePurpose purpose, int uav, int repeat) const;
+
   // The standardized noise of `kind`'s measurement by UAV `uav` in repeat
   // `repeat`: a unit normal, which the model scales by its σ(d) (SPEC §15).
   double measurement(SensorKind kind, int uav, int repeat) const;
 
-  // Uniform on [0, 1): `kind`'s draw shared by every UAV of repeat `repeat`
-  // (the scan beam's start angle).
+  // Uniform on [0, 1): the draw of a kind that has a repeat purpose (the
+  // scan beam's start angle), shared by every UAV of repeat `repeat`.
   double repeat_uniform(SensorKind kind, int repeat) const;
 
  private:
   friend class TrialNoise;
   EpochNoise(const TrialNoise& trial, int phase, int waypoint_in_phase);
-  // The 128 random bits at one address; purpose tells the draws of one
-  // (UAV, repeat) apart: a kind's measurement, or a kind's per-repeat draw.
+  // The 128 random bits at one address; the purpose's code tells the draws
+  // of one (UAV, repeat) apart.
   struct Bits {
     std::uint64_t first;
     std::uint64_t second;
   };
-  Bits bits(int uav, int repeat, std::uint32_t purpose) const;
+  Bits bits(int uav, int repeat, std::uint32_t purpose_code) const;
 
   std::uint64_t seed_;
   std::uint32_t trial_;

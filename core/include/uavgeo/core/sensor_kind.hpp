@@ -1,8 +1,8 @@
 // The list of sensor kinds (SPEC §13). A kind's static facts — its config
 // spelling, its noise key and unit, its HDF5 slot unit, whether it measures
-// differences across UAVs, its default noise — are written once, in
-// kSensorKindInfo; the config schema, the file layout and the docs read them
-// from there. Its mathematics lives in sensor_models.hpp.
+// differences across UAVs, its default noise, its draws' purposes — are
+// written once, in kSensorKindInfo; the config schema, the file layout and
+// the docs read them from there. Its mathematics lives in sensor_models.hpp.
 #pragma once
 
 #include <array>
@@ -13,12 +13,13 @@
 #include <string_view>
 
 #include "uavgeo/core/enum_names.hpp"
+#include "uavgeo/core/noise_purpose.hpp"
 
 namespace uavgeo {
 
 // In list order: slot order in /trials/measurements, draw order in the
 // simulator, sum order in the FIM. Append, never reorder (the file format
-// and the random streams depend on it).
+// depends on it; the random streams do not: they go by purpose).
 enum class SensorKind : std::uint8_t { aoa, scan, tdoa, fdoa };
 inline constexpr std::array kSensorKinds{SensorKind::aoa, SensorKind::scan, SensorKind::tdoa, SensorKind::fdoa};
 inline constexpr std::size_t kNumSensorKinds = kSensorKinds.size();
@@ -50,6 +51,10 @@ struct SensorKindInfo {
   double sigma_max;
   std::string_view sigma_why;
   std::string_view measures;  // one line for docs and help
+  // Of its draws (noise_purpose.hpp): each measurement's, and, where its
+  // model draws one per repeat (kDrawsPerRepeat), that draw's.
+  NoisePurpose measurement_purpose;
+  std::optional<NoisePurpose> repeat_purpose;
 };
 
 inline constexpr double kDegree = 3.14159265358979323846 / 180.0;
@@ -57,16 +62,20 @@ inline constexpr double kDegree = 3.14159265358979323846 / 180.0;
 inline constexpr std::array<SensorKindInfo, kNumSensorKinds> kSensorKindInfo{{
     {SensorKind::aoa, "aoa", "sigma_deg", "deg", kDegree, "rad", false, {.sigma_ref = 2.5 * kDegree}, 1e-6, 180,
      "no direction finder resolves a microdegree, and beyond 180 deg a bearing says nothing",
-     "the bearing from the UAV to the emitter (eq. 1)"},
+     "the bearing from the UAV to the emitter (eq. 1)",
+     noise_purpose("aoa measurement"), std::nullopt},
     {SensorKind::scan, "scan", "sigma_s", "s", 1.0, "rad", true, {.sigma_ref = 0.010}, 1e-12, 1e6,
      "a picosecond is beyond any intercept receiver's clock, and no noise exceeds the longest period",
-     "the time the emitter's rotating beam crosses the UAV (eqs. 3-5)"},
+     "the time the emitter's rotating beam crosses the UAV (eqs. 3-5)",
+     noise_purpose("scan measurement"), noise_purpose("scan beam start")},
     {SensorKind::tdoa, "tdoa", "sigma_s", "s", 1.0, "s", true, {.sigma_ref = 2e-8}, 1e-15, 1,
      "a femtosecond is beyond any clock, and a second of timing error is 300 000 km of range",
-     "the time of arrival of the emitter's signal, emission time unknown (SPEC 13)"},
+     "the time of arrival of the emitter's signal, emission time unknown (SPEC 13)",
+     noise_purpose("tdoa measurement"), std::nullopt},
     {SensorKind::fdoa, "fdoa", "sigma_hz", "Hz", 1.0, "Hz", true, {.sigma_ref = 1.0}, 1e-9, 1e9,
      "a nanohertz is beyond any frequency standard, and beyond a gigahertz the shift says nothing",
-     "the Doppler shift of the emitter's carrier, carrier offset unknown (SPEC 13)"},
+     "the Doppler shift of the emitter's carrier, carrier offset unknown (SPEC 13)",
+     noise_purpose("fdoa measurement"), std::nullopt},
 }};
 
 constexpr const SensorKindInfo& info(SensorKind kind) { return kSensorKindInfo[index_of(kind)]; }
