@@ -117,3 +117,8 @@ add_test(NAME netcdf_conventions
 add_test(NAME readme_notebook
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/test_readme_notebook.py $<TARGET_FILE:uavgeo>
           ${PROJECT_SOURCE_DIR}/README.md ${CMAKE_CURRENT_BINARY_DIR}/readme_notebook)
+# Issue 25: the layers include downward only, no production file is over 600
+# lines without saying why (scripts/check-structure), and the check catches
+# what it should.
+add_test(NAME check_structure COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check-structure ${PROJECT_SOURCE_DIR})
+add_test(NAME check_structure_self_test COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check-structure --self-test)
