@@ -2,8 +2,8 @@
 // function of (campaign seed, trial, phase, waypoint in phase, UAV, repeat,
 // purpose): Random123's Philox4x32-10, a counter-based generator, keyed by
 // the seed and fed that address as its counter; the purpose is a code fixed
-// by its name (noise_purpose.hpp), a sensor kind's measurement, say. Nothing is drawn in
-// sequence, so
+// by its name (noise_purpose.hpp), a sensor kind's measurement, say.
+// Nothing is drawn in sequence, so
 //   - a campaign is bit-identical at any thread or rank count and in any
 //     completion order, and trial n can be run alone (a resume, a shard);
 //   - adding or removing a sensor kind, a UAV after the last or a later
