@@ -2,7 +2,7 @@
 # studies report, computed from campaign files, with its uncertainty; and the
 # figures pipeline.
 # Boost (headers only): Student's t of Welch's comparison (ranking.cpp) and the
-# base64 iterators that embed the report's figures (html_report.cpp).
+# base64 iterators that embed the report's figures (html_report_page.cpp).
 find_package(Boost 1.74 REQUIRED)
 add_library(uavgeo_analysis
   src/campaign_report.cpp
@@ -11,6 +11,9 @@ add_library(uavgeo_analysis
   src/comparison.cpp
   src/figures.cpp
   src/html_report.cpp
+  src/html_report_page.cpp
+  src/html_report_study.cpp
+  src/html_report_tables.cpp
   src/plotter.cpp
   src/ranking.cpp
   src/safety_confidence.cpp
