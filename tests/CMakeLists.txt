@@ -27,8 +27,8 @@ function(uavgeo_add_test name)
   gtest_discover_tests(${name} TEST_PREFIX "${name}." DISCOVERY_TIMEOUT 60 ${labels})
 endfunction()
 
-uavgeo_add_test(test_core_models SOURCES core/test_angles.cpp core/test_measurement.cpp core/test_fim.cpp LIBS uavgeo::core Ceres::ceres
-                Random123::Random123)
+uavgeo_add_test(test_core_models SOURCES core/test_angles.cpp core/test_measurement.cpp core/test_noise_purposes.cpp
+                core/test_fim.cpp LIBS uavgeo::core Ceres::ceres Random123::Random123)
 # Issue #12: every sensor model of the list, and the new kinds against
 # independent reference values.
 uavgeo_add_test(test_core_sensors SOURCES core/test_sensor_models.cpp core/test_sensor_reference.cpp
@@ -117,3 +117,8 @@ add_test(NAME netcdf_conventions
 add_test(NAME readme_notebook
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/test_readme_notebook.py $<TARGET_FILE:uavgeo>
           ${PROJECT_SOURCE_DIR}/README.md ${CMAKE_CURRENT_BINARY_DIR}/readme_notebook)
+# Issue 25: the layers include downward only, no production file is over 600
+# lines without saying why (scripts/check-structure), and the check catches
+# what it should.
+add_test(NAME check_structure COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check-structure ${PROJECT_SOURCE_DIR})
+add_test(NAME check_structure_self_test COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check-structure --self-test)
