@@ -6,6 +6,12 @@ find_package(Boost 1.74 REQUIRED)
 add_library(uavgeo_montecarlo
   src/h5.cpp
   src/campaign_file.cpp
+  src/campaign_file_layout.cpp
+  src/campaign_file_checks.cpp
+  src/campaign_file_header.cpp
+  src/campaign_file_trials.cpp
+  src/campaign_file_summary.cpp
+  src/campaign_file_compare.cpp
   src/campaign_statistics.cpp
   src/campaign.cpp
   src/campaign_lock.cpp

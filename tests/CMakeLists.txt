@@ -40,6 +40,7 @@ uavgeo_add_test(test_core_planner SOURCES core/test_planner.cpp core/test_planne
 uavgeo_add_test(test_estimators SOURCES estimators/test_mle_estimator.cpp LIBS uavgeo::estimators)
 # Its report tests print what `summary` does, which analysis/ holds.
 uavgeo_add_test(test_montecarlo_file SOURCES montecarlo/test_campaign_file.cpp LIBS uavgeo::analysis HDF5::HDF5)
+uavgeo_add_test(test_montecarlo_epoch_statistics SOURCES montecarlo/test_epoch_statistics.cpp LIBS uavgeo::montecarlo)
 uavgeo_add_test(test_montecarlo_run SOURCES montecarlo/test_campaign_run.cpp LIBS uavgeo::montecarlo HDF5::HDF5)
 uavgeo_add_test(test_mission SOURCES mission/test_mission.cpp LIBS uavgeo::analysis uavgeo::estimators)
 uavgeo_add_test(test_mission_sensor_mixes SOURCES mission/test_sensor_mix_efficiency.cpp
@@ -68,7 +69,7 @@ uavgeo_add_test(test_montecarlo_statistics SOURCES montecarlo/test_campaign_stat
 add_dependencies(test_montecarlo_statistics uavgeo)  # runs the executable
 uavgeo_add_test(test_analysis SOURCES analysis/test_campaign_confidence.cpp analysis/test_comparison.cpp analysis/test_figures.cpp
   analysis/test_mission_metrics.cpp analysis/test_ranking.cpp analysis/test_safety_confidence.cpp
-  analysis/test_study.cpp LIBS uavgeo::analysis uavgeo::estimators HDF5::HDF5)
+  analysis/test_study.cpp analysis/test_campaign_report.cpp LIBS uavgeo::analysis uavgeo::estimators HDF5::HDF5)
 target_compile_definitions(test_analysis PRIVATE UAVGEO_PLOTTER="${PROJECT_SOURCE_DIR}/analysis/python/plot_figures.py")
 add_dependencies(test_analysis uavgeo)
 # Issue 24 (SPEC §23): `uavgeo report`'s HTML, and the page in headless

@@ -84,22 +84,29 @@ LAYOUT = {
         "final_gaps": (("trial", "phase", "uav"), "degree", "angular gaps about the emitter at the phase's end"),
         "completed": (("trial",), "1", "1 once every dataset of the trial is written"),
     },
-    "summary": {
-        "mse": (("epoch",), "m^2", "mean squared error of the estimate"),
-        "mse_stderr": (("epoch",), "m^2", "standard error of mse"),
-        "crlb_trace": (("epoch",), "m^2", "mean trace CRLB over trials_with_crlb"),
-        "efficiency": (("epoch",), "1", "crlb_trace / mse over trials_with_crlb"),
-        "rmse": (("epoch",), "m", "root mean squared error"),
-        "trials_with_estimate": (("epoch",), "1", "completed trials with an estimate"),
-        "trials_with_crlb": (("epoch",), "1", "of those, trials with a finite CRLB"),
-        "nees": (("epoch",), "1", "mean NEES against the estimator's own covariance"),
-        "nees_crlb": (("epoch",), "1", "mean NEES against the CRLB"),
-        "trials_with_nees": (("epoch",), "1", "trials the nees is over"),
-        "trials_with_nees_crlb": (("epoch",), "1", "trials the nees_crlb is over"),
-        "nees_band": (("epoch", "bound"), "1", "95 % band of nees for a consistent estimator"),
-        "nees_crlb_band": (("epoch", "bound"), "1", "95 % band of nees_crlb for a consistent estimator"),
-    },
 }
+# /summary as kSummaryDatasets (montecarlo/include/uavgeo/montecarlo/campaign_datasets.hpp)
+# lays it out, for files without the attributes (format 6 and older): per
+# dataset its dimensions, units, long_name, the format that added it, and
+# what it holds ("statistic", "count" of trials, or "band", never checked,
+# as the C++ reader does not read it). A file of format 7 or later describes
+# each dataset itself, and those attributes are what a reader shows.
+SUMMARY_DATASETS = {
+    "mse": (("epoch",), "m^2", "mean squared error of the estimate", 1, "statistic"),
+    "mse_stderr": (("epoch",), "m^2", "standard error of mse", 1, "statistic"),
+    "crlb_trace": (("epoch",), "m^2", "mean trace CRLB over trials_with_crlb", 1, "statistic"),
+    "efficiency": (("epoch",), "1", "crlb_trace / mse over trials_with_crlb", 1, "statistic"),
+    "rmse": (("epoch",), "m", "root mean squared error", 1, "statistic"),
+    "trials_with_estimate": (("epoch",), "1", "completed trials with an estimate", 1, "count"),
+    "trials_with_crlb": (("epoch",), "1", "of those, trials with a finite CRLB", 2, "count"),
+    "nees": (("epoch",), "1", "mean NEES against the estimator's own covariance", 6, "statistic"),
+    "nees_crlb": (("epoch",), "1", "mean NEES against the CRLB", 6, "statistic"),
+    "trials_with_nees": (("epoch",), "1", "trials the nees is over", 6, "count"),
+    "trials_with_nees_crlb": (("epoch",), "1", "trials the nees_crlb is over", 6, "count"),
+    "nees_band": (("epoch", "bound"), "1", "95 % band of nees for a consistent estimator", 6, "band"),
+    "nees_crlb_band": (("epoch", "bound"), "1", "95 % band of nees_crlb for a consistent estimator", 6, "band"),
+}
+LAYOUT["summary"] = {name: row[:3] for name, row in SUMMARY_DATASETS.items()}
 GROUPS = tuple(LAYOUT)
 
 # Attributes of HDF5's dimension-scale and netCDF-4's bookkeeping, which
@@ -554,16 +561,13 @@ def _check_trial_rows(source, trials, format_version, status_codes):
 
 
 def _check_summary(source, summary, trials, format_version):
-    """read_statistics(): counts between 0 and N, a subset's count at most its superset's."""
-    counts = ["trials_with_estimate"]
-    if format_version >= 2:
-        counts.append("trials_with_crlb")
-    if format_version >= 6:
-        counts += ["trials_with_nees", "trials_with_nees_crlb"]
-    for name in ["mse", "mse_stderr", "crlb_trace", "efficiency", "rmse"] + counts + \
-            (["nees", "nees_crlb"] if format_version >= 6 else []):
-        if name not in summary:
+    """read_statistics(): every dataset of the file's format there, counts between 0 and N, a subset's count at
+    most trials_with_estimate's."""
+    present = {name: kind for name, (_, _, _, first, kind) in SUMMARY_DATASETS.items() if first <= format_version}
+    for name, kind in present.items():
+        if kind != "band" and name not in summary:
             _refuse(source, f"/summary/{name} is missing")
+    counts = [name for name, kind in present.items() if kind == "count"]
     for name in counts:
         values = _integers(source, summary[name], f"/summary/{name}")
         bad = np.flatnonzero((values < 0) | (values > trials))
@@ -571,7 +575,9 @@ def _check_summary(source, summary, trials, format_version):
             _refuse(source, f"/summary/{name}[{bad[0]}] = {values[bad[0]]}, but the file has "
                             f"{_count_text(trials, 'trial')}")
     with_estimate = summary.trials_with_estimate.values
-    for name in counts[1:]:
+    for name in counts:
+        if name == "trials_with_estimate":
+            continue
         bad = np.flatnonzero(summary[name].values > with_estimate)
         if len(bad):
             _refuse(source, f"/summary/{name}[{bad[0]}] = {summary[name].values[bad[0]]}, more than "
@@ -672,10 +678,15 @@ def epoch_statistics(campaign):
             "nees_band": nees_band(nees_count),
             "nees_crlb_band": nees_band(nees_crlb_count),
         }
+    if set(values) != set(SUMMARY_DATASETS):
+        raise AssertionError("epoch_statistics computes other datasets than /summary holds")
     variables = {}
     for name, data in values.items():
         dims, units, long_name = LAYOUT["summary"][name]
-        variables[name] = xr.Variable(dims, data, {"units": units, "long_name": long_name})
+        # The file's own description where it has one (format 7 and later).
+        stored = campaign.summary[name].attrs if campaign.summary is not None and name in campaign.summary else {}
+        variables[name] = xr.Variable(dims, data, {"units": stored.get("units", units),
+                                                   "long_name": stored.get("long_name", long_name)})
     result = xr.Dataset(variables)
     return result.assign_coords(_dimension_coordinates(result))
 

@@ -1,6 +1,6 @@
 // The campaign file layer: every dataset of SPEC §11 written and read back,
 // fill values of trials not yet run, the store modes, resume checks, and the
-// per-epoch statistics against a direct recomputation.
+// older formats (the statistics themselves: test_epoch_statistics.cpp).
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -12,15 +12,15 @@
 #include <string>
 #include <vector>
 
-#include <Eigen/LU>
 #include <gtest/gtest.h>
 #include <hdf5.h>
 
-#include "montecarlo/synthetic_trials.hpp"
+#include "montecarlo/synthetic_campaign_test.hpp"
 #include "support/run_process.hpp"
 #include "support/test_files.hpp"
 #include "uavgeo/analysis/campaign_report.hpp"
 #include "uavgeo/montecarlo/campaign.hpp"
+#include "uavgeo/montecarlo/campaign_datasets.hpp"
 #include "uavgeo/montecarlo/campaign_file.hpp"
 #include "uavgeo/montecarlo/campaign_statistics.hpp"
 
@@ -28,47 +28,19 @@ namespace uavgeo {
 namespace {
 
 namespace fs = std::filesystem;
-using testing::fill_synthetic_trial;
-using testing::small_mission_config;
 
-class CampaignFileTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    directory_ = testing::fresh_test_directory("uavgeo_file");
-  }
-  void TearDown() override { fs::remove_all(directory_); }
+using CampaignFileTest = testing::SyntheticCampaignTest;
+using testing::same_bytes;
 
-  fs::path file(const std::string& name) const { return directory_ / name; }
-
-  TrialRecord synthetic_trial(std::int64_t n) const {
-    TrialRecord record;
-    fill_synthetic_trial(config_, TrialNoise(7, static_cast<std::uint64_t>(n)), record);
-    return record;
-  }
-
-  MissionConfig config_ = small_mission_config();
-  fs::path directory_;
-};
-
-// Bit-for-bit equality, so that NaN payloads and signed zeros count too.
-template <typename T>
-bool same_bytes(const std::vector<T>& a, const std::vector<T>& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
-}
-
+// Every field of the record (kTrialFields), bit for bit, as the file stores it.
 void expect_same_record(const TrialRecord& read, const TrialRecord& written) {
-  EXPECT_TRUE(same_bytes(read.uav_positions, written.uav_positions));
-  EXPECT_TRUE(same_bytes(read.estimates, written.estimates));
-  EXPECT_TRUE(same_bytes(read.crlb, written.crlb));
-  EXPECT_TRUE(same_bytes(read.covariance, written.covariance));
-  EXPECT_TRUE(same_bytes(read.measurements, written.measurements));
-  EXPECT_EQ(read.estimator_status, written.estimator_status);
-  EXPECT_EQ(read.estimator_iterations, written.estimator_iterations);
-  EXPECT_EQ(read.projected, written.projected);
-  EXPECT_TRUE(same_bytes(read.min_threat_clearance, written.min_threat_clearance));
-  EXPECT_TRUE(same_bytes(read.min_uav_separation, written.min_uav_separation));
-  EXPECT_EQ(read.waypoints_to_min_range, written.waypoints_to_min_range);
-  EXPECT_TRUE(same_bytes(read.final_gaps, written.final_gaps));
+  std::vector<double> scratch_read, scratch_written;
+  for (const TrialField& field : kTrialFields) {
+    const std::span<const std::byte> a = field.row(read, scratch_read);
+    const std::span<const std::byte> b = field.row(written, scratch_written);
+    EXPECT_FALSE(b.empty()) << field.name << ": the synthetic trial leaves it empty";
+    EXPECT_TRUE(std::ranges::equal(a, b)) << field.name;
+  }
 }
 
 bool h5_has(const fs::path& path, const char* object) {
@@ -227,14 +199,11 @@ TEST_F(CampaignFileTest, SummaryStoreDropsTrajectoriesAndMeasurements) {
     out.write_trial(1, synthetic_trial(1));
     out.close();
   }
-  EXPECT_FALSE(h5_has(file("s.h5"), "/trials/uav_positions"));
-  EXPECT_FALSE(h5_has(file("s.h5"), "/trials/measurements"));
-  EXPECT_TRUE(h5_has(file("s.h5"), "/trials/estimate"));
-  EXPECT_TRUE(h5_has(file("s.h5"), "/trials/crlb"));
-  EXPECT_TRUE(h5_has(file("s.h5"), "/trials/covariance"));  // NEES needs it
-  for (const char* metric : {"/trials/min_threat_clearance", "/trials/min_uav_separation",
-                             "/trials/waypoints_to_min_range", "/trials/final_gaps"}) {
-    EXPECT_TRUE(h5_has(file("s.h5"), metric)) << metric;
+  // The trajectories, measurements and projections go; the estimates, the
+  // CRLBs, the covariances (NEES needs them) and the mission metrics stay.
+  for (const TrialDatasetSpec& spec : kTrialDatasets) {
+    const std::string path = "/trials/" + std::string(spec.name);
+    EXPECT_EQ(h5_has(file("s.h5"), path.c_str()), !spec.full_only) << path;
   }
   const CampaignFile in = CampaignFile::open(file("s.h5"), false);
   EXPECT_TRUE(in.has_mission_metrics());
@@ -331,220 +300,19 @@ TEST_F(CampaignFileTest, ResumeMismatchNamesWhatDiffers) {
   EXPECT_NE(campaign_mismatch(header, other).find("different configuration"), std::string::npos);
 }
 
-double mean(const std::vector<double>& values) {
-  double sum = 0.0;
-  for (const double v : values) sum += v;
-  return sum / static_cast<double>(values.size());
-}
 
-// eᵀP⁻¹e by the closed-form inverse of a symmetric 2×2, NaN unless P is
-// positive definite (p00 > 0 and det P > 0).
-double closed_form_nees(const Vec2& e, const Mat2& p) {
-  const double det = p(0, 0) * p(1, 1) - p(0, 1) * p(1, 0);
-  if (!(p(0, 0) > 0.0 && det > 0.0)) return std::numeric_limits<double>::quiet_NaN();
-  return (p(1, 1) * e.x() * e.x() - 2.0 * p(0, 1) * e.x() * e.y() + p(0, 0) * e.y() * e.y()) / det;
-}
-
-// MSE and its standard error by the textbook two-pass formulas over the
-// trials with a finite estimate at each epoch; the mean CRLB trace and the
-// efficiency over those of them with a finite CRLB too; the mean NEES
-// against each P over the trials whose P is positive definite.
-EpochStatistics recompute(const CampaignFile& file) {
-  const CampaignHeader& header = file.header();
-  const auto epochs = static_cast<std::size_t>(header.num_epochs());
-  const std::vector<std::uint8_t> completed = file.completed();
-  std::vector<std::vector<double>> errors(epochs), errors_with_crlb(epochs), traces(epochs);
-  std::vector<std::vector<double>> nees(epochs), nees_crlb(epochs);
-  for (std::int64_t n = 0; n < header.trials; ++n) {
-    if (completed[static_cast<std::size_t>(n)] == 0) continue;
-    TrialRecord record;
-    file.read_trial(n, record);
-    for (std::size_t k = 0; k < epochs; ++k) {
-      const Vec2& truth = header.emitters[static_cast<std::size_t>(header.epochs.phase[k])];
-      if (!record.estimates[k].allFinite()) continue;
-      errors[k].push_back((record.estimates[k] - truth).squaredNorm());
-      const Vec2 e = record.estimates[k] - truth;
-      if (const double own = closed_form_nees(e, record.covariance[k]); std::isfinite(own)) nees[k].push_back(own);
-      if (const double bound = closed_form_nees(e, record.crlb[k]); std::isfinite(bound)) nees_crlb[k].push_back(bound);
-      if (!std::isfinite(record.crlb[k].trace())) continue;
-      errors_with_crlb[k].push_back(errors[k].back());
-      traces[k].push_back(record.crlb[k].trace());
-    }
-  }
-  EpochStatistics s;
-  for (std::size_t k = 0; k < epochs; ++k) {
-    const auto n = static_cast<double>(errors[k].size());
-    const double mse = mean(errors[k]);
-    double squares = 0.0;
-    for (double e : errors[k]) squares += (e - mse) * (e - mse);
-    s.mse.push_back(mse);
-    s.mse_stderr.push_back(std::sqrt(squares / (n - 1.0) / n));
-    s.crlb_trace.push_back(mean(traces[k]));
-    s.efficiency.push_back(mean(traces[k]) / mean(errors_with_crlb[k]));
-    s.trials_with_estimate.push_back(static_cast<std::int64_t>(errors[k].size()));
-    s.trials_with_crlb.push_back(static_cast<std::int64_t>(traces[k].size()));
-    s.nees.push_back(mean(nees[k]));
-    s.nees_crlb.push_back(mean(nees_crlb[k]));
-    s.trials_with_nees.push_back(static_cast<std::int64_t>(nees[k].size()));
-    s.trials_with_nees_crlb.push_back(static_cast<std::int64_t>(nees_crlb[k].size()));
-  }
-  return s;
-}
-
-TEST_F(CampaignFileTest, StatisticsEqualARecomputationFromTheTrials) {
-  constexpr std::int64_t kTrials = 40;
-  const CampaignHeader header = CampaignHeader::from_config(config_, 3, kTrials, StoreMode::summary);
-  CampaignFile out = CampaignFile::create(file("stats.h5"), header, false);
-  for (std::int64_t n = 0; n < kTrials; ++n) {
-    TrialRecord record = synthetic_trial(n);
-    // Degenerate geometry in some trials: the FIM at the truth is singular
-    // at epochs that have an estimate.
-    if (n % 4 == 1) record.crlb[2] = record.crlb[5] = Mat2::Constant(std::numeric_limits<double>::quiet_NaN());
-    // An own covariance that is singular, or (from a damaged file) indefinite.
-    if (n % 5 == 2) record.covariance[3] = Mat2::Constant(std::numeric_limits<double>::quiet_NaN());
-    if (n % 7 == 3) record.covariance[6] << 1.0, 2.0, 2.0, 1.0;
-    if (n % 9 != 5) out.write_trial(n, record);  // some trials never ran
-  }
-  const EpochStatistics computed = compute_epoch_statistics(out);
-  out.write_statistics(computed);
-  out.close();
-
-  const CampaignFile in = CampaignFile::open(file("stats.h5"), false);
-  const std::optional<EpochStatistics> stored = in.statistics();
-  ASSERT_TRUE(stored.has_value());
-  const EpochStatistics expected = recompute(in);
-  ASSERT_EQ(stored->num_epochs(), header.num_epochs());
-  for (int k = 0; k < header.num_epochs(); ++k) {
-    SCOPED_TRACE(k);
-    const auto e = static_cast<std::size_t>(k);
-    EXPECT_EQ(stored->trials_with_estimate[e], expected.trials_with_estimate[e]);
-    EXPECT_EQ(stored->trials_with_crlb[e], expected.trials_with_crlb[e]);
-    EXPECT_NEAR(stored->mse[e], expected.mse[e], 1e-12 * expected.mse[e]);
-    EXPECT_NEAR(stored->mse_stderr[e], expected.mse_stderr[e], 1e-9 * expected.mse_stderr[e]);
-    EXPECT_NEAR(stored->crlb_trace[e], expected.crlb_trace[e], 1e-12 * expected.crlb_trace[e]);
-    EXPECT_NEAR(stored->efficiency[e], expected.efficiency[e], 1e-12 * expected.efficiency[e]);
-    EXPECT_DOUBLE_EQ(stored->rmse[e], std::sqrt(stored->mse[e]));
-    EXPECT_EQ(stored->trials_with_nees[e], expected.trials_with_nees[e]);
-    EXPECT_EQ(stored->trials_with_nees_crlb[e], expected.trials_with_nees_crlb[e]);
-    EXPECT_NEAR(stored->nees[e], expected.nees[e], 1e-12 * expected.nees[e]);
-    EXPECT_NEAR(stored->nees_crlb[e], expected.nees_crlb[e], 1e-12 * expected.nees_crlb[e]);
-    // Where every estimate has a CRLB, as in a campaign of sound geometry,
-    // the statistics are those of the MSE and CRLB over one set, to the bit.
-    if (stored->trials_with_crlb[e] == stored->trials_with_estimate[e]) {
-      EXPECT_EQ(stored->efficiency[e], stored->crlb_trace[e] / stored->mse[e]);
-    }
-  }
-  // The synthetic trials lack an estimate at about half the phases' first
-  // epochs, so the count must fall below the completed trials there.
-  EXPECT_LT(stored->trials_with_estimate[0], kTrials - 4);
-  EXPECT_EQ(stored->trials_with_estimate[1], kTrials - 4);
-  // Trials 1, 9, 13, ..., 37 (not 5: it never ran) have no CRLB at epoch 2.
-  EXPECT_EQ(stored->trials_with_estimate[2], kTrials - 4);
-  EXPECT_EQ(stored->trials_with_crlb[2], kTrials - 4 - 9);
-  EXPECT_EQ(stored->trials_with_nees_crlb[2], kTrials - 4 - 9);
-  // Trials 2, 7, ..., 37 (not 32: it never ran) have a singular own
-  // covariance at epoch 3, trials 3, 10, 17, 24, 31, 38 an indefinite one at 6.
-  EXPECT_EQ(stored->trials_with_nees[3], kTrials - 4 - 7);
-  EXPECT_EQ(stored->trials_with_nees[6], kTrials - 4 - 6);
-}
-
-TEST(EpochStatistics, ASingularFimHidesNoEstimate) {
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  EpochStatisticsAccumulator accumulator({Vec2(0.0, 0.0), Vec2(0.0, 0.0)});
-  const Mat2 singular = Mat2::Constant(nan);
-  const Mat2 bound = Vec2(10.0, 20.0).asDiagonal();
-  // Errors 25, 25 and 100 m² at both epochs; a CRLB only for the last trial
-  // at epoch 0, for none at epoch 1.
-  // The estimator's own covariance is singular where the CRLB is not, and
-  // the other way round.
-  accumulator.add_trial(std::vector<Vec2>{{3.0, 4.0}, {3.0, 4.0}}, std::vector<Mat2>{singular, singular},
-                        std::vector<Mat2>{singular, bound});
-  accumulator.add_trial(std::vector<Vec2>{{0.0, 5.0}, {0.0, 5.0}}, std::vector<Mat2>{singular, singular},
-                        std::vector<Mat2>{singular, bound});
-  accumulator.add_trial(std::vector<Vec2>{{6.0, 8.0}, {6.0, 8.0}}, std::vector<Mat2>{bound, singular},
-                        std::vector<Mat2>{singular, singular});
-  const EpochStatistics s = accumulator.result();
-  for (std::size_t k = 0; k < 2; ++k) {
-    SCOPED_TRACE(k);
-    EXPECT_EQ(s.trials_with_estimate[k], 3);
-    EXPECT_DOUBLE_EQ(s.mse[k], 50.0);
-    EXPECT_DOUBLE_EQ(s.rmse[k], std::sqrt(50.0));
-    EXPECT_TRUE(std::isfinite(s.mse_stderr[k]));
-  }
-  EXPECT_EQ(s.trials_with_crlb[0], 1);
-  EXPECT_DOUBLE_EQ(s.crlb_trace[0], 30.0);
-  EXPECT_DOUBLE_EQ(s.efficiency[0], 30.0 / 100.0);  // over the one trial with both
-  EXPECT_EQ(s.trials_with_crlb[1], 0);
-  EXPECT_TRUE(std::isnan(s.crlb_trace[1]));
-  EXPECT_TRUE(std::isnan(s.efficiency[1]));
-  // NEES: 6²/10 + 8²/20 against the one CRLB at epoch 0; (3²/10 + 4²/20 +
-  // 5²/20) / 2 against the two own covariances at epoch 1.
-  EXPECT_EQ(s.trials_with_nees_crlb[0], 1);
-  EXPECT_DOUBLE_EQ(s.nees_crlb[0], 6.8);
-  EXPECT_EQ(s.trials_with_nees[0], 0);
-  EXPECT_TRUE(std::isnan(s.nees[0]));
-  EXPECT_EQ(s.trials_with_nees[1], 2);
-  EXPECT_DOUBLE_EQ(s.nees[1], (0.9 + 0.8 + 1.25) / 2.0);
-  EXPECT_EQ(s.trials_with_nees_crlb[1], 0);
-  EXPECT_TRUE(std::isnan(s.nees_crlb[1]));
-}
-
-// The χ² quantiles against table values to their six digits: χ²₂ has the
-// closed form −2 ln(1 − q); χ²₁₀ and χ²₂₀₀ as statistics tables print them.
-TEST(NeesBand, IsTheChiSquaredQuantilesOverTheTrials) {
-  const NeesBand one = nees_band(1);  // χ²₂
-  EXPECT_NEAR(one.low, 0.0506356, 1e-7);
-  EXPECT_NEAR(one.high, 7.37776, 1e-5);
-  const NeesBand hundred = nees_band(100);  // χ²₂₀₀ / 100
-  EXPECT_NEAR(hundred.low, 162.728 / 100, 1e-3 / 100);
-  EXPECT_NEAR(hundred.high, 241.058 / 100, 1e-3 / 100);
-  const NeesBand five = nees_band(5);  // χ²₁₀ / 5
-  EXPECT_NEAR(five.low, 3.24697 / 5, 1e-5 / 5);
-  EXPECT_NEAR(five.high, 20.4832 / 5, 1e-4 / 5);
-  // Narrowing about 2 as 1/√n: ±1.96·2/√n for large n.
-  const NeesBand many = nees_band(100000);
-  EXPECT_NEAR(many.low, 2.0 - 1.96 * 2.0 / std::sqrt(100000.0), 1e-3);
-  EXPECT_NEAR(many.high, 2.0 + 1.96 * 2.0 / std::sqrt(100000.0), 1e-3);
-  EXPECT_TRUE(std::isnan(nees_band(0).low));
-  EXPECT_TRUE(std::isnan(nees_band(0).high));
-}
-
-TEST(Nees, IsTheMahalanobisNormAndNaNWithoutAPositiveDefiniteCovariance) {
-  Mat2 p;
-  p << 4.0, 1.0, 1.0, 2.0;
-  const Vec2 e(1.0, -2.0);
-  EXPECT_NEAR(nees(e, p), e.dot(p.inverse() * e), 1e-14);
-  EXPECT_DOUBLE_EQ(nees(e, Mat2::Identity()), 5.0);
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_TRUE(std::isnan(nees(e, Mat2::Constant(nan))));
-  EXPECT_TRUE(std::isnan(nees(e, Mat2::Zero())));
-  Mat2 indefinite;
-  indefinite << 1.0, 2.0, 2.0, 1.0;
-  EXPECT_TRUE(std::isnan(nees(e, indefinite)));
-}
-
-TEST_F(CampaignFileTest, ReportSaysHowManyEstimatesHaveACrlb) {
-  const CampaignHeader header = CampaignHeader::from_config(config_, 3, 5, StoreMode::summary);
-  CampaignFile out = CampaignFile::create(file("singular.h5"), header, false);
-  for (std::int64_t n = 0; n < 5; ++n) {
-    TrialRecord record = synthetic_trial(n);
-    // Every UAV on one line through the emitter, say: no CRLB at any epoch.
-    for (Mat2& crlb : record.crlb) crlb = Mat2::Constant(std::numeric_limits<double>::quiet_NaN());
-    out.write_trial(n, record);
-  }
-  out.write_statistics(compute_epoch_statistics(out));
-  out.close();
-  std::ostringstream report;
-  print_campaign_report(CampaignFile::open(file("singular.h5"), false), report);
-  EXPECT_NE(report.str().find("RMSE "), std::string::npos) << report.str();
-  EXPECT_EQ(report.str().find("nan"), std::string::npos) << report.str();
-  EXPECT_NE(report.str().find("mean trace CRLB n/a m^2, efficiency n/a, over the 0 of 5 trials with an estimate whose "
-                              "CRLB is finite (the FIM at the truth is singular for the others)"),
-            std::string::npos)
-      << report.str();
+// The per-trial and /summary datasets format `version` added, by path.
+std::vector<std::string> datasets_added_in(int version) {
+  std::vector<std::string> paths;
+  for (const TrialDatasetSpec& spec : kTrialDatasets)
+    if (spec.first_format == version) paths.push_back("/trials/" + std::string(spec.name));
+  for (const SummaryDataset& spec : kSummaryDatasets)
+    if (spec.first_format == version) paths.push_back("/summary/" + std::string(spec.name));
+  return paths;
 }
 
 TEST_F(CampaignFileTest, FormatVersion1FilesWithoutTheCrlbCountAreRead) {
+  ASSERT_EQ(datasets_added_in(2), std::vector<std::string>{"/summary/trials_with_crlb"});
   const CampaignHeader header = CampaignHeader::from_config(config_, 3, 4, StoreMode::summary);
   // A finished file without /summary/trials_with_crlb, claiming `version`. Its
   // summary store has no /trials/measurements, the one dataset whose layout
@@ -555,7 +323,8 @@ TEST_F(CampaignFileTest, FormatVersion1FilesWithoutTheCrlbCountAreRead) {
     out.write_statistics(compute_epoch_statistics(out));
     out.close();
     const hid_t h5file = H5Fopen(file(name).c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
-    EXPECT_GE(H5Ldelete(h5file, "/summary/trials_with_crlb", H5P_DEFAULT), 0);
+    for (const std::string& dataset : datasets_added_in(2))
+      EXPECT_GE(H5Ldelete(h5file, dataset.c_str(), H5P_DEFAULT), 0) << dataset;
     const hid_t attribute = H5Aopen(h5file, "format_version", H5P_DEFAULT);
     EXPECT_GE(H5Awrite(attribute, H5T_NATIVE_INT32, &version), 0);
     H5Aclose(attribute);
@@ -779,10 +548,9 @@ TEST_F(CampaignFileTest, FormatVersion5FilesWithoutCovarianceAreRead) {
     out.write_statistics(compute_epoch_statistics(out));
     out.close();
     const hid_t h5file = H5Fopen(file(name).c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
-    for (const char* dataset : {"/trials/covariance", "/summary/nees", "/summary/nees_crlb", "/summary/trials_with_nees",
-                                "/summary/trials_with_nees_crlb", "/summary/nees_band", "/summary/nees_crlb_band"}) {
-      EXPECT_GE(H5Ldelete(h5file, dataset, H5P_DEFAULT), 0) << dataset;
-    }
+    const std::vector<std::string> added = datasets_added_in(6);
+    EXPECT_NE(std::ranges::find(added, "/trials/covariance"), added.end());
+    for (const std::string& dataset : added) EXPECT_GE(H5Ldelete(h5file, dataset.c_str(), H5P_DEFAULT), 0) << dataset;
     H5Fclose(h5file);
     set_format_version(file(name), version);
     return file(name);
@@ -904,7 +672,7 @@ TEST_F(CampaignFileTest, FormatVersion2FullStoreIsReadIntoTheMissionsSlots) {
   for (const double value : missing.measurements) EXPECT_TRUE(std::isnan(value));
 
   // A kind that format 2 could not store is refused, not read as NaN.
-  const MissionConfig tdoa = with_sensors(small_mission_config(), SensorSet{SensorKind::aoa, SensorKind::tdoa});
+  const MissionConfig tdoa = with_sensors(testing::small_mission_config(), SensorSet{SensorKind::aoa, SensorKind::tdoa});
   const CampaignHeader tdoa_header = CampaignHeader::from_config(tdoa, 9, 1, StoreMode::full);
   CampaignFile::create(file("v2-tdoa.h5"), tdoa_header, false).close();
   rewrite_as_format_2(file("v2-tdoa.h5"), tdoa_header, {});
@@ -1015,49 +783,53 @@ TEST_F(CampaignFileTest, ResumeOrGrowthOfAnOlderFormatIsRefused) {
   EXPECT_FALSE(fs::exists(partial));
 }
 
-TEST_F(CampaignFileTest, StatisticsDoNotDependOnWriteOrder) {
-  constexpr std::int64_t kTrials = 12;
+// Every dataset of kSummaryDatasets is written with the table's units and
+// long_name, and reads back bit for bit (a band as nees_band of its count);
+// /summary holds nothing else.
+TEST_F(CampaignFileTest, EverySummaryDatasetRoundTripsWithItsAttributes) {
+  constexpr std::int64_t kTrials = 6;
   const CampaignHeader header = CampaignHeader::from_config(config_, 3, kTrials, StoreMode::summary);
-  CampaignFile forward = CampaignFile::create(file("f.h5"), header, false);
-  CampaignFile backward = CampaignFile::create(file("b.h5"), header, false);
-  for (std::int64_t n = 0; n < kTrials; ++n) {
-    forward.write_trial(n, synthetic_trial(n));
-    backward.write_trial(kTrials - 1 - n, synthetic_trial(kTrials - 1 - n));
+  EpochStatistics written;
+  {
+    CampaignFile out = CampaignFile::create(file("summary.h5"), header, false);
+    for (std::int64_t n = 0; n < kTrials; ++n) out.write_trial(n, synthetic_trial(n));
+    written = compute_epoch_statistics(out);
+    out.write_statistics(written);
+    out.close();
   }
-  const EpochStatistics a = compute_epoch_statistics(forward);
-  const EpochStatistics b = compute_epoch_statistics(backward);
-  EXPECT_TRUE(same_bytes(a.mse, b.mse));
-  EXPECT_TRUE(same_bytes(a.mse_stderr, b.mse_stderr));
-  EXPECT_TRUE(same_bytes(a.crlb_trace, b.crlb_trace));
-}
-
-TEST(CampaignReport, TimeToAccuracyIsWhereTheRmseStaysBelow) {
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  const std::vector<double> rmse{nan, 5000, 800, 1200, 900, 90, 80, /* next phase */ 50, 40};
-  EXPECT_EQ(waypoints_until_below(rmse, 0, 7, 1000.0), 5);  // not 3: it rises above at waypoint 4
-  EXPECT_EQ(waypoints_until_below(rmse, 0, 7, 100.0), 6);
-  EXPECT_EQ(waypoints_until_below(rmse, 0, 7, 10.0), std::nullopt);
-  EXPECT_EQ(waypoints_until_below(rmse, 7, 2, 100.0), 1);
-}
-
-TEST_F(CampaignFileTest, ReportSummarizesEachPhaseAtItsLastEpoch) {
-  const CampaignHeader header = CampaignHeader::from_config(config_, 3, 6, StoreMode::full);
-  CampaignFile out = CampaignFile::create(file("r.h5"), header, false);
-  for (std::int64_t n = 0; n < 6; ++n) out.write_trial(n, synthetic_trial(n));
-  const EpochStatistics statistics = compute_epoch_statistics(out);
-  const std::vector<PhaseSummary> phases = summarize_phases(header, statistics);
-  ASSERT_EQ(phases.size(), 2u);
-  EXPECT_EQ(phases[0].first_epoch, 0);
-  EXPECT_EQ(phases[0].waypoints, 4);
-  EXPECT_EQ(phases[1].first_epoch, 4);
-  EXPECT_EQ(phases[1].waypoints, 3);
-  EXPECT_EQ(phases[1].emitter, config_.emitters[1].position);
-  EXPECT_EQ(phases[0].mse, statistics.mse[3]);
-  EXPECT_EQ(phases[1].crlb_trace, statistics.crlb_trace[6]);
-  std::ostringstream report;
-  print_campaign_report(out, report);
-  EXPECT_NE(report.str().find("unfinished campaign"), std::string::npos) << report.str();
-  EXPECT_NE(report.str().find("phase 1: emitter (-10000, 50000) m, 3 waypoints"), std::string::npos) << report.str();
+  const std::optional<EpochStatistics> read = CampaignFile::open(file("summary.h5"), false).statistics();
+  ASSERT_TRUE(read.has_value());
+  const hid_t h5file = H5Fopen(file("summary.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  H5G_info_t group{};
+  EXPECT_GE(H5Gget_info_by_name(h5file, "/summary", &group, H5P_DEFAULT), 0);
+  EXPECT_EQ(group.nlinks, kSummaryDatasets.size());
+  for (const SummaryDataset& spec : kSummaryDatasets) {
+    const std::string path = "/summary/" + std::string(spec.name);
+    SCOPED_TRACE(path);
+    EXPECT_EQ(read_text_attribute(file("summary.h5"), path.c_str(), "units"), spec.units);
+    EXPECT_EQ(read_text_attribute(file("summary.h5"), path.c_str(), "long_name"), spec.long_name);
+    if (spec.values == SummaryValues::statistic) {
+      EXPECT_FALSE((written.*spec.statistic).empty());
+      EXPECT_TRUE(same_bytes((*read).*spec.statistic, written.*spec.statistic));
+    } else if (spec.values == SummaryValues::count) {
+      EXPECT_FALSE((written.*spec.count).empty());
+      EXPECT_EQ((*read).*spec.count, written.*spec.count);
+    } else {
+      std::vector<double> expected;
+      for (const std::int64_t n : written.*spec.count) {
+        const NeesBand band = nees_band(n);
+        expected.insert(expected.end(), {band.low, band.high});
+      }
+      EXPECT_EQ(dataset_shape(file("summary.h5"), path.c_str()),
+                (std::vector<hsize_t>{static_cast<hsize_t>(header.num_epochs()), 2}));
+      std::vector<double> stored(expected.size());
+      const hid_t dataset = H5Dopen2(h5file, path.c_str(), H5P_DEFAULT);
+      EXPECT_GE(H5Dread(dataset, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, stored.data()), 0);
+      H5Dclose(dataset);
+      EXPECT_TRUE(same_bytes(stored, expected));
+    }
+  }
+  H5Fclose(h5file);
 }
 
 }  // namespace

@@ -26,6 +26,7 @@
 #include "support/test_files.hpp"
 #include "uavgeo/core/config_yaml.hpp"
 #include "uavgeo/core/mission_metrics.hpp"
+#include "uavgeo/core/trial_record.hpp"
 #include "uavgeo/montecarlo/campaign_file.hpp"
 #include "uavgeo/montecarlo/replay.hpp"
 
@@ -38,21 +39,28 @@ using testing::run_process;
 using testing::set_element;
 
 constexpr int kTrials = 4;
-const std::vector<std::string> kAllDatasets{
-    "/trials/uav_positions",        "/trials/measurements",       "/trials/projected",
-    "/trials/estimate",             "/trials/crlb",               "/trials/covariance",
-    "/trials/estimator_status",     "/trials/estimator_iterations", "/trials/min_threat_clearance",
-    "/trials/min_uav_separation",   "/trials/waypoints_to_min_range", "/trials/final_gaps"};
-// What a re-estimate recomputes, and all a --store summary file keeps.
-const std::vector<std::string> kComputedDatasets{"/trials/estimate",
-                                                 "/trials/crlb",
-                                                 "/trials/covariance",
-                                                 "/trials/estimator_status",
-                                                 "/trials/estimator_iterations",
-                                                 "/trials/min_threat_clearance",
-                                                 "/trials/min_uav_separation",
-                                                 "/trials/waypoints_to_min_range",
-                                                 "/trials/final_gaps"};
+// Every per-trial dataset (kTrialFields), in file order.
+const std::vector<std::string> kAllDatasets = [] {
+  std::vector<std::string> paths;
+  for (const TrialField& field : kTrialFields) paths.push_back("/trials/" + std::string(field.name));
+  return paths;
+}();
+// What a re-estimate starts from rather than recomputes.
+const std::vector<std::string> kReestimationInputs{"/trials/uav_positions", "/trials/measurements",
+                                                   "/trials/projected"};
+// What a re-estimate recomputes, and all a --store summary file keeps: the rest.
+const std::vector<std::string> kComputedDatasets = [] {
+  std::vector<std::string> paths;
+  for (const std::string& path : kAllDatasets)
+    if (std::ranges::find(kReestimationInputs, path) == kReestimationInputs.end()) paths.push_back(path);
+  return paths;
+}();
+
+std::string joined(const std::vector<std::string>& paths) {
+  std::string text;
+  for (const std::string& path : paths) text += (text.empty() ? "" : ", ") + path;
+  return text;
+}
 
 std::string text_of(double value) {
   std::array<char, 40> digits{};
@@ -128,8 +136,7 @@ TEST_F(ReplayTest, EveryTrialRerunsAndReestimatesEqual) {
       EXPECT_TRUE(reestimated.equal()) << path << " trial " << n << ": " << reestimated.comparison.first->dataset
                                        << " " << reestimated.comparison.first->element;
       EXPECT_EQ(reestimated.compared, kComputedDatasets);
-      EXPECT_EQ(reestimated.taken,
-                (std::vector<std::string>{"/trials/uav_positions", "/trials/measurements", "/trials/projected"}));
+      EXPECT_EQ(reestimated.taken, kReestimationInputs);
     }
   }
 }
@@ -188,20 +195,14 @@ TEST_F(ReplayTest, TheCommandReportsEqualityWithStatus0AndWritesNothing) {
                            " re-run from its config and seed 11: equal to the stored datasets, bit for bit"),
             std::string::npos)
       << rerun.out;
-  EXPECT_NE(rerun.out.find("compared: /trials/uav_positions, /trials/measurements, /trials/projected, "
-                           "/trials/estimate, /trials/crlb, /trials/covariance, /trials/estimator_status, "
-                           "/trials/estimator_iterations, /trials/min_threat_clearance, /trials/min_uav_separation, "
-                           "/trials/waypoints_to_min_range, /trials/final_gaps"),
-            std::string::npos)
+  EXPECT_NE(rerun.out.find("compared: " + joined(kAllDatasets) + "\n"), std::string::npos)
       << rerun.out;
   const ProcessResult reestimated = replay(mix(), "1", {"--re-estimate"});
   EXPECT_EQ(reestimated.exit_code, 0) << reestimated.err;
   EXPECT_NE(reestimated.out.find("re-estimated from its stored measurements and UAV positions: equal"),
             std::string::npos)
       << reestimated.out;
-  EXPECT_NE(reestimated.out.find("taken from the file: /trials/uav_positions, /trials/measurements, "
-                                 "/trials/projected"),
-            std::string::npos)
+  EXPECT_NE(reestimated.out.find("taken from the file: " + joined(kReestimationInputs) + "\n"), std::string::npos)
       << reestimated.out;
   EXPECT_EQ(file_bytes(two_threads()), before);
   EXPECT_TRUE(fs::is_empty(directory_));

@@ -32,6 +32,8 @@
 //   /trials/final_gaps     [N,E,U] float64 degree, ascending
 //   /trials/completed      [N] uint8, 1 once every dataset of the trial is written
 //   /summary/*             [K] per-epoch statistics (campaign_statistics.hpp), once all trials are done
+// The per-trial and /summary datasets are the rows of kTrialDatasets and
+// kSummaryDatasets (campaign_datasets.hpp).
 // Every dataset has the attributes units and long_name and its dimension
 // scales attached. Per-trial datasets are chunked one trial per chunk,
 // shuffle+deflate compressed and Fletcher-32 checksummed; rows of trials not
@@ -56,32 +58,7 @@
 namespace uavgeo {
 
 inline constexpr std::string_view kCampaignFormat = "uavgeo-campaign";
-// 1: Part I (SPEC §11). 2: /summary/trials_with_crlb, and
-// /summary/trials_with_estimate counts every trial with an estimate (in 1 it
-// counted those that also had a finite CRLB). 3: the sensor kinds as one
-// list (SPEC §13): /trials/measurements is [N,K,M,U,S] with one slot per kind
-// the mission carries, named by its attributes slots and slot_units (1 and
-// 2 stored [aoa, scan] always). 4: /trials/projected is the bit field of
-// PlannerFlag (SPEC §14), documented by its attributes flag_masks,
-// flag_meanings and flags; 1 to 3 stored 0 or 1, which is bit 1 of it.
-// 5: the noise is counter-based (SPEC §15, root attribute noise), so a seed
-// gives other draws than in 1 to 4, whose trials drew from sequential
-// mt19937_64 streams; the layout is 4's. 6: /trials/covariance, the
-// estimator's own covariance (SPEC §16), and /summary's NEES against it and
-// against the CRLB; an older file reads its covariance as NaN and has no NEES
-// in /summary. 7: netCDF-4 conventions and checksums (SPEC §17): units and
-// long_name on every dataset, dimension scales at the root named as SPEC §17
-// lists them, root attributes command_line and overrides, the 1.10 format's
-// metadata checksums, and the per-trial chunks' Fletcher-32 after shuffle
-// and deflate; the datasets and their values are 6's. 8: the mission metrics
-// of SPEC §12 per trial and phase in both store modes (/trials/
-// min_threat_clearance, min_uav_separation, waypoints_to_min_range,
-// final_gaps, with the dimensions phase and threat), and no units attribute
-// on /trials/measurements whose slots have different units (7 had "rad, s",
-// which no CF reader parses; slot_units gives each slot's); every other
-// dataset and value is 7's. An older file's metrics are computed from its
-// trajectories when it has them (has_mission_metrics). Every version is
-// still read, and only the current one resumed.
+// What each version added, and how the older ones are read: docs/file-format.md.
 inline constexpr int kCampaignFormatVersion = 8;
 // The first format whose trials drew SPEC §15's counter-based noise, the
 // noise this program draws: trials of older files cannot be run again.

@@ -1,0 +1,124 @@
+#include "campaign_file_layout.hpp"
+
+#include <cstdio>
+#include <functional>
+
+#include "uavgeo/core/estimator.hpp"
+
+namespace uavgeo::campaign_io {
+
+std::vector<std::string> slot_names(std::span<const SensorKind> slots) {
+  std::vector<std::string> names;
+  for (const SensorKind kind : slots) names.emplace_back(info(kind).name);
+  return names;
+}
+
+std::vector<std::string> slot_units(std::span<const SensorKind> slots) {
+  std::vector<std::string> units;
+  for (const SensorKind kind : slots) units.emplace_back(info(kind).slot_unit);
+  return units;
+}
+
+std::optional<std::string> measurement_units(std::span<const SensorKind> slots) {
+  std::vector<std::string> units = slot_units(slots);
+  if (units.empty()) return "1";
+  if (std::ranges::adjacent_find(units, std::not_equal_to<>()) != units.end()) return std::nullopt;
+  return units[0];
+}
+
+std::vector<hsize_t> trial_dims(const TrialDatasetSpec& spec, const CampaignHeader& header, std::size_t stored_slots) {
+  TrialSizes sizes = header.trial_sizes();
+  sizes.slots = static_cast<std::int64_t>(stored_slots);
+  std::vector<hsize_t> dims{to_hsize(header.trials)};
+  for (const TrialDim row_dim : spec.row_dims()) dims.push_back(to_hsize(sizes.extent(row_dim)));
+  return dims;
+}
+
+void refuse(const std::filesystem::path& path, const std::string& what) {
+  throw std::runtime_error(path.string() + ": " + what);
+}
+
+std::string number_text(double value) {
+  std::array<char, 32> text{};
+  std::snprintf(text.data(), text.size(), "%.10g", value);
+  return text.data();
+}
+
+namespace {
+
+// Appended piece by piece: gcc 12 misreports `"..." + std::string` (-Wrestrict).
+template <typename T, typename Text>
+std::string joined(std::span<const T> values, Text text) {
+  std::string out;
+  for (const T& value : values) {
+    if (!out.empty()) out += ", ";
+    out += text(value);
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string point_text(std::initializer_list<double> coordinates) {
+  std::string text = "(";
+  text += joined(std::span(coordinates.begin(), coordinates.size()), number_text);
+  text += ")";
+  return text;
+}
+
+std::string list_text(const std::vector<std::string>& items) {
+  std::string text = "[";
+  for (const std::string& item : items) text += (text.size() > 1 ? ", " : "") + item;
+  return text + "]";
+}
+
+std::string list_text(std::span<const hsize_t> values) {
+  return joined(values, [](hsize_t value) { return std::to_string(value); });
+}
+
+std::string shape_text(std::span<const hsize_t> dims) {
+  std::string text = "[";
+  text += list_text(dims);
+  text += "]";
+  return text;
+}
+
+std::string count_text(std::size_t count, const char* noun) {
+  return std::to_string(count) + " " + noun + (count == 1 ? "" : "s");
+}
+
+std::vector<hsize_t> element_index(std::span<const hsize_t> row_dims, std::int64_t trial, hsize_t offset) {
+  std::vector<hsize_t> index(row_dims.size() + 1);
+  index[0] = to_hsize(trial);
+  for (std::size_t d = row_dims.size(); d-- > 0;) {
+    index[d + 1] = offset % row_dims[d];
+    offset /= row_dims[d];
+  }
+  return index;
+}
+
+const std::string& status_rule() {
+  static const std::string rule =
+      "an estimator status is -1 (trial not run) or one of the codes its attributes document, 0 to " +
+      std::to_string(static_cast<int>(kEstimatorStatuses.back()));
+  return rule;
+}
+
+bool is_status_code(std::int8_t code) {
+  return code == -1 || std::ranges::any_of(kEstimatorStatuses, [code](EstimatorStatus status) {
+           return static_cast<std::int8_t>(status) == code;
+         });
+}
+
+}  // namespace uavgeo::campaign_io
+
+namespace uavgeo {
+
+std::vector<std::string> stored_trial_datasets(const CampaignHeader& header) {
+  std::vector<std::string> paths;
+  for (const TrialDatasetSpec& spec : kTrialDatasets)
+    if (campaign_io::is_stored(spec, header, header.format_version)) paths.push_back(campaign_io::dataset_path(spec));
+  return paths;
+}
+
+}  // namespace uavgeo
