@@ -322,9 +322,10 @@ def open_campaign(path, completed_only=True):
 
 
 # --- what the C++ reader refuses ------------------------------------------
-# montecarlo/src/campaign_file.cpp checks, when a file is opened and when a
-# trial's rows are read, every value that indexes a table or sizes one; the
-# same checks here, so that a notebook never computes statistics of a file
+# montecarlo/src/campaign_file_checks.cpp (when a file is opened) and
+# campaign_file_trials.cpp (when a trial's rows are read) check every value
+# that indexes a table or sizes one; the same checks here, so that a
+# notebook never computes statistics of a file
 # `uavgeo summary` refuses. Messages follow the app's, dataset first.
 
 # The bits planner flags may set (kPlannerFlagMask, core/include/uavgeo/core/planner.hpp);
@@ -433,7 +434,7 @@ def _integers(source, variable, name):
 
 
 def _check_schedule(source, epochs, emitters):
-    """SPEC §7's phases as EpochSchedule::from_config lays them out (check_schedule in campaign_file.cpp)."""
+    """SPEC §7's phases as EpochSchedule::from_config lays them out (check_schedule in campaign_file_checks.cpp)."""
     phase = _integers(source, epochs.phase, "/epochs/phase")
     waypoint = _integers(source, epochs.waypoint_in_phase, "/epochs/waypoint_in_phase")
     for k, p in enumerate(phase):

@@ -9,7 +9,7 @@
 //                          trials (int64), store, command_line, overrides; a shard's file also
 //                          shard_index, shard_count, shard_first_trial, shard_end_trial (int64, SPEC §17)
 //   /trial, /epoch, ...    dimension scales without data (netCDF-4 dimensions), one per name of
-//                          kTrialDimNames and kCampaignDimNames (campaign_file.cpp)
+//                          kTrialDimNames and kCampaignDimNames (src/campaign_file_layout.hpp)
 //   /config                string, the resolved YAML of the mission
 //   /epochs/phase          [K] int32          /epochs/waypoint_in_phase [K] int32
 //   /epochs/time           [K] float64 s      /epochs/beta              [K] float64
