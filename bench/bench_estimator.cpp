@@ -115,8 +115,8 @@ void time_update(benchmark::State& state, Geometry geometry) {
     benchmark::DoNotOptimize(result);
     state.SetIterationTime(std::chrono::duration<double>(stop - start).count());
   }
-  const MleEpochInfo& info = work.last_epoch_info();
-  state.counters["residuals"] = work.cost().num_residuals();
+  const MleSummary& info = work.last_summary();
+  state.counters["residuals"] = info.residuals;
   state.counters["global"] = info.global_search;
   state.counters["passes"] = info.reweighting_passes;
   state.counters["evaluations"] = info.cost_evaluations;

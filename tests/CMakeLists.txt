@@ -37,11 +37,17 @@ uavgeo_add_test(test_core_config SOURCES core/test_config.cpp core/test_config_l
   LIBS uavgeo::core)
 add_dependencies(test_core_config uavgeo)  # its end-to-end tests run the executable
 uavgeo_add_test(test_core_planner SOURCES core/test_planner.cpp core/test_planner_constraints.cpp LIBS uavgeo::core)
-uavgeo_add_test(test_estimators SOURCES estimators/test_mle_estimator.cpp LIBS uavgeo::estimators)
+# One file per class under test. The cost and the solver's problem are the
+# library's internals (estimators/src), which these tests and test_mission read.
+uavgeo_add_test(test_estimators SOURCES estimators/test_emitter_cost.cpp estimators/test_square_root_problem.cpp
+  estimators/test_mle_estimator.cpp estimators/test_mle_summary.cpp estimators/test_estimator_interface.cpp
+  LIBS uavgeo::estimators)
+target_include_directories(test_estimators PRIVATE ${PROJECT_SOURCE_DIR}/estimators/src)
 # Its report tests print what `summary` does, which analysis/ holds.
 uavgeo_add_test(test_montecarlo_file SOURCES montecarlo/test_campaign_file.cpp LIBS uavgeo::analysis HDF5::HDF5)
 uavgeo_add_test(test_montecarlo_run SOURCES montecarlo/test_campaign_run.cpp LIBS uavgeo::montecarlo HDF5::HDF5)
 uavgeo_add_test(test_mission SOURCES mission/test_mission.cpp LIBS uavgeo::analysis uavgeo::estimators)
+target_include_directories(test_mission PRIVATE ${PROJECT_SOURCE_DIR}/estimators/src)
 uavgeo_add_test(test_mission_sensor_mixes SOURCES mission/test_sensor_mix_efficiency.cpp
   LIBS uavgeo::analysis uavgeo::estimators LABELS slow)
 uavgeo_add_test(test_mission_incremental SOURCES mission/test_incremental_estimator.cpp LIBS uavgeo::estimators)

@@ -1,4 +1,4 @@
-#include "uavgeo/estimators/emitter_cost.hpp"
+#include "emitter_cost.hpp"
 
 #include <algorithm>
 #include <array>

@@ -10,7 +10,8 @@
 #include <ceres/tiny_solver.h>
 
 #include "uavgeo/core/fim.hpp"
-#include "uavgeo/estimators/square_root_problem.hpp"
+#include "mle_search.hpp"
+#include "square_root_problem.hpp"
 
 namespace uavgeo {
 
@@ -23,6 +24,26 @@ constexpr double kCostRoundoff = 1e-13;
 // Costs are χ²-like (about half the residual count at the truth); differences
 // below this are no evidence of a better minimum, even where the cost is ~0.
 constexpr double kCostResolution = 1e-12;
+
+EstimatorStatus status_of(MleTermination termination) {
+  switch (termination) {
+    case MleTermination::converged:
+      return EstimatorStatus::converged;
+    case MleTermination::max_reweighting_passes:
+      return EstimatorStatus::not_converged;
+    case MleTermination::singular_information:
+      return EstimatorStatus::singular_geometry;
+    case MleTermination::minimum_on_region_edge:
+    case MleTermination::no_fixed_point_in_region:
+    case MleTermination::no_global_minimizer:
+      return EstimatorStatus::solver_failure;
+    case MleTermination::insufficient_data:
+      return EstimatorStatus::insufficient_data;
+    case MleTermination::invalid_input:
+      break;
+  }
+  return EstimatorStatus::invalid_input;
+}
 
 bool lower_cost(double cost, double than) { return cost < than - kCostRoundoff * than - kCostResolution; }
 
@@ -86,7 +107,7 @@ bool MleOptions::is_valid(std::string* error) const {
   return true;
 }
 
-MleEstimator::MleEstimator(EstimatorSetup setup, MleOptions options)
+MleEstimator::Search::Search(EstimatorSetup setup, MleOptions options)
     : setup_((validate_setup(setup, options), std::move(setup))),
       options_(options),
       cost_(setup_.sensors) {
@@ -106,28 +127,33 @@ MleEstimator::MleEstimator(EstimatorSetup setup, MleOptions options)
   reset();
 }
 
-void MleEstimator::reset() {
+void MleEstimator::Search::reset() {
   cost_.clear();
   has_estimate_ = false;
   well_conditioned_ = false;
   estimate_ = Vec2::Zero();
-  info_ = MleEpochInfo{};
+  summary_ = MleSummary{};
 }
 
-bool MleEstimator::in_region(const Vec2& point) const {
+bool MleEstimator::Search::in_region(const Vec2& point) const {
   const SearchRegion& region = setup_.search_region;
   return point.x() >= region.xmin && point.x() <= region.xmax && point.y() >= region.ymin && point.y() <= region.ymax;
 }
 
-bool MleEstimator::in_reach(const Vec2& point) const {
+double MleEstimator::Search::edge_distance(const Vec2& point) const {
+  const SearchRegion& region = setup_.search_region;
+  return std::min({point.x() - region.xmin, region.xmax - point.x(), point.y() - region.ymin, region.ymax - point.y()});
+}
+
+bool MleEstimator::Search::in_reach(const Vec2& point) const {
   const SearchRegion& region = setup_.search_region;
   const double width = region.xmax - region.xmin, height = region.ymax - region.ymin;
   return point.x() >= region.xmin - width && point.x() <= region.xmax + width && point.y() >= region.ymin - height &&
          point.y() <= region.ymax + height;
 }
 
-bool MleEstimator::valid_input(std::span<const Vec2> uav_positions, std::span<const Vec2> uav_velocities,
-                               const EpochMeasurementsView& measurements) const {
+bool MleEstimator::Search::valid_input(std::span<const Vec2> uav_positions, std::span<const Vec2> uav_velocities,
+                                       const EpochMeasurementsView& measurements) const {
   const SensorSuite& sensors = setup_.sensors;
   const int uavs = sensors.num_uavs();
   if (static_cast<int>(uav_positions.size()) != uavs || measurements.num_uavs() != uavs ||
@@ -154,13 +180,13 @@ bool MleEstimator::valid_input(std::span<const Vec2> uav_positions, std::span<co
   return true;
 }
 
-MleEstimator::Solution MleEstimator::solve(const Vec2& start) {
+MleEstimator::Search::Solution MleEstimator::Search::solve(const Vec2& start) {
   Solution solution;
   const double scale = std::max(cost_.mean_range(start), kMinNoiseRange);
   SquareRootProblem problem(cost_, start, scale);
   const NormalEquations* at_start = problem.normal_equations(start);
   if (!at_start) {
-    info_.cost_evaluations += problem.evaluations();
+    summary_.cost_evaluations += problem.evaluations();
     return solution;
   }
   ceres::TinySolver<SquareRootProblem> solver;
@@ -170,11 +196,11 @@ MleEstimator::Solution MleEstimator::solve(const Vec2& start) {
   // TinySolver compares the absolute change of ‖r‖² with this.
   solver.options.function_tolerance = kCostRoundoff * at_start->squared_norm;
   Eigen::Vector2d x = SquareRootProblem::start();
-  const auto& summary = solver.Solve(problem, &x);
-  iterations_ += std::max(summary.iterations, 0);
+  const auto& outcome = solver.Solve(problem, &x);
+  summary_.solver_iterations += std::max(outcome.iterations, 0);
   const Vec2 estimate = problem.position(x);
   const NormalEquations* normal = problem.normal_equations(estimate);
-  info_.cost_evaluations += problem.evaluations();
+  summary_.cost_evaluations += problem.evaluations();
   if (!normal) return solution;
   solution.estimate = estimate;
   solution.normal = *normal;
@@ -187,7 +213,7 @@ MleEstimator::Solution MleEstimator::solve(const Vec2& start) {
 // the estimate stops moving (a fixed point p* = argmin C(·; w(p*))). Never
 // weights that vary with p inside a solve: with σ ∝ d that cost falls as the
 // estimate runs away to infinity.
-MleEstimator::FixedPoint MleEstimator::reweight(const Vec2& start) {
+MleEstimator::Search::FixedPoint MleEstimator::Search::reweight(const Vec2& start) {
   FixedPoint fixed_point;
   Vec2 point = start;
   for (int pass = 0; pass < options_.max_reweighting_passes; ++pass) {
@@ -215,15 +241,15 @@ MleEstimator::FixedPoint MleEstimator::reweight(const Vec2& start) {
 // tolerance, so that the reweighting from there confirms it in one pass over
 // the epochs; solving under the old weights first took two. Where the step
 // cannot be taken or leaves the region, the reweighting starts from p̂(k−1).
-Vec2 MleEstimator::predicted_fixed_point() {
+Vec2 MleEstimator::Search::predicted_fixed_point() {
   NormalEquations normal;
-  ++info_.cost_evaluations;
+  ++summary_.cost_evaluations;
   if (!cost_.evaluate(estimate_, normal) || is_singular_fim(normal.jtj)) return estimate_;
   const Vec2 predicted = estimate_ - normal.jtj.inverse() * normal.jtr;
   return predicted.allFinite() && in_region(predicted) ? predicted : estimate_;
 }
 
-bool MleEstimator::polish(std::span<const Vec2> seeds) {
+bool MleEstimator::Search::polish(std::span<const Vec2> seeds) {
   candidates_.clear();
   escaped_.clear();
   bool last_survived = false;
@@ -243,7 +269,7 @@ bool MleEstimator::polish(std::span<const Vec2> seeds) {
 // spacing, because bearing-like cost surfaces vary with bearing at a rate ∝
 // 1/range. The points inside the region form the cost's batch, so that every
 // grid of this epoch (one per set of weights) reuses their bearings.
-void MleEstimator::build_grid() {
+void MleEstimator::Search::build_grid() {
   const Vec2 centre = cost_.latest_centroid();
   const SearchRegion& region = setup_.search_region;
   double farthest = 0.0;
@@ -272,12 +298,12 @@ void MleEstimator::build_grid() {
 }
 
 // Seeds at the lowest local minima of the grid's cost under the current weights.
-void MleEstimator::grid_seeds() {
+void MleEstimator::Search::grid_seeds() {
   const int bearings = options_.grid_bearings;
   const int ranges = options_.grid_ranges;
   grid_region_cost_.resize(grid_region_points_.size());
   cost_.batch_costs(grid_region_cost_);
-  info_.cost_evaluations += static_cast<int>(grid_region_points_.size());
+  summary_.cost_evaluations += static_cast<int>(grid_region_points_.size());
   grid_cost_.assign(grid_points_.size(), kInfinity);
   for (std::size_t k = 0; k < grid_in_region_.size(); ++k)
     grid_cost_[static_cast<std::size_t>(grid_in_region_[k])] = grid_region_cost_[k];
@@ -322,9 +348,13 @@ void MleEstimator::grid_seeds() {
 // reweighting resolves (in a long flat valley each solve stops a little
 // further along): it then stands, to that resolution, as the global
 // minimizer. p* is ambiguous when another candidate, outside p*'s own
-// standard deviation, has nearly its cost (kAmbiguousCost).
-MleEstimator::FixedPoint MleEstimator::global_search() {
-  info_.global_search = true;
+// standard deviation, has nearly its cost (kAmbiguousCost). Without an
+// estimate, the last p* tells why: beaten by a point from which the descent
+// leaves the region (the lowest grid point, or p* itself polished again), the
+// minimum inside the region is on its edge; beaten by another minimum inside,
+// there was none that stood; no p* at all, no fixed point inside the region.
+MleEstimator::Search::FixedPoint MleEstimator::Search::global_search() {
+  summary_.global_search = true;
   // Over every epoch exactly, as in exact mode.
   cost_.drop_summary();
   if (has_estimate_) {
@@ -343,6 +373,7 @@ MleEstimator::FixedPoint MleEstimator::global_search() {
   polish(seeds_);
 
   FixedPoint beaten_by_itself;  // invalid until one is
+  MleTermination failure = MleTermination::no_fixed_point_in_region;
   for (int round = 0; round < options_.max_global_rounds; ++round) {
     Vec2 start;
     if (!candidates_.empty()) {
@@ -358,8 +389,10 @@ MleEstimator::FixedPoint MleEstimator::global_search() {
       break;
     }
     const FixedPoint fixed_point = reweight(start);
+    ++summary_.global_rounds;
     if (!fixed_point.solution.valid) continue;
     beaten_by_itself = FixedPoint{};  // only the last fixed point may stand so
+    failure = MleTermination::minimum_on_region_edge;
     seeds_.clear();
     grid_seeds();
     for (const Solution& candidate : candidates_) seeds_.push_back(candidate.estimate);
@@ -376,6 +409,7 @@ MleEstimator::FixedPoint MleEstimator::global_search() {
         accepted.ambiguous = ambiguous(accepted);
         return accepted;
       }
+      if (!grid_beats) failure = MleTermination::no_global_minimizer;
       const Vec2& own = fixed_point.solution.estimate;
       const double resolution = options_.reweighting_tolerance * cost_.mean_range(own);
       if (!grid_beats && std::ranges::none_of(candidates_, [&](const Solution& c) {
@@ -387,10 +421,11 @@ MleEstimator::FixedPoint MleEstimator::global_search() {
       candidates_.pop_back();  // beaten under its own weights: not the global minimizer
     }
   }
+  beaten_by_itself.failure = failure;
   return beaten_by_itself;
 }
 
-bool MleEstimator::ambiguous(const FixedPoint& fixed_point) const {
+bool MleEstimator::Search::ambiguous(const FixedPoint& fixed_point) const {
   const Solution& own = fixed_point.solution;
   if (is_singular_fim(own.normal.jtj)) return false;  // finish() reports it singular
   const double deviation = std::sqrt(own.normal.jtj.inverse().trace());
@@ -399,44 +434,53 @@ bool MleEstimator::ambiguous(const FixedPoint& fixed_point) const {
   });
 }
 
-EstimateResult MleEstimator::finish(const FixedPoint& fixed_point) {
-  EstimateResult result;
-  result.iterations = iterations_;
-  info_.reweighting_passes = fixed_point.passes;
-  info_.relative_uncertainty = kInfinity;
+EstimateResult MleEstimator::Search::finish(const FixedPoint& fixed_point) {
+  summary_.reweighting_passes = fixed_point.passes;
+  summary_.relative_uncertainty = kInfinity;
+  summary_.on_region_edge = false;
   const Solution& solution = fixed_point.solution;
   if (!solution.valid) {
-    result.status = EstimatorStatus::solver_failure;
     well_conditioned_ = false;
-    return result;
+    summary_.on_region_edge = fixed_point.failure == MleTermination::minimum_on_region_edge;
+    return end_epoch(fixed_point.failure);
   }
-  result.final_cost = solution.cost;
   if (is_singular_fim(solution.normal.jtj)) {
-    result.status = EstimatorStatus::singular_geometry;
     well_conditioned_ = false;
+    EstimateResult result = end_epoch(MleTermination::singular_information);
+    result.final_cost = solution.cost;
     return result;
   }
   const Vec2& estimate = solution.estimate;
   // JᵀJ at p̂ with the weights at (within tolerance) p̂ is the cumulative FIM
   // at p̂ (SPEC §4), so this is the estimate's own CRLB.
   deviation_ = std::sqrt(solution.normal.jtj.inverse().trace());
-  info_.relative_uncertainty = deviation_ / cost_.mean_range(estimate);
+  summary_.relative_uncertainty = deviation_ / cost_.mean_range(estimate);
+  summary_.on_region_edge = edge_distance(estimate) <= deviation_;
   well_conditioned_ = fixed_point.converged && !fixed_point.ambiguous &&
-                      info_.relative_uncertainty < options_.warm_start_max_relative_uncertainty;
+                      summary_.relative_uncertainty < options_.warm_start_max_relative_uncertainty;
   has_estimate_ = true;
   estimate_ = estimate;
-  result.status = fixed_point.converged ? EstimatorStatus::converged : EstimatorStatus::not_converged;
+  EstimateResult result =
+      end_epoch(fixed_point.converged ? MleTermination::converged : MleTermination::max_reweighting_passes);
   result.estimate = estimate;
+  result.final_cost = solution.cost;
   return result;
 }
 
-bool MleEstimator::near_summary_anchor(const Vec2& point, double deviation) const {
+EstimateResult MleEstimator::Search::end_epoch(MleTermination termination) {
+  summary_.termination = termination;
+  summary_.residuals = cost_.num_residuals();
+  summary_.summarized_epochs = cost_.summarized_epochs();
+  return EstimateResult{.status = status_of(termination), .iterations = summary_.solver_iterations};
+}
+
+bool MleEstimator::Search::near_summary_anchor(const Vec2& point, double deviation) const {
   const double moved = (point - cost_.summary_anchor()).norm();
   return moved <= std::min(options_.relinearize_deviations * deviation,
                            options_.relinearize_range_fraction * cost_.mean_range(point));
 }
 
-void MleEstimator::update_summary(const Vec2& at, double deviation) {
+void MleEstimator::Search::update_summary(const Vec2& at, double deviation) {
   const int end = cost_.num_epochs() - options_.incremental_exact_epochs;
   if (end <= 0) return;
   if (cost_.summarized_epochs() > 0 && !near_summary_anchor(at, deviation)) cost_.drop_summary();
@@ -451,7 +495,7 @@ void MleEstimator::update_summary(const Vec2& at, double deviation) {
 // the new estimate and the fixed point sought again from there, as iSAM2
 // relinearizes the variables whose update exceeded its threshold. Within a
 // few rounds the estimate stays; otherwise every epoch is taken exactly.
-MleEstimator::FixedPoint MleEstimator::incremental_reweight() {
+MleEstimator::Search::FixedPoint MleEstimator::Search::incremental_reweight() {
   constexpr int kMaxRelinearizations = 3;
   Vec2 at = estimate_;
   double deviation = deviation_;
@@ -468,18 +512,17 @@ MleEstimator::FixedPoint MleEstimator::incremental_reweight() {
   return reweight(at);
 }
 
-EstimateResult MleEstimator::add_epoch(std::span<const Vec2> uav_positions, std::span<const Vec2> uav_velocities,
-                                       const EpochMeasurementsView& measurements) {
-  info_ = MleEpochInfo{};
-  info_.relative_uncertainty = kInfinity;
-  iterations_ = 0;
-  if (!valid_input(uav_positions, uav_velocities, measurements))
-    return EstimateResult{.status = EstimatorStatus::invalid_input};
+EstimateResult MleEstimator::Search::add_epoch(std::span<const Vec2> uav_positions,
+                                               std::span<const Vec2> uav_velocities,
+                                               const EpochMeasurementsView& measurements) {
+  summary_ = MleSummary{};
+  if (!valid_input(uav_positions, uav_velocities, measurements)) return end_epoch(MleTermination::invalid_input);
   cost_.add_epoch(uav_positions, setup_.sensors.needs_velocities() ? uav_velocities : std::span<const Vec2>{}, measurements);
   // Two scalar measurements are the least that can fix a 2-D position.
-  if (cost_.num_residuals() < 2) return EstimateResult{.status = EstimatorStatus::insufficient_data};
+  if (cost_.num_residuals() < 2) return end_epoch(MleTermination::insufficient_data);
 
   if (has_estimate_ && well_conditioned_) {
+    summary_.warm_start = true;
     // Warm start from a Gauss–Newton step off p̂(k−1) (predicted_fixed_point()).
     const FixedPoint fixed_point =
         setup_.mode == EstimatorMode::incremental ? incremental_reweight() : reweight(predicted_fixed_point());
@@ -491,5 +534,32 @@ EstimateResult MleEstimator::add_epoch(std::span<const Vec2> uav_positions, std:
   }
   return finish(global_search());
 }
+
+MleEstimator::MleEstimator(EstimatorSetup setup, MleOptions options)
+    : search_(std::make_unique<Search>(std::move(setup), options)) {}
+MleEstimator::MleEstimator(const MleEstimator& other) : search_(std::make_unique<Search>(*other.search_)) {}
+MleEstimator::MleEstimator(MleEstimator&& other) noexcept = default;
+// Into the buffers this estimator already holds, which then need no allocation.
+MleEstimator& MleEstimator::operator=(const MleEstimator& other) {
+  if (this == &other) return *this;
+  if (search_) {
+    *search_ = *other.search_;
+  } else {
+    search_ = std::make_unique<Search>(*other.search_);
+  }
+  return *this;
+}
+MleEstimator& MleEstimator::operator=(MleEstimator&& other) noexcept = default;
+MleEstimator::~MleEstimator() = default;
+
+void MleEstimator::reset() { search_->reset(); }
+
+EstimateResult MleEstimator::add_epoch(std::span<const Vec2> uav_positions, std::span<const Vec2> uav_velocities,
+                                       const EpochMeasurementsView& measurements) {
+  return search_->add_epoch(uav_positions, uav_velocities, measurements);
+}
+
+const MleSummary& MleEstimator::last_summary() const { return search_->summary(); }
+const EmitterCost& MleEstimator::cost() const { return search_->cost(); }
 
 }  // namespace uavgeo

@@ -88,7 +88,7 @@ void replay(const MissionConfig& config, const TrialRecord& record, const std::s
     EXPECT_LE(relative, kTolerance) << at << ": incremental " << result.estimate.transpose() << ", exact "
                                     << expected.estimate.transpose() << ", sqrt(trace CRLB) " << scale << " m";
     deviation.worst = std::max(deviation.worst, relative);
-    if (incremental.cost().summarized_epochs() > 0) ++deviation.summarized_epochs;
+    if (incremental.last_summary().summarized_epochs > 0) ++deviation.summarized_epochs;
   }
 }
 

@@ -19,7 +19,7 @@
 #include "uavgeo/core/fim.hpp"
 #include "uavgeo/core/mission.hpp"
 #include "uavgeo/core/stop.hpp"
-#include "uavgeo/estimators/emitter_cost.hpp"
+#include "emitter_cost.hpp"  // estimators/src: the estimator's cost, internal to the library
 #include "uavgeo/estimators/mle_estimator.hpp"
 
 namespace uavgeo {

@@ -4,15 +4,17 @@
 // fixed point of the reweighting. Solved with ceres::TinySolver.
 #pragma once
 
+#include <cstdint>
+#include <limits>
+#include <memory>
 #include <span>
 #include <string>
-#include <utility>
-#include <vector>
+#include <string_view>
 
+#include "uavgeo/core/enum_names.hpp"
 #include "uavgeo/core/estimator.hpp"
 #include "uavgeo/core/geometry.hpp"
 #include "uavgeo/core/measurement.hpp"
-#include "uavgeo/estimators/emitter_cost.hpp"
 
 namespace uavgeo {
 
@@ -79,13 +81,58 @@ struct MleOptions {
   bool is_valid(std::string* error) const;
 };
 
-// What the last add_epoch() did, for tests and diagnostics.
-struct MleEpochInfo {
-  bool global_search = false;         // seeded from the grid (not warm-started)
-  int reweighting_passes = 0;         // passes of the accepted fixed point
-  int cost_evaluations = 0;           // passes over the residuals, grid included
-  double relative_uncertainty = 0.0;  // sqrt(trace CRLB(p̂))/range; +∞ without an estimate
+// Why the last add_epoch() ended, finer than its EstimatorStatus (after
+// Ceres' Solver::Summary::termination_type): the status says whether there
+// is an estimate, this which step of SPEC §5's search decided it. Not stored.
+enum class MleTermination : std::uint8_t {
+  converged,                 // the fixed point of the reweighting, the global minimizer inside the region
+  max_reweighting_passes,    // passes exhausted before a fixed point; the last pass's estimate stands
+  singular_information,      // JᵀJ at the fixed point is singular (collinear bearings): no unique minimum
+  minimum_on_region_edge,    // the cost inside the region is lowest at its edge: its minimum lies beyond
+  no_fixed_point_in_region,  // the reweighting from every seed left the region, or no seed lay inside it
+  no_global_minimizer,       // each fixed point inside the region was beaten under its own weights
+  insufficient_data,         // fewer than two scalar measurements so far
+  invalid_input,             // a malformed epoch, ignored
 };
+
+inline constexpr EnumNames<MleTermination, 8> kMleTerminationNames{{
+    {MleTermination::converged, "converged"},
+    {MleTermination::max_reweighting_passes, "max_reweighting_passes"},
+    {MleTermination::singular_information, "singular_information"},
+    {MleTermination::minimum_on_region_edge, "minimum_on_region_edge"},
+    {MleTermination::no_fixed_point_in_region, "no_fixed_point_in_region"},
+    {MleTermination::no_global_minimizer, "no_global_minimizer"},
+    {MleTermination::insufficient_data, "insufficient_data"},
+    {MleTermination::invalid_input, "invalid_input"},
+}};
+static_assert(names_are_distinct(kMleTerminationNames));
+constexpr std::string_view to_string(MleTermination termination) {
+  return name_of(kMleTerminationNames, termination);
+}
+
+// What the last add_epoch() did (Ceres' Solver::Summary): why it ended, what
+// it took, and where the estimate lies against the search region.
+struct MleSummary {
+  MleTermination termination = MleTermination::insufficient_data;
+  // Where the search region bounds the answer: the minimum of the cost inside
+  // it lies on its edge (minimum_on_region_edge), or the estimate lies within
+  // its own standard deviation sqrt(trace CRLB(p̂)) of the edge, so that the
+  // region, not the data, cuts off part of its uncertainty.
+  bool on_region_edge = false;
+  bool warm_start = false;     // tried from p̂(k−1) (it may have fallen back on the global search)
+  bool global_search = false;  // seeded from the grid
+  int global_rounds = 0;       // fixed points the global search reweighted to
+  int reweighting_passes = 0;  // passes of the accepted fixed point
+  int solver_iterations = 0;   // Levenberg–Marquardt iterations over every solve of the epoch
+  int cost_evaluations = 0;    // passes over the residuals, grid included
+  int residuals = 0;           // scalar residuals of every epoch since reset()
+  int summarized_epochs = 0;   // epochs entering through their quadratic (incremental mode)
+  double relative_uncertainty = std::numeric_limits<double>::infinity();  // sqrt(trace CRLB(p̂))/range
+};
+
+// The estimator's cost (estimators/src/emitter_cost.hpp), internal to the
+// library: its tests read it through MleEstimator::cost().
+class EmitterCost;
 
 // One estimator per trial and thread, in the setup's mode (SPEC §18). It
 // keeps every epoch since reset() and the buffers for them: add_epoch() appends that epoch's residual data and,
@@ -94,96 +141,34 @@ struct MleEpochInfo {
 // search. Statuses: insufficient_data below two scalar measurements;
 // singular_geometry when the FIM at the fixed point is singular (collinear
 // bearings); solver_failure when no fixed point inside the region is the
-// global minimizer of its own cost (bearings meeting beyond the region, say);
+// global minimizer of its own cost (bearings meeting beyond the region, say),
+// of which last_summary() tells the three ways apart (MleTermination);
 // not_converged after max_reweighting_passes; invalid_input for a malformed
-// epoch, which is not stored. Copyable, so that a benchmark can snapshot it.
+// epoch, which is not stored. Copyable, so that a benchmark can snapshot it;
+// a moved-from estimator may only be assigned to or destroyed.
 class MleEstimator final : public EmitterEstimator {
  public:
   // Throws std::invalid_argument for an invalid setup or options (a
   // programming error: both come from a validated configuration).
   explicit MleEstimator(EstimatorSetup setup, MleOptions options = {});
+  MleEstimator(const MleEstimator& other);
+  MleEstimator(MleEstimator&& other) noexcept;
+  MleEstimator& operator=(const MleEstimator& other);
+  MleEstimator& operator=(MleEstimator&& other) noexcept;
+  ~MleEstimator() override;
 
   void reset() override;
   EstimateResult add_epoch(std::span<const Vec2> uav_positions, std::span<const Vec2> uav_velocities,
                            const EpochMeasurementsView& measurements) override;
 
-  const MleEpochInfo& last_epoch_info() const { return info_; }
+  const MleSummary& last_summary() const;
   // The cost with the weights of the last solve (those of the estimate's
   // fixed point after a converged epoch).
-  const EmitterCost& cost() const { return cost_; }
+  const EmitterCost& cost() const;
 
  private:
-  struct Solution {
-    Vec2 estimate = Vec2::Zero();
-    double cost = 0.0;
-    NormalEquations normal;  // at `estimate`, with the weights of the solve
-    bool valid = false;
-  };
-  struct FixedPoint {
-    Solution solution;
-    int passes = 0;
-    bool converged = false;
-    // The global search saw another minimum, distinct from this one, that the
-    // data do not yet tell apart from it (see global_search()): the estimate
-    // is then not well conditioned, whatever its CRLB.
-    bool ambiguous = false;
-  };
-
-  bool valid_input(std::span<const Vec2> uav_positions, std::span<const Vec2> uav_velocities,
-                   const EpochMeasurementsView& measurements) const;
-  bool in_region(const Vec2& point) const;
-  // Within the region widened by its own size on every side.
-  bool in_reach(const Vec2& point) const;
-  Solution solve(const Vec2& start);
-  // The fixed point of the reweighting from `start`, whose weights its first pass takes.
-  FixedPoint reweight(const Vec2& start);
-  // Where the warm start's reweighting begins (see the .cpp).
-  Vec2 predicted_fixed_point();
-  FixedPoint global_search();
-  // Whether candidates_ hold a minimum distinct from `fixed_point` whose cost
-  // under the same weights is within kAmbiguousCost of its own.
-  bool ambiguous(const FixedPoint& fixed_point) const;
-  // Replaces candidates_ by the local minima from `seeds` inside the region
-  // (escaped_ by the seeds whose minimum lies outside); true when the last
-  // seed's survived (it is then candidates_.back()).
-  bool polish(std::span<const Vec2> seeds);
-  // Lays the grid of this epoch; grid_seeds() adds the seeds of its cost
-  // under the current weights.
-  void build_grid();
-  void grid_seeds();
-  EstimateResult finish(const FixedPoint& fixed_point);
-  // Incremental mode's warm start: reweight() from p̂(k−1) with the epochs
-  // older than the exact window summarized, ending near the summary's anchor.
-  FixedPoint incremental_reweight();
-  // Folds the epochs older than the exact window into the cost's summary at
-  // `at`, relinearizing it there first unless `at` is near its anchor.
-  void update_summary(const Vec2& at, double deviation);
-  // Within MleOptions' relinearization tolerance of the anchor, for a point
-  // of standard deviation `deviation` (m).
-  bool near_summary_anchor(const Vec2& point, double deviation) const;
-
-  EstimatorSetup setup_;
-  MleOptions options_;
-  EmitterCost cost_;
-
-  bool has_estimate_ = false;  // estimate_ holds the last valid estimate since reset()
-  Vec2 estimate_ = Vec2::Zero();
-  bool well_conditioned_ = false;  // the next epoch may warm-start from estimate_
-  double deviation_ = 0.0;  // sqrt(trace CRLB(estimate_)), m
-  MleEpochInfo info_;
-  int iterations_ = 0;  // solver iterations of the epoch in hand
-
-  // Global-search scratch, kept to allocate nothing once warm.
-  std::vector<Vec2> grid_points_;         // [bearing][range]
-  std::vector<int> grid_in_region_;       // indices of the points inside the region
-  std::vector<Vec2> grid_region_points_;  // those points, the cost's batch
-  std::vector<double> grid_region_cost_;
-  std::vector<double> grid_cost_;  // [bearing][range], +∞ outside the region
-  std::vector<std::pair<double, int>> grid_minima_;  // (cost, grid index)
-  Vec2 grid_lowest_ = Vec2::Zero();                  // the grid's lowest point
-  std::vector<Vec2> seeds_;
-  std::vector<Solution> candidates_;
-  std::vector<Vec2> escaped_;  // seeds whose polished minimum left the region
+  class Search;  // the state and steps of SPEC §5's search (estimators/src/mle_search.hpp)
+  std::unique_ptr<Search> search_;
 };
 
 }  // namespace uavgeo

@@ -10,7 +10,7 @@
 #include <Eigen/Core>
 
 #include "uavgeo/core/geometry.hpp"
-#include "uavgeo/estimators/emitter_cost.hpp"
+#include "emitter_cost.hpp"
 
 namespace uavgeo {
 
