@@ -36,7 +36,9 @@ inline constexpr EnumNames<EstimatorStatus, 6> kEstimatorStatusNames{{
     {EstimatorStatus::insufficient_data, "insufficient_data", "not enough independent measurements yet; no estimate"},
     {EstimatorStatus::singular_geometry, "singular_geometry",
      "the cost has no unique minimum (e.g. collinear bearings); no estimate"},
-    {EstimatorStatus::solver_failure, "solver_failure", "the solver failed or left the search region; no estimate"},
+    {EstimatorStatus::solver_failure, "solver_failure",
+     "no fixed point of the reweighting inside the search region is the global minimizer of its own cost (none "
+     "inside it, or the cost's minimum over it lies on its edge); no estimate"},
     {EstimatorStatus::not_converged, "not_converged",
      "reweighting passes exhausted; the estimate is usable but not a fixed point"},
     {EstimatorStatus::invalid_input, "invalid_input",
