@@ -7,13 +7,16 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <span>
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
 
 #include "estimator_test_support.hpp"
+#include "uavgeo/core/config_yaml.hpp"
 #include "uavgeo/core/fim.hpp"
+#include "uavgeo/core/mission.hpp"
 
 namespace uavgeo::estimator_tests {
 namespace {
@@ -168,6 +171,49 @@ TEST(MleSummary, AnEstimateWithinItsDeviationOfTheEdgeLiesOnIt) {
     ASSERT_EQ(summary.termination, MleTermination::converged) << "margin " << margin;
     EXPECT_LT((result.estimate - trial.emitter).norm(), 1e-3);
     EXPECT_EQ(summary.on_region_edge, margin < deviation) << "margin " << margin << " m, deviation " << deviation;
+  }
+}
+
+// Keeps each epoch's summary of the estimator a mission drives.
+class SummaryRecorder final : public EmitterEstimator {
+ public:
+  explicit SummaryRecorder(const MissionConfig& config) : inner_(EstimatorSetup::from_config(config)) {}
+  void reset() override { inner_.reset(); }
+  EstimateResult add_epoch(std::span<const Vec2> positions, std::span<const Vec2> velocities,
+                           const EpochMeasurementsView& measured) override {
+    const EstimateResult result = inner_.add_epoch(positions, velocities, measured);
+    summaries.push_back(inner_.last_summary());
+    return result;
+  }
+  std::vector<MleSummary> summaries;
+
+ private:
+  MleEstimator inner_;
+};
+
+// fig7a with a 10 m search region 100 km from both emitters: the loader warns
+// that each lies outside it, and the mission makes no estimate at all: no
+// epoch finds a fixed point inside the region, none a minimum on its edge.
+TEST(MleSummary, AMissionWhoseEmittersLieOutsideTheRegionHasNoFixedPointInsideIt) {
+  const ConfigLoadResult loaded =
+      load_mission_config(std::string(UAVGEO_CONFIGS_DIR) + "/fig7a.yaml",
+                          {"emitters[0].waypoints=20", "emitters[1].waypoints=20",
+                           "estimator.search_region=[100000, 100010, 100000, 100010]"});
+  ASSERT_TRUE(loaded.ok());
+  ASSERT_EQ(loaded.warnings.size(), 2u);
+  for (const ConfigDiagnostic& warning : loaded.warnings)
+    EXPECT_NE(warning.format().find("lies outside the search region"), std::string::npos) << warning.format();
+  SummaryRecorder estimator(*loaded.config);
+  MissionRunner runner(*loaded.config, estimator);
+  TrialRecord record;
+  ASSERT_TRUE(runner.run(TrialNoise(5, 0), record));
+  ASSERT_EQ(estimator.summaries.size(), 40u);
+  for (std::size_t k = 0; k < estimator.summaries.size(); ++k) {
+    const MleSummary& summary = estimator.summaries[k];
+    EXPECT_EQ(summary.termination, MleTermination::no_fixed_point_in_region) << "epoch " << k;
+    EXPECT_FALSE(summary.on_region_edge) << "epoch " << k;
+    EXPECT_EQ(static_cast<EstimatorStatus>(record.estimator_status[k]), EstimatorStatus::solver_failure);
+    EXPECT_FALSE(record.estimates[k].allFinite()) << "epoch " << k;
   }
 }
 
