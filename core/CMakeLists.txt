@@ -5,6 +5,11 @@ add_library(uavgeo_core
   src/config_yaml.cpp
   src/config_document.cpp
   src/config_override.cpp
+  src/config_keys.cpp
+  src/config_reader.cpp
+  src/config_reference.cpp
+  src/config_rules.cpp
+  src/config_scalars.cpp
   src/config_schema.cpp
   src/config_writer.cpp
   src/study_file.cpp

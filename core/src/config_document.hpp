@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstddef>
+#include <functional>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -59,6 +60,22 @@ std::string escaped(std::string_view text);
 
 // What a node is, for "expected X, got Y" messages.
 std::string describe(const Node& node);
+
+// "a, b, c" from the names `name_of` gives the items.
+template <typename Range, typename NameOf = std::identity>
+std::string join(const Range& items, NameOf name_of = {}) {
+  std::string out;
+  for (const auto& item : items) {
+    if (!out.empty()) out += ", ";
+    out += std::string_view(std::invoke(name_of, item));
+  }
+  return out;
+}
+
+// Shortest round-trip text: "1e-06", "0.001", "10000".
+std::string shortest(double value);
+// Six significant digits, for values quoted back in warnings.
+std::string brief(double value);
 
 class Diagnostics {
  public:

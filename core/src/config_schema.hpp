@@ -1,6 +1,8 @@
-// The schema of SPEC §9: the document tree read into a MissionConfig, each
-// value checked against its row of config_limits(), then the rules that span
-// keys and the warnings of docs/config.md.
+// The schema of SPEC §9: the document tree read into a MissionConfig row by
+// row of config_keys() (config_keys.hpp), each value checked against its
+// range (config_reader.hpp), then the rules that span keys and the warnings
+// of docs/config.md (config_rules.hpp). Implemented in config_schema.cpp,
+// the scalar parsers in config_scalars.cpp.
 #pragma once
 
 #include <cstddef>

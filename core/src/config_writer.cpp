@@ -1,5 +1,7 @@
 #include "uavgeo/core/config_yaml.hpp"
 
+#include "config_keys.hpp"
+
 #include <yaml-cpp/yaml.h>
 
 #include <array>
@@ -11,6 +13,7 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <variant>
 #include <vector>
 
 namespace uavgeo {
@@ -79,22 +82,125 @@ YAML::Emitter& region(YAML::Emitter& out, const SearchRegion& r) {
   return numbers(out, {r.xmin, r.xmax, r.ymin, r.ymax});
 }
 
-// A block list with one flow map per item, written by `write_fields`. An
-// empty list stays on its key's line ("threats: []"), where yaml-cpp would
-// put a block list's "[]" on a line of its own.
-template <typename Item, typename WriteFields>
-void flow_map_list(YAML::Emitter& out, std::string_view name, const std::vector<Item>& items,
-                   WriteFields write_fields) {
-  key(out, name);
-  if (items.empty()) out << YAML::Flow;
-  out << YAML::BeginSeq;
-  for (const Item& item : items) {
-    out << YAML::Flow << YAML::BeginMap;
-    write_fields(item);
-    out << YAML::EndMap;
+template <typename... Cases>
+struct Overloaded : Cases... {
+  using Cases::operator()...;
+};
+template <typename... Cases>
+Overloaded(Cases...) -> Overloaded<Cases...>;
+
+using config_yaml::ConfigKey;
+using config_yaml::config_keys;
+using config_yaml::Layout;
+using config_yaml::Slot;
+
+// Writes every row of the table as the reader reads it; `item` is the list
+// item's index for the keys of a list's items.
+class RowWriter {
+ public:
+  RowWriter(YAML::Emitter& out, const MissionConfig& config) : out_(out), config_(config) {}
+
+  void write_keys(const ConfigKey& mapping, std::size_t item) {
+    for (const std::size_t child : mapping.children) write_key(config_keys()[child], item);
   }
-  out << YAML::EndSeq;
-}
+
+  // "beta_ramp_waypoints unset: ...", for each optional key of `mapping`
+  // left unset, in row order.
+  std::vector<std::string> unset_notes(const ConfigKey& mapping, std::size_t item) const {
+    std::vector<std::string> notes;
+    for (const std::size_t child : mapping.children) {
+      const ConfigKey& row = config_keys()[child];
+      if (is_set(row, item)) continue;
+      std::string note = std::string(row.name) + " unset: ";
+      // An unset region stands for the resolved one, which the note gives.
+      if (std::holds_alternative<Slot<std::optional<SearchRegion>>>(row.access)) {
+        YAML::Emitter resolved;
+        region(resolved, config_.resolved_search_region());
+        note += std::string(resolved.c_str()) + " ";
+      }
+      notes.push_back(note + std::string(row.unset_means));
+    }
+    return notes;
+  }
+
+ private:
+  bool is_set(const ConfigKey& row, std::size_t item) const {
+    return std::visit(Overloaded{
+                          [&](const Slot<std::optional<int>>& slot) { return slot.value(config_, item).has_value(); },
+                          [&](const Slot<std::optional<SearchRegion>>& slot) {
+                            return slot.value(config_, item).has_value();
+                          },
+                          [](const auto&) { return true; },
+                      },
+                      row.access);
+  }
+
+  void write_key(const ConfigKey& row, std::size_t item) {
+    if (!is_set(row, item)) return;
+    std::visit(Overloaded{
+                   [&](const config_yaml::Mapping&) { write_mapping(row, item); },
+                   [&](const config_yaml::ListSlot& list) { write_list(row, list.size(config_)); },
+                   [&](const Slot<double>& slot) {
+                     key(out_, row.name) << format_converted(slot.value(config_, item), row.to_internal);
+                   },
+                   [&](const Slot<int>& slot) { key(out_, row.name) << slot.value(config_, item); },
+                   [&](const Slot<std::optional<int>>& slot) { key(out_, row.name) << *slot.value(config_, item); },
+                   // Quoted, so that a name such as yes, null or 1e3 stays a string for any reader.
+                   [&](const Slot<std::string>& slot) {
+                     key(out_, row.name) << YAML::DoubleQuoted << slot.value(config_, item);
+                   },
+                   [&](const config_yaml::ChoiceSlot& choice) {
+                     word(key(out_, row.name), choice.names[choice.get(config_, item)]);
+                   },
+                   [&](const Slot<Vec2>& slot) { position(key(out_, row.name), slot.value(config_, item)); },
+                   [&](const Slot<SensorSet>& slot) {
+                     key(out_, row.name) << YAML::Flow << YAML::BeginSeq;
+                     for (const SensorKindInfo& kind : kSensorKindInfo) {
+                       if (slot.value(config_, item).has(kind.kind)) word(out_, kind.name);
+                     }
+                     out_ << YAML::EndSeq;
+                   },
+                   [&](const Slot<std::optional<SearchRegion>>& slot) {
+                     region(key(out_, row.name), *slot.value(config_, item));
+                   },
+               },
+               row.access);
+  }
+
+  void write_mapping(const ConfigKey& row, std::size_t item) {
+    key(out_, row.name);
+    const std::vector<std::string> notes = unset_notes(row, item);
+    const bool flow = row.layout == Layout::flow || (row.layout == Layout::block_when_set && !notes.empty());
+    if (row.layout == Layout::block) {
+      for (const std::string& note : notes) out_ << YAML::Comment(note);
+    }
+    if (flow) out_ << YAML::Flow;
+    out_ << YAML::BeginMap;
+    write_keys(row, item);
+    out_ << YAML::EndMap;
+    if (row.layout == Layout::block_when_set) {
+      for (const std::string& note : notes) out_ << YAML::Comment(note);
+    }
+  }
+
+  // A block list with one flow map per item. An empty list stays on its
+  // key's line ("threats: []"), where yaml-cpp would put a block list's "[]"
+  // on a line of its own.
+  void write_list(const ConfigKey& row, std::size_t size) {
+    key(out_, row.name);
+    if (size == 0) out_ << YAML::Flow;
+    out_ << YAML::BeginSeq;
+    for (std::size_t i = 0; i < size; ++i) {
+      out_ << YAML::Flow << YAML::BeginMap;
+      write_keys(row, i);
+      out_ << YAML::EndMap;
+    }
+    out_ << YAML::EndSeq;
+  }
+
+  YAML::Emitter& out_;
+  const MissionConfig& config_;
+};
 
 }  // namespace
 
@@ -104,74 +210,7 @@ std::string to_yaml(const MissionConfig& config) {
   // not to PyYAML, which reads this back from campaign files.
   out.SetOutputCharset(YAML::EscapeNonAscii);
   out << YAML::BeginMap;
-  // Quoted, so that a name such as yes, null or 1e3 stays a string for any reader.
-  key(out, "name") << YAML::DoubleQuoted << config.name;
-  flow_map_list(out, "uavs", config.uavs, [&](const UavConfig& uav) {
-    position(key(out, "position"), uav.position);
-    key(out, "sensors") << YAML::Flow << YAML::BeginSeq;
-    for (const SensorKindInfo& kind : kSensorKindInfo) {
-      if (uav.sensors.has(kind.kind)) word(out, kind.name);
-    }
-    out << YAML::EndSeq;
-    number(key(out, "heading_deg"), uav.heading_deg);
-  });
-  flow_map_list(out, "emitters", config.emitters, [&](const EmitterConfig& emitter) {
-    position(key(out, "position"), emitter.position);
-    key(out, "waypoints") << emitter.waypoints;
-  });
-  key(out, "emitter_scan") << YAML::Flow << YAML::BeginMap;
-  number(key(out, "period_s"), config.emitter_scan.period_s);
-  word(key(out, "direction"), to_string(config.emitter_scan.direction));
-  out << YAML::EndMap;
-  number(key(out, "emitter_carrier_hz"), config.emitter_carrier_hz);
-  key(out, "sensors") << YAML::BeginMap;
-  for (const SensorKindInfo& kind : kSensorKindInfo) {
-    const RangeNoiseConfig& noise = config.noise(kind.kind);
-    key(out, kind.name) << YAML::Flow << YAML::BeginMap;
-    key(out, kind.sigma_key) << format_converted(noise.sigma_ref, kind.sigma_to_internal);
-    number(key(out, "reference_range"), noise.reference_range);
-    number(key(out, "range_exponent"), noise.range_exponent);
-    out << YAML::EndMap;
-  }
-  out << YAML::EndMap;
-  key(out, "measurements_per_waypoint") << config.measurements_per_waypoint;
-  key(out, "platform") << YAML::Flow << YAML::BeginMap;
-  number(key(out, "speed"), config.platform.speed);
-  number(key(out, "update_interval"), config.platform.update_interval);
-  number(key(out, "max_turn_deg"), config.platform.max_turn_deg);
-  out << YAML::EndMap;
-  key(out, "planner");
-  if (!config.planner.beta_ramp_waypoints) {
-    out << YAML::Comment("beta_ramp_waypoints unset: beta ramps over each phase's own waypoints");
-  }
-  out << YAML::BeginMap;
-  number(key(out, "beta_max"), config.planner.beta_max);
-  if (config.planner.beta_ramp_waypoints) key(out, "beta_ramp_waypoints") << *config.planner.beta_ramp_waypoints;
-  number(key(out, "min_range"), config.planner.min_range);
-  number(key(out, "min_separation"), config.planner.min_separation);
-  word(key(out, "kind"), to_string(config.planner.kind));
-  word(key(out, "criterion"), to_string(config.planner.criterion));
-  word(key(out, "fim"), to_string(config.planner.fim));
-  word(key(out, "gradient"), to_string(config.planner.gradient));
-  out << YAML::EndMap;
-  flow_map_list(out, "threats", config.threats, [&](const ThreatConfig& threat) {
-    position(key(out, "position"), threat.position);
-    number(key(out, "kappa"), threat.kappa);
-  });
-  if (config.estimator.search_region) {
-    key(out, "estimator") << YAML::BeginMap;
-    region(key(out, "search_region"), *config.estimator.search_region);
-    word(key(out, "mode"), to_string(config.estimator.mode));
-    out << YAML::EndMap;
-  } else {
-    YAML::Emitter resolved;
-    region(resolved, config.resolved_search_region());
-    key(out, "estimator") << YAML::Flow << YAML::BeginMap;
-    word(key(out, "mode"), to_string(config.estimator.mode));
-    out << YAML::EndMap
-                          << YAML::Comment("search_region unset: " + std::string(resolved.c_str()) +
-                                           " about the UAVs' centroid");
-  }
+  RowWriter(out, config).write_keys(config_keys().front(), 0);
   out << YAML::EndMap << YAML::Newline;
   // Only a misordered sequence of calls above fails, never a value.
   if (!out.good()) throw std::logic_error("to_yaml: " + out.GetLastError());

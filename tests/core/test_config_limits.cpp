@@ -14,6 +14,7 @@
 #include <cmath>
 #include <csignal>
 #include <cstdint>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -22,6 +23,7 @@
 #include <string>
 #include <string_view>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "core/config_test_support.hpp"
@@ -315,6 +317,52 @@ TEST(ConfigLimits, DocsListEveryRowWithItsRange) {
     const std::string row =
         "| `" + std::string(limit.key) + "` | " + std::string(limit.unit) + " | " + limit.range_text() + " |";
     EXPECT_NE(docs.find(row), std::string::npos) << "docs/config.md lacks the row\n" << row;
+  }
+}
+
+// docs/config.md holds the key tables config_reference_markdown() writes
+// from the loader's rows, each between its markers; with UAVGEO_UPDATE_DOCS
+// set, this rewrites them instead (docs/config.md says how).
+TEST(ConfigReference, DocsHoldTheTablesGeneratedFromTheKeyRows) {
+  const fs::path path = fs::path(UAVGEO_CONFIGS_DIR) / ".." / "docs" / "config.md";
+  std::string docs = read_text(path);
+  ASSERT_FALSE(docs.empty());
+  const bool update = std::getenv("UAVGEO_UPDATE_DOCS") != nullptr;
+  const std::string end_marker = "<!-- end generated -->";
+  for (const auto& [table, name] : {std::pair{ConfigReference::limits, "config limits"},
+                                    std::pair{ConfigReference::choices, "config choices"}}) {
+    const std::string begin_marker = "<!-- generated: " + std::string(name) + " -->\n";
+    const std::size_t begin = docs.find(begin_marker);
+    ASSERT_NE(begin, std::string::npos) << "docs/config.md lacks " << begin_marker;
+    const std::size_t from = begin + begin_marker.size();
+    const std::size_t end = docs.find(end_marker, from);
+    ASSERT_NE(end, std::string::npos) << "docs/config.md does not close " << begin_marker;
+    const std::string generated = config_reference_markdown(table);
+    if (update) {
+      docs.replace(from, end - from, generated);
+    } else {
+      EXPECT_EQ(docs.substr(from, end - from), generated)
+          << "docs/config.md's " << name << " differ from the key rows; regenerate them with\n"
+          << "UAVGEO_UPDATE_DOCS=1 build/release/tests/test_core_config --gtest_filter='ConfigReference.*'";
+    }
+  }
+  if (update) std::ofstream(path, std::ios::binary) << docs;
+}
+
+// Each table has a line per row: every limit, and every key that takes a name.
+TEST(ConfigReference, TablesListEveryKey) {
+  const std::string limits = config_reference_markdown(ConfigReference::limits);
+  for (const ConfigLimit& limit : config_limits()) {
+    EXPECT_NE(limits.find("| `" + std::string(limit.key) + "` | " + std::string(limit.unit) + " | " +
+                          limit.range_text() + " |"),
+              std::string::npos)
+        << limit.key;
+  }
+  const std::string choices = config_reference_markdown(ConfigReference::choices);
+  for (const std::string_view line : {"| `uavs[].sensors[]` | `aoa`, `scan`, `tdoa`, `fdoa` | required |",
+                                      "| `planner.fim` | `instantaneous`, `cumulative` | `instantaneous` |",
+                                      "| `estimator.mode` | `exact`, `incremental` | `exact` |"}) {
+    EXPECT_NE(choices.find(line), std::string::npos) << line << " not in\n" << choices;
   }
 }
 

@@ -76,6 +76,13 @@ std::string key_pattern(std::string_view key_path);
 // bug in the loader, not in a config.
 const ConfigLimit& config_limit(std::string_view key_path);
 
+// The key tables of docs/config.md, generated from the loader's rows, one
+// row a key: the admissible ranges and the named choices. The page holds
+// each between "<!-- generated: config limits -->" (or "config choices")
+// and "<!-- end generated -->", and a test fails when they differ.
+enum class ConfigReference { limits, choices };
+std::string config_reference_markdown(ConfigReference table);
+
 // Configs are a few kB (the paper's under 2 kB); a bigger file, or a device
 // or pipe that never ends, is refused before any of it is parsed.
 inline constexpr std::size_t kMaxConfigBytes = std::size_t{1} << 20;
