@@ -1,9 +1,10 @@
 #include "config_keys.hpp"
 
-#include "config_document.hpp"
-
 #include <algorithm>
 #include <stdexcept>
+
+#include "config_document.hpp"
+#include "config_reader.hpp"
 
 namespace uavgeo::config_yaml {
 
@@ -67,8 +68,6 @@ ChoiceSlot choice(Slot<T> slot, const EnumNames<T, N>& names) {
   return choice;
 }
 
-enum class Need { optional, required };
-
 // A position [x, y] or a region [xmin, xmax, ymin, ymax]: each coordinate
 // within Earth scale.
 ConfigKey coordinates(std::string path, Access access, Need need, std::string default_text, std::string doc) {
@@ -122,6 +121,8 @@ void add_sensor_rows(std::vector<ConfigKey>& rows) {
   }
 }
 
+// In the order to_yaml writes them and each mapping's "expected one of"
+// lists them; a new key goes where it is to be written.
 std::vector<ConfigKey> rows_in_document_order() {
   std::vector<ConfigKey> rows;
   rows.push_back({.path = "", .access = Mapping{}});

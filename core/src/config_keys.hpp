@@ -47,6 +47,14 @@ struct Mapping {};  // a section of keys: emitter_scan, sensors.aoa, ...
 using Access = std::variant<Mapping, ListSlot, Slot<double>, Slot<int>, Slot<std::optional<int>>, Slot<std::string>,
                             ChoiceSlot, Slot<Vec2>, Slot<SensorSet>, Slot<std::optional<SearchRegion>>>;
 
+// The visitor of an Access: one lambda per alternative.
+template <typename... Cases>
+struct Overloaded : Cases... {
+  using Cases::operator()...;
+};
+template <typename... Cases>
+Overloaded(Cases...) -> Overloaded<Cases...>;
+
 // How the writer lays out a mapping or a list's items.
 enum class Layout {
   block,

@@ -126,7 +126,7 @@ class Section {
     return read(key, Need::optional, field, [&](const Node& n, const std::string& k) { return reader_.text(n, k); });
   }
   // The key's value read by `read_value` into `field`, for the types above
-  // and the schema's own (a name, a sensor list).
+  // and the ones the schema adds (a name by its index).
   template <typename Field, typename ReadValue>
   bool read(std::string_view key, Need need, Field& field, ReadValue read_value) const {
     const Node* node = find(key, need);

@@ -84,13 +84,6 @@ namespace uavgeo::config_yaml {
 
 namespace {
 
-template <typename... Cases>
-struct Overloaded : Cases... {
-  using Cases::operator()...;
-};
-template <typename... Cases>
-Overloaded(Cases...) -> Overloaded<Cases...>;
-
 // False when the list could not be read: the counting rules must not judge
 // a partial list.
 bool read_sensors(Reader& reader, const Section& uav, const ConfigKey& row, SensorSet& sensors) {

@@ -82,14 +82,8 @@ YAML::Emitter& region(YAML::Emitter& out, const SearchRegion& r) {
   return numbers(out, {r.xmin, r.xmax, r.ymin, r.ymax});
 }
 
-template <typename... Cases>
-struct Overloaded : Cases... {
-  using Cases::operator()...;
-};
-template <typename... Cases>
-Overloaded(Cases...) -> Overloaded<Cases...>;
-
 using config_yaml::ConfigKey;
+using config_yaml::Overloaded;
 using config_yaml::config_keys;
 using config_yaml::Layout;
 using config_yaml::Slot;
@@ -104,6 +98,7 @@ class RowWriter {
     for (const std::size_t child : mapping.children) write_key(config_keys()[child], item);
   }
 
+ private:
   // "beta_ramp_waypoints unset: ...", for each optional key of `mapping`
   // left unset, in row order.
   std::vector<std::string> unset_notes(const ConfigKey& mapping, std::size_t item) const {
@@ -123,7 +118,6 @@ class RowWriter {
     return notes;
   }
 
- private:
   bool is_set(const ConfigKey& row, std::size_t item) const {
     return std::visit(Overloaded{
                           [&](const Slot<std::optional<int>>& slot) { return slot.value(config_, item).has_value(); },

@@ -2,7 +2,8 @@
 // defaults (SPEC §7). Lengths in metres, times in seconds, angles in radians
 // unless a field's name carries another unit. The YAML loader in
 // config_yaml.hpp fills and validates these; code past the loader may assume
-// every invariant documented here holds.
+// every invariant documented here holds. Each field a key sets has its row
+// (key, range, default, docs, this field) in core/src/config_keys.cpp.
 #pragma once
 
 #include <array>

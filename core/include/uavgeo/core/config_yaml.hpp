@@ -42,9 +42,10 @@ struct ConfigLoadResult {
 };
 
 // ---------------------------------------------------------------------------
-// Admissible ranges (docs/config.md). Every number, list and string the
-// loader reads is checked against its row here, found by key path, and a key
-// without a row cannot be read at all: a new key comes with its range.
+// Admissible ranges (docs/config.md), made from the key rows of
+// core/src/config_keys.cpp. Every number, list and string the loader reads
+// is checked against its row here, found by key path, and a key without a
+// row cannot be read at all: a new key comes with its range.
 
 struct ConfigLimit {
   enum class Kind {
