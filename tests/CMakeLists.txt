@@ -41,7 +41,7 @@ uavgeo_add_test(test_core_planner SOURCES core/test_planner.cpp core/test_planne
 # library's internals (estimators/src), which these tests and test_mission read.
 uavgeo_add_test(test_estimators SOURCES estimators/test_emitter_cost.cpp estimators/test_square_root_problem.cpp
   estimators/test_mle_estimator.cpp estimators/test_mle_summary.cpp estimators/test_estimator_interface.cpp
-  LIBS uavgeo::estimators)
+  LIBS uavgeo::estimators uavgeo::config)
 target_include_directories(test_estimators PRIVATE ${PROJECT_SOURCE_DIR}/estimators/src)
 # Its report tests print what `summary` does, which analysis/ holds.
 uavgeo_add_test(test_montecarlo_file SOURCES montecarlo/test_campaign_file.cpp LIBS uavgeo::analysis HDF5::HDF5)

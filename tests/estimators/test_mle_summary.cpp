@@ -14,7 +14,7 @@
 #include <gtest/gtest.h>
 
 #include "estimator_test_support.hpp"
-#include "uavgeo/core/config_yaml.hpp"
+#include "uavgeo/config/config_yaml.hpp"
 #include "uavgeo/core/fim.hpp"
 #include "uavgeo/core/mission.hpp"
 

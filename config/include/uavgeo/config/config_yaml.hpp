@@ -42,9 +42,10 @@ struct ConfigLoadResult {
 };
 
 // ---------------------------------------------------------------------------
-// Admissible ranges (docs/config.md). Every number, list and string the
-// loader reads is checked against its row here, found by key path, and a key
-// without a row cannot be read at all: a new key comes with its range.
+// Admissible ranges (docs/config.md), made from the key rows of
+// config/src/config_keys.cpp. Every number, list and string the loader reads
+// is checked against its row here, found by key path, and a key without a
+// row cannot be read at all: a new key comes with its range.
 
 struct ConfigLimit {
   enum class Kind {
@@ -75,6 +76,13 @@ std::string key_pattern(std::string_view key_path);
 // The row for a key path; std::logic_error for a key without one, which is a
 // bug in the loader, not in a config.
 const ConfigLimit& config_limit(std::string_view key_path);
+
+// The key tables of docs/config.md, generated from the loader's rows, one
+// row a key: the admissible ranges and the named choices. The page holds
+// each between "<!-- generated: config limits -->" (or "config choices")
+// and "<!-- end generated -->", and a test fails when they differ.
+enum class ConfigReference { limits, choices };
+std::string config_reference_markdown(ConfigReference table);
 
 // Configs are a few kB (the paper's under 2 kB); a bigger file, or a device
 // or pipe that never ends, is refused before any of it is parsed.
