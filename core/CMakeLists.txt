@@ -21,3 +21,6 @@ add_library(uavgeo_core
 add_library(uavgeo::core ALIAS uavgeo_core)
 target_include_directories(uavgeo_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(uavgeo_core PUBLIC Eigen3::Eigen PRIVATE yaml-cpp Random123::Random123 uavgeo_build_flags)
+# The batched bearing kernel (sensors/bearing_lanes.hpp) is inline SLEEF in
+# its users' code: the estimator's passes and the kernel's tests.
+target_link_libraries(uavgeo_core INTERFACE PkgConfig::SLEEF)

@@ -5,7 +5,7 @@ add_library(uavgeo_estimators
 )
 add_library(uavgeo::estimators ALIAS uavgeo_estimators)
 target_include_directories(uavgeo_estimators PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(uavgeo_estimators PUBLIC uavgeo::core Ceres::ceres PRIVATE PkgConfig::SLEEF uavgeo_build_flags)
+target_link_libraries(uavgeo_estimators PUBLIC uavgeo::core Ceres::ceres PRIVATE uavgeo_build_flags)
 # The seeding grid's loops wrap angles with comparisons, which GCC vectorizes
 # only when it may assume that floating-point operations do not trap; the
 # weighting loops take square roots, which it vectorizes only when errno need

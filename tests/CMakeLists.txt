@@ -32,6 +32,7 @@ uavgeo_add_test(test_core_models SOURCES core/test_angles.cpp core/test_measurem
 # Issue #12: every sensor model of the list, and the new kinds against
 # independent reference values.
 uavgeo_add_test(test_core_sensors SOURCES core/test_sensor_models.cpp core/test_sensor_reference.cpp
+  core/test_bearing_lanes.cpp
   LIBS uavgeo::core Ceres::ceres)
 uavgeo_add_test(test_core_config SOURCES core/test_config.cpp core/test_config_limits.cpp core/test_study_file.cpp
   LIBS uavgeo::core)

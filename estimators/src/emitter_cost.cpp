@@ -9,12 +9,12 @@
 #include <utility>
 
 #include <Eigen/LU>
-#include <sleef.h>
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
 
 #include "uavgeo/core/fim.hpp"
+#include "uavgeo/core/sensors/bearing_lanes.hpp"
 
 namespace uavgeo {
 
@@ -314,51 +314,6 @@ namespace {
 // Above this |tan| of a bearing's turn the series in accumulate() is not exact.
 constexpr double kSeriesLimit = 0.03;
 
-// atan2(y − from.y, x − from.x) for `count` points (an even count), two at a
-// time with SLEEF's SSE2 atan2 (3.5 ulp), where libm's scalar atan2 was a
-// large cost. The SSE2 variants here are named rather than dispatched at run
-// time, so that every x86-64 machine computes the same bits.
-void batch_bearings(const double* x, const double* y, std::size_t count, const Vec2& from, double* out) {
-#if defined(__SSE2__)
-  const __m128d from_x = _mm_set1_pd(from.x());
-  const __m128d from_y = _mm_set1_pd(from.y());
-  for (std::size_t g = 0; g < count; g += 2) {
-    const __m128d dx = _mm_sub_pd(_mm_loadu_pd(x + g), from_x);
-    const __m128d dy = _mm_sub_pd(_mm_loadu_pd(y + g), from_y);
-    _mm_storeu_pd(out + g, Sleef_atan2d2_u35sse2(dy, dx));
-  }
-#else
-  for (std::size_t g = 0; g < count; ++g) out[g] = Sleef_atan2_u35(y[g] - from.y(), x[g] - from.x());
-#endif
-}
-
-// The same for the seeding grid (a count divisible by kGridLanes), four at a
-// time in single precision: the offsets are rounded to float (relative error
-// 6e-8) and SLEEF's float atan2 adds 3.5 ulp, so every bearing is within
-// 1e-6 rad, 3e-5 of the paper's σ_aoa. The grid only ranks points to seed the
-// solver, which polishes every seed with the exact cost; it takes thousands of
-// bearings per epoch, and this halves their cost.
-constexpr std::size_t kGridLanes = 4;
-
-void grid_bearings(const double* x, const double* y, std::size_t count, const Vec2& from, double* out) {
-#if defined(__SSE2__)
-  const __m128d from_x = _mm_set1_pd(from.x());
-  const __m128d from_y = _mm_set1_pd(from.y());
-  const auto offsets = [](const double* at, __m128d origin) {
-    return _mm_movelh_ps(_mm_cvtpd_ps(_mm_sub_pd(_mm_loadu_pd(at), origin)),
-                         _mm_cvtpd_ps(_mm_sub_pd(_mm_loadu_pd(at + 2), origin)));
-  };
-  for (std::size_t g = 0; g < count; g += kGridLanes) {
-    const __m128 theta = Sleef_atan2f4_u35sse2(offsets(y + g, from_y), offsets(x + g, from_x));
-    _mm_storeu_pd(out + g, _mm_cvtps_pd(theta));
-    _mm_storeu_pd(out + g + 2, _mm_cvtps_pd(_mm_movehl_ps(theta, theta)));
-  }
-#else
-  for (std::size_t g = 0; g < count; ++g)
-    out[g] = Sleef_atan2f_u35(static_cast<float>(y[g] - from.y()), static_cast<float>(x[g] - from.x()));
-#endif
-}
-
 // wrap_angle_near() lane by lane: with SSE2 the shifts by 2π are masked
 // constants, two lanes at a time and without a branch, where GCC compiles
 // the scalar selects to compares and jumps.
@@ -506,16 +461,8 @@ bool EmitterCost::accumulate(const Vec2& emitter, int first_epoch, int end_epoch
         // dot > 0 and |cross| < kSeriesLimit · dot, where the series holds.
         direct |= kAllLanes & ~(positive_lanes(dot) & positive_lanes(Lanes(kSeriesLimit * dot - cross.abs())));
       }
-      // Two lanes per atan2 call, only where some lane of the pass needs one
-      // (the latest epoch, as a rule).
-      direct &= in_pass;
-      for (int l = 0; l < kLanes; l += 2) {
-        if (!(direct & (3u << l))) continue;
-        double computed[2];
-        batch_bearings(dx.data() + l, dy.data() + l, 2, Vec2::Zero(), computed);
-        for (int m = 0; m < 2; ++m)
-          if (direct & (1u << (l + m))) theta[l + m] = computed[m];
-      }
+      // An atan2 only where some lane of the pass needs one (the latest epoch, as a rule).
+      bearing_lanes(dx, dy, direct & in_pass, theta);
       if constexpr (kPartial) {
         for (int l = 0; l < kLanes; ++l)
           if (in_pass & (1u << l)) cache[l] = theta[l];
@@ -524,10 +471,9 @@ bool EmitterCost::accumulate(const Vec2& emitter, int first_epoch, int end_epoch
       }
       Stored(lanes_of(0, i, 0)) = theta;
       if constexpr (kWithJacobian) {
-        // bearing_gradient(): (1/d²)[−(p_y − r_y), p_x − r_x].
-        const Lanes inv_squared = 1.0 / squared;
-        Stored(lanes_of(0, i, 1)) = -dy * inv_squared;
-        Stored(lanes_of(0, i, 2)) = dx * inv_squared;
+        const auto [gradient_x, gradient_y] = bearing_gradient_of_offset<Lanes>(dx, dy, squared);
+        Stored(lanes_of(0, i, 1)) = gradient_x;
+        Stored(lanes_of(0, i, 2)) = gradient_y;
       }
     }
     for (std::size_t g = 0; g < groups_.size(); ++g) {
@@ -683,7 +629,7 @@ void EmitterCost::set_batch(std::span<const Vec2> points, int max_epochs) {
   batch_scale_ = static_cast<double>(epochs_) / static_cast<double>(batch_epochs_.size());
 
   batch_points_ = points.size();
-  const std::size_t padded = (batch_points_ + kGridLanes - 1) / kGridLanes * kGridLanes;
+  const std::size_t padded = (batch_points_ + kGridBearingLanes - 1) / kGridBearingLanes * kGridBearingLanes;
   batch_x_.resize(padded);
   batch_y_.resize(padded);
   for (std::size_t g = 0; g < batch_points_; ++g) {

@@ -30,13 +30,34 @@ T beam_bearing(const Vec2T<T>& emitter, const Vec2T<T>& uav) {
   return atan2(uav.y() - emitter.y(), uav.x() - emitter.x());
 }
 
+// The gradient below from the offset (dx, dy) = p − r and d² = dx² + dy², for
+// one scalar (double, the planner's AutoDiffScalar, ceres::Jet) or for Eigen
+// arrays of many offsets: the one formula of the bearing models' Jacobian
+// and of their batched form (sensors/bearing_lanes.hpp). An array's
+// reciprocal is its inverse(); a scalar's is S(1) / d², whose derivative part
+// a plain 1.0 / d² would round differently.
+template <typename S>
+struct BearingGradient {
+  S x, y;
+};
+template <typename S>
+BearingGradient<S> bearing_gradient_of_offset(const S& dx, const S& dy, const S& squared_distance) {
+  S inverse_squared;
+  if constexpr (requires { squared_distance.inverse(); }) {
+    inverse_squared = squared_distance.inverse();
+  } else {
+    inverse_squared = S(1.0) / squared_distance;
+  }
+  return {-dy * inverse_squared, dx * inverse_squared};
+}
+
 // ∂θ_i/∂p = ∂φ_i/∂p = (1/d²)[−(p_y − r_y), p_x − r_x]: φ and θ differ by the
 // constant π, so one Jacobian serves both sensors.
 template <typename T>
 Vec2T<T> bearing_gradient(const Vec2T<T>& emitter, const Vec2T<T>& uav) {
   const Vec2T<T> delta = emitter - uav;
-  const T inv_range_sq = T(1.0) / delta.squaredNorm();
-  return Vec2T<T>(-delta.y() * inv_range_sq, delta.x() * inv_range_sq);
+  const auto [x, y] = bearing_gradient_of_offset<T>(delta.x(), delta.y(), delta.squaredNorm());
+  return Vec2T<T>(x, y);
 }
 
 // One epoch's raw measurements for U UAVs, M repeats and S slots, stored as

@@ -22,9 +22,10 @@
 // of arrays), so that the residuals and Jacobians of kLanes epochs are
 // computed at once as Eigen arrays (SIMD) and summed in per-lane partial
 // sums. The angle kinds (AOA, scan) share one bearing per UAV, which the pass
-// keeps cached and turns incrementally between iterates (SLEEF's vectorized
-// atan2 where it must compute one), and the seeding grid takes in batches
-// with the same atan2; the other kinds' models are evaluated per epoch.
+// keeps cached and turns incrementally between iterates, taking the bearing
+// models' batched form (core's sensors/bearing_lanes.hpp: their Jacobian's
+// formula, SLEEF's vectorized atan2) where it must compute one, as the
+// seeding grid does in batches; the other kinds' models are evaluated per epoch.
 #pragma once
 
 #include <array>
@@ -104,7 +105,7 @@ class EmitterCost {
   // to all of them (a subset of epochs spanning the same geometry already
   // shows the cost's shape). set_batch() fixes the points and takes their
   // bearings from the sampled epochs, vectorized and in single precision
-  // (within 1e-6 rad, see the .cpp); batch_costs() then weighs
+  // (within 1e-6 rad, see grid_bearings()); batch_costs() then weighs
   // them under the current weights, as often as the weights change, without
   // trigonometry. The batch lasts until the next add_epoch() or clear().
   // max_epochs >= 1; without a summary.

@@ -44,6 +44,9 @@ struct SensorModelBase {
 };
 
 // Kinds whose value is the bearing θ_i(p) from the UAV to the emitter (eq. 1).
+// Their batched form, for many offsets p − r_i at once, is bearing_lanes.hpp:
+// the same Jacobian formula (bearing_gradient_of_offset), and SLEEF's atan2
+// where value() has libm's, which the simulator's draws keep (see there).
 template <typename Model>
 struct BearingModelBase : SensorModelBase<Model> {
   static constexpr bool kAngle = true;  // residuals are wrapped
