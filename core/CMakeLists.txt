@@ -1,5 +1,5 @@
 # uavgeo::core — models, Fisher information, planner, mission, configuration.
-# Knows Eigen, yaml-cpp and Random123 only: no Ceres, HDF5, OpenMP or MPI here.
+# Knows Eigen, yaml-cpp, Random123 and SLEEF only: no Ceres, HDF5, OpenMP or MPI here.
 add_library(uavgeo_core
   src/config.cpp
   src/config_yaml.cpp
