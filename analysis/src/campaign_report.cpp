@@ -10,6 +10,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "uavgeo/core/text.hpp"
+
 namespace uavgeo {
 
 std::string format(const char* pattern, double value) {
@@ -133,10 +135,7 @@ namespace {
 
 // Full precision; empty for a number that does not exist.
 std::string csv_number(double value) {
-  if (std::isnan(value)) return "";
-  char text[32];
-  std::snprintf(text, sizeof text, "%.17g", value);
-  return text;
+  return std::isnan(value) ? "" : text::significant(value, 17);
 }
 
 // Labels are file names and study levels, which may hold a comma or a quote:
@@ -278,7 +277,7 @@ void print_campaign_report(const CampaignFile& file, const std::vector<PhaseConf
   out << "created " << header.created << " by uavgeo " << header.version << " (git " << header.git_revision << ")\n";
   out << header.num_uavs << " UAVs measuring";
   for (const SensorKind kind : header.slots) out << " " << to_string(kind);
-  out << ", " << header.repeats << " measurement" << (header.repeats == 1 ? "" : "s") << " per waypoint\n";
+  out << ", " << text::counted(header.repeats, "measurement") << " per waypoint\n";
   if (header.shard) {
     const TrialRange range = header.trial_range();
     out << "shard " << header.shard->text() << " (trials " << range.first << " to " << range.end - 1

@@ -2,13 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <functional>
 #include <limits>
 #include <stdexcept>
 
 #include "uavgeo/analysis/ranking.hpp"
 #include "uavgeo/config/config_yaml.hpp"
+#include "uavgeo/core/text.hpp"
 
 namespace uavgeo {
 namespace {
@@ -39,26 +39,14 @@ void add_mission_metrics(std::vector<PhaseComparison>& phases) {
   }
 }
 
-// NaN is a statistic with no trial to count.
-std::string formatted(const char* pattern, double value) {
-  if (std::isnan(value)) return "n/a";
-  char text[64];
-  std::snprintf(text, sizeof text, pattern, value);
-  return text;
-}
-
-std::string joined(const std::vector<double>& values, const char* separator) {
-  std::string text;
-  for (const double value : values) {
-    if (!text.empty()) text += separator;
-    text += formatted("%.0f", value);
-  }
-  return text;
+// Whole metres or degrees; n/a where no trial counts.
+std::string whole_numbers(const std::vector<double>& values, std::string_view separator) {
+  return text::join(values, separator, [](double value) { return format("%.0f", value); });
 }
 
 // Decimetres where they matter, and three digits below a metre, where the
 // TDOA mixes end (centimetres).
-std::string length_text(double metres) { return formatted(std::abs(metres) >= 1.0 ? "%.1f" : "%.2g", metres); }
+std::string length_text(double metres) { return format(std::abs(metres) >= 1.0 ? "%.1f" : "%.2g", metres); }
 
 // The UAVs grouped by the sensors they carry, in order of first appearance:
 // "3 x aoa+scan", or "2 x scan, 1 x aoa+scan".
@@ -200,7 +188,7 @@ void print_comparison(std::span<const CampaignComparison> campaigns, std::ostrea
        }},
       {"waypoints to d_min circle", geometric([](auto& c, auto& p) {
          if (!p.mean_waypoints_to_min_range) return std::string("never");
-         std::string text = formatted("%.1f", *p.mean_waypoints_to_min_range);
+         std::string text = format("%.1f", *p.mean_waypoints_to_min_range);
          if (p.trials_reaching_min_range < c.trials_completed) {
            text += " (";
            text += std::to_string(p.trials_reaching_min_range);
@@ -209,11 +197,11 @@ void print_comparison(std::span<const CampaignComparison> campaigns, std::ostrea
          return text;
        })},
       {"final gaps (deg)", geometric([](auto&, auto& p) {
-         return joined(p.mean_final_gaps_deg, "/");
+         return whole_numbers(p.mean_final_gaps_deg, "/");
        })},
       {"min threat clearance (m)", geometric([](auto&, auto& p) {
          if (p.min_threat_clearance.empty()) return std::string("no threats");
-         return joined(p.min_threat_clearance, ", ");
+         return whole_numbers(p.min_threat_clearance, ", ");
        })},
       {"min UAV separation (m)", geometric([](auto& c, auto& p) {
          if (c.uavs < 2) return std::string("one UAV");

@@ -1,9 +1,10 @@
 #include "html_report_parts.hpp"
 
 #include <cmath>
-#include <cstdio>
 #include <cstdlib>
 #include <sstream>
+
+#include "uavgeo/core/text.hpp"
 
 namespace uavgeo::report_page {
 
@@ -125,12 +126,8 @@ std::optional<double> number(const std::string& field) {
 std::string number_text(const std::string& field, const char* missing) {
   const std::optional<double> value = number(field);
   if (!value) return field.empty() ? missing : field;
-  char text[32];
-  if (std::isfinite(*value) && *value == std::round(*value) && std::abs(*value) < 1e9)
-    std::snprintf(text, sizeof text, "%.0f", *value);
-  else
-    std::snprintf(text, sizeof text, "%.3g", *value);
-  return text;
+  const bool whole = std::isfinite(*value) && *value == std::round(*value) && std::abs(*value) < 1e9;
+  return whole ? text::fixed(*value, 0) : text::significant(*value, 3);
 }
 
 void add_estimate_cells(std::vector<Cell>& cells, const TidyRow* row, bool standard_error) {

@@ -51,11 +51,6 @@ std::vector<std::vector<MetricRanking>> rank_points(const std::vector<PointStati
   return rank_phases(campaigns);
 }
 
-std::string trials_text(std::int64_t trials) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%" PRId64, trials);
-  return text;
-}
 
 }  // namespace
 
@@ -88,7 +83,7 @@ void print_study_report(const Study& study, const std::vector<PointStatistics>& 
       if (phase >= points[p].size()) continue;
       const PhaseConfidence& c = points[p][phase];
       const StatusCounts& s = c.statuses;
-      rows.push_back({study.points[p].name, trials_text(c.trials), interval_text(c.rmse), estimate_text(c.mse),
+      rows.push_back({study.points[p].name, std::to_string(c.trials), interval_text(c.rmse), estimate_text(c.mse),
                       waypoint_interval_text(c.waypoints_to_100m),
                       std::to_string(s.final_converged) + "/" + std::to_string(s.final_carried_forward) + "/" +
                           std::to_string(s.final_without_estimate)});

@@ -13,6 +13,7 @@
 #include <utility>
 #include <vector>
 
+#include "uavgeo/core/text.hpp"
 #include "uavgeo/config/config_yaml.hpp"
 
 namespace uavgeo::config_yaml {
@@ -61,21 +62,10 @@ std::string escaped(std::string_view text);
 // What a node is, for "expected X, got Y" messages.
 std::string describe(const Node& node);
 
-// "a, b, c" from the names `name_of` gives the items.
-template <typename Range, typename NameOf = std::identity>
-std::string join(const Range& items, NameOf name_of = {}) {
-  std::string out;
-  for (const auto& item : items) {
-    if (!out.empty()) out += ", ";
-    out += std::string_view(std::invoke(name_of, item));
-  }
-  return out;
-}
-
-// Shortest round-trip text: "1e-06", "0.001", "10000".
-std::string shortest(double value);
+using text::join;
+using text::shortest;
 // Six significant digits, for values quoted back in warnings.
-std::string brief(double value);
+inline std::string brief(double value) { return text::significant(value, 6); }
 
 class Diagnostics {
  public:

@@ -154,7 +154,7 @@ std::vector<ConfigKey> rows_in_document_order() {
                   .why = "each kind at most once",
                   .required = true,
                   .default_text = "required",
-                  .doc = "each kind (" + join(kSensorKindNames, &EnumName<SensorKind>::name) + ") at most once",
+                  .doc = "each kind (" + join(kSensorKindNames, ", ", &EnumName<SensorKind>::name) + ") at most once",
                   .chooses = "the UAV's sensor kinds (SPEC §13)"});
   rows.push_back({.path = "uavs[].heading_deg",
                   .access = item(&MissionConfig::uavs, &UavConfig::heading_deg),

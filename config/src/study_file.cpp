@@ -104,8 +104,7 @@ class StudyReader {
   }
 
   bool expect_mapping(const Node& node, const std::string& key, const std::vector<std::string_view>& keys) {
-    std::string list;
-    for (const std::string_view k : keys) list += (list.empty() ? "" : ", ") + std::string(k);
+    const std::string list = text::join(keys);
     if (node.kind != Node::Kind::mapping) {
       error(node.where, key, "expected a mapping with keys " + list + ", got " + config_yaml::describe(node));
       return false;

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "uavgeo/config/config_yaml.hpp"
+#include "uavgeo/core/text.hpp"
 #include "campaign_file_impl.hpp"
 
 namespace uavgeo {
@@ -23,7 +24,7 @@ void check_schedule(const std::filesystem::path& path, const EpochSchedule& epoc
     const std::int32_t phase = epochs.phase[k];
     const std::string at = "/epochs/phase[" + std::to_string(k) + "] = " + std::to_string(phase);
     if (phase < 0 || static_cast<std::size_t>(phase) >= emitters) {
-      refuse(path, at + ", but /truth/emitters has " + count_text(emitters, "emitter"));
+      refuse(path, at + ", but /truth/emitters has " + text::counted(emitters, "emitter"));
     }
     if (k == 0 && phase != 0) refuse(path, at + ", but the first epoch is of phase 0");
     if (k > 0 && phase != epochs.phase[k - 1] && phase != epochs.phase[k - 1] + 1) {
@@ -33,7 +34,7 @@ void check_schedule(const std::filesystem::path& path, const EpochSchedule& epoc
   }
   if (static_cast<std::size_t>(epochs.phase.back()) + 1 != emitters) {
     refuse(path, "/epochs/phase ends in phase " + std::to_string(epochs.phase.back()) + ", but /truth/emitters has " +
-                     count_text(emitters, "emitter") + ", each with a phase");
+                     text::counted(emitters, "emitter") + ", each with a phase");
   }
   std::int32_t waypoint = 0;
   for (std::size_t k = 0; k < k_end; ++k) {
@@ -90,14 +91,14 @@ MissionConfig check_config(const std::filesystem::path& path, const CampaignHead
   }
   if (config.uavs.size() != static_cast<std::size_t>(header.num_uavs)) {
     refuse(path, "the attribute uavs of /trials = " + std::to_string(header.num_uavs) + ", but /config has " +
-                     count_text(config.uavs.size(), "UAV"));
+                     text::counted(config.uavs.size(), "UAV"));
   }
   if (config.measurements_per_waypoint != header.repeats) {
     refuse(path, "the attribute measurements_per_waypoint of /trials = " + std::to_string(header.repeats) +
                      ", but /config has " + std::to_string(config.measurements_per_waypoint));
   }
   if (config.emitters.size() != header.emitters.size()) {
-    refuse(path, "/truth/emitters has " + count_text(header.emitters.size(), "emitter") + ", but /config has " +
+    refuse(path, "/truth/emitters has " + text::counted(header.emitters.size(), "emitter") + ", but /config has " +
                      std::to_string(config.emitters.size()));
   }
   for (std::size_t e = 0; e < config.emitters.size(); ++e) {
@@ -117,7 +118,7 @@ MissionConfig check_config(const std::filesystem::path& path, const CampaignHead
     }
   }
   if (config.threats.size() != header.threats.size()) {
-    refuse(path, "/truth/threats has " + count_text(header.threats.size(), "threat") + ", but /config has " +
+    refuse(path, "/truth/threats has " + text::counted(header.threats.size(), "threat") + ", but /config has " +
                      std::to_string(config.threats.size()));
   }
   for (std::size_t t = 0; t < config.threats.size(); ++t) {
@@ -214,7 +215,7 @@ void CampaignFile::Impl::open_trial_datasets() {
   const auto marked = static_cast<hsize_t>(std::count(flags.begin(), flags.end(), std::uint8_t{1}));
   for (std::size_t d = 0; d < kTrialFieldCount; ++d) {
     if (datasets[d] && chunks[d] < marked) {
-      refuse(path, "/trials/completed marks " + count_text(marked, "trial") + " completed, but " +
+      refuse(path, "/trials/completed marks " + text::counted(marked, "trial") + " completed, but " +
                        dataset_path(kTrialDatasets[d]) + " holds rows of " + std::to_string(chunks[d]));
     }
   }

@@ -1,9 +1,9 @@
 #include "campaign_file_layout.hpp"
 
-#include <cstdio>
 #include <functional>
 
 #include "uavgeo/core/estimator.hpp"
+#include "uavgeo/core/text.hpp"
 
 namespace uavgeo::campaign_io {
 
@@ -38,42 +38,24 @@ void refuse(const std::filesystem::path& path, const std::string& what) {
   throw std::runtime_error(path.string() + ": " + what);
 }
 
-std::string number_text(double value) {
-  std::array<char, 32> text{};
-  std::snprintf(text.data(), text.size(), "%.10g", value);
-  return text.data();
-}
+std::string number_text(double value) { return text::significant(value, 10); }
 
-namespace {
-
-// Appended piece by piece: gcc 12 misreports `"..." + std::string` (-Wrestrict).
-template <typename T, typename Text>
-std::string joined(std::span<const T> values, Text text) {
-  std::string out;
-  for (const T& value : values) {
-    if (!out.empty()) out += ", ";
-    out += text(value);
-  }
+std::string point_text(std::initializer_list<double> coordinates) {
+  std::string out = "(";
+  out += text::join(coordinates, ", ", number_text);
+  out += ")";
   return out;
 }
 
-}  // namespace
-
-std::string point_text(std::initializer_list<double> coordinates) {
-  std::string text = "(";
-  text += joined(std::span(coordinates.begin(), coordinates.size()), number_text);
-  text += ")";
-  return text;
-}
-
 std::string list_text(const std::vector<std::string>& items) {
-  std::string text = "[";
-  for (const std::string& item : items) text += (text.size() > 1 ? ", " : "") + item;
-  return text + "]";
+  std::string out = "[";
+  out += text::join(items);
+  out += "]";
+  return out;
 }
 
 std::string list_text(std::span<const hsize_t> values) {
-  return joined(values, [](hsize_t value) { return std::to_string(value); });
+  return text::join(values, ", ", [](hsize_t value) { return std::to_string(value); });
 }
 
 std::string shape_text(std::span<const hsize_t> dims) {
@@ -81,10 +63,6 @@ std::string shape_text(std::span<const hsize_t> dims) {
   text += list_text(dims);
   text += "]";
   return text;
-}
-
-std::string count_text(std::size_t count, const char* noun) {
-  return std::to_string(count) + " " + noun + (count == 1 ? "" : "s");
 }
 
 std::vector<hsize_t> element_index(std::span<const hsize_t> row_dims, std::int64_t trial, hsize_t offset) {

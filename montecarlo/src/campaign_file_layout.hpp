@@ -129,7 +129,6 @@ std::string point_text(std::initializer_list<double> coordinates);  // "(x, y)"
 std::string list_text(const std::vector<std::string>& items);       // "[a, b]"
 std::string list_text(std::span<const hsize_t> values);             // "1, 2"
 std::string shape_text(std::span<const hsize_t> dims);              // "[1, 2]"
-std::string count_text(std::size_t count, const char* noun);        // "1 trial", "2 trials"
 
 // The index in a per-trial dataset of element `offset` of trial `trial`'s
 // row (shaped `row_dims`, row-major).

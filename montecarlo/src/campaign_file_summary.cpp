@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "uavgeo/core/text.hpp"
+
 #include "campaign_file_impl.hpp"
 
 namespace uavgeo {
@@ -107,7 +109,7 @@ std::optional<EpochStatistics> CampaignFile::Impl::read_statistics() const {
       for (std::size_t k = 0; k < counts.size(); ++k) {
         if (counts[k] < 0 || counts[k] > header.trials) {
           refuse(path, summary_path(name) + "[" + std::to_string(k) + "] = " + std::to_string(counts[k]) +
-                           ", but the file has " + count_text(static_cast<std::size_t>(header.trials), "trial"));
+                           ", but the file has " + text::counted(static_cast<std::size_t>(header.trials), "trial"));
         }
       }
     }

@@ -11,6 +11,7 @@
 #include <variant>
 
 #include "uavgeo/core/mission.hpp"
+#include "uavgeo/core/text.hpp"
 #include "uavgeo/montecarlo/campaign_file.hpp"
 #include "uavgeo/montecarlo/campaign_lock.hpp"
 #include "uavgeo/montecarlo/campaign_statistics.hpp"
@@ -236,8 +237,7 @@ CampaignResult merge_shards(const MergeOptions& options) {
     return outcome(CampaignStatus::runtime_failure, std::string("merging into ") + partial.string() +
                                                         " failed (" + e.what() + "); nothing was kept");
   }
-  progress.finish("merge", ", " + std::to_string(shards.size()) + " shard" + (shards.size() == 1 ? "" : "s") +
-                               " into " + options.output.string());
+  progress.finish("merge", ", " + text::counted(shards.size(), "shard") + " into " + options.output.string());
   result.status = CampaignStatus::completed;
   result.trials_done = header.trials;
   result.trials_run = header.trials;

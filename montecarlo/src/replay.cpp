@@ -8,6 +8,7 @@
 
 #include "uavgeo/config/config_yaml.hpp"
 #include "uavgeo/core/random.hpp"
+#include "uavgeo/core/text.hpp"
 #include "uavgeo/montecarlo/trial_worker.hpp"
 
 namespace uavgeo {
@@ -21,24 +22,20 @@ namespace {
 constexpr std::array<std::string_view, 3> kReestimationInputs{"/trials/uav_positions", "/trials/measurements",
                                                               "/trials/projected"};
 
-std::string trial_count_text(std::int64_t trials) {
-  return std::to_string(trials) + (trials == 1 ? " trial" : " trials");
-}
-
 void check_replayable(const CampaignFile& file, const ReplayOptions& options) {
   const CampaignHeader& header = file.header();
   const std::string name = file.path().string();
   const std::int64_t n = options.trial;
   if (n < 0 || n >= header.trials) {
     throw std::runtime_error(name + " has no trial " + std::to_string(n) + ": it holds " +
-                             trial_count_text(header.trials) + ", 0 to " + std::to_string(header.trials - 1));
+                             text::counted(header.trials, "trial") + ", 0 to " + std::to_string(header.trials - 1));
   }
   const std::vector<std::uint8_t> completed = file.completed();
   if (completed[static_cast<std::size_t>(n)] == 0) {
     const auto done = std::count(completed.begin(), completed.end(), std::uint8_t{1});
     throw std::runtime_error(name + ": trial " + std::to_string(n) + " is not completed (/trials/completed[" +
                              std::to_string(n) + "] = 0; " + std::to_string(done) + " of " +
-                             trial_count_text(header.trials) + " are): resume the campaign to run it");
+                             text::counted(header.trials, "trial") + " are): resume the campaign to run it");
   }
   if (options.mode == ReplayMode::re_estimate && header.store != StoreMode::full) {
     throw std::runtime_error(name + " was stored with --store " + std::string(to_string(header.store)) +
@@ -52,15 +49,6 @@ void check_replayable(const CampaignFile& file, const ReplayOptions& options) {
                              " was the first of SPEC §15's): --re-estimate re-estimates from its stored "
                              "measurements");
   }
-}
-
-std::string joined(const std::vector<std::string>& items) {
-  std::string text;
-  for (const std::string& item : items) {
-    if (!text.empty()) text += ", ";
-    text += item;
-  }
-  return text;
 }
 
 std::string index_text(const std::vector<std::uint64_t>& index) {
@@ -115,10 +103,10 @@ void print_replay_report(const CampaignFile& file, const ReplayOptions& options,
   if (const std::optional<TrialDifference>& first = result.comparison.first) {
     out << "  first difference: " << first->dataset << index_text(first->index) << " (" << first->element
         << "): stored " << first->a_value << ", replayed " << first->b_value << '\n';
-    out << "  datasets that differ: " << joined(result.comparison.differing) << '\n';
+    out << "  datasets that differ: " << text::join(result.comparison.differing) << '\n';
   }
-  out << "  compared: " << joined(result.compared) << '\n';
-  if (!result.taken.empty()) out << "  taken from the file: " << joined(result.taken) << '\n';
+  out << "  compared: " << text::join(result.compared) << '\n';
+  if (!result.taken.empty()) out << "  taken from the file: " << text::join(result.taken) << '\n';
   if (!result.equal() && (header.version != UAVGEO_VERSION || header.git_revision != UAVGEO_GIT_REVISION)) {
     out << "  the file was written by uavgeo " << header.version << " (git " << header.git_revision
         << "), this is uavgeo " << UAVGEO_VERSION << " (git " << UAVGEO_GIT_REVISION << ")\n";
