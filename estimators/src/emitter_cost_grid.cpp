@@ -11,10 +11,6 @@
 
 namespace uavgeo {
 
-namespace {
-constexpr double kInfinity = std::numeric_limits<double>::infinity();
-}  // namespace
-
 
 void EmitterCost::set_batch(std::span<const Vec2> points, int max_epochs) {
   assert(epochs_ > 0 && max_epochs >= 1 && summarized_epochs_ == 0);
@@ -52,7 +48,9 @@ void EmitterCost::set_batch(std::span<const Vec2> points, int max_epochs) {
         bearings += padded;
       }
       for (std::size_t g = 0; g < padded; ++g)
-        if (batch_x_[g] == uav.x() && batch_y_[g] == uav.y()) batch_blocked_[g] = kInfinity;
+        if (batch_x_[g] == uav.x() && batch_y_[g] == uav.y()) {
+          batch_blocked_[g] = std::numeric_limits<double>::infinity();
+        }
     }
     const auto epoch = static_cast<std::size_t>(batch_epochs_[s]);
     for (std::size_t k = 0; k < groups_.size(); ++k) {

@@ -19,10 +19,6 @@
 
 namespace uavgeo {
 
-namespace {
-constexpr double kInfinity = std::numeric_limits<double>::infinity();
-}  // namespace
-
 // Each epoch's linearized residuals r + J(p − q) about its own point q give
 // ‖r‖² + 2(Jᵀr)ᵀ(p − q) + (p − q)ᵀJᵀJ(p − q); re-expanded about the anchor
 // (p − q = Δ + δ, δ = anchor − q) they add up to one quadratic in Δ. The
@@ -350,7 +346,9 @@ bool EmitterCost::accumulate_sums(const Vec2& emitter, int first_epoch, int end_
 
 double EmitterCost::cost(const Vec2& emitter) {
   LaneSums sums;
-  if (!accumulate_sums<false>(emitter, summarized_epochs_, epochs_, sums)) return kInfinity;
+  if (!accumulate_sums<false>(emitter, summarized_epochs_, epochs_, sums)) {
+    return std::numeric_limits<double>::infinity();
+  }
   double squared_norm = sums.total().squared_norm;
   if (summarized_epochs_ > 0) {
     NormalEquations summary;
