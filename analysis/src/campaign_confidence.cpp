@@ -140,6 +140,8 @@ std::vector<PhaseConfidence> phase_confidence(const CampaignFile& file, std::int
         if (t.statuses[at] < 0) continue;
         const auto status = static_cast<std::size_t>(t.statuses[at]);
         ++out.statuses.solves[status];
+        if (status == static_cast<std::size_t>(EstimatorStatus::solver_failure) && t.terminations[at] >= 0)
+          ++out.statuses.failure_terminations[static_cast<std::size_t>(t.terminations[at])];
         if (status != 0 && has_estimate) ++out.statuses.carried_forward;
         if (!has_estimate) continue;
         const double error = (t.estimates[at] - phase.emitter).squaredNorm();

@@ -83,6 +83,7 @@ std::string solve_counts(const StatusCounts& statuses) {
     if (count == 0 && status != EstimatorStatus::converged) continue;
     if (!text.empty()) text += ", ";
     text += std::string(to_string(status)) + " " + std::to_string(count);
+    if (status == EstimatorStatus::solver_failure) text += termination_breakdown(statuses.failure_terminations);
   }
   return text + "; " + std::to_string(statuses.carried_forward) + " failed solves kept the previous estimate";
 }

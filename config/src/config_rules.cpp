@@ -187,8 +187,9 @@ void warn_suspicious(Reader& reader, const MissionConfig& config) {
            "lies outside the search region [" + brief(region.xmin) + ", " + brief(region.xmax) + "] x [" +
                brief(region.ymin) + ", " + brief(region.ymax) + "]" +
                (config.estimator.search_region ? "" : " (the default 400 km box about the UAVs' starts)") +
-               ": the estimator searches only inside it, so its solves for this emitter fail and the trials get no "
-               "estimate of it; make estimator.search_region hold the emitter");
+               ": the estimator searches only inside it, so its solves for this emitter fail (no fixed point inside "
+               "it, or the cost's minimum on its edge) or give an estimate by its edge; make estimator.search_region "
+               "hold the emitter");
     }
   }
   warn_collinear(reader, config);

@@ -139,6 +139,7 @@ void MissionRunner::estimate_epoch(int epoch, std::span<const Vec2> positions, s
   const EstimateResult result =
       estimator_.add_epoch(positions, velocities, EpochMeasurementsView(measured, uavs, sensors.num_slots()));
   record.estimator_status[k] = static_cast<std::int8_t>(result.status);
+  record.estimator_termination[k] = static_cast<std::int8_t>(result.termination);
   record.estimator_iterations[k] = result.iterations;
   // A failed epoch keeps the previous estimate (SPEC §5); the status records it.
   if (has_estimate(result.status)) phase.estimate = result.estimate;

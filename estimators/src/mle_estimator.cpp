@@ -25,21 +25,21 @@ constexpr double kCostRoundoff = 1e-13;
 // below this are no evidence of a better minimum, even where the cost is ~0.
 constexpr double kCostResolution = 1e-12;
 
-EstimatorStatus status_of(MleTermination termination) {
+EstimatorStatus status_of(EstimatorTermination termination) {
   switch (termination) {
-    case MleTermination::converged:
+    case EstimatorTermination::converged:
       return EstimatorStatus::converged;
-    case MleTermination::max_reweighting_passes:
+    case EstimatorTermination::max_reweighting_passes:
       return EstimatorStatus::not_converged;
-    case MleTermination::singular_information:
+    case EstimatorTermination::singular_information:
       return EstimatorStatus::singular_geometry;
-    case MleTermination::minimum_on_region_edge:
-    case MleTermination::no_fixed_point_in_region:
-    case MleTermination::no_global_minimizer:
+    case EstimatorTermination::minimum_on_region_edge:
+    case EstimatorTermination::no_fixed_point_in_region:
+    case EstimatorTermination::no_global_minimizer:
       return EstimatorStatus::solver_failure;
-    case MleTermination::insufficient_data:
+    case EstimatorTermination::insufficient_data:
       return EstimatorStatus::insufficient_data;
-    case MleTermination::invalid_input:
+    case EstimatorTermination::invalid_input:
       break;
   }
   return EstimatorStatus::invalid_input;
@@ -373,7 +373,7 @@ MleEstimator::Search::FixedPoint MleEstimator::Search::global_search() {
   polish(seeds_);
 
   FixedPoint beaten_by_itself;  // invalid until one is
-  MleTermination failure = MleTermination::no_fixed_point_in_region;
+  EstimatorTermination failure = EstimatorTermination::no_fixed_point_in_region;
   for (int round = 0; round < options_.max_global_rounds; ++round) {
     Vec2 start;
     if (!candidates_.empty()) {
@@ -392,7 +392,7 @@ MleEstimator::Search::FixedPoint MleEstimator::Search::global_search() {
     ++summary_.global_rounds;
     if (!fixed_point.solution.valid) continue;
     beaten_by_itself = FixedPoint{};  // only the last fixed point may stand so
-    failure = MleTermination::minimum_on_region_edge;
+    failure = EstimatorTermination::minimum_on_region_edge;
     seeds_.clear();
     grid_seeds();
     for (const Solution& candidate : candidates_) seeds_.push_back(candidate.estimate);
@@ -409,7 +409,7 @@ MleEstimator::Search::FixedPoint MleEstimator::Search::global_search() {
         accepted.ambiguous = ambiguous(accepted);
         return accepted;
       }
-      if (!grid_beats) failure = MleTermination::no_global_minimizer;
+      if (!grid_beats) failure = EstimatorTermination::no_global_minimizer;
       const Vec2& own = fixed_point.solution.estimate;
       const double resolution = options_.reweighting_tolerance * cost_.mean_range(own);
       if (!grid_beats && std::ranges::none_of(candidates_, [&](const Solution& c) {
@@ -441,12 +441,12 @@ EstimateResult MleEstimator::Search::finish(const FixedPoint& fixed_point) {
   const Solution& solution = fixed_point.solution;
   if (!solution.valid) {
     well_conditioned_ = false;
-    summary_.on_region_edge = fixed_point.failure == MleTermination::minimum_on_region_edge;
+    summary_.on_region_edge = fixed_point.failure == EstimatorTermination::minimum_on_region_edge;
     return end_epoch(fixed_point.failure);
   }
   if (is_singular_fim(solution.normal.jtj)) {
     well_conditioned_ = false;
-    EstimateResult result = end_epoch(MleTermination::singular_information);
+    EstimateResult result = end_epoch(EstimatorTermination::singular_information);
     result.final_cost = solution.cost;
     return result;
   }
@@ -461,17 +461,18 @@ EstimateResult MleEstimator::Search::finish(const FixedPoint& fixed_point) {
   has_estimate_ = true;
   estimate_ = estimate;
   EstimateResult result =
-      end_epoch(fixed_point.converged ? MleTermination::converged : MleTermination::max_reweighting_passes);
+      end_epoch(fixed_point.converged ? EstimatorTermination::converged : EstimatorTermination::max_reweighting_passes);
   result.estimate = estimate;
   result.final_cost = solution.cost;
   return result;
 }
 
-EstimateResult MleEstimator::Search::end_epoch(MleTermination termination) {
+EstimateResult MleEstimator::Search::end_epoch(EstimatorTermination termination) {
   summary_.termination = termination;
   summary_.residuals = cost_.num_residuals();
   summary_.summarized_epochs = cost_.summarized_epochs();
-  return EstimateResult{.status = status_of(termination), .iterations = summary_.solver_iterations};
+  return EstimateResult{
+      .status = status_of(termination), .termination = termination, .iterations = summary_.solver_iterations};
 }
 
 bool MleEstimator::Search::near_summary_anchor(const Vec2& point, double deviation) const {
@@ -516,10 +517,10 @@ EstimateResult MleEstimator::Search::add_epoch(std::span<const Vec2> uav_positio
                                                std::span<const Vec2> uav_velocities,
                                                const EpochMeasurementsView& measurements) {
   summary_ = MleSummary{};
-  if (!valid_input(uav_positions, uav_velocities, measurements)) return end_epoch(MleTermination::invalid_input);
+  if (!valid_input(uav_positions, uav_velocities, measurements)) return end_epoch(EstimatorTermination::invalid_input);
   cost_.add_epoch(uav_positions, setup_.sensors.needs_velocities() ? uav_velocities : std::span<const Vec2>{}, measurements);
   // Two scalar measurements are the least that can fix a 2-D position.
-  if (cost_.num_residuals() < 2) return end_epoch(MleTermination::insufficient_data);
+  if (cost_.num_residuals() < 2) return end_epoch(EstimatorTermination::insufficient_data);
 
   if (has_estimate_ && well_conditioned_) {
     summary_.warm_start = true;

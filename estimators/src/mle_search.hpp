@@ -38,7 +38,7 @@ class MleEstimator::Search {
     // is then not well conditioned, whatever its CRLB.
     bool ambiguous = false;
     // Why there is none when !solution.valid.
-    MleTermination failure = MleTermination::no_fixed_point_in_region;
+    EstimatorTermination failure = EstimatorTermination::no_fixed_point_in_region;
   };
 
   bool valid_input(std::span<const Vec2> uav_positions, std::span<const Vec2> uav_velocities,
@@ -67,7 +67,7 @@ class MleEstimator::Search {
   void grid_seeds();
   EstimateResult finish(const FixedPoint& fixed_point);
   // Records why the epoch ended and what it left, for its result and summary_.
-  EstimateResult end_epoch(MleTermination termination);
+  EstimateResult end_epoch(EstimatorTermination termination);
   // Incremental mode's warm start: reweight() from p̂(k−1) with the epochs
   // older than the exact window summarized, ending near the summary's anchor.
   FixedPoint incremental_reweight();

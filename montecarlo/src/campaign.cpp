@@ -615,7 +615,8 @@ CampaignResult finish_on_root(const CampaignOptions& options, CampaignFile& file
       if (const std::optional<EpochStatistics> statistics = shard ? std::nullopt : file.statistics();
           statistics && std::ranges::all_of(statistics->trials_with_estimate, [](std::int64_t n) { return n == 0; })) {
         result.message =
-            "warning: every solve failed, so no trial has an estimate at any epoch and the file holds no error "
+            "warning: every solve failed" + termination_breakdown(count_terminations(file)) +
+            ", so no trial has an estimate at any epoch and the file holds no error "
             "statistics; make estimator.search_region hold every emitter (uavgeo validate warns when one lies "
             "outside it) and check that the UAVs' sensors can localize them";
       }

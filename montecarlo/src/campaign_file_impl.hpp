@@ -69,6 +69,10 @@ struct CampaignFile::Impl {
   void finish_mission_metrics(std::int64_t trial, TrialRecord& record) const;
   // Rows [first, first + count) of a [N,K,2,2] dataset, [count·K] matrices.
   void read_matrices(TrialFieldId dataset, std::int64_t first, std::int64_t count, std::vector<Mat2>& out) const;
+  // Rows first … first + count − 1 of an int8 code dataset, each checked
+  // against `valid`; a dataset newer than the file reads as -1, not run.
+  void read_codes(TrialFieldId dataset, std::int64_t first, std::int64_t count, std::vector<std::int8_t>& out,
+                  bool (*valid)(std::int8_t), const std::string& rule) const;
   void write_statistics(const EpochStatistics& statistics);
   std::optional<EpochStatistics> read_statistics() const;
 };

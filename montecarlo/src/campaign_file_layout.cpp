@@ -97,18 +97,34 @@ std::vector<hsize_t> element_index(std::span<const hsize_t> row_dims, std::int64
   return index;
 }
 
+namespace {
+
+// -1 (trial not run) or a code of `values`, which follow their codes from 0.
+template <typename Enum, std::size_t kCount>
+bool is_code_of(const std::array<Enum, kCount>& values, std::int8_t code) {
+  return code == -1 || std::ranges::any_of(values, [code](Enum value) { return static_cast<std::int8_t>(value) == code; });
+}
+template <typename Enum, std::size_t kCount>
+std::string code_rule(std::string_view what, const std::array<Enum, kCount>& values) {
+  return std::string(what) + " is -1 (trial not run) or one of the codes its attributes document, 0 to " +
+         std::to_string(static_cast<int>(values.back()));
+}
+
+}  // namespace
+
 const std::string& status_rule() {
-  static const std::string rule =
-      "an estimator status is -1 (trial not run) or one of the codes its attributes document, 0 to " +
-      std::to_string(static_cast<int>(kEstimatorStatuses.back()));
+  static const std::string rule = code_rule("an estimator status", kEstimatorStatuses);
   return rule;
 }
 
-bool is_status_code(std::int8_t code) {
-  return code == -1 || std::ranges::any_of(kEstimatorStatuses, [code](EstimatorStatus status) {
-           return static_cast<std::int8_t>(status) == code;
-         });
+bool is_status_code(std::int8_t code) { return is_code_of(kEstimatorStatuses, code); }
+
+const std::string& termination_rule() {
+  static const std::string rule = code_rule("an estimator termination", kEstimatorTerminations);
+  return rule;
 }
+
+bool is_termination_code(std::int8_t code) { return is_code_of(kEstimatorTerminations, code); }
 
 }  // namespace uavgeo::campaign_io
 

@@ -150,5 +150,8 @@ void check_row(const std::filesystem::path& path, const TrialDatasetSpec& spec, 
 // The rule of /trials/estimator_status, and whether a code keeps it.
 const std::string& status_rule();
 bool is_status_code(std::int8_t code);
+// The same for /trials/estimator_termination.
+const std::string& termination_rule();
+bool is_termination_code(std::int8_t code);
 
 }  // namespace uavgeo::campaign_io

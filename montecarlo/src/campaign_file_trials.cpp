@@ -41,6 +41,27 @@ void write_planner_flag_attributes(const h5::Handle& projected) {
   h5::write_attribute(projected, "flags", description);
 }
 
+// Every code with its meaning (SPEC §11: values documented in the file),
+// in words and as CF's flag_values and flag_meanings.
+template <typename Enum, std::size_t kCount>
+void write_code_attributes(const h5::Handle& dataset, const EnumNames<Enum, kCount>& names) {
+  std::string codes;
+  std::vector<std::int8_t> flag_values{-1};
+  std::string flag_meanings = "not_run";
+  for (const EnumName<Enum>& entry : names) {
+    const std::string name(entry.name);
+    const auto code = static_cast<std::int8_t>(entry.value);
+    h5::write_scalar_attribute<std::int8_t>(dataset, name.c_str(), code);
+    codes += std::to_string(code) + " " + name + ": " + std::string(entry.meaning) + "\n";
+    flag_values.push_back(code);
+    flag_meanings += " " + name;
+  }
+  codes += "-1 (fill value): trial not run yet\n";
+  h5::write_attribute(dataset, "codes", codes);
+  h5::write_array_attribute<std::int8_t>(dataset, "flag_values", flag_values);
+  h5::write_attribute(dataset, "flag_meanings", flag_meanings);
+}
+
 }  // namespace
 
 struct TrialEncoder::Impl {
@@ -97,23 +118,8 @@ void CampaignFile::Impl::create_trial_datasets() {
     h5::write_string_list_attribute(datasets[kMeasurements], "slots", slot_names(header.slots));
     h5::write_string_list_attribute(datasets[kMeasurements], "slot_units", slot_units(header.slots));
   }
-  std::string codes;
-  // Every status with its meaning (SPEC §11: values documented in the file),
-  // in words and as CF's flag_values and flag_meanings.
-  std::vector<std::int8_t> flag_values{-1};
-  std::string flag_meanings = "not_run";
-  for (const EnumName<EstimatorStatus>& status : kEstimatorStatusNames) {
-    const std::string name(status.name);
-    const auto code = static_cast<std::int8_t>(status.value);
-    h5::write_scalar_attribute<std::int8_t>(datasets[kEstimatorStatus], name.c_str(), code);
-    codes += std::to_string(code) + " " + name + ": " + std::string(status.meaning) + "\n";
-    flag_values.push_back(code);
-    flag_meanings += " " + name;
-  }
-  codes += "-1 (fill value): trial not run yet\n";
-  h5::write_attribute(datasets[kEstimatorStatus], "codes", codes);
-  h5::write_array_attribute<std::int8_t>(datasets[kEstimatorStatus], "flag_values", flag_values);
-  h5::write_attribute(datasets[kEstimatorStatus], "flag_meanings", flag_meanings);
+  write_code_attributes(datasets[kEstimatorStatus], kEstimatorStatusNames);
+  write_code_attributes(datasets[kEstimatorTermination], kEstimatorTerminationNames);
   if (full()) write_planner_flag_attributes(datasets[kProjected]);
   // One byte per trial: contiguous, so that checking progress reads one block,
   // and written out now, so that marking trials later rewrites bytes in place
@@ -246,6 +252,7 @@ void CampaignFile::read_trial(std::int64_t trial, TrialRecord& record) const {
               std::span(values), valid, rule);
   };
   check(kEstimatorStatus, record.estimator_status, is_status_code, status_rule());
+  check(kEstimatorTermination, record.estimator_termination, is_termination_code, termination_rule());
   check(kEstimatorIterations, record.estimator_iterations, [](std::int32_t n) { return n >= 0; },
         "an iteration count is >= 0");
   // Formats 1–3 stored eq. (17)'s flag alone, which is bit 1 of format 4's.
@@ -299,17 +306,27 @@ void CampaignFile::read_estimates(std::int64_t first, std::int64_t count, std::v
   read_trial_rows<double>(impl_->path, impl_->datasets[kEstimate], first, count, as_doubles(estimates));
 }
 
-void CampaignFile::read_statuses(std::int64_t first, std::int64_t count, std::vector<std::int8_t>& statuses) const {
-  const Impl& f = *impl_;
-  const auto epochs = static_cast<std::size_t>(f.epochs());
-  statuses.resize(static_cast<std::size_t>(count) * epochs);
-  read_trial_rows<std::int8_t>(f.path, f.datasets[kEstimatorStatus], first, count, std::span<std::int8_t>(statuses));
-  const std::vector<hsize_t> row_dims{to_hsize(f.epochs())};
+void CampaignFile::Impl::read_codes(TrialFieldId dataset, std::int64_t first, std::int64_t count,
+                                    std::vector<std::int8_t>& out, bool (*valid)(std::int8_t),
+                                    const std::string& rule) const {
+  const auto row = static_cast<std::size_t>(epochs());
+  out.assign(static_cast<std::size_t>(count) * row, -1);
+  if (!datasets[dataset]) return;
+  read_trial_rows<std::int8_t>(path, datasets[dataset], first, count, std::span<std::int8_t>(out));
+  const std::vector<hsize_t> row_dims{to_hsize(epochs())};
   for (std::int64_t j = 0; j < count; ++j) {
-    check_row(f.path, kTrialDatasets[kEstimatorStatus], row_dims, first + j,
-              std::span<const std::int8_t>(statuses).subspan(static_cast<std::size_t>(j) * epochs, epochs),
-              is_status_code, status_rule());
+    check_row(path, kTrialDatasets[dataset], row_dims, first + j,
+              std::span<const std::int8_t>(out).subspan(static_cast<std::size_t>(j) * row, row), valid, rule);
   }
+}
+
+void CampaignFile::read_statuses(std::int64_t first, std::int64_t count, std::vector<std::int8_t>& statuses) const {
+  impl_->read_codes(kEstimatorStatus, first, count, statuses, is_status_code, status_rule());
+}
+
+void CampaignFile::read_terminations(std::int64_t first, std::int64_t count,
+                                     std::vector<std::int8_t>& terminations) const {
+  impl_->read_codes(kEstimatorTermination, first, count, terminations, is_termination_code, termination_rule());
 }
 
 void CampaignFile::Impl::read_matrices(TrialFieldId dataset, std::int64_t first, std::int64_t count,

@@ -121,6 +121,26 @@ EpochStatistics compute_epoch_statistics(const CampaignFile& file) {
   return accumulator.result();
 }
 
+TerminationCounts count_terminations(const CampaignFile& file) {
+  TerminationCounts counts{};
+  for_each_completed_trial(file, true, [&](const CompletedTrial& t) {
+    for (const std::int8_t code : t.terminations)
+      if (code >= 0) ++counts[static_cast<std::size_t>(code)];
+  });
+  return counts;
+}
+
+std::string termination_breakdown(const TerminationCounts& counts) {
+  std::string text;
+  for (const EstimatorTermination termination : kEstimatorTerminations) {
+    const std::int64_t count = counts[static_cast<std::size_t>(termination)];
+    if (count == 0) continue;
+    text += text.empty() ? " (" : ", ";
+    text += std::string(to_string(termination)) + " " + std::to_string(count);
+  }
+  return text.empty() ? text : text + ")";
+}
+
 void for_each_completed_trial(const CampaignFile& file, bool with_statuses,
                               const std::function<void(const CompletedTrial&)>& visit) {
   const CampaignHeader& header = file.header();
@@ -130,6 +150,7 @@ void for_each_completed_trial(const CampaignFile& file, bool with_statuses,
   std::vector<Mat2> crlbs;
   std::vector<Mat2> covariances;
   std::vector<std::int8_t> statuses;
+  std::vector<std::int8_t> terminations;
   for (std::int64_t first = 0; first < header.trials; first += kTrialsPerBlock) {
     const std::int64_t count = std::min(kTrialsPerBlock, header.trials - first);
     // Rows of trials not run are fill values: a barely started campaign of
@@ -139,14 +160,20 @@ void for_each_completed_trial(const CampaignFile& file, bool with_statuses,
     file.read_estimates(first, count, estimates);
     file.read_crlbs(first, count, crlbs);
     file.read_covariances(first, count, covariances);
-    if (with_statuses) file.read_statuses(first, count, statuses);
+    if (with_statuses) {
+      file.read_statuses(first, count, statuses);
+      file.read_terminations(first, count, terminations);
+    }
     for (std::int64_t j = 0; j < count; ++j) {
       if (completed[static_cast<std::size_t>(first + j)] == 0) continue;
       const std::size_t offset = static_cast<std::size_t>(j) * epochs;
       CompletedTrial trial{first + j, std::span<const Vec2>(estimates).subspan(offset, epochs),
                            std::span<const Mat2>(crlbs).subspan(offset, epochs),
-                           std::span<const Mat2>(covariances).subspan(offset, epochs), {}};
-      if (with_statuses) trial.statuses = std::span<const std::int8_t>(statuses).subspan(offset, epochs);
+                           std::span<const Mat2>(covariances).subspan(offset, epochs), {}, {}};
+      if (with_statuses) {
+        trial.statuses = std::span<const std::int8_t>(statuses).subspan(offset, epochs);
+        trial.terminations = std::span<const std::int8_t>(terminations).subspan(offset, epochs);
+      }
       visit(trial);
     }
   }

@@ -445,7 +445,8 @@ TEST(ConfigTrialRecord, BytesAreThoseOfTheTrialRecord) {
                                  bytes(record.covariance) + bytes(record.measurements) + bytes(record.estimator_status) +
                                  bytes(record.estimator_iterations) + bytes(record.projected) +
                                  bytes(record.min_threat_clearance) + bytes(record.min_uav_separation) +
-                                 bytes(record.waypoints_to_min_range) + bytes(record.final_gaps);
+                                 bytes(record.waypoints_to_min_range) + bytes(record.final_gaps) +
+                                 bytes(record.estimator_termination);
   EXPECT_EQ(config.trial_record_bytes(), expected);
 }
 
@@ -532,8 +533,9 @@ TEST(ConfigWarnings, EmitterOutsideTheSearchRegion) {
   EXPECT_TRUE(has_single_warning(parse(kMinimal + "estimator: {search_region: [-4000, 4000, -4000, 4000]}\n"),
                                  "test.yaml", 5, 16, "emitters[0].position",
                                  "lies outside the search region [-4000, 4000] x [-4000, 4000]: the estimator "
-                                 "searches only inside it, so its solves for this emitter fail and the trials get no "
-                                 "estimate of it; make estimator.search_region hold the emitter"));
+                                 "searches only inside it, so its solves for this emitter fail (no fixed point inside "
+                                 "it, or the cost's minimum on its edge) or give an estimate by its edge; make "
+                                 "estimator.search_region hold the emitter"));
   // The default region is 400 km about the UAVs' starts.
   EXPECT_TRUE(has_single_warning(parse(std::string(kUavs) + "emitters: [{position: [300000, 5000]}]\n"), "test.yaml", 4,
                                  23, "emitters[0].position", "the default 400 km box"));

@@ -353,6 +353,7 @@ class ReferenceCost {
 inline void expect_consistent(const EstimateResult& result, const MleSummary& summary) {
   expect_well_formed(result);
   EXPECT_EQ(summary.solver_iterations, result.iterations);
+  EXPECT_EQ(result.termination, summary.termination) << "the result reports the summary's termination";
   EXPECT_EQ(has_estimate(result.status), std::isfinite(summary.relative_uncertainty)) << to_string(summary.termination);
   EXPECT_LE(summary.global_rounds, MleOptions{}.max_global_rounds);
   if (!summary.global_search) {

@@ -489,7 +489,7 @@ TEST(MleEstimator, CollinearBearingsAreSingular) {
   const EstimateResult result = estimator.add_epoch(trial.positions[0], {}, trial.view(0));
   expect_consistent(result, estimator.last_summary());
   EXPECT_EQ(result.status, EstimatorStatus::singular_geometry) << to_string(result.status);
-  EXPECT_EQ(estimator.last_summary().termination, MleTermination::singular_information);
+  EXPECT_EQ(estimator.last_summary().termination, EstimatorTermination::singular_information);
   EXPECT_FALSE(estimator.last_summary().on_region_edge);
 }
 
@@ -510,7 +510,7 @@ TEST(MleEstimator, EmitterOutsideTheRegionIsASolverFailure) {
     const MleSummary& summary = estimator.last_summary();
     expect_consistent(result, summary);
     EXPECT_EQ(result.status, EstimatorStatus::solver_failure) << to_string(result.status);
-    EXPECT_EQ(summary.termination, MleTermination::no_fixed_point_in_region) << to_string(summary.termination);
+    EXPECT_EQ(summary.termination, EstimatorTermination::no_fixed_point_in_region) << to_string(summary.termination);
     EXPECT_FALSE(summary.on_region_edge);
     EXPECT_TRUE(summary.global_search);
   }
@@ -536,7 +536,7 @@ TEST(MleEstimator, MalformedEpochIsRejectedAndLaterEpochsStillWork) {
   const std::span<const double> short_data(trial.measurements[0].data(), 4);
   EXPECT_EQ(estimator.add_epoch(trial.positions[0], {}, EpochMeasurementsView(short_data, 2, trial.slots)).status,
             EstimatorStatus::invalid_input);
-  EXPECT_EQ(estimator.last_summary().termination, MleTermination::invalid_input);
+  EXPECT_EQ(estimator.last_summary().termination, EstimatorTermination::invalid_input);
   EXPECT_EQ(estimator.last_summary().residuals, 0);
 
   EXPECT_EQ(estimator.cost().num_epochs(), 0);

@@ -38,7 +38,7 @@ TEST(MleSummary, InsufficientDataThenAGlobalSearch) {
   const EstimateResult first = estimator.add_epoch(trial.positions[0], {}, trial.view(0));
   const MleSummary& summary = estimator.last_summary();
   expect_consistent(first, summary);
-  EXPECT_EQ(summary.termination, MleTermination::insufficient_data);
+  EXPECT_EQ(summary.termination, EstimatorTermination::insufficient_data);
   EXPECT_EQ(summary.residuals, 1);
   EXPECT_FALSE(summary.global_search);
   EXPECT_EQ(summary.cost_evaluations, 0);
@@ -46,7 +46,7 @@ TEST(MleSummary, InsufficientDataThenAGlobalSearch) {
   const EstimateResult second = estimator.add_epoch(trial.positions[1], {}, trial.view(1));
   expect_consistent(second, summary);
   ASSERT_EQ(second.status, EstimatorStatus::converged);
-  EXPECT_EQ(summary.termination, MleTermination::converged);
+  EXPECT_EQ(summary.termination, EstimatorTermination::converged);
   EXPECT_EQ(summary.residuals, 2);
   EXPECT_TRUE(summary.global_search);
   EXPECT_FALSE(summary.warm_start);  // nothing to start from
@@ -74,7 +74,7 @@ TEST(MleSummary, AWellConditionedEstimateWarmStarts) {
           estimator.add_epoch(trial.positions[static_cast<std::size_t>(k)], {}, trial.view(k));
       const MleSummary& summary = estimator.last_summary();
       expect_consistent(result, summary);
-      ASSERT_EQ(summary.termination, MleTermination::converged) << "epoch " << k;
+      ASSERT_EQ(summary.termination, EstimatorTermination::converged) << "epoch " << k;
       if (k == 0) {
         EXPECT_FALSE(summary.warm_start);
       }
@@ -100,13 +100,13 @@ TEST(MleSummary, ExhaustedPassesLeaveTheLastPassEstimate) {
   const EstimateResult result = estimator.add_epoch(trial.positions[0], {}, trial.view(0));
   const MleSummary& summary = estimator.last_summary();
   expect_consistent(result, summary);
-  EXPECT_EQ(summary.termination, MleTermination::max_reweighting_passes);
+  EXPECT_EQ(summary.termination, EstimatorTermination::max_reweighting_passes);
   EXPECT_EQ(result.status, EstimatorStatus::not_converged);
   EXPECT_EQ(summary.reweighting_passes, 1);
   // With every pass it needs, the same data reach a fixed point.
   MleEstimator patient(setup);
   patient.add_epoch(trial.positions[0], {}, trial.view(0));
-  EXPECT_EQ(patient.last_summary().termination, MleTermination::converged);
+  EXPECT_EQ(patient.last_summary().termination, EstimatorTermination::converged);
   EXPECT_GT(patient.last_summary().reweighting_passes, 1);
 }
 
@@ -130,7 +130,7 @@ TEST(MleSummary, AMinimumOnTheRegionsEdgeIsToldFromNoFixedPoint) {
   const MleSummary& summary = estimator.last_summary();
   expect_consistent(result, summary);
   EXPECT_EQ(result.status, EstimatorStatus::solver_failure);
-  ASSERT_EQ(summary.termination, MleTermination::minimum_on_region_edge) << to_string(summary.termination);
+  ASSERT_EQ(summary.termination, EstimatorTermination::minimum_on_region_edge) << to_string(summary.termination);
   EXPECT_TRUE(summary.on_region_edge);
   EXPECT_GE(summary.global_rounds, 1);
 
@@ -168,7 +168,7 @@ TEST(MleSummary, AnEstimateWithinItsDeviationOfTheEdgeLiesOnIt) {
     const EstimateResult result = estimator.add_epoch(trial.positions[0], {}, trial.view(0));
     const MleSummary& summary = estimator.last_summary();
     expect_consistent(result, summary);
-    ASSERT_EQ(summary.termination, MleTermination::converged) << "margin " << margin;
+    ASSERT_EQ(summary.termination, EstimatorTermination::converged) << "margin " << margin;
     EXPECT_LT((result.estimate - trial.emitter).norm(), 1e-3);
     EXPECT_EQ(summary.on_region_edge, margin < deviation) << "margin " << margin << " m, deviation " << deviation;
   }
@@ -210,17 +210,20 @@ TEST(MleSummary, AMissionWhoseEmittersLieOutsideTheRegionHasNoFixedPointInsideIt
   ASSERT_EQ(estimator.summaries.size(), 40u);
   for (std::size_t k = 0; k < estimator.summaries.size(); ++k) {
     const MleSummary& summary = estimator.summaries[k];
-    EXPECT_EQ(summary.termination, MleTermination::no_fixed_point_in_region) << "epoch " << k;
+    EXPECT_EQ(summary.termination, EstimatorTermination::no_fixed_point_in_region) << "epoch " << k;
     EXPECT_FALSE(summary.on_region_edge) << "epoch " << k;
     EXPECT_EQ(static_cast<EstimatorStatus>(record.estimator_status[k]), EstimatorStatus::solver_failure);
+    EXPECT_EQ(static_cast<EstimatorTermination>(record.estimator_termination[k]),
+              EstimatorTermination::no_fixed_point_in_region)
+        << "the record keeps the termination, epoch " << k;
     EXPECT_FALSE(record.estimates[k].allFinite()) << "epoch " << k;
   }
 }
 
 TEST(MleSummary, TerminationNamesAreDistinct) {
-  EXPECT_EQ(to_string(MleTermination::minimum_on_region_edge), "minimum_on_region_edge");
-  EXPECT_EQ(to_string(MleTermination::no_fixed_point_in_region), "no_fixed_point_in_region");
-  EXPECT_EQ(to_string(static_cast<MleTermination>(200)), "unknown");
+  EXPECT_EQ(to_string(EstimatorTermination::minimum_on_region_edge), "minimum_on_region_edge");
+  EXPECT_EQ(to_string(EstimatorTermination::no_fixed_point_in_region), "no_fixed_point_in_region");
+  EXPECT_EQ(to_string(static_cast<EstimatorTermination>(100)), "unknown");
 }
 
 }  // namespace

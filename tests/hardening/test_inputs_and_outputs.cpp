@@ -208,7 +208,10 @@ TEST_F(InputsAndOutputsTest, ASetValueWithALineBreakIsRefusedBeforeAnythingIsWri
 // A campaign in which every solve fails says so at the end, and why.
 
 TEST_F(InputsAndOutputsTest, ACampaignWhoseEverySolveFailsEndsWithAWarningSayingWhatToChange) {
-  const std::string no_estimate = "warning: every solve failed, so no trial has an estimate at any epoch";
+  const std::string every_solve_failed = "warning: every solve failed";
+  // 3 trials of 2 phases of 20 epochs: every solve ends with no fixed point inside the box.
+  const std::string no_estimate =
+      every_solve_failed + " (no_fixed_point_in_region 120), so no trial has an estimate at any epoch";
   const fs::path out = root_ / "nowhere.h5";
   // A 10 m box 100 km from both emitters.
   const ProcessResult result = run(testing::short_campaign_command(
@@ -221,9 +224,16 @@ TEST_F(InputsAndOutputsTest, ACampaignWhoseEverySolveFailsEndsWithAWarningSaying
   EXPECT_NE(result.err.find("uavgeo campaign: " + no_estimate), std::string::npos) << result.err;
   EXPECT_NE(result.err.find("make estimator.search_region hold every emitter"), std::string::npos) << result.err;
   EXPECT_TRUE(fs::exists(out));
+  // The summary tells that solver_failure apart from the minimum on the box's edge, phase by phase.
+  const ProcessResult summary = run({UAVGEO_EXECUTABLE, "summary", out.string()});
+  EXPECT_EQ(summary.exit_code, 0) << summary.err;
+  const std::string phase_solves = "solves converged 0, solver_failure 60 (no_fixed_point_in_region 60); ";
+  const std::size_t first = summary.out.find(phase_solves);
+  EXPECT_NE(first, std::string::npos) << summary.out;
+  EXPECT_NE(summary.out.find(phase_solves, first + 1), std::string::npos) << summary.out;
   const ProcessResult good = run(testing::short_campaign_command(root_ / "good.h5", 3, "5", 1));
   EXPECT_EQ(good.exit_code, 0) << good.err;
-  EXPECT_EQ(good.err.find(no_estimate), std::string::npos) << good.err;
+  EXPECT_EQ(good.err.find(every_solve_failed), std::string::npos) << good.err;
 }
 
 // ---------------------------------------------------------------------------

@@ -5,6 +5,7 @@
 // phase, and statuses of every kind.
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -77,6 +78,22 @@ inline void fill_synthetic_trial(const MissionConfig& config, const TrialNoise& 
     const auto e = static_cast<std::size_t>(k);
     const double scale = 0.8 + 0.4 * rng.uniform();
     record.covariance[e] = record.estimates[e].allFinite() ? Mat2(scale * record.crlb[e]) : Mat2::Constant(nan);
+  }
+  // Drawn last for the same reason: the termination each status comes of,
+  // a solver_failure's one of its three ways.
+  for (int k = 0; k < epochs; ++k) {
+    const auto e = static_cast<std::size_t>(k);
+    using enum EstimatorTermination;
+    constexpr std::array<EstimatorTermination, 3> kFailures{minimum_on_region_edge, no_fixed_point_in_region,
+                                                            no_global_minimizer};
+    constexpr std::array<EstimatorTermination, 5> kOfStatus{converged, insufficient_data, singular_information,
+                                                            no_fixed_point_in_region, max_reweighting_passes};
+    const auto status = static_cast<std::size_t>(record.estimator_status[e]);
+    const EstimatorTermination termination =
+        status == static_cast<std::size_t>(EstimatorStatus::solver_failure)
+            ? kFailures[static_cast<std::size_t>(3 * rng.uniform())]
+            : kOfStatus[status];
+    record.estimator_termination[e] = static_cast<std::int8_t>(termination);
   }
   record_mission_metrics(MissionGeometry::from_config(config), record);
 }

@@ -116,6 +116,7 @@ TEST_F(CampaignFileTest, EveryDatasetRoundTrips) {
   for (const Mat2& covariance : missing.covariance) EXPECT_TRUE(covariance.array().isNaN().all());
   for (const Vec2& position : missing.uav_positions) EXPECT_TRUE(position.array().isNaN().all());
   for (std::int8_t status : missing.estimator_status) EXPECT_EQ(status, -1);
+  for (std::int8_t termination : missing.estimator_termination) EXPECT_EQ(termination, -1);
   EXPECT_FALSE(in.statistics().has_value());
 }
 
@@ -192,6 +193,32 @@ TEST_F(CampaignFileTest, EstimatorStatusCodesAreDocumentedInTheFile) {
   H5Fclose(h5file);
 }
 
+// Every termination code by name, as its status's are, in both store modes.
+TEST_F(CampaignFileTest, EstimatorTerminationCodesAreDocumentedInTheFile) {
+  for (const StoreMode store : {StoreMode::full, StoreMode::summary}) {
+    SCOPED_TRACE(to_string(store));
+    CampaignFile::create(file("t.h5"), CampaignHeader::from_config(config_, 1, 1, store), true).close();
+    const hid_t h5file = H5Fopen(file("t.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    const hid_t dataset = H5Dopen2(h5file, "/trials/estimator_termination", H5P_DEFAULT);
+    ASSERT_GE(dataset, 0);
+    for (const EstimatorTermination termination : kEstimatorTerminations) {
+      const std::string name(to_string(termination));
+      SCOPED_TRACE(name);
+      const hid_t attribute = H5Aopen(dataset, name.c_str(), H5P_DEFAULT);
+      ASSERT_GE(attribute, 0);
+      std::int8_t code = -1;
+      H5Aread(attribute, H5T_NATIVE_INT8, &code);
+      H5Aclose(attribute);
+      EXPECT_EQ(code, static_cast<std::int8_t>(termination));
+    }
+    const hid_t codes = H5Aopen(dataset, "codes", H5P_DEFAULT);
+    EXPECT_GE(codes, 0);
+    H5Aclose(codes);
+    H5Dclose(dataset);
+    H5Fclose(h5file);
+  }
+}
+
 TEST_F(CampaignFileTest, SummaryStoreDropsTrajectoriesAndMeasurements) {
   const CampaignHeader header = CampaignHeader::from_config(config_, 3, 2, StoreMode::summary);
   {
@@ -215,6 +242,7 @@ TEST_F(CampaignFileTest, SummaryStoreDropsTrajectoriesAndMeasurements) {
   EXPECT_TRUE(same_bytes(record.crlb, written.crlb));
   EXPECT_TRUE(same_bytes(record.covariance, written.covariance));
   EXPECT_EQ(record.estimator_status, written.estimator_status);
+  EXPECT_EQ(record.estimator_termination, written.estimator_termination);
   for (const Vec2& position : record.uav_positions) EXPECT_TRUE(position.array().isNaN().all());
   // The metrics are the full trial's, not recomputed from the NaN positions.
   EXPECT_TRUE(same_bytes(record.min_threat_clearance, written.min_threat_clearance));
@@ -585,6 +613,84 @@ TEST_F(CampaignFileTest, FormatVersion5FilesWithoutCovarianceAreRead) {
     ADD_FAILURE() << "a format-6 file without /trials/covariance was read";
   } catch (const std::runtime_error& error) {
     EXPECT_NE(std::string(error.what()).find("/trials/covariance"), std::string::npos) << error.what();
+  }
+}
+
+// Format 8 stored no terminations: its rows read -1 (not run), the summary
+// breaks solver_failure down by nothing, and its statuses are counted as
+// before. A file that claims format 9 without them is damaged.
+TEST_F(CampaignFileTest, FormatVersion8FilesWithoutTerminationsAreRead) {
+  // Enough trials that each phase has solver failures (a synthetic trial's
+  // first epoch of a phase fails one time in six).
+  constexpr std::int64_t kTrials = 40;
+  const CampaignHeader header = CampaignHeader::from_config(config_, 3, kTrials, StoreMode::summary);
+  const auto write = [&](const std::string& name) {
+    CampaignFile out = CampaignFile::create(file(name), header, false);
+    for (std::int64_t n = 0; n < kTrials; ++n) out.write_trial(n, synthetic_trial(n));
+    out.write_statistics(compute_epoch_statistics(out));
+    out.close();
+    return file(name);
+  };
+  const auto as_format_8 = [&](const std::string& name, std::int32_t version) {
+    write(name);
+    const hid_t h5file = H5Fopen(file(name).c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    EXPECT_EQ(datasets_added_in(9), std::vector<std::string>{"/trials/estimator_termination"});
+    for (const std::string& dataset : datasets_added_in(9))
+      EXPECT_GE(H5Ldelete(h5file, dataset.c_str(), H5P_DEFAULT), 0) << dataset;
+    H5Fclose(h5file);
+    set_format_version(file(name), version);
+    return file(name);
+  };
+  const CampaignFile current = CampaignFile::open(write("nine.h5"), false);
+  const CampaignFile old = CampaignFile::open(as_format_8("eight.h5", 8), false);
+  EXPECT_EQ(old.header().format_version, 8);
+  TrialRecord record;
+  old.read_trial(2, record);
+  EXPECT_TRUE(std::ranges::all_of(record.estimator_termination, [](std::int8_t code) { return code == -1; }));
+  EXPECT_EQ(record.estimator_status, synthetic_trial(2).estimator_status);
+  std::vector<std::int8_t> terminations;
+  old.read_terminations(0, kTrials, terminations);
+  EXPECT_EQ(terminations, std::vector<std::int8_t>(static_cast<std::size_t>(kTrials * header.num_epochs()), -1));
+  EXPECT_EQ(count_terminations(old), TerminationCounts{});
+
+  const std::vector<PhaseConfidence> old_phases = phase_confidence(old);
+  const std::vector<PhaseConfidence> phases = phase_confidence(current);
+  ASSERT_EQ(old_phases.size(), phases.size());
+  for (std::size_t p = 0; p < phases.size(); ++p) {
+    EXPECT_EQ(old_phases[p].statuses.solves, phases[p].statuses.solves);
+    EXPECT_EQ(old_phases[p].statuses.failure_terminations, TerminationCounts{});
+    const std::int64_t failures =
+        phases[p].statuses.solves[static_cast<std::size_t>(EstimatorStatus::solver_failure)];
+    ASSERT_GT(failures, 0) << "the synthetic trials have solver failures to break down";
+    std::int64_t broken_down = 0;
+    for (const std::int64_t count : phases[p].statuses.failure_terminations) broken_down += count;
+    EXPECT_EQ(broken_down, failures);
+  }
+  std::ostringstream old_report;
+  print_campaign_report(old, old_phases, old_report);
+  std::ostringstream report;
+  print_campaign_report(current, phases, report);
+  for (const PhaseConfidence& phase : phases) {
+    const std::string failures =
+        "solver_failure " + std::to_string(phase.statuses.solves[static_cast<std::size_t>(EstimatorStatus::solver_failure)]);
+    const std::size_t at = old_report.str().find(failures);
+    ASSERT_NE(at, std::string::npos) << old_report.str();
+    EXPECT_TRUE(old_report.str().compare(at + failures.size(), 2, ", ") == 0 ||
+                old_report.str().compare(at + failures.size(), 2, "; ") == 0)
+        << old_report.str();
+    const std::string breakdown = termination_breakdown(phase.statuses.failure_terminations);
+    EXPECT_FALSE(breakdown.empty());
+    EXPECT_NE(report.str().find(failures + breakdown), std::string::npos) << report.str();
+  }
+  for (const EstimatorTermination failure : {EstimatorTermination::no_fixed_point_in_region,
+                                             EstimatorTermination::minimum_on_region_edge})
+    EXPECT_EQ(old_report.str().find(to_string(failure)), std::string::npos) << old_report.str();
+
+  try {
+    CampaignFile::open(as_format_8("nine-without.h5", kCampaignFormatVersion), false);
+    ADD_FAILURE() << "a format-9 file without /trials/estimator_termination was read";
+  } catch (const std::runtime_error& error) {
+    EXPECT_NE(std::string(error.what()).find("/trials/estimator_termination"), std::string::npos) << error.what();
   }
 }
 

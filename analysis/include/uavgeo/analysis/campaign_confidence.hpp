@@ -44,6 +44,8 @@ struct WaypointEstimate {
 struct StatusCounts {
   std::array<std::int64_t, kEstimatorStatuses.size()> solves{};  // [status] over every epoch of every trial
   std::int64_t carried_forward = 0;  // solves that failed while an earlier estimate stood, and was kept
+  // The solver_failure solves by termination; all zero for a file older than format 9.
+  TerminationCounts failure_terminations{};
   // At the phase's last epoch, one per completed trial:
   std::int64_t final_converged = 0;       // its last solve converged
   std::int64_t final_carried_forward = 0;  // it failed, and an earlier estimate stands

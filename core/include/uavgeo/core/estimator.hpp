@@ -63,8 +63,59 @@ inline bool has_estimate(EstimatorStatus status) {
   return status == EstimatorStatus::converged || status == EstimatorStatus::not_converged;
 }
 
+// Why an epoch's solve ended, finer than its EstimatorStatus (after Ceres'
+// Solver::Summary::termination_type): the status says whether there is an
+// estimate, this which step of SPEC §5's search decided it, so that a
+// solver_failure tells "no fixed point inside the region" from "the minimum
+// on its edge". Stored as int8 in /trials/estimator_termination (format 9);
+// values are part of the file format: append, never renumber.
+enum class EstimatorTermination : std::int8_t {
+  converged = 0,
+  max_reweighting_passes = 1,
+  singular_information = 2,
+  minimum_on_region_edge = 3,
+  no_fixed_point_in_region = 4,
+  no_global_minimizer = 5,
+  insufficient_data = 6,
+  invalid_input = 7,
+};
+
+// Every termination in code order, with its spelling and its meaning for the
+// reader of a campaign file (the attributes of /trials/estimator_termination).
+inline constexpr EnumNames<EstimatorTermination, 8> kEstimatorTerminationNames{{
+    {EstimatorTermination::converged, "converged",
+     "the fixed point of the reweighting, the global minimizer inside the search region (status converged)"},
+    {EstimatorTermination::max_reweighting_passes, "max_reweighting_passes",
+     "passes exhausted before a fixed point; the last pass's estimate stands (status not_converged)"},
+    {EstimatorTermination::singular_information, "singular_information",
+     "the information at the fixed point is singular, e.g. collinear bearings (status singular_geometry)"},
+    {EstimatorTermination::minimum_on_region_edge, "minimum_on_region_edge",
+     "the cost inside the search region is lowest on its edge: its minimum lies beyond (status solver_failure)"},
+    {EstimatorTermination::no_fixed_point_in_region, "no_fixed_point_in_region",
+     "the reweighting from every seed left the search region, or no seed lay inside it (status solver_failure)"},
+    {EstimatorTermination::no_global_minimizer, "no_global_minimizer",
+     "each fixed point inside the search region was beaten under its own weights (status solver_failure)"},
+    {EstimatorTermination::insufficient_data, "insufficient_data",
+     "fewer than two scalar measurements so far (status insufficient_data)"},
+    {EstimatorTermination::invalid_input, "invalid_input", "a malformed epoch, ignored (status invalid_input)"},
+}};
+inline constexpr std::array kEstimatorTerminations = values_of(kEstimatorTerminationNames);
+
+constexpr bool terminations_follow_codes() {
+  for (std::size_t code = 0; code < kEstimatorTerminations.size(); ++code)
+    if (static_cast<std::size_t>(kEstimatorTerminations[code]) != code) return false;
+  return names_are_distinct(kEstimatorTerminationNames);
+}
+static_assert(terminations_follow_codes());
+
+// "unknown" for a code outside the table (a file of a newer version).
+constexpr std::string_view to_string(EstimatorTermination termination) {
+  return name_of(kEstimatorTerminationNames, termination);
+}
+
 struct EstimateResult {
   EstimatorStatus status = EstimatorStatus::insufficient_data;
+  EstimatorTermination termination = EstimatorTermination::insufficient_data;
   // Finite whenever has_estimate(status); NaN otherwise.
   Vec2 estimate = Vec2::Constant(std::numeric_limits<double>::quiet_NaN());
   int iterations = 0;  // solver iterations over all passes of this epoch

@@ -112,6 +112,7 @@ struct TrialRecord {
   std::vector<double> min_uav_separation;            // [E] m, +inf for one UAV
   std::vector<std::int32_t> waypoints_to_min_range;  // [E] 0-based, kNeverReachedMinRange if never
   std::vector<double> final_gaps;                    // [E·U] deg, ascending
+  std::vector<std::int8_t> estimator_termination;    // [K] EstimatorTermination
 
   void resize(const TrialSizes& sizes);
   TrialSizes sizes() const { return {num_epochs, num_uavs, repeats, slots, phases, threats}; }
@@ -230,6 +231,7 @@ enum TrialFieldId : std::size_t {
   kMinUavSeparation,
   kWaypointsToMinRange,
   kFinalGaps,
+  kEstimatorTermination,
   kTrialFieldCount
 };
 
@@ -283,6 +285,9 @@ inline constexpr std::array<TrialField, kTrialFieldCount> kTrialFields = [] {
       field<&TrialRecord::final_gaps>("final_gaps", ElementType::float64, {phase, uav}, 2, "degree",
                                       "angular gaps between neighbouring UAVs about the true emitter at the "
                                       "phase's end, ascending; they sum to 360"),
+      field<&TrialRecord::estimator_termination>(
+          "estimator_termination", ElementType::int8, {epoch}, 1, "1",
+          "why the estimator's solve of epoch k ended, finer than estimator_status (codes in the attributes)"),
   }};
 }();
 

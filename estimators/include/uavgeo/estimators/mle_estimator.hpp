@@ -81,39 +81,10 @@ struct MleOptions {
   bool is_valid(std::string* error) const;
 };
 
-// Why the last add_epoch() ended, finer than its EstimatorStatus (after
-// Ceres' Solver::Summary::termination_type): the status says whether there
-// is an estimate, this which step of SPEC §5's search decided it. Not stored.
-enum class MleTermination : std::uint8_t {
-  converged,                 // the fixed point of the reweighting, the global minimizer inside the region
-  max_reweighting_passes,    // passes exhausted before a fixed point; the last pass's estimate stands
-  singular_information,      // JᵀJ at the fixed point is singular (collinear bearings): no unique minimum
-  minimum_on_region_edge,    // the cost inside the region is lowest at its edge: its minimum lies beyond
-  no_fixed_point_in_region,  // the reweighting from every seed left the region, or no seed lay inside it
-  no_global_minimizer,       // each fixed point inside the region was beaten under its own weights
-  insufficient_data,         // fewer than two scalar measurements so far
-  invalid_input,             // a malformed epoch, ignored
-};
-
-inline constexpr EnumNames<MleTermination, 8> kMleTerminationNames{{
-    {MleTermination::converged, "converged"},
-    {MleTermination::max_reweighting_passes, "max_reweighting_passes"},
-    {MleTermination::singular_information, "singular_information"},
-    {MleTermination::minimum_on_region_edge, "minimum_on_region_edge"},
-    {MleTermination::no_fixed_point_in_region, "no_fixed_point_in_region"},
-    {MleTermination::no_global_minimizer, "no_global_minimizer"},
-    {MleTermination::insufficient_data, "insufficient_data"},
-    {MleTermination::invalid_input, "invalid_input"},
-}};
-static_assert(names_are_distinct(kMleTerminationNames));
-constexpr std::string_view to_string(MleTermination termination) {
-  return name_of(kMleTerminationNames, termination);
-}
-
 // What the last add_epoch() did (Ceres' Solver::Summary): why it ended, what
 // it took, and where the estimate lies against the search region.
 struct MleSummary {
-  MleTermination termination = MleTermination::insufficient_data;
+  EstimatorTermination termination = EstimatorTermination::insufficient_data;
   // Where the search region bounds the answer: the minimum of the cost inside
   // it lies on its edge (minimum_on_region_edge), or the estimate lies within
   // its own standard deviation sqrt(trace CRLB(p̂)) of the edge, so that the
@@ -142,7 +113,7 @@ class EmitterCost;
 // singular_geometry when the FIM at the fixed point is singular (collinear
 // bearings); solver_failure when no fixed point inside the region is the
 // global minimizer of its own cost (bearings meeting beyond the region, say),
-// of which last_summary() tells the three ways apart (MleTermination);
+// of which the result's termination tells the three ways apart;
 // not_converged after max_reweighting_passes; invalid_input for a malformed
 // epoch, which is not stored. Copyable, so that a benchmark can snapshot it;
 // a moved-from estimator may only be assigned to or destroyed.

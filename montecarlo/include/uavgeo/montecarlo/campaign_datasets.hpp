@@ -42,6 +42,8 @@ inline constexpr std::array<TrialDatasetSpec, kTrialFieldCount> kTrialDatasets{{
     {kTrialFields[kMinUavSeparation], kNaN, false, 8},
     {kTrialFields[kWaypointsToMinRange], static_cast<double>(kNeverReachedMinRange), false, 8},
     {kTrialFields[kFinalGaps], kNaN, false, 8},
+    // -1 marks a trial not run, and is what a file older than format 9 reads as.
+    {kTrialFields[kEstimatorTermination], -1.0, false, 9},
 }};
 
 // What a /summary dataset holds: a statistic per epoch ([K] float64), a

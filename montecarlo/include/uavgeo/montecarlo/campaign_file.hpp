@@ -30,6 +30,7 @@
 //   /trials/min_uav_separation   [N,E] float64 m, +inf for one UAV
 //   /trials/waypoints_to_min_range [N,E] int32, 0-based; -1 never (and trials not run)
 //   /trials/final_gaps     [N,E,U] float64 degree, ascending
+//   /trials/estimator_termination [N,K] int8, codes in its attributes (format 9)
 //   /trials/completed      [N] uint8, 1 once every dataset of the trial is written
 //   /summary/*             [K] per-epoch statistics (campaign_statistics.hpp), once all trials are done
 // The per-trial and /summary datasets are the rows of kTrialDatasets and
@@ -59,7 +60,7 @@ namespace uavgeo {
 
 inline constexpr std::string_view kCampaignFormat = "uavgeo-campaign";
 // What each version added, and how the older ones are read: docs/file-format.md.
-inline constexpr int kCampaignFormatVersion = 8;
+inline constexpr int kCampaignFormatVersion = 9;
 // The first format whose trials drew SPEC §15's counter-based noise, the
 // noise this program draws: trials of older files cannot be run again.
 inline constexpr int kCounterNoiseFormatVersion = 5;
@@ -273,6 +274,9 @@ class CampaignFile {
   // [count·K] EstimatorStatus codes, -1 for trials not run; each row checked
   // against the documented codes (status 2 naming the element otherwise).
   void read_statuses(std::int64_t first, std::int64_t count, std::vector<std::int8_t>& statuses) const;
+  // [count·K] EstimatorTermination codes, checked the same way; all -1 for
+  // a file older than format 9, which has none.
+  void read_terminations(std::int64_t first, std::int64_t count, std::vector<std::int8_t>& terminations) const;
   // /summary, if the campaign has finished. A file without
   // /summary/trials_with_crlb (written before it was added) gives
   // trials_with_crlb = trials_with_estimate, which is what its statistics

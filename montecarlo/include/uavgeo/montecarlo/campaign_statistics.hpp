@@ -26,12 +26,15 @@
 // after all are written.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <limits>
 #include <span>
+#include <string>
 #include <vector>
 
+#include "uavgeo/core/estimator.hpp"
 #include "uavgeo/core/geometry.hpp"
 
 namespace uavgeo {
@@ -122,14 +125,29 @@ struct CompletedTrial {
   std::span<const Mat2> crlbs;
   std::span<const Mat2> covariances;
   std::span<const std::int8_t> statuses;  // empty unless asked for
+  std::span<const std::int8_t> terminations;  // likewise; -1 throughout in a file older than format 9
 };
 
-// Visits the completed trials of `file` in trial order, reading their rows
+// Visits the completed trials of `file` in trial order (with their statuses
+// and terminations if `with_statuses`), reading their rows
 // in blocks of trials: bounded memory over any N.
 void for_each_completed_trial(const CampaignFile& file, bool with_statuses,
                               const std::function<void(const CompletedTrial&)>& visit);
 
 // The statistics of every completed trial in `file`, read in blocks of trials.
 EpochStatistics compute_epoch_statistics(const CampaignFile& file);
+
+// Solves by EstimatorTermination code: what a status such as solver_failure
+// came of (no fixed point inside the search region, or its minimum on the
+// region's edge).
+using TerminationCounts = std::array<std::int64_t, kEstimatorTerminations.size()>;
+
+// Every solve of `file`'s completed trials by termination; all zero for a
+// file older than format 9, which stores none.
+TerminationCounts count_terminations(const CampaignFile& file);
+
+// " (no_fixed_point_in_region 40, minimum_on_region_edge 20)": the nonzero
+// counts in code order; empty when every count is zero.
+std::string termination_breakdown(const TerminationCounts& counts);
 
 }  // namespace uavgeo
