@@ -450,5 +450,62 @@ TEST_F(CampaignCliTest, SummaryCsvHoldsTheReportsNumbers) {
   EXPECT_TRUE(refused.out.empty()) << refused.out;
 }
 
+// fig7a-orbit's solves fail both ways: with no fixed point inside the search
+// region and with the cost's minimum on its edge. The file keeps which, every
+// solver_failure epoch one of the three ways and no other epoch one of them,
+// and the summary's breakdown of each phase sums to its solver_failure count.
+TEST_F(CampaignCliTest, SolverFailuresAreBrokenDownByTheirTermination) {
+  const fs::path out = directory_ / "orbit.h5";
+  const ProcessResult result = run({UAVGEO_EXECUTABLE, "campaign", std::string(UAVGEO_CONFIGS_DIR) + "/fig7a-orbit.yaml",
+                                    "--trials", "3", "--seed", "1", "--threads", "2", "--out", out.string()});
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  const CampaignFile file = CampaignFile::open(out, false);
+  std::vector<std::int8_t> statuses;
+  std::vector<std::int8_t> terminations;
+  file.read_statuses(0, 3, statuses);
+  file.read_terminations(0, 3, terminations);
+  ASSERT_EQ(statuses.size(), terminations.size());
+  TerminationCounts failures{};
+  for (std::size_t e = 0; e < statuses.size(); ++e) {
+    const auto termination = static_cast<EstimatorTermination>(terminations[e]);
+    const bool failure_termination = termination == EstimatorTermination::minimum_on_region_edge ||
+                                     termination == EstimatorTermination::no_fixed_point_in_region ||
+                                     termination == EstimatorTermination::no_global_minimizer;
+    EXPECT_EQ(static_cast<EstimatorStatus>(statuses[e]) == EstimatorStatus::solver_failure, failure_termination)
+        << "epoch " << e << ": " << to_string(termination);
+    if (failure_termination) ++failures[static_cast<std::size_t>(termination)];
+  }
+  EXPECT_GT(failures[static_cast<std::size_t>(EstimatorTermination::minimum_on_region_edge)], 0);
+  EXPECT_GT(failures[static_cast<std::size_t>(EstimatorTermination::no_fixed_point_in_region)], 0);
+
+  const ProcessResult summary = run({UAVGEO_EXECUTABLE, "summary", out.string()});
+  ASSERT_EQ(summary.exit_code, 0) << summary.err;
+  std::int64_t reported_failures = 0;
+  std::istringstream lines(summary.out);
+  for (std::string line; std::getline(lines, line);) {
+    const std::size_t at = line.find("solver_failure ");
+    if (at == std::string::npos) continue;
+    std::istringstream counts(line.substr(at + std::strlen("solver_failure ")));
+    std::int64_t total = 0;
+    char open = 0;
+    ASSERT_TRUE(counts >> total >> open) << line;
+    ASSERT_EQ(open, '(') << line;
+    std::int64_t sum = 0;
+    for (std::string name; counts >> name;) {
+      std::int64_t count = 0;
+      ASSERT_TRUE(counts >> count) << line;
+      sum += count;
+      char separator = 0;
+      ASSERT_TRUE(counts >> separator) << line;
+      if (separator == ')') break;
+    }
+    EXPECT_EQ(sum, total) << line;
+    reported_failures += total;
+  }
+  std::int64_t stored_failures = 0;
+  for (const std::int64_t count : failures) stored_failures += count;
+  EXPECT_EQ(reported_failures, stored_failures) << summary.out;
+}
+
 }  // namespace
 }  // namespace uavgeo
