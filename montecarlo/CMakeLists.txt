@@ -14,6 +14,8 @@ add_library(uavgeo_montecarlo
   src/campaign_file_compare.cpp
   src/campaign_statistics.cpp
   src/campaign.cpp
+  src/campaign_checks.cpp
+  src/campaign_output.cpp
   src/campaign_lock.cpp
   src/trial_worker.cpp
   src/replay.cpp
