@@ -4,6 +4,7 @@
 // grown or new (campaign_output.cpp).
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <string>
