@@ -159,11 +159,11 @@ def _slot_coordinates(source, trials, format_version):
     return trials
 
 
-def _status_codes(source, trials):
-    """Status name -> code as /trials/estimator_status's attribute codes documents them."""
-    text = trials.estimator_status.attrs.get("codes")
+def _status_codes(source, trials, name="estimator_status"):
+    """Name -> code as /trials/<name>'s attribute codes documents them (the statuses, the terminations)."""
+    text = trials[name].attrs.get("codes")
     if not isinstance(text, str):
-        raise CampaignFileError(f"{source}: /trials/estimator_status lacks its attribute codes")
+        raise CampaignFileError(f"{source}: /trials/{name} lacks its attribute codes")
     return {m.group(2): int(m.group(1)) for m in re.finditer(r"^(\d+) (\w+):", text, re.MULTILINE)}
 
 
@@ -217,7 +217,9 @@ def open_campaign(path, completed_only=True):
         _refuse(source, f"the attribute slots of /trials/measurements = {list(trials.slot.values)}, but the sensors "
                         f"of /config make it {_configured_slots(config, attrs)}")
     status_codes = _status_codes(source, trials)
-    _check_trial_rows(source, trials, format_version, status_codes)
+    termination_codes = (_status_codes(source, trials, "estimator_termination")
+                         if "estimator_termination" in trials else {})
+    _check_trial_rows(source, trials, format_version, status_codes, termination_codes)
     if summary is not None:
         _check_summary(source, summary, sizes["trial"], format_version)
     return Campaign(source, attrs, config, config_text, epochs, truth, trials, summary, status_codes)

@@ -227,14 +227,22 @@ def _check_rows(source, variable, name, valid, rule):
         _refuse(source, f"{name}[{', '.join(str(int(i)) for i in index)}] = {values[tuple(bad[0])]}, but {rule}")
 
 
-def _check_trial_rows(source, trials, format_version, status_codes):
-    """The per-trial values read_trial() and read_statuses() check."""
-    codes = sorted(status_codes.values())
+def _check_codes(source, variable, name, what, code_of):
+    """Every value -1 (trial not run) or one of the codes the dataset's attributes document."""
+    codes = sorted(code_of.values())
     known = np.array([-1] + codes)
-    _integers(source, trials.estimator_status, "/trials/estimator_status")
-    _check_rows(source, trials.estimator_status, "/trials/estimator_status", lambda v: np.isin(v, known),
-                f"an estimator status is -1 (trial not run) or one of the codes its attributes document, "
+    _integers(source, variable, f"/trials/{name}")
+    _check_rows(source, variable, f"/trials/{name}", lambda v: np.isin(v, known),
+                f"an {what} is -1 (trial not run) or one of the codes its attributes document, "
                 f"{', '.join(str(c) for c in codes)}")
+
+
+def _check_trial_rows(source, trials, format_version, status_codes, termination_codes):
+    """The per-trial values read_trial() and read_statuses() check."""
+    _check_codes(source, trials.estimator_status, "estimator_status", "estimator status", status_codes)
+    if "estimator_termination" in trials:
+        _check_codes(source, trials.estimator_termination, "estimator_termination", "estimator termination",
+                     termination_codes)
     _integers(source, trials.estimator_iterations, "/trials/estimator_iterations")
     _check_rows(source, trials.estimator_iterations, "/trials/estimator_iterations", lambda v: v >= 0,
                 "an iteration count is >= 0")

@@ -50,6 +50,7 @@ LAYOUT = {
         "min_uav_separation": (("trial", "phase"), "m", "smallest distance between two UAVs in the phase"),
         "waypoints_to_min_range": (("trial", "phase"), "1", "first waypoint of the phase within d_min; -1 never"),
         "final_gaps": (("trial", "phase", "uav"), "degree", "angular gaps about the emitter at the phase's end"),
+        "estimator_termination": (("trial", "epoch"), "1", "why the solve of epoch k ended (codes in attribute codes)"),
         "completed": (("trial",), "1", "1 once every dataset of the trial is written"),
     },
 }

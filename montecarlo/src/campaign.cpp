@@ -19,6 +19,7 @@
 #include <omp.h>
 
 #include "uavgeo/core/random.hpp"
+#include "uavgeo/core/text.hpp"
 #include "uavgeo/montecarlo/campaign_statistics.hpp"
 #include "uavgeo/montecarlo/interrupt.hpp"
 #include "uavgeo/montecarlo/progress.hpp"
@@ -318,14 +319,14 @@ CampaignResult run_campaign(const MissionConfig& config, const CampaignOptions& 
   const std::size_t trials_per_rank = (plan.missing.size() + ranks - 1) / ranks;
   const int threads = static_cast<int>(std::clamp<std::size_t>(trials_per_rank, 1, static_cast<std::size_t>(options.threads)));
   if (notes != nullptr && threads < options.threads) {
-    std::fprintf(notes, "using %d thread%s, one per trial to run (--threads %d)\n", threads, threads == 1 ? "" : "s",
+    std::fprintf(notes, "using %s, one per trial to run (--threads %d)\n", text::counted(threads, "thread").c_str(),
                  options.threads);
   }
 
   const std::int64_t already_done = to_hold - static_cast<std::int64_t>(plan.missing.size());
   if (notes != nullptr) {
-    std::fprintf(notes, "running %zu of %s on %d thread%s x %zu rank%s into %s\n", plan.missing.size(),
-                 trials_text(header).c_str(), threads, threads == 1 ? "" : "s", ranks, ranks == 1 ? "" : "s",
+    std::fprintf(notes, "running %zu of %s on %s x %s into %s\n", plan.missing.size(), trials_text(header).c_str(),
+                 text::counted(threads, "thread").c_str(), text::counted(ranks, "rank").c_str(),
                  partial_path(options.output).c_str());
   }
   ProgressReporter progress(notes, to_hold, already_done);
@@ -377,9 +378,8 @@ CampaignResult run_campaign(const MissionConfig& config, const CampaignOptions& 
 
   CampaignResult root;
   if (mpi.is_root()) {
-    const std::string run_detail = ", " + std::to_string(pool.threads()) + " thread" +
-                                   (pool.threads() == 1 ? "" : "s") + " x " + std::to_string(ranks) + " rank" +
-                                   (ranks == 1 ? "" : "s");
+    const std::string run_detail =
+        ", " + text::counted(pool.threads(), "thread") + " x " + text::counted(ranks, "rank");
     root = finish_on_root(options, *prepared.file, *writer, progress, outcome, run_detail);
   }
   CampaignResult result = broadcast_message<CampaignResult, ResultLayout>(mpi, root);

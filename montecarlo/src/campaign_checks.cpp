@@ -2,7 +2,6 @@
 // and of the machine's memory; and the results' exit statuses.
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <limits>
 #include <span>
 #include <string_view>
@@ -12,6 +11,7 @@
 #include <unistd.h>
 
 #include "uavgeo/core/trial_record.hpp"
+#include "uavgeo/core/text.hpp"
 #include "campaign_steps.hpp"
 
 namespace uavgeo {
@@ -50,11 +50,7 @@ std::size_t physical_memory_bytes() {
   return static_cast<std::size_t>(pages) * static_cast<std::size_t>(page_size);
 }
 
-std::string gigabytes(double bytes) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.1f GB", bytes / 1e9);
-  return text;
-}
+std::string gigabytes(double bytes) { return text::fixed(bytes / 1e9, 1) + " GB"; }
 
 }  // namespace
 

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "uavgeo/core/text.hpp"
+
 #include "campaign_file_layout.hpp"
 
 namespace uavgeo {
@@ -28,9 +30,7 @@ std::string element_text(ElementType element, const std::byte* at, const std::by
   const auto text = [](const std::byte* bytes) {
     double value;
     std::memcpy(&value, bytes, sizeof value);
-    std::array<char, 40> digits{};
-    std::snprintf(digits.data(), digits.size(), "%.17g", value);
-    return std::string(digits.data());
+    return text::significant(value, 17);
   };
   std::string value = text(at);
   if (value != text(other)) return value;

@@ -9,6 +9,8 @@
 #include <utility>
 #include <variant>
 
+#include "uavgeo/core/text.hpp"
+
 #include "campaign_steps.hpp"
 
 namespace uavgeo {
@@ -16,7 +18,7 @@ namespace uavgeo {
 // "25 trials", or "shard 1/4's 25 trials (25 to 49 of 100)".
 std::string trials_text(const CampaignHeader& header) {
   const TrialRange range = header.trial_range();
-  const std::string count = std::to_string(range.size()) + " trial" + (range.size() == 1 ? "" : "s");
+  const std::string count = text::counted(range.size(), "trial");
   if (!header.shard) return count;
   return "shard " + header.shard->text() + "'s " + count + " (" + std::to_string(range.first) + " to " +
          std::to_string(range.end - 1) + " of " + std::to_string(header.trials) + ")";
