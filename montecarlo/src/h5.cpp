@@ -434,6 +434,47 @@ void write_rows(const Handle& dataset, hsize_t first, hsize_t count, std::span<c
         "write dataset rows");
 }
 
+// The rows must be stored as the layout claims before HDF5 1.10 reads them:
+// it reads past a compact layout's data when its size disagrees with the
+// dataspace, and past an unfiltered chunk stored shorter than the chunk
+// (fuzz_campaign found both). The writer's own chunks are deflated and
+// checked as they inflate.
+namespace {
+void require_rows_stored(const Handle& dataset, hsize_t first, hsize_t count, hsize_t element_bytes) {
+  const Handle properties(H5Dget_create_plist(dataset.get()), H5Pclose, "get a dataset's creation properties");
+  const std::vector<hsize_t> dims = dataset_dims(dataset);
+  const auto product = [](std::span<const hsize_t> extent) {
+    return std::accumulate(extent.begin(), extent.end(), hsize_t{1}, std::multiplies<>());
+  };
+  if (H5Pget_layout(properties.get()) != H5D_CHUNKED) {
+    require_written_whole(dataset, product(dims) * element_bytes);
+    return;
+  }
+  if (H5Pget_nfilters(properties.get()) != 0) return;
+  std::vector<hsize_t> chunk(dims.size(), 0);
+  if (dims.empty() || H5Pget_chunk(properties.get(), static_cast<int>(chunk.size()), chunk.data()) < 0 ||
+      chunk[0] == 0) {
+    throw H5Error("HDF5: dataset " + object_name(dataset.get()) + " has no readable chunk shape (corrupt layout)");
+  }
+  const hsize_t chunk_bytes = product(chunk) * element_bytes;
+  std::vector<hsize_t> offset(dims.size(), 0);
+  for (offset[0] = first - first % chunk[0]; offset[0] < first + count; offset[0] += chunk[0]) {
+    // The index's own size: H5Dget_chunk_storage_size gives an unfiltered
+    // chunk's nominal size in 1.10.8, whatever the index says.
+    unsigned filter_mask = 0;
+    haddr_t address = HADDR_UNDEF;
+    hsize_t bytes = 0;
+    check(H5Dget_chunk_info_by_coord(dataset.get(), offset.data(), &filter_mask, &address, &bytes),
+          "read a chunk's size");
+    if (address != HADDR_UNDEF && bytes != chunk_bytes) {
+      throw H5Error("HDF5: dataset " + object_name(dataset.get()) + " stores row " + std::to_string(offset[0]) +
+                    "'s chunk in " + std::to_string(bytes) + " bytes, not its " + std::to_string(chunk_bytes) +
+                    " (corrupt chunk index)");
+    }
+  }
+}
+}  // namespace
+
 template <typename T>
 void read_rows(const Handle& dataset, hsize_t first, hsize_t count, std::span<T> data) {
   hsize_t elements = 0;
@@ -441,6 +482,7 @@ void read_rows(const Handle& dataset, hsize_t first, hsize_t count, std::span<T>
   require_size(data.size(), elements);
   Handle memory_space = simple_space(std::span<const hsize_t>(&elements, 1));
   require_dataset_type(dataset, native_type<T>());
+  require_rows_stored(dataset, first, count, sizeof(T));
   // A chunk that does not inflate (a flipped bit) fails here: say where.
   if (H5Dread(dataset.get(), native_type<T>(), memory_space.get(), file_space.get(), H5P_DEFAULT, data.data()) < 0) {
     throw H5Error(describe("read rows " + std::to_string(first) + " to " + std::to_string(first + count - 1) +
