@@ -72,4 +72,13 @@ constexpr bool names_are_distinct(const EnumNames<Enum, N>& table) {
   return true;
 }
 
+// For a table whose values are stored codes (a file format): entry i has code
+// i, and no name twice.
+template <typename Enum, std::size_t N>
+constexpr bool follows_codes(const EnumNames<Enum, N>& table) {
+  for (std::size_t code = 0; code < N; ++code)
+    if (static_cast<std::size_t>(table[code].value) != code) return false;
+  return names_are_distinct(table);
+}
+
 }  // namespace uavgeo

@@ -46,12 +46,7 @@ inline constexpr EnumNames<EstimatorStatus, 6> kEstimatorStatusNames{{
 }};
 inline constexpr std::array kEstimatorStatuses = values_of(kEstimatorStatusNames);
 
-constexpr bool statuses_follow_codes() {
-  for (std::size_t code = 0; code < kEstimatorStatuses.size(); ++code)
-    if (static_cast<std::size_t>(kEstimatorStatuses[code]) != code) return false;
-  return names_are_distinct(kEstimatorStatusNames);
-}
-static_assert(statuses_follow_codes());
+static_assert(follows_codes(kEstimatorStatusNames));
 
 // "unknown" for a code outside the table (a file of a newer version).
 constexpr std::string_view to_string(EstimatorStatus status) { return name_of(kEstimatorStatusNames, status); }
@@ -101,12 +96,7 @@ inline constexpr EnumNames<EstimatorTermination, 8> kEstimatorTerminationNames{{
 }};
 inline constexpr std::array kEstimatorTerminations = values_of(kEstimatorTerminationNames);
 
-constexpr bool terminations_follow_codes() {
-  for (std::size_t code = 0; code < kEstimatorTerminations.size(); ++code)
-    if (static_cast<std::size_t>(kEstimatorTerminations[code]) != code) return false;
-  return names_are_distinct(kEstimatorTerminationNames);
-}
-static_assert(terminations_follow_codes());
+static_assert(follows_codes(kEstimatorTerminationNames));
 
 // "unknown" for a code outside the table (a file of a newer version).
 constexpr std::string_view to_string(EstimatorTermination termination) {
